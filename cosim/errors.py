@@ -1,0 +1,52 @@
+"""The project's error hierarchy.
+
+Every error a user can cause is an :class:`AstrobabyError` and also a built-in
+exception, so callers may catch either.  Messages say who, what and where, e.g.
+``scenarios/beacon.yaml:14: components.robot.parameters.mass: must be > 0, got -3``.
+The CLI prints ``str(error)`` on one line and exits with code 2.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "AstrobabyError",
+    "ScenarioError",
+    "ParameterError",
+    "ConnectionError_",
+    "SlaveError",
+    "StepError",
+]
+
+
+class AstrobabyError(Exception):
+    """Base of every error a user can cause (bad input, a failing slave)."""
+
+
+class ScenarioError(AstrobabyError, ValueError):
+    """A scenario file that cannot be read or does not validate."""
+
+
+class ParameterError(AstrobabyError, ValueError):
+    """A component parameter that does not validate.
+
+    ``path`` is the dotted path of the offending field inside the component's
+    parameters (e.g. ``("thrusters", 2, "max")``); the scenario layer prefixes
+    it with the file, the line and the component.
+    """
+
+    def __init__(self, message: str, path: tuple = ()):
+        super().__init__(message)
+        self.message = message
+        self.path = tuple(path)
+
+
+class ConnectionError_(AstrobabyError, ValueError):
+    """A connection between variables that cannot be established."""
+
+
+class SlaveError(AstrobabyError, RuntimeError):
+    """A slave that failed (an exception in a call, a NaN in an output)."""
+
+
+class StepError(SlaveError):
+    """One or more slaves failed to complete a step; names each of them."""

@@ -1,0 +1,143 @@
+"""The Slave contract: the FMI co-simulation life cycle in Python words.
+
+Everything the master steps is a :class:`Slave` -- an FMU, the Exudyn robot,
+the learner, a schedule -- so the master has one code path.
+
+Call order (enforced by the master, assumed by every slave)::
+
+    slave = factory(name, parameters)   # validate configuration, declare variables
+    slave.setup(start_time)             # build the model, apply start values
+    loop:
+        slave.set({input: value, ...})  # inputs for the coming step
+        slave.step(t, dt)  -> StepStatus
+        slave.get([output, ...])        # outputs at t + dt
+        [slave.get_state() / slave.set_state(s)]   # rollback, episode reset
+        [slave.reset()]                 # back to the state right after setup
+    slave.terminate()                   # always, also after an error
+
+Error rule (as libcosim's ``slave``): any method may raise; the slave is then
+considered broken and the master only calls ``terminate()`` on it.  A slave
+whose step cannot be completed with this ``dt`` but could with a smaller one
+returns :data:`StepStatus.DISCARD` (``fmi2Discard``) instead of raising.
+
+Values
+------
+A variable has a ``shape``: ``()`` for a scalar (a Python ``float``/``int``/
+``bool``/``str``), ``(n,)`` for a vector (a NumPy array of that length).
+``get`` returns values in the order of the names asked for; the master asks
+with the same list every step, so a slave may cache per-list lookups.
+Element ``k`` of a vector ``v`` is addressed ``v[k]`` by connections and
+records; a slave only ever sees whole variable names.
+"""
+
+from __future__ import annotations
+
+import abc
+import enum
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+__all__ = ["Causality", "StepStatus", "Variable", "Slave"]
+
+Causality = Literal["parameter", "input", "output", "local"]
+VarType = Literal["real", "integer", "boolean", "string"]
+
+
+class StepStatus(enum.Enum):
+    """Outcome of :meth:`Slave.step`."""
+
+    OK = "ok"
+    DISCARD = "discard"
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One variable of a slave.
+
+    Parameters
+    ----------
+    name : str
+        Exact name, as used in connections and records (``"thrust"``).
+    causality : {"parameter", "input", "output", "local"}
+    shape : tuple of int
+        ``()`` scalar, ``(n,)`` vector of length ``n``.
+    type : {"real", "integer", "boolean", "string"}
+    unit : str
+        Physical unit, for documentation and records (``"m"``, ``"rad"``).
+    description : str
+    direct_feedthrough : bool
+        For outputs: whether the output depends on inputs of the same step
+        (the FMI ``ModelStructure/Outputs`` dependency); used to find
+        algebraic loops.
+    """
+
+    name: str
+    causality: Causality
+    shape: tuple[int, ...] = ()
+    type: VarType = "real"
+    unit: str = ""
+    description: str = ""
+    direct_feedthrough: bool = False
+
+    @property
+    def size(self) -> int:
+        """Number of scalar elements (1 for a scalar)."""
+        n = 1
+        for d in self.shape:
+            n *= d
+        return n
+
+
+class Slave(abc.ABC):
+    """A component the master can step.  See the module docstring for the life cycle."""
+
+    #: Instance name within the system (``"robot"``).
+    name: str
+
+    @abc.abstractmethod
+    def variables(self) -> Sequence[Variable]:
+        """All variables, known right after construction (before ``setup``)."""
+
+    @abc.abstractmethod
+    def setup(self, start_time: float) -> None:
+        """Instantiate and initialize the model at ``start_time`` (s)."""
+
+    @abc.abstractmethod
+    def set(self, values: Mapping[str, Any]) -> None:
+        """Set inputs (or tunable parameters) by name, whole variables only."""
+
+    @abc.abstractmethod
+    def step(self, t: float, dt: float) -> StepStatus:
+        """Advance from ``t`` to ``t + dt`` (s) with the inputs last set."""
+
+    @abc.abstractmethod
+    def get(self, names: Sequence[str]) -> list[Any]:
+        """Values of the named variables, in the order asked for."""
+
+    @property
+    def can_get_state(self) -> bool:
+        """Whether :meth:`get_state` / :meth:`set_state` are available."""
+        return False
+
+    def get_state(self) -> Any:
+        """An opaque snapshot of the complete state (time included)."""
+        raise NotImplementedError(f"{self.name}: this slave cannot save its state")
+
+    def set_state(self, state: Any) -> None:
+        """Restore a snapshot taken by :meth:`get_state`, exactly."""
+        raise NotImplementedError(f"{self.name}: this slave cannot restore a state")
+
+    def reset(self) -> None:
+        """Return to the state right after :meth:`setup` (episode reset)."""
+        raise NotImplementedError(f"{self.name}: this slave cannot reset")
+
+    def terminate(self) -> None:
+        """Release resources.  Called exactly once, also after an error."""
+
+    def variable(self, name: str) -> Variable:
+        """The :class:`Variable` called ``name``; ``KeyError`` if there is none."""
+        for v in self.variables():
+            if v.name == name:
+                return v
+        raise KeyError(name)
