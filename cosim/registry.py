@@ -8,6 +8,9 @@ so a third-party package adds types the same way.
 
 A factory is ``factory(name, parameters) -> Slave``.  It validates the
 parameters and raises :class:`~cosim.errors.ParameterError` naming the field.
+A type registered with ``seeded=True`` takes an integer ``seed`` parameter;
+when a scenario does not give one, it is derived from the scenario's seed and
+the component's name (see :func:`cosim.scenario.component_seed`).
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from typing import Any
 from .errors import ScenarioError
 from .slave import Slave
 
-__all__ = ["register", "factory", "component_types", "load_plugins"]
+__all__ = ["register", "factory", "is_seeded", "component_types", "load_plugins"]
 
 Factory = Callable[[str, Mapping[str, Any]], Slave]
 
@@ -27,13 +30,20 @@ Factory = Callable[[str, Mapping[str, Any]], Slave]
 class _Registry:
     def __init__(self) -> None:
         self._factories: dict[str, Factory] = {}
+        self._seeded: set[str] = set()
         self._loaded = False
 
-    def register(self, type_name: str, fn: Factory) -> None:
+    def register(self, type_name: str, fn: Factory, seeded: bool) -> None:
         known = self._factories.get(type_name)
         if known is not None and known is not fn:
             raise ValueError(f"component type {type_name!r} is registered twice")
         self._factories[type_name] = fn
+        if seeded:
+            self._seeded.add(type_name)
+
+    def seeded(self, type_name: str) -> bool:
+        self.load()
+        return type_name in self._seeded
 
     def load(self) -> None:
         if self._loaded:
@@ -58,11 +68,15 @@ class _Registry:
 _registry = _Registry()
 
 
-def register(type_name: str) -> Callable[[Factory], Factory]:
-    """Decorator: register ``factory`` as component type ``type_name``."""
+def register(type_name: str, *, seeded: bool = False) -> Callable[[Factory], Factory]:
+    """Decorator: register ``factory`` as component type ``type_name``.
+
+    ``seeded``: the type takes an integer ``seed`` parameter (random noise,
+    random actions) that the scenario fills in when it is not given.
+    """
 
     def deco(fn: Factory) -> Factory:
-        _registry.register(type_name, fn)
+        _registry.register(type_name, fn, seeded)
         return fn
 
     return deco
@@ -71,6 +85,11 @@ def register(type_name: str) -> Callable[[Factory], Factory]:
 def factory(type_name: str) -> Factory:
     """The factory for ``type_name``; :class:`ScenarioError` if unknown."""
     return _registry.get(type_name)
+
+
+def is_seeded(type_name: str) -> bool:
+    """Whether ``type_name`` takes a ``seed`` parameter."""
+    return _registry.seeded(type_name)
 
 
 def component_types() -> list[str]:

@@ -12,7 +12,7 @@ Call order (enforced by the master, assumed by every slave)::
         slave.step(t, dt)  -> StepStatus
         slave.get([output, ...])        # outputs at t + dt
         [slave.get_state() / slave.set_state(s)]   # rollback, episode reset
-        [slave.reset()]                 # back to the state right after setup
+        [slave.reset(t)]                # back to the state right after setup, clock at t
     slave.terminate()                   # always, also after an error
 
 Error rule (as libcosim's ``slave``): any method may raise; the slave is then
@@ -128,8 +128,12 @@ class Slave(abc.ABC):
         """Restore a snapshot taken by :meth:`get_state`, exactly."""
         raise NotImplementedError(f"{self.name}: this slave cannot restore a state")
 
-    def reset(self) -> None:
-        """Return to the state right after :meth:`setup` (episode reset)."""
+    def reset(self, start_time: float) -> None:
+        """Return to the state right after :meth:`setup`, with the clock at ``start_time`` (s).
+
+        Parameters set since (e.g. new start values) take effect.  Used for
+        episode resets; the next step is ``step(start_time, dt)``.
+        """
         raise NotImplementedError(f"{self.name}: this slave cannot reset")
 
     def terminate(self) -> None:

@@ -1,0 +1,11 @@
+"""The co-simulation master: slaves, systems, algorithms, executions, scenarios.
+
+``cosim`` knows nothing of the plant or the learner; component types come
+from :mod:`cosim.registry`.
+"""
+
+from .errors import AstrobabyError, ConnectionError_, ParameterError, ScenarioError, SlaveError, StepError
+from .slave import Slave, StepStatus, Variable
+
+__all__ = ["AstrobabyError", "ConnectionError_", "ParameterError", "ScenarioError", "SlaveError",
+           "StepError", "Slave", "StepStatus", "Variable"]

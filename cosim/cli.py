@@ -1,0 +1,75 @@
+"""The ``astrobaby`` command line.
+
+Errors a user can cause (bad scenario, broken component, NaN from a slave)
+print one line, ``astrobaby: error: <file:line: what>``, and exit with code 2;
+``--debug`` shows the traceback instead.  Whatever was written before the
+error (signals, episodes, summary) stays on disk.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .errors import AstrobabyError
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="astrobaby", description=__doc__.splitlines()[0])
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = sub.add_parser("run", help="run a scenario and write its results")
+    run.add_argument("scenario", type=Path, help="scenario YAML file")
+    run.add_argument("-o", "--output", type=Path, help="results folder (default: runs/<scenario name>/)")
+    run.add_argument("--seed", type=int, help="override the scenario's seed")
+    run.add_argument("--steps", type=int, help="override the number of steps")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.set_defaults(func=cmd_run)
+
+    val = sub.add_parser("validate", help="check a scenario without running it")
+    val.add_argument("scenario", type=Path)
+    val.set_defaults(func=cmd_validate)
+    return p
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    built = scenario.build()
+    print(f"{args.scenario}: ok ({len(built.system.slaves)} components, "
+          f"{len(built.system.connections)} connections, {built.steps} steps)")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from .run import run_scenario
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    out = args.output or Path("runs") / scenario.spec.name
+    result = run_scenario(scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress)
+    print(f"{result['steps']} steps in {result['wall_time_s']:.2f} s -> {out}/")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except AstrobabyError as exc:
+        if args.debug:
+            raise
+        print(f"astrobaby: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("astrobaby: interrupted; results written so far are kept", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,127 @@
+"""An execution: the clock, the hooks and the error rule around an algorithm.
+
+Time is ``start_time + n * step_size`` with an integer step count ``n``, never
+a running float sum.  Each step::
+
+    manipulator.step_commencing(execution)   # writers: episode resets, events
+    algorithm.do_step(t, dt)                 # slaves step, values move
+    observer.step_complete(execution)        # readers: recorder, progress
+
+Whatever happens, :meth:`Execution.close` terminates every slave and ends every
+observer, so results written so far stay on disk.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from .algorithm import FixedStepAlgorithm
+from .errors import SlaveError
+
+__all__ = ["Execution", "Observer", "Manipulator"]
+
+
+class Observer:
+    """Reads the execution; every hook is a no-op by default."""
+
+    def simulation_initialized(self, execution: "Execution") -> None: ...
+
+    def step_complete(self, execution: "Execution") -> None: ...
+
+    def simulation_ended(self, execution: "Execution", error: BaseException | None) -> None: ...
+
+
+class Manipulator:
+    """Writes to slaves between steps; every hook is a no-op by default."""
+
+    def simulation_initialized(self, execution: "Execution") -> None: ...
+
+    def step_commencing(self, execution: "Execution") -> None: ...
+
+    def done(self, execution: "Execution") -> bool:
+        """True to end the run (e.g. all episodes are over)."""
+        return False
+
+
+class Execution:
+    """Runs an algorithm from ``start_time`` with a fixed ``step_size`` (s)."""
+
+    def __init__(self, algorithm: FixedStepAlgorithm, step_size: float, start_time: float = 0.0,
+                 observers: Sequence[Observer] = (), manipulators: Sequence[Manipulator] = ()):
+        if not step_size > 0:
+            raise ValueError(f"step size must be > 0, got {step_size}")
+        self.algorithm = algorithm
+        self.step_size = float(step_size)
+        self.start_time = float(start_time)
+        self.observers = list(observers)
+        self.manipulators = list(manipulators)
+        self.n = 0
+        self._closed = False
+
+    @property
+    def time(self) -> float:
+        """Current simulation time (s)."""
+        return self.start_time + self.n * self.step_size
+
+    @property
+    def system(self):
+        return self.algorithm.system
+
+    def value(self, ref) -> Any:
+        return self.algorithm.value(ref)
+
+    def initialize(self) -> None:
+        self.algorithm.initialize(self.start_time)
+        for m in self.manipulators:
+            m.simulation_initialized(self)
+        for o in self.observers:
+            o.simulation_initialized(self)
+
+    def step(self) -> bool:
+        """One step; False (and no step taken) when a manipulator ended the run."""
+        for m in self.manipulators:
+            m.step_commencing(self)
+        if self.done():
+            return False
+        self.algorithm.do_step(self.time, self.step_size)
+        self.n += 1
+        for o in self.observers:
+            o.step_complete(self)
+        return True
+
+    def done(self) -> bool:
+        return any(m.done(self) for m in self.manipulators)
+
+    def run(self, steps: int) -> int:
+        """Initialize, step up to ``steps`` times (fewer if a manipulator ends the run), close.
+
+        Returns the number of steps taken.  Errors propagate after :meth:`close`.
+        """
+        error: BaseException | None = None
+        try:
+            self.initialize()
+            while self.n < steps and self.step():
+                pass
+        except BaseException as exc:
+            error = exc
+            raise
+        finally:
+            self.close(error)
+        return self.n
+
+    def close(self, error: BaseException | None = None) -> None:
+        """Terminate every slave and end every observer, once."""
+        if self._closed:
+            return
+        self._closed = True
+        problems = []
+        for name, slave in self.system.slaves.items():
+            try:
+                slave.terminate()
+            except Exception as exc:  # a broken slave must not hide the others
+                problems.append(f"{name}: {exc}")
+        for o in self.observers:
+            o.simulation_ended(self, error)
+        if problems and error is None:
+            raise SlaveError("terminate failed: " + "; ".join(problems))

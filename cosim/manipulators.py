@@ -1,0 +1,114 @@
+"""Manipulators: the only writers besides the algorithm.
+
+:class:`Episodes` runs the paper's protocol on one component: at the start of
+each episode it draws the component's reset parameters (start pose, beacon
+position, ...) from uniform ranges, resets it, and ends the episode when a
+signal falls below a radius (reached) or after ``max_steps`` steps.  Other
+components are not touched: what the learner knows persists across episodes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from .algorithm import blame
+from .execution import Execution, Manipulator
+from .variables import VarRef
+
+__all__ = ["Episodes", "EpisodeRecord", "ResetRange"]
+
+
+@dataclass(frozen=True)
+class ResetRange:
+    """Uniform range of one reset parameter; ``low == high`` for a fixed value."""
+
+    low: np.ndarray
+    high: np.ndarray
+    scalar: bool = False
+
+    def draw(self, rng: np.random.Generator):
+        v = rng.uniform(self.low, self.high)
+        return float(v) if self.scalar else v
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """One finished episode."""
+
+    episode: int
+    start_step: int
+    steps: int
+    reached: bool
+    start_value: float
+    end_value: float
+    start: dict
+
+
+class Episodes(Manipulator):
+    """Episode resets of ``component`` (see the module docstring).
+
+    Parameters
+    ----------
+    component : str
+        The component to reset (its ``set`` + ``reset(t)`` are called).
+    ranges : mapping of str to ResetRange
+        Parameter variables of ``component`` and how to draw them.
+    reach : VarRef, optional
+        The signal whose value below ``radius`` ends an episode as reached.
+    radius : float
+    max_steps : int
+        Steps after which an episode ends unreached.
+    count : int, optional
+        Number of episodes after which the run ends.
+    seed : int
+        Seed of the generator that draws the reset values.
+    """
+
+    def __init__(self, component: str, ranges: Mapping[str, ResetRange], reach: VarRef | None,
+                 radius: float, max_steps: int, count: int | None, seed: int):
+        self.component = component
+        self.ranges = dict(ranges)
+        self.reach = reach
+        self.radius = float(radius)
+        self.max_steps = int(max_steps)
+        self.count = count
+        self.rng = np.random.default_rng(seed)
+        self.finished: list[EpisodeRecord] = []
+        self._episode = 0
+        self._start_step = 0
+        self._start_value = float("nan")
+        self._start: dict = {}
+
+    def simulation_initialized(self, execution: Execution) -> None:
+        self._begin(execution)
+
+    def step_commencing(self, execution: Execution) -> None:
+        steps = execution.n - self._start_step
+        value = self._value(execution)
+        reached = self.reach is not None and value < self.radius
+        if reached or steps >= self.max_steps:
+            self.finished.append(EpisodeRecord(self._episode, self._start_step, steps, bool(reached),
+                                               self._start_value, value, self._start))
+            self._episode += 1
+            if not self.done(execution):
+                self._begin(execution)
+
+    def done(self, execution: Execution) -> bool:
+        return self.count is not None and len(self.finished) >= self.count
+
+    def _value(self, execution: Execution) -> float:
+        return float(execution.value(self.reach)) if self.reach is not None else float("nan")
+
+    def _begin(self, execution: Execution) -> None:
+        slave = execution.system.slaves[self.component]
+        self._start = {name: r.draw(self.rng) for name, r in self.ranges.items()}
+        with blame(self.component, "reset"):
+            if self._start:
+                slave.set(self._start)
+            slave.reset(execution.time)
+        execution.algorithm.exchange(execution.time)
+        self._start_step = execution.n
+        self._start_value = self._value(execution)

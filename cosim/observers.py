@@ -1,0 +1,97 @@
+"""Observers: they only read the execution.
+
+* :class:`Recorder` streams recorded variables to ``signals.csv`` (first
+  column ``time``, then each element under its exact name, e.g.
+  ``robot.position[0]``), flushing as it goes so that an error loses nothing.
+* :class:`Progress` draws a progress bar (tqdm) on stderr.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from .execution import Execution, Observer
+from .variables import VarRef, element_names
+
+__all__ = ["Recorder", "Progress", "record_columns"]
+
+
+def record_columns(execution_or_system, refs: Sequence[VarRef]) -> list[str]:
+    """Column names for ``refs``: vectors expand to one column per element."""
+    system = getattr(execution_or_system, "system", execution_or_system)
+    cols = []
+    for r in refs:
+        var, r = system.resolve(r)
+        if r.index is not None:
+            cols.append(str(r))
+        else:
+            cols.extend(f"{r.component}.{n}" for n in element_names(var.name, var.shape))
+    return cols
+
+
+class Recorder(Observer):
+    """Writes ``time`` and the values of ``refs`` after setup and after every ``interval``-th step."""
+
+    def __init__(self, path: str | Path, refs: Sequence[VarRef], interval: int = 1, flush_every: int = 200):
+        self.path = Path(path)
+        self.refs = list(refs)
+        self.interval = int(interval)
+        self.flush_every = int(flush_every)
+        self.rows = 0
+        self._file = None
+        self._writer = None
+
+    def simulation_initialized(self, execution: Execution) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "w", newline="", encoding="utf-8")
+        self._writer = csv.writer(self._file)
+        self._writer.writerow(["time", *record_columns(execution, self.refs)])
+        self._write(execution)
+
+    def step_complete(self, execution: Execution) -> None:
+        if execution.n % self.interval == 0:
+            self._write(execution)
+
+    def _write(self, execution: Execution) -> None:
+        row = [repr(execution.time)]
+        for r in self.refs:
+            v = execution.value(r)
+            if isinstance(v, np.ndarray):
+                row.extend(repr(float(x)) for x in v.ravel())
+            else:
+                row.append(repr(float(v)) if not isinstance(v, str) else v)
+        self._writer.writerow(row)
+        self.rows += 1
+        if self.rows % self.flush_every == 0:
+            self._file.flush()
+
+    def simulation_ended(self, execution: Execution, error: BaseException | None) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+
+class Progress(Observer):
+    """A tqdm progress bar over ``total`` steps (disabled when ``enabled`` is False)."""
+
+    def __init__(self, total: int, description: str = "", enabled: bool = True):
+        self.total = total
+        self.description = description
+        self.enabled = enabled
+        self._bar = None
+
+    def simulation_initialized(self, execution: Execution) -> None:
+        self._bar = tqdm(total=self.total, desc=self.description, unit="step",
+                         disable=not self.enabled, dynamic_ncols=True, mininterval=0.2)
+
+    def step_complete(self, execution: Execution) -> None:
+        self._bar.update(1)
+
+    def simulation_ended(self, execution: Execution, error: BaseException | None) -> None:
+        if self._bar is not None:
+            self._bar.close()

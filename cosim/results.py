@@ -1,0 +1,76 @@
+"""What a run leaves on disk besides the signals: ``summary.json`` and ``episodes.csv``."""
+
+from __future__ import annotations
+
+import csv
+import json
+import platform
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+from .execution import Execution, Observer
+from .manipulators import Episodes
+
+__all__ = ["package_versions", "write_summary", "EpisodeLog"]
+
+_PACKAGES = ("astrobaby", "exudyn", "fmpy", "numpy", "scipy", "control", "pydantic", "pyyaml")
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python and of the packages a run depends on."""
+    out = {"python": platform.python_version()}
+    for name in _PACKAGES:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def write_summary(path: Path, summary: dict[str, Any]) -> None:
+    """Write ``summary.json`` atomically (a crash never leaves half a file)."""
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(summary, indent=2, default=str) + "\n", encoding="utf-8")
+    tmp.replace(path)
+
+
+class EpisodeLog(Observer):
+    """Appends each finished episode of an :class:`Episodes` manipulator to ``episodes.csv``.
+
+    Columns: ``episode, start_step, steps, reached, start_distance, end_distance,
+    distance_per_step`` -- ``start_distance`` is the reach signal at the start
+    (the distance to the beacon in the paper's protocol) and
+    ``distance_per_step`` the paper's learning-curve value, start distance / steps.
+    """
+
+    COLUMNS = ("episode", "start_step", "steps", "reached", "start_distance", "end_distance",
+               "distance_per_step")
+
+    def __init__(self, path: Path, episodes: Episodes):
+        self.path = Path(path)
+        self.episodes = episodes
+        self._written = 0
+        self._file = None
+
+    def simulation_initialized(self, execution: Execution) -> None:
+        self._file = open(self.path, "w", newline="", encoding="utf-8")
+        self._writer = csv.writer(self._file)
+        self._writer.writerow(self.COLUMNS)
+
+    def step_complete(self, execution: Execution) -> None:
+        finished = self.episodes.finished
+        if len(finished) == self._written:
+            return
+        for e in finished[self._written:]:
+            dps = e.start_value / e.steps if e.steps else float("nan")
+            self._writer.writerow([e.episode, e.start_step, e.steps, int(e.reached),
+                                   repr(e.start_value), repr(e.end_value), repr(dps)])
+        self._written = len(finished)
+        self._file.flush()
+
+    def simulation_ended(self, execution: Execution, error: BaseException | None) -> None:
+        if self._file is not None:
+            self.step_complete(execution)
+            self._file.close()
+            self._file = None

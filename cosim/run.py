@@ -1,0 +1,64 @@
+"""Run a scenario into a results folder: ``signals.csv``, ``episodes.csv``, ``summary.json``."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from .execution import Execution
+from .observers import Progress, Recorder
+from .results import EpisodeLog, package_versions, write_summary
+from .scenario import Scenario
+
+__all__ = ["run_scenario"]
+
+
+def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: int | None = None,
+                 progress: bool = True) -> dict[str, Any]:
+    """Build, run and record ``scenario`` into ``out``; returns the summary.
+
+    The summary is written whatever happens; on an error it says so
+    (``status: error``) and the error propagates.
+    """
+    spec = scenario.spec
+    seed = spec.seed if seed is None else seed
+    built = scenario.build(seed=seed, steps=steps)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    observers = [Recorder(out / "signals.csv", built.record, spec.record_interval),
+                 Progress(built.steps, spec.name, enabled=progress)]
+    manipulators = []
+    if built.episodes is not None:
+        manipulators.append(built.episodes)
+        observers.append(EpisodeLog(out / "episodes.csv", built.episodes))
+    execution = Execution(built.algorithm, spec.step, spec.start_time, observers, manipulators)
+    summary: dict[str, Any] = {
+        "scenario": spec.name,
+        "scenario_file": str(scenario.path) if scenario.path else None,
+        "seed": seed,
+        "step_size": spec.step,
+        "algorithm": spec.algorithm,
+        "order": built.algorithm.order,
+        "status": "running",
+    }
+    t0 = time.perf_counter()
+    try:
+        execution.run(built.steps)
+        summary["status"] = "ok"
+    except BaseException as exc:
+        summary["status"] = "error"
+        summary["error"] = f"{type(exc).__name__}: {exc}"
+        raise
+    finally:
+        summary.update({
+            "steps": execution.n,
+            "end_time": execution.time,
+            "wall_time_s": time.perf_counter() - t0,
+            "episodes": len(built.episodes.finished) if built.episodes else None,
+            "files": sorted(p.name for p in out.iterdir() if p.is_file()) + ["summary.json"],
+            "versions": package_versions(),
+        })
+        summary["files"] = sorted(set(summary["files"]))
+        write_summary(out / "summary.json", summary)
+    return summary

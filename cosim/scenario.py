@@ -1,0 +1,253 @@
+"""Scenarios: a YAML file describing one co-simulation, validated completely
+before anything runs.
+
+::
+
+    name: open_loop_slew
+    seed: 1
+    step: 0.01                       # communication step size, s
+    stop: {time: 2.0}                # or {steps: 200}
+    algorithm: gauss-seidel          # or jacobi
+    order: [sched, robot]            # optional Gauss-Seidel order
+    components:
+      robot: {type: exudyn-robot, parameters: {mass: 10}}
+      sched: {type: schedule, parameters: {time: [0], signals: {u: [[0, 0, 0, 1]]}}}
+    connections:
+      - robot.thrust <- sched.u      # or element-wise: robot.thrust[0] <- sched.u[1]
+    record: [robot.rotation, robot.position[0]]   # default: every output
+    episodes:                        # optional: the paper's protocol
+      component: robot
+      reset: {start_position: {low: [-5, -5, -5], high: [5, 5, 5]}}
+      reach: {signal: robot.distance, radius: 0.5}
+      max_steps: 2000
+
+Every error names the file, the line and the field:
+``scenarios/x.yaml:7: components.robot.parameters.mass: Input should be greater than 0, got -3``.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pydantic
+
+from . import registry
+from .algorithm import FixedStepAlgorithm
+from .errors import ConnectionError_, ParameterError, ScenarioError
+from .manipulators import Episodes, ResetRange
+from .params import Params, first_error
+from .system import System
+from .variables import VarRef, parse_connection, parse_ref
+from .yamlsrc import Lines, format_path, load, loads, where
+
+__all__ = ["ScenarioSpec", "Scenario", "load_scenario", "component_seed"]
+
+Vector = float | list[float]
+
+
+class StopSpec(Params):
+    time: pydantic.PositiveFloat | None = None
+    steps: pydantic.PositiveInt | None = None
+
+    @pydantic.model_validator(mode="after")
+    def _one(self) -> "StopSpec":
+        if (self.time is None) == (self.steps is None):
+            raise ValueError("give exactly one of 'time' (s) or 'steps'")
+        return self
+
+
+class ComponentSpec(Params):
+    type: str
+    parameters: dict[str, Any] = {}
+
+
+class RangeSpec(Params):
+    low: Vector
+    high: Vector
+
+
+class ReachSpec(Params):
+    signal: str
+    radius: pydantic.PositiveFloat
+
+
+class EpisodesSpec(Params):
+    component: str
+    reset: dict[str, RangeSpec | Vector] = {}
+    reach: ReachSpec | None = None
+    max_steps: pydantic.PositiveInt
+    count: pydantic.PositiveInt | None = None
+
+
+class ScenarioSpec(Params):
+    """The validated content of a scenario file."""
+
+    name: str = pydantic.Field(pattern=r"^[\w.\-]+$")
+    description: str = ""
+    seed: int = 0
+    step: pydantic.PositiveFloat
+    start_time: float = 0.0
+    stop: StopSpec
+    algorithm: Literal["gauss-seidel", "jacobi"] = "gauss-seidel"
+    order: list[str] | None = None
+    components: dict[str, ComponentSpec] = pydantic.Field(min_length=1)
+    connections: list[str] = []
+    record: list[str] | None = None
+    record_interval: pydantic.PositiveInt = 1
+    episodes: EpisodesSpec | None = None
+
+
+def component_seed(seed: int, name: str) -> int:
+    """The seed of component ``name`` derived from the scenario ``seed``."""
+    return int(np.random.SeedSequence([seed & 0xFFFFFFFF, zlib.crc32(name.encode())]).generate_state(1)[0])
+
+
+@dataclass
+class Built:
+    """What a scenario builds: the system, its algorithm, what to record, the manipulators."""
+
+    system: System
+    algorithm: FixedStepAlgorithm
+    record: list[VarRef]
+    episodes: Episodes | None
+    steps: int
+
+
+class Scenario:
+    """A validated scenario file; :meth:`build` makes a runnable system from it."""
+
+    def __init__(self, spec: ScenarioSpec, lines: Lines, path: Path | None):
+        self.spec = spec
+        self.lines = lines
+        self.path = path
+
+    def error(self, path: tuple, message: str) -> ScenarioError:
+        return ScenarioError(where(self.lines, path, message))
+
+    def steps(self, override: int | None = None) -> int:
+        if override is not None:
+            if override <= 0:
+                raise ScenarioError(f"--steps must be > 0, got {override}")
+            return override
+        stop = self.spec.stop
+        if stop.steps is not None:
+            return stop.steps
+        n = round(stop.time / self.spec.step)
+        if abs(n * self.spec.step - stop.time) > 1e-9 * max(1.0, stop.time):
+            raise self.error(("stop", "time"), f"{stop.time} s is not a whole number of steps of {self.spec.step} s")
+        return n
+
+    def build(self, seed: int | None = None, steps: int | None = None) -> Built:
+        """Construct every component and connection (no slave is set up yet)."""
+        spec = self.spec
+        seed = spec.seed if seed is None else seed
+        system = System()
+        for name, comp in spec.components.items():
+            system.add_slave(self._make(name, comp, seed))
+        for i, text in enumerate(spec.connections):
+            try:
+                system.connect(*parse_connection(text))
+            except (ValueError, ConnectionError_) as exc:
+                raise self.error(("connections", i), str(exc)) from None
+        record = self._record(system)
+        order = self._order(system)
+        episodes = self._episodes(system, seed)
+        read = record + ([episodes.reach] if episodes and episodes.reach else [])
+        algorithm = FixedStepAlgorithm(system, spec.algorithm, order, read)
+        return Built(system, algorithm, record, episodes, self.steps(steps))
+
+    def _make(self, name: str, comp: ComponentSpec, seed: int):
+        where_ = ("components", name)
+        try:
+            make = registry.factory(comp.type)
+        except ScenarioError as exc:
+            raise self.error(where_ + ("type",), str(exc)) from None
+        params = dict(comp.parameters)
+        if registry.is_seeded(comp.type) and "seed" not in params:
+            params["seed"] = component_seed(seed, name)
+        try:
+            slave = make(name, params)
+        except ParameterError as exc:
+            raise self.error(where_ + ("parameters",) + exc.path, exc.message) from None
+        return slave
+
+    def _ref(self, system: System, text: str, path: tuple) -> VarRef:
+        try:
+            return system.resolve(parse_ref(text))[1]
+        except (ValueError, KeyError) as exc:
+            raise self.error(path, exc.args[0]) from None
+
+    def _record(self, system: System) -> list[VarRef]:
+        if self.spec.record is None:
+            return [VarRef(n, v.name) for n, s in system.slaves.items()
+                    for v in s.variables() if v.causality == "output" and v.type != "string"]
+        return [self._ref(system, text, ("record", i)) for i, text in enumerate(self.spec.record)]
+
+    def _order(self, system: System) -> list[str] | None:
+        order = self.spec.order
+        if order is None:
+            return None
+        if sorted(order) != sorted(system.slaves):
+            raise self.error(("order",), f"must list every component once: {sorted(system.slaves)}")
+        return order
+
+    def _episodes(self, system: System, seed: int) -> Episodes | None:
+        ep = self.spec.episodes
+        if ep is None:
+            return None
+        base = ("episodes",)
+        if ep.component not in system.slaves:
+            raise self.error(base + ("component",), f"no component called {ep.component!r}")
+        ranges = {}
+        for key, value in ep.reset.items():
+            path = base + ("reset", key)
+            ranges[key] = self._range(system, ep.component, key, value, path)
+        reach = self._ref(system, ep.reach.signal, base + ("reach", "signal")) if ep.reach else None
+        if reach is not None and (system.variable(reach).shape and reach.index is None):
+            raise self.error(base + ("reach", "signal"), f"{reach} is a vector; name one element")
+        radius = ep.reach.radius if ep.reach else 0.0
+        return Episodes(ep.component, ranges, reach, radius, ep.max_steps, ep.count,
+                        component_seed(seed, "episodes"))
+
+    def _range(self, system: System, comp: str, key: str, value, path: tuple) -> ResetRange:
+        try:
+            var = system.variable(VarRef(comp, key))
+        except KeyError as exc:
+            raise self.error(path, exc.args[0]) from None
+        if var.causality not in ("parameter", "input"):
+            raise self.error(path, f"{comp}.{key} is an {var.causality}; only parameters can be reset")
+        low, high = (value.low, value.high) if isinstance(value, RangeSpec) else (value, value)
+        low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
+        for arr in (low, high):
+            if arr.shape != var.shape:
+                raise self.error(path, f"shape {arr.shape} does not match {comp}.{key} of shape {var.shape}")
+        if np.any(high < low):
+            raise self.error(path, "high must be >= low")
+        return ResetRange(low, high, scalar=not var.shape)
+
+
+def _parse(data: Any, lines: Lines, path: Path | None) -> Scenario:
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{lines.where(())}: a scenario is a mapping of fields (name, step, components, ...)")
+    try:
+        spec = ScenarioSpec.model_validate(data)
+    except pydantic.ValidationError as exc:
+        msg, loc = first_error(exc, ScenarioSpec)
+        raise ScenarioError(where(lines, loc, msg)) from None
+    return Scenario(spec, lines, path)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate the fields of a scenario file (components are built by ``build``)."""
+    data, lines = load(path)
+    return _parse(data, lines, Path(path))
+
+
+def scenario_from_text(text: str, source: str = "<string>") -> Scenario:
+    """As :func:`load_scenario`, from a string (tests, generated scenarios)."""
+    data, lines = loads(text, source)
+    return _parse(data, lines, None)
