@@ -1,0 +1,77 @@
+"""Small Python slaves for testing the master (registered as ``test-*`` types)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.params import Params, validate
+from cosim.registry import register
+from cosim.slave import Slave, StepStatus, Variable
+
+
+class IntegratorParams(Params):
+    size: int = 1
+    x0: float = 0.0
+    nan_at: float | None = None
+
+
+class Integrator(Slave):
+    """x(t + dt) = x(t) + u dt, exactly (forward Euler on a held input)."""
+
+    def __init__(self, name, p: IntegratorParams):
+        self.name, self.p = name, p
+        shape = (p.size,) if p.size > 1 else ()
+        self._vars = [Variable("u", "input", shape), Variable("x", "output", shape),
+                      Variable("x0", "parameter", ())]
+        self._x0 = p.x0
+
+    def variables(self):
+        return self._vars
+
+    def setup(self, start_time):
+        self.u = np.zeros(self.p.size)
+        self.x = np.full(self.p.size, self._x0)
+        self.t = start_time
+
+    def set(self, values):
+        for k, v in values.items():
+            if k == "u":
+                self.u[:] = v
+            elif k == "x0":
+                self._x0 = float(v)
+            else:
+                raise KeyError(k)
+
+    def step(self, t, dt):
+        self.x = self.x + self.u * dt
+        self.t = t + dt
+        if self.p.nan_at is not None and self.t >= self.p.nan_at - 1e-12:
+            self.x[:] = np.nan
+        return StepStatus.OK
+
+    def get(self, names):
+        vals = {"u": self.u, "x": self.x, "x0": self._x0}
+        out = []
+        for n in names:
+            v = vals[n]
+            out.append(v.copy() if isinstance(v, np.ndarray) and self.p.size > 1 else
+                       (float(v[0]) if isinstance(v, np.ndarray) else v))
+        return out
+
+    @property
+    def can_get_state(self):
+        return True
+
+    def get_state(self):
+        return (self.x.copy(), self.u.copy(), self.t)
+
+    def set_state(self, s):
+        self.x, self.u, self.t = s[0].copy(), s[1].copy(), s[2]
+
+    def reset(self, start_time):
+        self.setup(start_time)
+
+
+@register("test-integrator")
+def integrator(name, parameters):
+    return Integrator(name, validate(IntegratorParams, parameters))

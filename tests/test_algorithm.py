@@ -1,0 +1,105 @@
+import numpy as np
+import pytest
+
+from cosim.algorithm import FixedStepAlgorithm, topological_order
+from cosim.errors import ConnectionError_, SlaveError
+from cosim.execution import Execution
+from cosim.schedule import schedule
+from cosim.system import System
+from cosim.variables import parse_connection, parse_ref
+from slaves import integrator
+
+DT = 0.1
+
+
+def chain(kind, order=None):
+    s = System()
+    s.add_slave(schedule("src", {"time": [0], "signals": {"one": [1.0]}}))
+    s.add_slave(integrator("i1", {}))
+    s.add_slave(integrator("i2", {}))
+    s.connect(*parse_connection("i2.u <- i1.x"))
+    s.connect(*parse_connection("i1.u <- src.one"))
+    return FixedStepAlgorithm(s, kind, order, read=[parse_ref("i2.x")])
+
+
+def run(alg, n):
+    ex = Execution(alg, DT)
+    ex.run(n)
+    return alg.value(parse_ref("i1.x")), alg.value(parse_ref("i2.x"))
+
+
+def test_topological_order_puts_sources_first_and_breaks_cycles_by_declaration():
+    assert topological_order(["c", "b", "a"], {("a", "b"), ("b", "c")}) == ["a", "b", "c"]
+    assert topological_order(["x", "y"], {("x", "y"), ("y", "x")}) == ["x", "y"]
+
+
+def test_gauss_seidel_passes_end_of_step_values_down_the_order():
+    alg = chain("gauss-seidel")
+    assert alg.order == ["src", "i1", "i2"]
+    n = 10
+    x1, x2 = run(alg, n)
+    assert x1 == pytest.approx(n * DT)
+    # i2 integrates x1 at the end of each step: sum_{k=1..n} k dt * dt
+    assert x2 == pytest.approx(DT * DT * n * (n + 1) / 2)
+
+
+def test_jacobi_passes_start_of_step_values():
+    n = 10
+    x1, x2 = run(chain("jacobi"), n)
+    # i1 sees src at the start of step 0 already (initial exchange), so x1 is the same
+    assert x1 == pytest.approx(n * DT)
+    assert x2 == pytest.approx(DT * DT * n * (n - 1) / 2)
+
+
+def test_reverse_gauss_seidel_order_behaves_like_jacobi_for_a_chain():
+    n = 10
+    _, x2 = run(chain("gauss-seidel", ["i2", "i1", "src"]), n)
+    assert x2 == pytest.approx(DT * DT * n * (n - 1) / 2)
+
+
+def test_element_connections_fill_vectors():
+    s = System()
+    s.add_slave(schedule("src", {"time": [0], "signals": {"a": [[1.0, 2.0, 3.0]], "b": [5.0]}}))
+    s.add_slave(integrator("v", {"size": 3}))
+    s.connect(*parse_connection("v.u[2] <- src.a[0]"))
+    s.connect(*parse_connection("v.u[0] <- src.b"))
+    alg = FixedStepAlgorithm(s, read=[parse_ref("v.x")])
+    Execution(alg, 1.0).run(2)
+    np.testing.assert_array_equal(alg.value(parse_ref("v.x")), [10.0, 0.0, 2.0])
+
+
+@pytest.mark.parametrize("text, match", [
+    ("v.u <- src.a", r"shapes \(3,\) and \(\) differ"),
+    ("v.x <- src.a", "is an output, not an input"),
+    ("v.u[5] <- src.a", "out of range"),
+    ("v.w <- src.a", "has no variable 'w'"),
+    ("q.u <- src.a", "no component called 'q'"),
+])
+def test_bad_connections_name_both_variables(text, match):
+    s = System()
+    s.add_slave(schedule("src", {"time": [0], "signals": {"a": [1.0]}}))
+    s.add_slave(integrator("v", {"size": 3}))
+    with pytest.raises(ConnectionError_, match=match) as info:
+        s.connect(*parse_connection(text))
+    assert text.split(" <- ")[1] in str(info.value)
+
+
+def test_a_destination_is_connected_once():
+    s = System()
+    s.add_slave(schedule("src", {"time": [0], "signals": {"a": [[1.0, 2.0, 3.0]]}}))
+    s.add_slave(integrator("v", {"size": 3}))
+    s.connect(*parse_connection("v.u[1] <- src.a[0]"))
+    with pytest.raises(ConnectionError_, match="connected already"):
+        s.connect(*parse_connection("v.u <- src.a"))
+    with pytest.raises(ConnectionError_, match="connected already"):
+        s.connect(*parse_connection("v.u[1] <- src.a[2]"))
+
+
+def test_nan_from_a_slave_is_an_error_naming_it_and_slaves_are_terminated():
+    s = System()
+    s.add_slave(integrator("bad", {"nan_at": 0.3}))
+    alg = FixedStepAlgorithm(s, read=[parse_ref("bad.x")])
+    ex = Execution(alg, DT)
+    with pytest.raises(SlaveError, match=r"bad\.x is not finite at t=0\.3"):
+        ex.run(10)
+    assert ex.n == 2

@@ -1,0 +1,175 @@
+"""Scenario validation: every bad input gives one line naming file, line and field."""
+
+import json
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from cosim.cli import main
+from cosim.errors import ScenarioError
+from cosim.scenario import component_seed, load_scenario
+
+GOOD = """\
+name: t
+seed: 3
+step: 0.1
+stop: {time: 1.0}
+components:
+  src:
+    type: schedule
+    parameters:
+      time: [0]
+      signals: {a: [[1.0, 2.0]], b: [1.0]}
+  integ:
+    type: test-integrator
+    parameters: {size: 2}
+connections:
+  - integ.u <- src.a
+record: [integ.x, src.b]
+"""
+
+
+def write(tmp_path, text, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(textwrap.dedent(text))
+    return p
+
+
+def test_a_good_scenario_builds(tmp_path):
+    built = load_scenario(write(tmp_path, GOOD)).build()
+    assert built.steps == 10
+    assert [str(r) for r in built.record] == ["integ.x", "src.b"]
+    assert built.algorithm.order == ["src", "integ"]
+
+
+# (replace this, with that) -> (line, field, message part)
+BAD = {
+    "unknown component type": (("type: test-integrator", "type: test-integrater"), 12,
+                               "components.integ.type", "unknown component type 'test-integrater'"),
+    "missing field": (("step: 0.1\n", ""), 1, "step", "missing required field"),
+    "misspelt field": (("stop: {time: 1.0}", "stpo: {time: 1.0}"), 4, "stpo", "did you mean 'stop'"),
+    "misspelt parameter": (("parameters: {size: 2}", "parameters: {sise: 2}"), 13,
+                           "components.integ.parameters.sise", "unknown field"),
+    "wrong type": (("parameters: {size: 2}", "parameters: {size: two}"), 13,
+                   "components.integ.parameters.size", "integer"),
+    "wrong type at top level": (("seed: 3", "seed: [3]"), 2, "seed", "integer"),
+    "missing variable": (("integ.u <- src.a", "integ.u <- src.c"), 15, "connections[0]",
+                         "src has no variable 'c'"),
+    "shape mismatch": (("integ.u <- src.a", "integ.u <- src.b"), 15, "connections[0]",
+                       r"shapes (2,) and () differ"),
+    "record of a missing variable": (("record: [integ.x, src.b]", "record: [integ.x, src.q]"), 16,
+                                     "record[1]", "src has no variable 'q'"),
+    "non-positive step": (("step: 0.1", "step: 0"), 3, "step", "greater than 0"),
+    "negative step": (("step: 0.1", "step: -0.1"), 3, "step", "greater than 0"),
+    "stop not a whole number of steps": (("stop: {time: 1.0}", "stop: {time: 1.05}"), 4, "stop.time",
+                                         "not a whole number of steps"),
+    "yaml syntax": (("  - integ.u <- src.a", "  - [integ.u <- src.a"), 16, "", "YAML syntax error"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_is_one_line_with_file_line_and_field_and_exit_code_2(tmp_path, capsys, case):
+    (old, new), line, field, message = BAD[case]
+    assert old in GOOD
+    path = write(tmp_path, GOOD.replace(old, new))
+    code = main(["validate", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"{path}:{line}: {field + ': ' if field else ''}" in err
+    assert message in err
+
+
+def test_the_scenario_file_itself_missing(tmp_path, capsys):
+    assert main(["validate", str(tmp_path / "nope.yaml")]) == 2
+    assert "nope.yaml: cannot read" in capsys.readouterr().err
+
+
+def test_debug_shows_the_traceback(tmp_path):
+    path = write(tmp_path, GOOD.replace("step: 0.1", "step: 0"))
+    with pytest.raises(ScenarioError):
+        main(["--debug", "validate", str(path)])
+
+
+def test_console_script_exit_code_and_no_traceback(tmp_path):
+    text = "name: t\nstep: 1\nstop: {steps: 1}\ncomponents:\n  a: {type: nothing}\n"
+    path = write(tmp_path, text)
+    proc = subprocess.run([sys.executable, "-m", "cosim.cli", "validate", str(path)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (f"astrobaby: error: {path}:5: components.a.type: unknown component type "
+                                   f"'nothing' (known: {proc.stderr.split('(known: ')[1].strip()}")
+    assert "Traceback" not in proc.stderr
+
+
+def test_seeds_are_derived_per_component_and_reproducible():
+    assert component_seed(1, "robot") == component_seed(1, "robot")
+    assert component_seed(1, "robot") != component_seed(2, "robot")
+    assert component_seed(1, "robot") != component_seed(1, "learner")
+
+
+def test_run_writes_signals_and_summary(tmp_path):
+    path = write(tmp_path, GOOD)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-progress"]) == 0
+    lines = (out / "signals.csv").read_text().splitlines()
+    assert lines[0] == "time,integ.x[0],integ.x[1],src.b"
+    assert len(lines) == 1 + 11
+    last = [float(x) for x in lines[-1].split(",")]
+    assert last[:3] == pytest.approx([1.0, 1.0, 2.0])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok" and summary["steps"] == 10 and summary["seed"] == 3
+    assert "exudyn" in summary["versions"] and summary["wall_time_s"] > 0
+
+
+def test_steps_and_seed_override(tmp_path):
+    path = write(tmp_path, GOOD)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-progress", "--steps", "3", "--seed", "9"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steps"] == 3 and summary["seed"] == 9
+    assert len((out / "signals.csv").read_text().splitlines()) == 1 + 4
+
+
+def test_a_nan_mid_run_exits_2_and_keeps_what_was_written(tmp_path, capsys):
+    text = GOOD.replace("parameters: {size: 2}", "parameters: {size: 2, nan_at: 0.5}")
+    path = write(tmp_path, text)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "integ.x is not finite at t=0.5" in err and err.count("\n") == 1
+    rows = (out / "signals.csv").read_text().splitlines()
+    assert len(rows) == 1 + 5          # t = 0 .. 0.4 kept
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "error" and summary["steps"] == 4
+
+
+EPISODES = GOOD + """\
+episodes:
+  component: integ
+  reset: {x0: {low: 0.0, high: 0.5}}
+  reach:
+    signal: integ.x[0]
+    radius: -100
+  max_steps: 3
+  count: 2
+"""
+
+
+def test_episodes_reset_the_component_and_end_the_run(tmp_path):
+    text = EPISODES.replace("radius: -100", "radius: 100")    # always reached: episodes of 0 steps
+    load_scenario(write(tmp_path, text))                      # radius > 0 is valid
+    path = write(tmp_path, EPISODES.replace("radius: -100", "radius: 1e-9"))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-progress"]) == 0
+    rows = (out / "episodes.csv").read_text().splitlines()
+    assert rows[0].startswith("episode,start_step,steps,reached,start_distance")
+    assert [r.split(",")[:4] for r in rows[1:]] == [["0", "0", "3", "0"], ["1", "3", "3", "0"]]
+    starts = [float(r.split(",")[4]) for r in rows[1:]]     # x[0] right after the reset = drawn x0
+    ends = [float(r.split(",")[5]) for r in rows[1:]]
+    assert all(0.0 <= s <= 0.5 for s in starts) and starts[0] != starts[1]
+    assert ends == pytest.approx([s + 3 * 0.1 for s in starts])
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steps"] == 6 and summary["episodes"] == 2
