@@ -15,6 +15,7 @@ __all__ = [
     "ConnectionError_",
     "SlaveError",
     "StepError",
+    "FmuError",
 ]
 
 
@@ -46,6 +47,10 @@ class ConnectionError_(AstrobabyError, ValueError):
 
 class SlaveError(AstrobabyError, RuntimeError):
     """A slave that failed (an exception in a call, a NaN in an output)."""
+
+
+class FmuError(SlaveError):
+    """An FMU that cannot be loaded, instantiated or run; names the FMU and the cause."""
 
 
 class StepError(SlaveError):

@@ -3,7 +3,8 @@
 ``cosim`` imports neither ``plant`` nor ``controller``: they register their
 component types here, and scenarios name them (``type: exudyn-robot``).
 Packages are found through the ``astrobaby.components`` entry-point group
-(``pyproject.toml`` lists ours: ``cosim.schedule``, ``plant``, ``controller``),
+(``pyproject.toml`` lists ours: ``cosim.schedule``, ``cosim.fmu``, ``plant``,
+``controller``),
 so a third-party package adds types the same way.
 
 A factory is ``factory(name, parameters) -> Slave``.  It validates the
@@ -22,7 +23,7 @@ from typing import Any
 from .errors import ScenarioError
 from .slave import Slave
 
-__all__ = ["register", "factory", "is_seeded", "component_types", "load_plugins"]
+__all__ = ["register", "factory", "is_seeded", "path_parameters", "component_types", "load_plugins"]
 
 Factory = Callable[[str, Mapping[str, Any]], Slave]
 
@@ -31,15 +32,21 @@ class _Registry:
     def __init__(self) -> None:
         self._factories: dict[str, Factory] = {}
         self._seeded: set[str] = set()
+        self._paths: dict[str, tuple[str, ...]] = {}
         self._loaded = False
 
-    def register(self, type_name: str, fn: Factory, seeded: bool) -> None:
+    def register(self, type_name: str, fn: Factory, seeded: bool, paths: tuple[str, ...]) -> None:
         known = self._factories.get(type_name)
         if known is not None and known is not fn:
             raise ValueError(f"component type {type_name!r} is registered twice")
         self._factories[type_name] = fn
         if seeded:
             self._seeded.add(type_name)
+        self._paths[type_name] = tuple(paths)
+
+    def paths(self, type_name: str) -> tuple[str, ...]:
+        self.load()
+        return self._paths.get(type_name, ())
 
     def seeded(self, type_name: str) -> bool:
         self.load()
@@ -68,15 +75,17 @@ class _Registry:
 _registry = _Registry()
 
 
-def register(type_name: str, *, seeded: bool = False) -> Callable[[Factory], Factory]:
+def register(type_name: str, *, seeded: bool = False, paths: tuple[str, ...] = ()) -> Callable[[Factory], Factory]:
     """Decorator: register ``factory`` as component type ``type_name``.
 
     ``seeded``: the type takes an integer ``seed`` parameter (random noise,
     random actions) that the scenario fills in when it is not given.
+    ``paths``: names of parameters that are file paths; a scenario resolves
+    them relative to its own folder.
     """
 
     def deco(fn: Factory) -> Factory:
-        _registry.register(type_name, fn, seeded)
+        _registry.register(type_name, fn, seeded, paths)
         return fn
 
     return deco
@@ -90,6 +99,11 @@ def factory(type_name: str) -> Factory:
 def is_seeded(type_name: str) -> bool:
     """Whether ``type_name`` takes a ``seed`` parameter."""
     return _registry.seeded(type_name)
+
+
+def path_parameters(type_name: str) -> tuple[str, ...]:
+    """Names of the parameters of ``type_name`` that are file paths."""
+    return _registry.paths(type_name)
 
 
 def component_types() -> list[str]:

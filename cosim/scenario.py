@@ -37,7 +37,7 @@ import pydantic
 
 from . import registry
 from .algorithm import FixedStepAlgorithm
-from .errors import ConnectionError_, ParameterError, ScenarioError
+from .errors import AstrobabyError, ConnectionError_, ParameterError, ScenarioError
 from .manipulators import Episodes, ResetRange
 from .params import Params, first_error
 from .system import System
@@ -169,10 +169,16 @@ class Scenario:
         params = dict(comp.parameters)
         if registry.is_seeded(comp.type) and "seed" not in params:
             params["seed"] = component_seed(seed, name)
+        base = self.path.parent if self.path is not None else Path.cwd()
+        for key in registry.path_parameters(comp.type):
+            if isinstance(params.get(key), str):
+                params[key] = str(base / params[key])
         try:
             slave = make(name, params)
         except ParameterError as exc:
             raise self.error(where_ + ("parameters",) + exc.path, exc.message) from None
+        except AstrobabyError as exc:
+            raise self.error(where_, str(exc)) from None
         return slave
 
     def _ref(self, system: System, text: str, path: tuple) -> VarRef:

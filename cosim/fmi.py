@@ -1,0 +1,208 @@
+"""The FMI boundary: open an FMU with fmpy, read its model description, and
+move values through prepared value-reference and value buffers.
+
+This is the only module that talks to fmpy's raw classes (``FMU2Slave``,
+``FMU3Slave``).  Every problem with an FMU file becomes one
+:class:`~cosim.errors.FmuError` line naming the FMU and the cause; fmpy's
+exceptions are chained with ``from``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import shutil
+import tempfile
+import zipfile
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from fmpy import platform, platform_tuple, sharedLibraryExtension
+from fmpy.model_description import ModelDescription, ModelVariable, read_model_description
+
+from .errors import FmuError
+
+__all__ = ["open_fmu", "OpenedFmu", "Accessor", "ValuePlan", "accessors", "kind_of"]
+
+
+@dataclass
+class OpenedFmu:
+    """An FMU file, checked and extracted."""
+
+    path: Path
+    md: ModelDescription
+    unzipdir: Path
+    version: int            # 2 or 3
+    kind: str               # "cs" or "me"
+
+    def cleanup(self) -> None:
+        shutil.rmtree(self.unzipdir, ignore_errors=True)
+
+
+def open_fmu(path: str | Path, kind: str | None = None) -> OpenedFmu:
+    """Check and extract an FMU; :class:`FmuError` naming the cause.
+
+    ``kind``: ``"cs"`` (co-simulation), ``"me"`` (model exchange) or None for
+    co-simulation when the FMU has it, else model exchange.
+    """
+    path = Path(path)
+    where = f"FMU {path}"
+    if not path.is_file():
+        raise FmuError(f"{where}: no such file")
+    if not zipfile.is_zipfile(path):
+        raise FmuError(f"{where}: not an FMU (not a zip file)")
+    with zipfile.ZipFile(path) as z:
+        names = set(z.namelist())
+    if "modelDescription.xml" not in names:
+        raise FmuError(f"{where}: not an FMU (no modelDescription.xml in the zip)")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:
+        raise FmuError(f"{where}: invalid modelDescription.xml: {exc}") from exc
+    version = md.fmiMajorVersion if md.fmiVersion else 0
+    if version not in (2, 3):
+        raise FmuError(f"{where}: FMI version {md.fmiVersion} is not supported (2.0 and 3.0 are)")
+    kind = kind or ("cs" if md.coSimulation else "me" if md.modelExchange else None)
+    iface = {"cs": md.coSimulation, "me": md.modelExchange}.get(kind)
+    if iface is None:
+        have = [k for k, v in (("co-simulation", md.coSimulation), ("model exchange", md.modelExchange),
+                               ("scheduled execution", md.scheduledExecution)) if v]
+        raise FmuError(f"{where}: unsupported FMU kind: it offers {', '.join(have) or 'no interface'}, "
+                       "this master runs co-simulation and model exchange")
+    plat = platform if version == 2 else platform_tuple
+    lib = f"binaries/{plat}/{iface.modelIdentifier}{sharedLibraryExtension}"
+    if lib not in names:
+        found = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
+        raise FmuError(f"{where}: no binary for this platform ({lib} missing; "
+                       f"it has: {', '.join(found) or 'no binaries'})")
+    unzipdir = Path(tempfile.mkdtemp(prefix="astrobaby-fmu-"))
+    with zipfile.ZipFile(path) as z:
+        z.extractall(unzipdir)
+    return OpenedFmu(path, md, unzipdir, version, kind)
+
+
+def kind_of(var: ModelVariable) -> str:
+    """Our causality of an FMI variable."""
+    c = var.causality
+    if c in ("parameter", "calculatedParameter", "structuralParameter"):
+        return "parameter"
+    if c in ("input", "output"):
+        return c
+    return "local"
+
+
+_REAL = {"Real", "Float64", "Float32"}
+_INT = {"Integer", "Enumeration", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64"}
+
+
+def value_type(var: ModelVariable) -> str | None:
+    """``real``/``integer``/``boolean``/``string``, or None for types we do not exchange."""
+    t = var.type
+    if t in _REAL:
+        return "real"
+    if t in _INT:
+        return "integer"
+    if t == "Boolean":
+        return "boolean"
+    if t == "String":
+        return "string"
+    return None  # Binary, Clock
+
+
+@dataclass(frozen=True)
+class Accessor:
+    """Raw get/set functions of one FMI type and its C value type."""
+
+    get: object
+    set: object
+    ctype: type
+    version: int
+
+    def call(self, fn, component, vrs, n_vr, values, n_values):
+        if self.version == 2:
+            return fn(component, vrs, n_vr, values)
+        return fn(component, vrs, n_vr, values, n_values)
+
+
+def accessors(fmu, version: int) -> dict[str, Accessor]:
+    """Accessors by FMI type name for an fmpy ``FMU2Slave``/``FMU3Slave``/``FMU2Model``."""
+    c = ctypes
+    if version == 2:
+        table = {"Real": ("Real", c.c_double), "Integer": ("Integer", c.c_int),
+                 "Enumeration": ("Integer", c.c_int), "Boolean": ("Boolean", c.c_int),
+                 "String": ("String", c.c_char_p)}
+        return {k: Accessor(getattr(fmu, f"fmi2Get{n}"), getattr(fmu, f"fmi2Set{n}"), t, 2)
+                for k, (n, t) in table.items()}
+    table = {"Float64": c.c_double, "Float32": c.c_float, "Int8": c.c_int8, "UInt8": c.c_uint8,
+             "Int16": c.c_int16, "UInt16": c.c_uint16, "Int32": c.c_int32, "UInt32": c.c_uint32,
+             "Int64": c.c_int64, "UInt64": c.c_uint64, "Boolean": c.c_bool, "String": c.c_char_p}
+    out = {k: Accessor(getattr(fmu, f"fmi3Get{k}"), getattr(fmu, f"fmi3Set{k}"), t, 3) for k, t in table.items()}
+    out["Enumeration"] = out["Int64"]
+    return out
+
+
+class _Group:
+    """Variables of one FMI type read or written in one call."""
+
+    def __init__(self, acc: Accessor, vrs: list[int], n_values: int):
+        self.acc = acc
+        self.vrs = (ctypes.c_uint * len(vrs))(*vrs)
+        self.n_vr = len(vrs)
+        self.n_values = n_values
+        self.buf = (acc.ctype * n_values)()
+        self.view = None if acc.ctype is ctypes.c_char_p else np.ctypeslib.as_array(self.buf)
+        self.items: list[tuple[int, int, int, bool]] = []   # (position, offset, count, is_vector)
+
+
+class ValuePlan:
+    """Prepared calls that get or set a fixed list of variables (built once, run every step).
+
+    ``variables`` are fmpy model variables; ``sizes`` their element counts
+    (FMI 3 arrays are flattened row-major).
+    """
+
+    def __init__(self, fmu, accs: dict[str, Accessor], variables: Sequence[ModelVariable],
+                 sizes: Sequence[int], vector: Sequence[bool]):
+        by_type: dict[str, list[tuple[int, ModelVariable, int, bool]]] = {}
+        for pos, (v, n, vec) in enumerate(zip(variables, sizes, vector)):
+            by_type.setdefault(v.type, []).append((pos, v, n, vec))
+        self.component = lambda: fmu.component
+        self.groups: list[_Group] = []
+        self.n = len(variables)
+        for t, members in by_type.items():
+            g = _Group(accs[t], [m[1].valueReference for m in members], sum(m[2] for m in members))
+            off = 0
+            for pos, _, n, vec in members:
+                g.items.append((pos, off, n, vec))
+                off += n
+            self.groups.append(g)
+
+    def get(self) -> list:
+        out = [None] * self.n
+        comp = self.component()
+        for g in self.groups:
+            g.acc.call(g.acc.get, comp, g.vrs, g.n_vr, g.buf, g.n_values)
+            if g.view is None:
+                for pos, off, n, vec in g.items:
+                    vals = [b.decode("utf-8") if b is not None else "" for b in g.buf[off:off + n]]
+                    out[pos] = vals if vec else vals[0]
+                continue
+            for pos, off, n, vec in g.items:
+                out[pos] = g.view[off:off + n].copy() if vec else g.view[off].item()
+        return out
+
+    def set(self, values: Sequence) -> None:
+        comp = self.component()
+        for g in self.groups:
+            for pos, off, n, vec in g.items:
+                v = values[pos]
+                if g.view is None:
+                    vals = v if vec else [v]
+                    for k, s in enumerate(vals):
+                        g.buf[off + k] = str(s).encode("utf-8")
+                elif vec:
+                    g.view[off:off + n] = v
+                else:
+                    g.view[off] = v
+            g.acc.call(g.acc.set, comp, g.vrs, g.n_vr, g.buf, g.n_values)

@@ -1,0 +1,355 @@
+"""The ``fmu`` component type: any FMI 2.0 / 3.0 co-simulation FMU as a Slave.
+
+Through fmpy's low-level classes (``FMU2Slave``, ``FMU3Slave``): the model
+description is read once; value references and value buffers are prepared
+once per list of variables (:class:`~cosim.fmi.ValuePlan`), not per step.
+FMI 3 arrays are vectors (flattened row-major); structural parameters are set
+in configuration mode.  ``fmi2Discard`` / ``fmi3Discard`` become
+:data:`StepStatus.DISCARD` (the master may roll back and retry with a smaller
+step); an FMU asking to terminate, or failing, is an :class:`FmuError`.  The
+FMU's log messages go to the Python logger ``astrobaby.fmu.<instance>``.
+
+Scenario form::
+
+    plant:
+      type: fmu
+      parameters:
+        fmu: ../fmus/build/Plant.fmu      # relative to the scenario file
+        start: {m: 2.0, x0: [0, 1, 0]}   # parameters and start values
+        logging: false
+"""
+
+from __future__ import annotations
+
+import collections
+import difflib
+import ctypes
+import logging
+import math
+import weakref
+from collections.abc import Mapping, Sequence
+from typing import Any, Literal
+
+from fmpy import calloc, free
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy.fmi3 import FMU3Slave
+from fmpy.model_description import ModelVariable
+
+from .errors import FmuError, ParameterError
+from .fmi import OpenedFmu, ValuePlan, accessors, kind_of, open_fmu, value_type
+from .params import Params, validate
+from .registry import register
+from .slave import Slave, StepStatus, Variable
+
+__all__ = ["FmuSlave", "FmuParams"]
+
+_LEVELS = [logging.INFO, logging.WARNING, logging.WARNING, logging.ERROR, logging.CRITICAL, logging.INFO]
+
+
+class FmuParams(Params):
+    """Parameters of an ``fmu`` component."""
+
+    fmu: str
+    start: dict[str, Any] = {}
+    logging: bool = False
+    tolerance: float | None = None
+
+
+class _State:
+    """An FMU state handle, freed when no longer referenced (or with the FMU)."""
+
+    def __init__(self, owner: "FmuSlave", ptr):
+        self.ptr = ptr
+        self._finalizer = weakref.finalize(self, owner._free_state, ptr)
+
+
+class FmuSlave(Slave):
+    """An FMU as a Slave.  See the module docstring."""
+
+    def __init__(self, name: str, params: FmuParams):
+        self.name = name
+        self.params = params
+        self.where = f"FMU {params.fmu}"
+        self.opened: OpenedFmu = open_fmu(params.fmu)
+        self._cleanup = weakref.finalize(self, self.opened.cleanup)
+        md = self.opened.md
+        if self.opened.kind != "cs":
+            raise FmuError(f"{self.where}: model-exchange-only FMUs are not supported yet")
+        self._md_vars = {v.name: v for v in md.modelVariables if value_type(v) is not None}
+        self._by_vr = {(v.type, v.valueReference): v for v in md.modelVariables}
+        self._start = self._check_start(params.start)
+        self._sizes = {n: self._size(v) for n, v in self._md_vars.items()}
+        self._variables = self._declare(md)
+        self.log = logging.getLogger(f"astrobaby.fmu.{name}")
+        self.messages: collections.deque[str] = collections.deque(maxlen=20)
+        self._fmu = None
+        self._initialized = False
+        self._plans: dict[tuple, ValuePlan] = {}
+        self._set_params: dict[str, Any] = {}
+
+    # -- model description ------------------------------------------------------
+
+    def _size(self, v: ModelVariable) -> int | None:
+        """Element count of an FMI 3 array (None for a scalar)."""
+        if not v.dimensions:
+            return None
+        n = 1
+        for d in v.dimensions:
+            if d.start is not None:
+                n *= int(d.start)
+            else:
+                ref = self._by_vr.get(("UInt64", d.valueReference)) or next(
+                    (x for x in self._md_vars.values() if x.valueReference == d.valueReference), None)
+                value = self._start.get(ref.name, ref.start) if ref is not None else None
+                if value is None:
+                    raise FmuError(f"{self.where}: dimension of {v.name} refers to value reference "
+                                   f"{d.valueReference}, which has no start value")
+                n *= int(value)
+        return n
+
+    def _declare(self, md) -> list[Variable]:
+        feed = {}
+        for u in md.outputs:
+            deps = u.dependencies
+            feed[u.variable.name] = deps is None or any(d.causality == "input" for d in deps)
+        out = []
+        for name, v in self._md_vars.items():
+            n = self._sizes[name]
+            out.append(Variable(name, kind_of(v), (n,) if n is not None else (), value_type(v),
+                                unit=v.unit or "", description=v.description or "",
+                                direct_feedthrough=feed.get(name, False)))
+        return out
+
+    def _check_start(self, start: Mapping[str, Any]) -> dict[str, Any]:
+        out = {}
+        for name, value in start.items():
+            v = self._md_vars.get(name)
+            if v is None:
+                close = difflib.get_close_matches(name, list(self._md_vars), n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise ParameterError(f"{self.where} has no variable {name!r}{hint}", ("start", name))
+            if v.causality in ("output", "local", "calculatedParameter") and v.initial not in ("exact", "approx"):
+                raise ParameterError(f"{self.where}: {name} is a {v.causality} whose start value cannot be set",
+                                     ("start", name))
+            out[name] = _convert(value, value_type(v), v, self.where)
+        return out
+
+    # -- Slave ----------------------------------------------------------------
+
+    def variables(self) -> Sequence[Variable]:
+        return self._variables
+
+    def setup(self, start_time: float) -> None:
+        o = self.opened
+        FMU = FMU2Slave if o.version == 2 else FMU3Slave
+        try:
+            self._fmu = FMU(guid=o.md.guid, unzipDirectory=str(o.unzipdir),
+                            modelIdentifier=o.md.coSimulation.modelIdentifier, instanceName=self.name)
+        except Exception as exc:
+            raise FmuError(f"{self.where}: cannot load the binary: {exc}") from exc
+        self._accs = accessors(self._fmu, o.version)
+        self._instantiate()
+        self._initialize(start_time)
+
+    def _instantiate(self) -> None:
+        o = self.opened
+        try:
+            if o.version == 2:
+                cb = fmi2CallbackFunctions()
+                cb.logger = fmi2CallbackLoggerTYPE(self._log2)
+                cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+                cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+                try:
+                    from fmpy.logging import addLoggerProxy
+
+                    addLoggerProxy(ctypes.byref(cb))
+                except Exception:  # no native proxy for this platform: messages are unformatted
+                    pass
+                self._callbacks = cb
+                self._fmu.instantiate(callbacks=cb, loggingOn=self.params.logging)
+            else:
+                self._fmu.instantiate(loggingOn=self.params.logging, logMessage=self._log3)
+        except Exception as exc:
+            self._fmu.component = None
+            raise FmuError(f"{self.where}: failed to instantiate{self._last_message()}") from exc
+
+    def _initialize(self, start_time: float) -> None:
+        fmu, o = self._fmu, self.opened
+        try:
+            structural = {k: v for k, v in self._start.items() if self._md_vars[k].causality == "structuralParameter"}
+            if structural:
+                fmu.enterConfigurationMode()
+                self._set_values(structural)
+                fmu.exitConfigurationMode()
+            if o.version == 2:
+                fmu.setupExperiment(tolerance=self.params.tolerance, startTime=start_time)
+            others = {k: v for k, v in self._start.items() if k not in structural}
+            others.update(self._set_params)
+            self._set_values(others)
+            if o.version == 2:
+                fmu.enterInitializationMode()
+            else:
+                fmu.enterInitializationMode(tolerance=self.params.tolerance, startTime=start_time)
+            fmu.exitInitializationMode()
+        except FMICallException as exc:
+            raise FmuError(f"{self.where}: initialization failed: {exc}{self._last_message()}") from exc
+        self._initialized = True
+        if o.version == 3:
+            self._ev, self._term, self._early, self._last = (ctypes.c_bool(), ctypes.c_bool(),
+                                                            ctypes.c_bool(), ctypes.c_double())
+
+    def _plan(self, names: Sequence[str]) -> ValuePlan:
+        key = tuple(names)
+        plan = self._plans.get(key)
+        if plan is None:
+            try:
+                variables = [self._md_vars[n] for n in names]
+            except KeyError as exc:
+                raise FmuError(f"{self.where}: no variable {exc.args[0]!r}") from None
+            sizes = [self._sizes[n] or 1 for n in names]
+            plan = self._plans[key] = ValuePlan(self._fmu, self._accs, variables, sizes,
+                                                [self._sizes[n] is not None for n in names])
+        return plan
+
+    def _set_values(self, values: Mapping[str, Any]) -> None:
+        if values:
+            self._plan(list(values)).set(list(values.values()))
+
+    def set(self, values: Mapping[str, Any]) -> None:
+        for k, v in values.items():
+            if self._md_vars[k].causality in ("parameter", "structuralParameter"):
+                self._set_params[k] = v
+        try:
+            self._set_values(values)
+        except FMICallException as exc:
+            raise FmuError(f"{self.where}: setting {', '.join(values)} failed: {exc}{self._last_message()}") from exc
+
+    def get(self, names: Sequence[str]) -> list[Any]:
+        try:
+            return self._plan(names).get()
+        except FMICallException as exc:
+            raise FmuError(f"{self.where}: getting values failed: {exc}{self._last_message()}") from exc
+
+    def step(self, t: float, dt: float) -> StepStatus:
+        fmu = self._fmu
+        try:
+            if self.opened.version == 2:
+                fmu.fmi2DoStep(fmu.component, t, dt, 0)
+                return StepStatus.OK
+            fmu.fmi3DoStep(fmu.component, t, dt, False, ctypes.byref(self._ev), ctypes.byref(self._term),
+                           ctypes.byref(self._early), ctypes.byref(self._last))
+        except FMICallException as exc:
+            if exc.status == 2 and not self._terminated():
+                return StepStatus.DISCARD
+            raise FmuError(f"{self.where}: doStep at t={t:.6g} failed with status "
+                           f"{exc.status}{self._last_message()}") from exc
+        if self._term.value:
+            raise FmuError(f"{self.where}: the FMU asked to terminate at t={t:.6g}{self._last_message()}")
+        if self._early.value and self._last.value < t + dt:
+            return StepStatus.DISCARD
+        return StepStatus.OK
+
+    def _terminated(self) -> bool:
+        if self.opened.version == 3:
+            return False
+        flag = ctypes.c_int(0)
+        try:
+            self._fmu.fmi2GetBooleanStatus(self._fmu.component, 3, ctypes.byref(flag))  # fmi2Terminated
+        except FMICallException:
+            return False
+        return bool(flag.value)
+
+    @property
+    def can_get_state(self) -> bool:
+        return bool(self.opened.md.coSimulation.canGetAndSetFMUstate)
+
+    def get_state(self) -> _State:
+        if not self.can_get_state:
+            return super().get_state()
+        return _State(self, self._fmu.getFMUstate())
+
+    def set_state(self, state: _State) -> None:
+        if not self.can_get_state:
+            return super().set_state(state)
+        self._fmu.setFMUstate(state.ptr)
+
+    def _free_state(self, ptr) -> None:
+        if self._fmu is not None and self._fmu.component is not None:
+            try:
+                self._fmu.freeFMUstate(ptr)
+            except Exception:
+                pass
+
+    def reset(self, start_time: float) -> None:
+        try:
+            self._fmu.reset()
+        except FMICallException as exc:
+            raise FmuError(f"{self.where}: cannot reset: {exc}{self._last_message()}") from exc
+        self._initialized = False
+        self._initialize(start_time)
+
+    def terminate(self) -> None:
+        fmu, self._fmu = self._fmu, None
+        try:
+            if fmu is not None and fmu.component is not None:
+                if self._initialized:
+                    try:
+                        fmu.terminate()
+                    except FMICallException:
+                        pass
+                fmu.freeInstance()
+        finally:
+            self._cleanup()
+
+    # -- logging --------------------------------------------------------------
+
+    def _log2(self, env, instance, status, category, message) -> None:
+        self._log(status, category, message)
+
+    def _log3(self, env, status, category, message) -> None:
+        self._log(status, category, message)
+
+    def _log(self, status: int, category: bytes | None, message: bytes | None) -> None:
+        text = (message or b"").decode("utf-8", "replace")
+        cat = (category or b"").decode("utf-8", "replace")
+        self.messages.append(text)
+        self.log.log(_LEVELS[status] if 0 <= status < len(_LEVELS) else logging.ERROR, "[%s] %s", cat, text)
+
+    def _last_message(self) -> str:
+        return f" (the FMU says: {self.messages[-1]})" if self.messages else ""
+
+
+def _convert(value: Any, kind: str, v: ModelVariable, where: str) -> Any:
+    """Check a start value against the variable's type; ParameterError if it does not fit."""
+    if v.dimensions:
+        if not isinstance(value, list):
+            raise ParameterError(f"{where}: {v.name} is an array; give a list", ("start", v.name))
+        return [_convert(x, kind, _Scalar(v), where) for x in value]
+    names = {"real": "a Real", "integer": "an Integer", "boolean": "a Boolean", "string": "a String"}
+    ok = {
+        "real": isinstance(value, (int, float)) and not isinstance(value, bool),
+        "integer": isinstance(value, int) and not isinstance(value, bool),
+        "boolean": isinstance(value, bool),
+        "string": isinstance(value, str),
+    }[kind]
+    if not ok:
+        raise ParameterError(f"{where}: start value of {v.name} must be {names[kind]} ({v.type}), "
+                             f"got {value!r}", ("start", v.name))
+    if kind == "real" and not math.isfinite(value):
+        raise ParameterError(f"{where}: start value of {v.name} must be finite, got {value!r}", ("start", v.name))
+    return float(value) if kind == "real" else value
+
+
+class _Scalar:
+    """One element of an array variable, for checking element types."""
+
+    def __init__(self, v: ModelVariable):
+        self.name, self.type, self.dimensions = v.name, v.type, []
+
+
+@register("fmu", paths=("fmu",))
+def fmu(name: str, parameters: Mapping[str, Any]) -> FmuSlave:
+    """Factory of the ``fmu`` component type."""
+    return FmuSlave(name, validate(FmuParams, parameters))
