@@ -29,7 +29,7 @@ def _outputs(slave: Slave) -> dict[str, Any]:
 
 
 def check_slave(make: Callable[[], Slave], inputs: Mapping[str, Any] | None = None,
-                dt: float = 0.01, steps: int = 5) -> None:
+                dt: float = 0.01, steps: int = 5, random_outputs: tuple[str, ...] = ()) -> None:
     """Assert the Slave contract on slaves built by ``make``.
 
     Checks: variables are declared before setup with valid causality and
@@ -37,7 +37,9 @@ def check_slave(make: Callable[[], Slave], inputs: Mapping[str, Any] | None = No
     order asked for; the same inputs give the same outputs on a fresh slave
     (determinism); ``get_state``/``set_state`` round-trips exactly and
     continuing from a restored state equals continuing from the original;
-    ``reset`` returns to the values right after setup.
+    ``reset`` returns to the values right after setup -- except
+    ``random_outputs``, which carry a random stream (sensor noise) that runs on
+    across resets.
     """
     inputs = dict(inputs or {})
     slave = make()
@@ -96,6 +98,7 @@ def check_slave(make: Callable[[], Slave], inputs: Mapping[str, Any] | None = No
             return
         after = _outputs(slave)
         for n in first:
-            assert _same(first[n], after[n]), f"after reset, {n} differs from right after setup"
+            if n not in random_outputs:
+                assert _same(first[n], after[n]), f"after reset, {n} differs from right after setup"
     finally:
         slave.terminate()

@@ -12,10 +12,10 @@ The system is assembled once and integrated by ONE ``exu.MainSolverExplicit``
 (RK44, fixed step, Lie-group integration of the rotation vector), initialized
 once with ``InitializeSolver``.  A control step from ``t`` to ``t + dt`` is::
 
-    solver.it.startTime = t          # UpdateCurrentTime: t_k = startTime + k h
-    solver.it.endTime = t + dt       # loop end of SolveSteps
-    settings.timeIntegration.endTime = t + dt   # copied into it.endTime by InitializeStep
     solver.it.maxStepSize = dt / substeps       # only when dt changes
+    solver.it.startTime = t                     # UpdateCurrentTime: t_k = startTime + k h
+    solver.it.endTime = t + dt                  # SolveSteps loops until t_k >= endTime - 1e-10
+    settings.timeIntegration.endTime = t + dt   # some Exudyn versions copy it into it.endTime
     solver.SolveSteps(mbs, settings)
 
 ``SolveSteps`` restarts its step counter, takes ``currentStepSize = maxStepSize``
@@ -160,14 +160,16 @@ class RigidBodyModel:
         self.solver = exu.MainSolverExplicit()
         if not self.solver.InitializeSolver(mbs, self.settings):
             raise RuntimeError(f"Exudyn InitializeSolver failed: {self.solver.GetErrorString()}")
-        self._it = self.solver.it
+        self._it = self.solver.it  # a reference into the solver: writes persist
         self._ti = ti
+        self._solve = self.solver.SolveSteps
         self._dt = None
         self._refresh_views()
 
     def close(self) -> None:
         """Finalize the solver and release the Exudyn system (idempotent)."""
         self.q = self.v = None
+        self._solve = None
         if self.solver is not None and self.mbs is not None:
             self.solver.FinalizeSolver(self.mbs, self.settings)
         self.solver = None
@@ -186,6 +188,12 @@ class RigidBodyModel:
     def advance(self, t: float, dt: float) -> bool:
         """Integrate from ``t`` to ``t + dt`` (s) with the loads last set.
 
+        Sets ``it.startTime = t`` (the solver's step times are
+        ``startTime + k h``, no running sum), ``it.endTime`` (the loop's end
+        test) and the settings' ``endTime`` (Exudyn sources whose
+        ``InitializeStep`` copy it into ``it.endTime`` would otherwise undo the
+        previous assignment; exudyn 1.13.6 does not), then calls ``SolveSteps``.
+
         Returns
         -------
         bool
@@ -194,12 +202,10 @@ class RigidBodyModel:
         if dt != self._dt:
             self._it.maxStepSize = dt / self.substeps
             self._dt = dt
-        t_end = t + dt
         it = self._it
         it.startTime = t
-        it.endTime = t_end
-        self._ti.endTime = t_end
-        return self.solver.SolveSteps(self.mbs, self.settings)
+        it.endTime = self._ti.endTime = t + dt
+        return self._solve(self.mbs, self.settings)
 
     # -- state ----------------------------------------------------------------------
     def rotation_matrix(self) -> np.ndarray:

@@ -16,16 +16,22 @@ from pydantic import Field
 
 from cosim.params import Params
 
+from .sensors import SensorGroup
+from .thrusters import Channel, Nozzle, ThrusterLayout, omni_layout, sub_layout
+
 __all__ = [
     "Vec3", "NozzleParams", "ChannelParams", "BeaconParams", "CurrentsParams",
     "ObstacleParams", "SensorGroupParams", "SensorParams", "RobotParams",
+    "thruster_layout", "sensor_groups", "SENSOR_GROUPS",
 ]
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Probability = Annotated[float, Field(ge=0, le=1)]
-Vec3 = tuple[Finite, Finite, Finite]
+Vec3 = Annotated[tuple[Finite, ...], Field(min_length=3, max_length=3)]
+Row4 = Annotated[tuple[Finite, ...], Field(min_length=4, max_length=4)]
+Pair = Annotated[tuple[Finite, ...], Field(min_length=2, max_length=2)]
 ZERO3 = (0.0, 0.0, 0.0)
 
 
@@ -50,7 +56,7 @@ class ChannelParams(Params):
     """A command channel: ``name``, command ``range`` [lo, hi] and ``nozzles``."""
 
     name: Annotated[str, Field(min_length=1)]
-    range: tuple[Finite, Finite] = (-1.0, 1.0)
+    range: Pair = (-1.0, 1.0)
     nozzles: Annotated[list[NozzleParams], Field(min_length=1)]
 
     @pydantic.field_validator("range")
@@ -63,12 +69,12 @@ class ChannelParams(Params):
 
 class BeaconParams(Params):
     """The beacon: static at ``position`` (m), or moving with ``velocity`` (m/s),
-    or along ``path`` (rows [t, x, y, z], linearly interpolated, held at the ends;
-    ``position`` is then unused)."""
+    or along ``path`` (rows [t, x, y, z], t from the episode start, linearly
+    interpolated, held at the ends; ``position`` is then unused)."""
 
     position: Vec3 = (10.0, 0.0, 0.0)
     velocity: Vec3 | None = None
-    path: Annotated[list[tuple[Finite, Finite, Finite, Finite]], Field(min_length=1)] | None = None
+    path: Annotated[list[Row4], Field(min_length=1)] | None = None
 
     @pydantic.field_validator("path")
     @classmethod
@@ -226,3 +232,37 @@ class RobotParams(Params):
         """The inertia as a 3x3 tensor, kg m^2."""
         J = np.array(self.inertia, dtype=float)
         return np.diag(J) if J.shape == (3,) else J
+
+
+def thruster_layout(p: RobotParams) -> ThrusterLayout:
+    """The :class:`~plant.thrusters.ThrusterLayout` described by ``p``."""
+    if p.layout == "sub":
+        return sub_layout(p.max_force, p.max_torque, p.arm)
+    if p.layout == "omni":
+        return omni_layout(p.max_force, p.max_torque, p.arm)
+    return ThrusterLayout([
+        Channel(c.name, c.range[0], c.range[1],
+                tuple(Nozzle(n.position, n.direction, n.max) for n in c.nozzles))
+        for c in p.channels
+    ])
+
+
+#: Sensor groups in the order of the sensor vector: (name, size, unit).
+SENSOR_GROUPS = (
+    ("distance", 1, "m"),
+    ("angles", 3, "rad"),
+    ("rates", 3, "rad/s"),
+    ("velocity", 3, "m/s"),
+    ("obstacle_range", 1, "m"),
+    ("obstacle_bearing", 2, "rad"),
+)
+
+
+def sensor_groups(p: SensorParams) -> list[SensorGroup]:
+    """The enabled :class:`~plant.sensors.SensorGroup` blocks, in vector order."""
+    groups = []
+    for name, size, unit in SENSOR_GROUPS:
+        g = getattr(p, name)
+        if g.enabled:
+            groups.append(SensorGroup(name, size, unit, g.noise, g.dropout))
+    return groups

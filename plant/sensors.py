@@ -3,7 +3,7 @@
 Geometry
 --------
 With ``d`` the unit vector from the robot to a target expressed in body axes
-(``d = R^T (target - x) / |target - x|``, ``R`` body -> world)::
+(``d = R^T (target - x) / |target - x|``, ``R = exp([rotvec]x)`` body -> world)::
 
     yaw      = atan2(d_y, d_x)
     pitch    = atan2(-d_z, hypot(d_x, d_y))
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["direction_angles", "target_reading", "SensorGroup", "SensorSuite"]
+__all__ = ["direction_angles", "to_body", "target_reading", "SensorGroup", "SensorSuite"]
 
 
 def direction_angles(dx: float, dy: float, dz: float) -> tuple[float, float, float]:
@@ -41,25 +41,67 @@ def direction_angles(dx: float, dy: float, dz: float) -> tuple[float, float, flo
     return yaw, pitch, off_axis
 
 
-def target_reading(R: np.ndarray, x: np.ndarray, target: np.ndarray) -> tuple[float, float, float, float]:
-    """Distance (m) and yaw, pitch, off-axis angle (rad) of ``target`` seen from the body.
+def to_body(rotvec: Sequence[float], w: Sequence[float]) -> tuple[float, float, float]:
+    """``R^T w``: a world vector in body axes, ``R = exp([rotvec]x)`` body -> world.
+
+    Pure Python on three floats (faster than NumPy at this size): with
+    ``t = |rotvec|``, ``R^T w = w - (sin t / t) (rotvec x w)
+    + ((1 - cos t) / t^2) rotvec x (rotvec x w)`` (series for small ``t``).
 
     Parameters
     ----------
-    R : ndarray, shape (3, 3)
-        Rotation matrix body -> world.
-    x : ndarray, shape (3,)
+    rotvec : sequence of 3 float
+        Rotation vector body -> world, rad.
+    w : sequence of 3 float
+        World-frame vector (any unit).
+    """
+    px, py, pz = rotvec
+    wx, wy, wz = w
+    t2 = px * px + py * py + pz * pz
+    if t2 < 1e-8:
+        a, b = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
+    else:
+        t = math.sqrt(t2)
+        a, b = math.sin(t) / t, (1.0 - math.cos(t)) / t2
+    cx, cy, cz = py * wz - pz * wy, pz * wx - px * wz, px * wy - py * wx  # rotvec x w
+    ex, ey, ez = py * cz - pz * cy, pz * cx - px * cz, px * cy - py * cx  # rotvec x (rotvec x w)
+    return wx - a * cx + b * ex, wy - a * cy + b * ey, wz - a * cz + b * ez
+
+
+def target_reading(rotvec: Sequence[float], x: Sequence[float],
+                   target: Sequence[float]) -> tuple[float, float, float, float]:
+    """Distance (m) and yaw, pitch, off-axis angle (rad) of ``target`` seen from the body.
+
+    The same computation as ``direction_angles(*to_body(rotvec, target - x) / dist)``,
+    written out in one function because it runs every control step.
+
+    Parameters
+    ----------
+    rotvec : sequence of 3 float
+        Rotation vector body -> world, rad.
+    x : sequence of 3 float
         Robot position, m, world frame.
-    target : ndarray, shape (3,)
+    target : sequence of 3 float
         Target position, m, world frame.
     """
-    d = (target - x) @ R  # = R^T (target - x): the direction in body axes, unnormalized
-    dx, dy, dz = d.tolist()
+    px, py, pz = rotvec
+    wx, wy, wz = target[0] - x[0], target[1] - x[1], target[2] - x[2]
+    t2 = px * px + py * py + pz * pz
+    if t2 < 1e-8:
+        a, b = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
+    else:
+        t = math.sqrt(t2)
+        a, b = math.sin(t) / t, (1.0 - math.cos(t)) / t2
+    cx, cy, cz = py * wz - pz * wy, pz * wx - px * wz, px * wy - py * wx
+    dx = wx - a * cx + b * (py * cz - pz * cy)
+    dy = wy - a * cy + b * (pz * cx - px * cz)
+    dz = wz - a * cz + b * (px * cy - py * cx)
     dist = math.sqrt(dx * dx + dy * dy + dz * dz)
     if dist < 1e-12:
         return dist, 0.0, 0.0, 0.0
-    inv = 1.0 / dist
-    return (dist, *direction_angles(dx * inv, dy * inv, dz * inv))
+    c = dx / dist
+    return (dist, math.atan2(dy, dx), math.atan2(-dz, math.hypot(dx, dy)),
+            math.acos(1.0 if c > 1.0 else (-1.0 if c < -1.0 else c)))
 
 
 @dataclass(frozen=True)
@@ -135,6 +177,9 @@ class SensorSuite:
             The reading (a new array, also kept as :attr:`held`).
         """
         out = np.array(clean, dtype=float)
+        if not (self.noisy or self.can_drop):
+            self.held = out
+            return out
         if self.noisy:
             out += self.sigma * rng.standard_normal(self.size)
         if self.can_drop:

@@ -26,7 +26,8 @@ class Beacon:
         Constant velocity, m/s: ``p(t) = position + velocity (t - t0)``.
     path : sequence of rows ``[t, x, y, z]``, optional
         Way points (s, m), linearly interpolated, held before the first and after
-        the last row.  In this mode ``position`` is not used.
+        the last row; ``t`` counts from the episode start :attr:`t0`.  In this
+        mode ``position`` is not used.
     """
 
     def __init__(self, position: Sequence[float], velocity: Sequence[float] | None = None,
@@ -35,7 +36,7 @@ class Beacon:
         self.velocity = None if velocity is None else np.array(velocity, dtype=float)
         self.path = None if path is None else np.array(path, dtype=float).reshape(-1, 4)
         self._times = None if self.path is None else self.path[:, 0].tolist()
-        self.t0 = 0.0
+        self.t0 = 0.0  #: episode start time, s
 
     @property
     def moving(self) -> bool:
@@ -51,6 +52,7 @@ class Beacon:
         return self.position.copy()
 
     def _interpolate(self, t: float) -> np.ndarray:
+        t = t - self.t0
         times, rows = self._times, self.path
         if t <= times[0]:
             return rows[0, 1:].copy()
