@@ -1,0 +1,1 @@
+"""The multiresolutional schema learner and its knowledge base (issue: the learner)."""
