@@ -1,4 +1,5 @@
-"""Fixed-step co-simulation algorithms: Gauss-Seidel and Jacobi.
+"""Fixed-step co-simulation algorithms: Gauss-Seidel and Jacobi, multi-rate,
+step rejection with rollback, and algebraic-loop iteration.
 
 An algorithm only decides how slaves are stepped and how values move along
 connections; the clock, hooks and errors belong to :mod:`cosim.execution`.
@@ -10,22 +11,32 @@ connections; the clock, hooks and errors belong to :mod:`cosim.execution`.
   order).
 * ``jacobi``: every slave's inputs are the outputs at the start of the step;
   all slaves step from the same values.
+* Multi-rate: a slave with ``multiple = k`` steps at every k-th base step,
+  over ``k * dt``; its outputs hold in between.
+* Step rejection (``min_step`` set): before each step the state of every slave
+  is saved; when one discards, all are rolled back and the step is retried as
+  two half steps, recursively, down to ``min_step``; then a :class:`StepError`.
+* Algebraic loops (:mod:`cosim.loops`): with ``iterate_loops``, after each step
+  (and at initialization) the members of each loop exchange values until the
+  outputs change by less than ``loop_tolerance``.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from .errors import AstrobabyError, SlaveError, StepError
+from .loops import algebraic_loops
 from .slave import StepStatus
 from .system import InputPlan, System
 from .variables import VarRef
 
-__all__ = ["FixedStepAlgorithm", "topological_order", "blame"]
+__all__ = ["FixedStepAlgorithm", "Options", "topological_order", "blame"]
 
 AlgorithmName = Literal["gauss-seidel", "jacobi"]
 
@@ -61,8 +72,33 @@ def topological_order(names: Sequence[str], edges: Iterable[tuple[str, str]]) ->
     return order
 
 
+@dataclass(frozen=True)
+class Options:
+    """Options of :class:`FixedStepAlgorithm` (all off by default).
+
+    Parameters
+    ----------
+    multiples : mapping of str to int
+        Step multiple per slave (multi-rate); 1 when absent.
+    min_step : float, optional
+        Smallest step a rejected step is halved down to (s); None: no rollback.
+    iterate_loops : bool
+        Iterate algebraic loops to a fixed point.
+    loop_tolerance : float
+        Largest change of a loop output that counts as converged.
+    loop_iterations : int
+        Iterations before a loop is declared not converged.
+    """
+
+    multiples: Mapping[str, int] = None
+    min_step: float | None = None
+    iterate_loops: bool = False
+    loop_tolerance: float = 1e-10
+    loop_iterations: int = 100
+
+
 class FixedStepAlgorithm:
-    """Steps a :class:`~cosim.system.System` with a fixed step size.
+    """Steps a :class:`~cosim.system.System` with a fixed base step.
 
     Parameters
     ----------
@@ -72,19 +108,30 @@ class FixedStepAlgorithm:
         Gauss-Seidel order; default: topological order of the connections.
     read : iterable of VarRef
         Extra variables to read after each step (records, manipulators).
+    options : Options
     """
 
     def __init__(self, system: System, kind: AlgorithmName = "gauss-seidel",
-                 order: Sequence[str] | None = None, read: Iterable[VarRef] = ()):
+                 order: Sequence[str] | None = None, read: Iterable[VarRef] = (),
+                 options: Options = Options()):
         if kind not in ("gauss-seidel", "jacobi"):
             raise ValueError(f"unknown algorithm {kind!r} (known: gauss-seidel, jacobi)")
         self.system = system
         self.kind = kind
+        self.options = options
         names = list(system.slaves)
         self.order = list(order) if order else topological_order(names, system.edges())
+        self.multiples = {n: int((options.multiples or {}).get(n, 1)) for n in names}
+        self.loops = algebraic_loops(system)
         self._read = system.output_names(read)
         self._plans: dict[str, list[InputPlan]] = {n: system.input_plans(n) for n in names}
+        self._loop_outputs = [[(s, v) for s in loop for v in self._read[s]] for loop in self.loops]
         self.values: dict[tuple[str, str], Any] = {}
+        self.rejected = 0
+        if options.min_step is not None:
+            for n, s in system.slaves.items():
+                if not s.can_get_state:
+                    raise StepError(f"step rejection needs every slave to save its state; {n} cannot")
 
     # -- values ---------------------------------------------------------------
 
@@ -145,33 +192,93 @@ class FixedStepAlgorithm:
             with blame(name, "set"):
                 self.set_inputs(name)
                 self.read_outputs(name, t)
+        self.iterate_loops(t)
 
-    def do_step(self, t: float, dt: float) -> None:
-        """Advance every slave from ``t`` to ``t + dt``; :class:`StepError` names failures."""
+    def due(self, n: int) -> list[str]:
+        """Slaves that step at base step ``n`` (multi-rate), in order."""
+        return [s for s in self.order if n % self.multiples[s] == 0]
+
+    def do_step(self, t: float, dt: float, n: int = 0) -> None:
+        """Advance the slaves due at base step ``n`` from ``t``, each over its multiple of ``dt``.
+
+        :class:`StepError` names the slaves that failed.
+        """
+        windows = {s: (t, self.multiples[s] * dt) for s in self.due(n)}
+        if self.options.min_step is None:
+            failed = self._try_step(windows)
+            if failed:
+                raise StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {'; '.join(failed)}"
+                                " (set step_rejection.min_step to retry with smaller steps)")
+        else:
+            self._step_with_rollback(windows)
+        self.iterate_loops(t + dt)
+
+    def _step_with_rollback(self, windows: dict[str, tuple[float, float]]) -> None:
+        """Try ``windows``; on a discard restore every slave and retry as two halves."""
+        slaves = self.system.slaves
+        states = {s: slaves[s].get_state() for s in windows}
+        values = dict(self.values)
+        failed = self._try_step(windows)
+        if not failed:
+            return
+        self.rejected += 1
+        for s, state in states.items():
+            slaves[s].set_state(state)
+        self.values = values
+        t, h = min(windows.values(), key=lambda w: w[1])
+        if h / 2 < self.options.min_step * (1 - 1e-12):
+            raise StepError(f"step at t={t:.6g} rejected even at dt={h:.6g} "
+                            f"(min_step {self.options.min_step:g}): {'; '.join(failed)}")
+        self._step_with_rollback({s: (t0, h0 / 2) for s, (t0, h0) in windows.items()})
+        self._step_with_rollback({s: (t0 + h0 / 2, h0 / 2) for s, (t0, h0) in windows.items()})
+
+    def _try_step(self, windows: Mapping[str, tuple[float, float]]) -> list[str]:
+        """One attempt: each slave steps over its ``(start, dt)`` window, in order.
+
+        Returns the failures (``"x returned discard"``), empty on success.
+        """
         jacobi = self.kind == "jacobi"
         slaves = self.system.slaves
         name = ""
         failed: list[str] = []
         try:
             if jacobi:
-                for name in self.order:
+                for name in windows:
                     self.set_inputs(name)
-            for name in self.order:
+            for name, (t, h) in windows.items():
                 if not jacobi:
                     self.set_inputs(name)
-                status = slaves[name].step(t, dt)
+                status = slaves[name].step(t, h)
                 if status is not StepStatus.OK:
                     failed.append(f"{name} returned {status.value}")
                     if not jacobi:
                         break
                 elif not jacobi:
-                    self.read_outputs(name, t + dt)
+                    self.read_outputs(name, t + h)
             if jacobi and not failed:
-                for name in self.order:
-                    self.read_outputs(name, t + dt)
+                for name, (t, h) in windows.items():
+                    self.read_outputs(name, t + h)
         except AstrobabyError:
             raise
         except Exception as exc:
-            raise SlaveError(f"{name}: step at t={t:.6g}: {type(exc).__name__}: {exc}") from exc
-        if failed:
-            raise StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: " + "; ".join(failed))
+            raise SlaveError(f"{name}: step: {type(exc).__name__}: {exc}") from exc
+        return failed
+
+    def iterate_loops(self, t: float) -> None:
+        """Exchange values around each algebraic loop until they settle (if asked to)."""
+        if not self.options.iterate_loops:
+            return
+        for loop, outputs in zip(self.loops, self._loop_outputs):
+            for _ in range(self.options.loop_iterations):
+                before = [np.array(self.values[k], dtype=float) for k in outputs]
+                for name in loop:
+                    with blame(name, "set"):
+                        self.set_inputs(name)
+                        self.read_outputs(name, t)
+                change = max((float(np.max(np.abs(np.asarray(self.values[k], dtype=float) - b)))
+                              for k, b in zip(outputs, before)), default=0.0)
+                if change <= self.options.loop_tolerance:
+                    break
+            else:
+                raise StepError(f"algebraic loop {', '.join(loop)} did not converge in "
+                                f"{self.options.loop_iterations} iterations at t={t:.6g} (last change {change:.3g})")

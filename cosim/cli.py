@@ -39,10 +39,16 @@ def _parser() -> argparse.ArgumentParser:
 def cmd_validate(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
 
+    from .loops import describe_loop
+
     scenario = load_scenario(args.scenario)
     built = scenario.build()
     print(f"{args.scenario}: ok ({len(built.system.slaves)} components, "
           f"{len(built.system.connections)} connections, {built.steps} steps)")
+    iterate = built.algorithm.options.iterate_loops
+    for loop in built.algorithm.loops:
+        what = "iterated to a fixed point" if iterate else "not iterated: set algebraic_loops.iterate"
+        print(f"{args.scenario}: algebraic loop {describe_loop(built.system, loop)} ({what})")
     return 0
 
 

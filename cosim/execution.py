@@ -84,7 +84,7 @@ class Execution:
             m.step_commencing(self)
         if self.done():
             return False
-        self.algorithm.do_step(self.time, self.step_size)
+        self.algorithm.do_step(self.time, self.step_size, self.n)
         self.n += 1
         for o in self.observers:
             o.step_complete(self)

@@ -10,11 +10,13 @@ before anything runs.
     algorithm: gauss-seidel          # or jacobi
     order: [sched, robot]            # optional Gauss-Seidel order
     components:
-      robot: {type: exudyn-robot, parameters: {mass: 10}}
+      robot: {type: exudyn-robot, parameters: {mass: 10}, step_multiple: 1}
       sched: {type: schedule, parameters: {time: [0], signals: {u: [[0, 0, 0, 1]]}}}
     connections:
       - robot.thrust <- sched.u      # or element-wise: robot.thrust[0] <- sched.u[1]
     record: [robot.rotation, robot.position[0]]   # default: every output
+    step_rejection: {min_step: 1e-4} # optional: roll back and halve discarded steps
+    algebraic_loops: {iterate: true} # optional: iterate loops to a fixed point
     episodes:                        # optional: the paper's protocol
       component: robot
       reset: {start_position: {low: [-5, -5, -5], high: [5, 5, 5]}}
@@ -36,8 +38,8 @@ import numpy as np
 import pydantic
 
 from . import registry
-from .algorithm import FixedStepAlgorithm
-from .errors import AstrobabyError, ConnectionError_, ParameterError, ScenarioError
+from .algorithm import FixedStepAlgorithm, Options
+from .errors import AstrobabyError, ConnectionError_, ParameterError, ScenarioError, StepError
 from .manipulators import Episodes, ResetRange
 from .params import Params, first_error
 from .system import System
@@ -63,6 +65,17 @@ class StopSpec(Params):
 class ComponentSpec(Params):
     type: str
     parameters: dict[str, Any] = {}
+    step_multiple: pydantic.PositiveInt = 1
+
+
+class RejectionSpec(Params):
+    min_step: pydantic.PositiveFloat
+
+
+class LoopSpec(Params):
+    iterate: bool = True
+    tolerance: pydantic.PositiveFloat = 1e-10
+    max_iterations: pydantic.PositiveInt = 100
 
 
 class RangeSpec(Params):
@@ -99,6 +112,8 @@ class ScenarioSpec(Params):
     record: list[str] | None = None
     record_interval: pydantic.PositiveInt = 1
     episodes: EpisodesSpec | None = None
+    step_rejection: RejectionSpec | None = None
+    algebraic_loops: LoopSpec | None = None
 
 
 def component_seed(seed: int, name: str) -> int:
@@ -157,8 +172,22 @@ class Scenario:
         order = self._order(system)
         episodes = self._episodes(system, seed)
         read = record + ([episodes.reach] if episodes and episodes.reach else [])
-        algorithm = FixedStepAlgorithm(system, spec.algorithm, order, read)
+        try:
+            algorithm = FixedStepAlgorithm(system, spec.algorithm, order, read, self._options())
+        except StepError as exc:
+            raise self.error(("step_rejection",), str(exc)) from None
         return Built(system, algorithm, record, episodes, self.steps(steps))
+
+    def _options(self) -> Options:
+        spec = self.spec
+        loops = spec.algebraic_loops
+        return Options(
+            multiples={n: c.step_multiple for n, c in spec.components.items()},
+            min_step=spec.step_rejection.min_step if spec.step_rejection else None,
+            iterate_loops=bool(loops and loops.iterate),
+            loop_tolerance=loops.tolerance if loops else 1e-10,
+            loop_iterations=loops.max_iterations if loops else 100,
+        )
 
     def _make(self, name: str, comp: ComponentSpec, seed: int):
         where_ = ("components", name)

@@ -75,3 +75,82 @@ class Integrator(Slave):
 @register("test-integrator")
 def integrator(name, parameters):
     return Integrator(name, validate(IntegratorParams, parameters))
+
+
+class EulerParams(Params):
+    h_max: float = 1e9
+    u: float = 1.0
+
+
+class Euler(Slave):
+    """x += f(x, u) dt with one explicit Euler step per call, f = u - x; discards dt > h_max."""
+
+    def __init__(self, name, p: EulerParams):
+        self.name, self.p = name, p
+        self.steps_taken: list[float] = []
+
+    def variables(self):
+        return [Variable("u", "input"), Variable("x", "output")]
+
+    def setup(self, start_time):
+        self.x, self.u = 0.0, self.p.u
+
+    def set(self, values):
+        self.u = float(values.get("u", self.u))
+
+    def step(self, t, dt):
+        if dt > self.p.h_max + 1e-12:
+            return StepStatus.DISCARD
+        self.x += (self.u - self.x) * dt
+        self.steps_taken.append(dt)
+        return StepStatus.OK
+
+    def get(self, names):
+        return [self.x if n == "x" else self.u for n in names]
+
+    @property
+    def can_get_state(self):
+        return True
+
+    def get_state(self):
+        return (self.x, self.u)
+
+    def set_state(self, s):
+        self.x, self.u = s
+
+
+@register("test-euler")
+def euler(name, parameters):
+    return Euler(name, validate(EulerParams, parameters))
+
+
+class GainParams(Params):
+    gain: float = 1.0
+    offset: float = 0.0
+
+
+class Gain(Slave):
+    """y = gain * u + offset, with direct feedthrough (no state)."""
+
+    def __init__(self, name, p: GainParams):
+        self.name, self.p, self.u = name, p, 0.0
+
+    def variables(self):
+        return [Variable("u", "input"), Variable("y", "output", direct_feedthrough=True)]
+
+    def setup(self, start_time):
+        self.u = 0.0
+
+    def set(self, values):
+        self.u = float(values["u"])
+
+    def step(self, t, dt):
+        return StepStatus.OK
+
+    def get(self, names):
+        return [self.p.gain * self.u + self.p.offset if n == "y" else self.u for n in names]
+
+
+@register("test-gain")
+def gain(name, parameters):
+    return Gain(name, validate(GainParams, parameters))

@@ -173,3 +173,36 @@ def test_episodes_reset_the_component_and_end_the_run(tmp_path):
     assert ends == pytest.approx([s + 3 * 0.1 for s in starts])
     summary = json.loads((out / "summary.json").read_text())
     assert summary["steps"] == 6 and summary["episodes"] == 2
+
+
+LOOP = """\
+name: loop
+step: 0.1
+stop: {steps: 3}
+components:
+  a: {type: test-gain, parameters: {offset: 1.0}}
+  b: {type: test-gain, parameters: {gain: 0.5}, step_multiple: 1}
+connections: [a.u <- b.y, b.u <- a.y]
+"""
+
+
+def test_validate_reports_algebraic_loops(tmp_path, capsys):
+    assert main(["validate", str(write(tmp_path, LOOP))]) == 0
+    out = capsys.readouterr().out
+    assert "algebraic loop b.y -> a.u, a.y -> b.u (not iterated: set algebraic_loops.iterate)" in out
+    assert main(["validate", str(write(tmp_path, LOOP + "algebraic_loops: {iterate: true}\n"))]) == 0
+    assert "(iterated to a fixed point)" in capsys.readouterr().out
+
+
+def test_loop_iteration_from_a_scenario(tmp_path):
+    out = tmp_path / "out"
+    path = write(tmp_path, LOOP + "algebraic_loops: {iterate: true}\n")
+    assert main(["run", str(path), "-o", str(out), "--no-progress"]) == 0
+    last = (out / "signals.csv").read_text().splitlines()[-1].split(",")
+    assert [float(x) for x in last[1:]] == pytest.approx([2.0, 1.0])
+
+
+def test_step_rejection_needs_states(tmp_path, capsys):
+    path = write(tmp_path, LOOP + "step_rejection: {min_step: 0.01}\n")
+    assert main(["validate", str(path)]) == 2
+    assert "step_rejection: step rejection needs every slave to save its state; a cannot" in capsys.readouterr().err
