@@ -30,6 +30,23 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     run.set_defaults(func=cmd_run)
 
+    sim = sub.add_parser("simulate", help="run one FMU through the master (fmi-cross-check CSV out)")
+    sim.add_argument("fmu", type=Path, help="the FMU (FMI 2.0 or 3.0)")
+    sim.add_argument("--input", type=Path, help="input CSV (first column time, then FMU input names)")
+    sim.add_argument("--start-time", type=float)
+    sim.add_argument("--stop-time", type=float)
+    sim.add_argument("--step-size", type=float, help="communication step (default: DefaultExperiment)")
+    sim.add_argument("--output-interval", type=float, help="interval between result rows (s)")
+    sim.add_argument("--output", help="comma-separated variables to record (default: every output)")
+    sim.add_argument("--start", nargs="*", default=[], metavar="NAME=VALUE", help="start values")
+    sim.add_argument("-o", "--out", type=Path, required=True, help="result CSV")
+    sim.add_argument("--no-progress", action="store_true")
+    sim.set_defaults(func=cmd_simulate)
+
+    from .compare import add_parser as add_compare
+
+    add_compare(sub)
+
     val = sub.add_parser("validate", help="check a scenario without running it")
     val.add_argument("scenario", type=Path)
     val.set_defaults(func=cmd_validate)
@@ -49,6 +66,16 @@ def cmd_validate(args: argparse.Namespace) -> int:
     for loop in built.algorithm.loops:
         what = "iterated to a fixed point" if iterate else "not iterated: set algebraic_loops.iterate"
         print(f"{args.scenario}: algebraic loop {describe_loop(built.system, loop)} ({what})")
+    return 0
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from .simulate import parse_start, simulate_fmu
+
+    outputs = [n.strip() for n in args.output.split(",") if n.strip()] if args.output else None
+    result = simulate_fmu(args.fmu, args.out, args.input, args.start_time, args.stop_time, args.step_size,
+                          args.output_interval, outputs, parse_start(args.start), not args.no_progress)
+    print(f"{result['steps']} steps of {result['step_size']:g} s to t={result['stop_time']:g} s -> {args.out}")
     return 0
 
 

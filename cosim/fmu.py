@@ -127,8 +127,8 @@ class FmuSlave(Slave):
         for name, value in start.items():
             v = self._md_vars.get(name)
             if v is None:
-                close = difflib.get_close_matches(name, list(self._md_vars), n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                close = difflib.get_close_matches(name, list(self._md_vars), n=3, cutoff=0.5)
+                hint = f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
                 raise ParameterError(f"{self.where} has no variable {name!r}{hint}", ("start", name))
             if v.causality in ("output", "local", "calculatedParameter") and v.initial not in ("exact", "approx"):
                 raise ParameterError(f"{self.where}: {name} is a {v.causality} whose start value cannot be set",
@@ -268,17 +268,17 @@ class FmuSlave(Slave):
     def get_state(self) -> _State:
         if not self.can_get_state:
             return super().get_state()
-        return _State(self, self._fmu.getFMUstate())
+        return _State(self, self._fmu.getFMUState())
 
     def set_state(self, state: _State) -> None:
         if not self.can_get_state:
             return super().set_state(state)
-        self._fmu.setFMUstate(state.ptr)
+        self._fmu.setFMUState(state.ptr)
 
     def _free_state(self, ptr) -> None:
         if self._fmu is not None and self._fmu.component is not None:
             try:
-                self._fmu.freeFMUstate(ptr)
+                self._fmu.freeFMUState(ptr)
             except Exception:
                 pass
 

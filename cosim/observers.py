@@ -35,11 +35,17 @@ def record_columns(execution_or_system, refs: Sequence[VarRef]) -> list[str]:
 
 
 class Recorder(Observer):
-    """Writes ``time`` and the values of ``refs`` after setup and after every ``interval``-th step."""
+    """Writes ``time`` and the values of ``refs`` after setup and after every ``interval``-th step.
 
-    def __init__(self, path: str | Path, refs: Sequence[VarRef], interval: int = 1, flush_every: int = 200):
+    ``bare_names``: columns without the component prefix (``x`` rather than
+    ``fmu.x``), as fmi-cross-check results of a single FMU.
+    """
+
+    def __init__(self, path: str | Path, refs: Sequence[VarRef], interval: int = 1, flush_every: int = 200,
+                 bare_names: bool = False):
         self.path = Path(path)
         self.refs = list(refs)
+        self.bare_names = bare_names
         self.interval = int(interval)
         self.flush_every = int(flush_every)
         self.rows = 0
@@ -50,7 +56,10 @@ class Recorder(Observer):
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, "w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
-        self._writer.writerow(["time", *record_columns(execution, self.refs)])
+        cols = record_columns(execution, self.refs)
+        if self.bare_names:  # one component: its variable names as the FMU has them
+            cols = [c.split(".", 1)[1] for c in cols]
+        self._writer.writerow(["time", *cols])
         self._write(execution)
 
     def step_complete(self, execution: Execution) -> None:
@@ -64,7 +73,7 @@ class Recorder(Observer):
             if isinstance(v, np.ndarray):
                 row.extend(repr(float(x)) for x in v.ravel())
             else:
-                row.append(repr(float(v)) if not isinstance(v, str) else v)
+                row.append(v if isinstance(v, str) else repr(float(v)))
         self._writer.writerow(row)
         self.rows += 1
         if self.rows % self.flush_every == 0:

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 __all__ = ["VarRef", "parse_ref", "parse_connection", "element_names"]
 
-_REF = re.compile(r"^\s*([A-Za-z_][\w\-]*)\.([A-Za-z_][\w.]*?)\s*(?:\[\s*(\d+)\s*\])?\s*$")
+# component . variable [index]; FMU variable names may hold dots, brackets, der(x), quotes
+_REF = re.compile(r"^\s*([A-Za-z_][\w\-]*)\.(\S.*?)\s*(?:\[\s*(\d+)\s*\])?\s*$")
 
 
 @dataclass(frozen=True)
