@@ -255,8 +255,8 @@ def test_unknown_parameter_of_the_fmu_type():
 def test_simulate_and_compare_against_analytic_references(build_fmu, tmp_path, fmi):
     t = np.linspace(0.0, 3.0, 61)
     good, bad = tmp_path / "ref.csv", tmp_path / "wrong.csv"
-    good.write_text("time,x\n" + "".join(f"{a!r},{math.exp(-a)!r}\n" for a in t))
-    bad.write_text("time,x\n" + "".join(f"{a!r},{math.exp(-0.7 * a)!r}\n" for a in t))
+    good.write_text("time,x\n" + "".join(f"{float(a)!r},{math.exp(-a)!r}\n" for a in t))
+    bad.write_text("time,x\n" + "".join(f"{float(a)!r},{math.exp(-0.7 * a)!r}\n" for a in t))
     out = tmp_path / "out.csv"
     assert main(["simulate", str(build_fmu("ode", fmi)), "-o", str(out), "--no-progress",
                  "--output", "x", "--output-interval", "0.2"]) == 0
