@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .errors import AstrobabyError
+from .errors import AstrobabyError, ScenarioError
 
 __all__ = ["main"]
 
@@ -23,11 +23,13 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = sub.add_parser("run", help="run a scenario and write its results")
-    run.add_argument("scenario", type=Path, help="scenario YAML file")
+    run.add_argument("scenario", type=Path, help="scenario YAML file, or an SSP (.ssp) system")
     run.add_argument("-o", "--output", type=Path, help="results folder (default: runs/<scenario name>/)")
     run.add_argument("--seed", type=int, help="override the scenario's seed")
     run.add_argument("--steps", type=int, help="override the number of steps")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--stop-time", type=float, help="SSP only: stop time (default: DefaultExperiment)")
+    run.add_argument("--step-size", type=float, help="SSP only: communication step (default: stop time / 500)")
     run.set_defaults(func=cmd_run)
 
     sim = sub.add_parser("simulate", help="run one FMU through the master (fmi-cross-check CSV out)")
@@ -83,9 +85,20 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .run import run_scenario
     from .scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    if args.scenario.suffix.lower() == ".ssp":
+        from .ssp import load_ssp
+
+        scenario = load_ssp(args.scenario, args.stop_time, args.step_size)
+    else:
+        if args.stop_time is not None or args.step_size is not None:
+            raise ScenarioError(f"{args.scenario}: --stop-time and --step-size are for .ssp files; "
+                                "a scenario sets step and stop itself")
+        scenario = load_scenario(args.scenario)
     out = args.output or Path("runs") / scenario.spec.name
-    result = run_scenario(scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress)
+    try:
+        result = run_scenario(scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress)
+    finally:
+        scenario.cleanup()
     print(f"{result['steps']} steps in {result['wall_time_s']:.2f} s -> {out}/")
     return 0
 

@@ -140,6 +140,9 @@ class Scenario:
         self.lines = lines
         self.path = path
 
+    def cleanup(self) -> None:
+        """Remove what loading made on disk (nothing for a YAML scenario; see :mod:`cosim.ssp`)."""
+
     def error(self, path: tuple, message: str) -> ScenarioError:
         return ScenarioError(where(self.lines, path, message))
 
