@@ -80,7 +80,7 @@ def simulate_fmu(fmu: Path, out: Path, input_csv: Path | None = None, start_time
         if not h > 0 or not t1 > t0:
             raise ScenarioError(f"simulate {fmu}: need step size > 0 and stop time > start time "
                                 f"(got step {h}, start {t0}, stop {t1})")
-        steps = round((t1 - t0) / h)
+        steps = math.ceil((t1 - t0) / h - 1e-9)   # cover the whole interval
         interval = 1 if output_interval is None else max(1, round(output_interval / h))
         system = System()
         system.add_slave(slave)
@@ -100,7 +100,8 @@ def simulate_fmu(fmu: Path, out: Path, input_csv: Path | None = None, start_time
 def _output_refs(slave: FmuSlave, outputs: list[str] | None, fmu: Path) -> list[VarRef]:
     variables = {v.name: v for v in slave.variables()}
     if outputs is None:
-        return [VarRef("fmu", v.name) for v in variables.values() if v.causality == "output"]
+        return [VarRef("fmu", v.name) for v in variables.values()
+                if v.causality == "output" and v.type != "string"]
     refs = []
     for name in outputs:
         if name not in variables:
