@@ -28,6 +28,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Literal
 
+from math import isfinite
+
 import numpy as np
 
 from .errors import AstrobabyError, SlaveError, StepError
@@ -37,6 +39,8 @@ from .system import InputPlan, System
 from .variables import VarRef
 
 __all__ = ["FixedStepAlgorithm", "Options", "topological_order", "blame"]
+
+OK = StepStatus.OK
 
 AlgorithmName = Literal["gauss-seidel", "jacobi"]
 
@@ -124,10 +128,15 @@ class FixedStepAlgorithm:
         self.multiples = {n: int((options.multiples or {}).get(n, 1)) for n in names}
         self.loops = algebraic_loops(system)
         self._read = system.output_names(read)
+        self._read_keys = {n: [(n, v) for v in vs] for n, vs in self._read.items()}
         self._plans: dict[str, list[InputPlan]] = {n: system.input_plans(n) for n in names}
         self._loop_outputs = [[(s, v) for s in loop for v in self._read[s]] for loop in self.loops]
         self.values: dict[tuple[str, str], Any] = {}
         self.rejected = 0
+        # the common case -- one rate, no rollback, no loop iteration -- takes a short path
+        self._simple = (options.min_step is None and not options.iterate_loops
+                        and all(m == 1 for m in self.multiples.values()))
+        self._ordered = [(n, system.slaves[n], bool(self._plans[n])) for n in self.order]
         if options.min_step is not None:
             for n, s in system.slaves.items():
                 if not s.can_get_state:
@@ -145,14 +154,14 @@ class FixedStepAlgorithm:
         names = self._read[name]
         if not names:
             return
-        slave = self.system.slaves[name]
-        for var, v in zip(names, slave.get(names)):
-            if isinstance(v, np.ndarray):
-                if v.dtype.kind == "f" and not np.isfinite(v).all():
-                    raise SlaveError(f"{name}.{var} is not finite at t={t:.6g}: {v}")
-            elif isinstance(v, float) and not np.isfinite(v):
-                raise SlaveError(f"{name}.{var} is not finite at t={t:.6g}: {v}")
-            self.values[(name, var)] = v
+        values = self.values
+        for key, v in zip(self._read_keys[name], self.system.slaves[name].get(names)):
+            if type(v) is float:
+                if not isfinite(v):
+                    raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {v}")
+            elif type(v) is np.ndarray and v.dtype.kind == "f" and not np.isfinite(v).all():
+                raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {v}")
+            values[key] = v
 
     def _source(self, src: tuple[str, str, int | None]) -> Any:
         v = self.values[(src[0], src[1])]
@@ -203,6 +212,8 @@ class FixedStepAlgorithm:
 
         :class:`StepError` names the slaves that failed.
         """
+        if self._simple:
+            return self._simple_step(t, dt)
         windows = {s: (t, self.multiples[s] * dt) for s in self.due(n)}
         if self.options.min_step is None:
             failed = self._try_step(windows)
@@ -212,6 +223,33 @@ class FixedStepAlgorithm:
         else:
             self._step_with_rollback(windows)
         self.iterate_loops(t + dt)
+
+    def _simple_step(self, t: float, dt: float) -> None:
+        """:meth:`do_step` for one rate, no rollback and no loop iteration."""
+        name = ""
+        try:
+            if self.kind == "jacobi":
+                for name, _, inputs in self._ordered:
+                    if inputs:
+                        self.set_inputs(name)
+                for name, slave, _ in self._ordered:
+                    if slave.step(t, dt) is not OK:
+                        raise StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {name} returned discard"
+                                        " (set step_rejection.min_step to retry with smaller steps)")
+                for name, _, _ in self._ordered:
+                    self.read_outputs(name, t + dt)
+                return
+            for name, slave, inputs in self._ordered:
+                if inputs:
+                    self.set_inputs(name)
+                if slave.step(t, dt) is not OK:
+                    raise StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {name} returned discard"
+                                    " (set step_rejection.min_step to retry with smaller steps)")
+                self.read_outputs(name, t + dt)
+        except AstrobabyError:
+            raise
+        except Exception as exc:
+            raise SlaveError(f"{name}: step: {type(exc).__name__}: {exc}") from exc
 
     def _step_with_rollback(self, windows: dict[str, tuple[float, float]]) -> None:
         """Try ``windows``; on a discard restore every slave and retry as two halves."""

@@ -80,18 +80,22 @@ class Execution:
 
     def step(self) -> bool:
         """One step; False (and no step taken) when a manipulator ended the run."""
-        for m in self.manipulators:
-            m.step_commencing(self)
-        if self.done():
-            return False
-        self.algorithm.do_step(self.time, self.step_size, self.n)
+        if self.manipulators:
+            for m in self.manipulators:
+                m.step_commencing(self)
+            if self.done():
+                return False
+        self.algorithm.do_step(self.start_time + self.n * self.step_size, self.step_size, self.n)
         self.n += 1
         for o in self.observers:
             o.step_complete(self)
         return True
 
     def done(self) -> bool:
-        return any(m.done(self) for m in self.manipulators)
+        for m in self.manipulators:
+            if m.done(self):
+                return True
+        return False
 
     def run(self, steps: int) -> int:
         """Initialize, step up to ``steps`` times (fewer if a manipulator ends the run), close.

@@ -19,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 from fmpy import platform, platform_tuple, sharedLibraryExtension
+from fmpy.fmi1 import FMICallException
 from fmpy.model_description import ModelDescription, ModelVariable, read_model_description
 
 from .errors import FmuError
 
-__all__ = ["open_fmu", "OpenedFmu", "Accessor", "ValuePlan", "accessors", "kind_of"]
+__all__ = ["open_fmu", "OpenedFmu", "Accessor", "ValuePlan", "accessors", "kind_of", "check"]
 
 
 @dataclass
@@ -112,46 +113,57 @@ def value_type(var: ModelVariable) -> str | None:
 
 @dataclass(frozen=True)
 class Accessor:
-    """Raw get/set functions of one FMI type and its C value type."""
+    """Raw (ctypes) get/set functions of one FMI type and its C value type.
+
+    fmpy's wrappers (``fmu.fmi2GetReal``) cost a Python call and a status check
+    each; the hot path calls the C functions directly and checks the status itself.
+    """
 
     get: object
     set: object
+    get_name: str
+    set_name: str
     ctype: type
     version: int
-
-    def call(self, fn, component, vrs, n_vr, values, n_values):
-        if self.version == 2:
-            return fn(component, vrs, n_vr, values)
-        return fn(component, vrs, n_vr, values, n_values)
 
 
 def accessors(fmu, version: int) -> dict[str, Accessor]:
     """Accessors by FMI type name for an fmpy ``FMU2Slave``/``FMU3Slave``/``FMU2Model``."""
     c = ctypes
+    raw = fmu._functions
     if version == 2:
         table = {"Real": ("Real", c.c_double), "Integer": ("Integer", c.c_int),
                  "Enumeration": ("Integer", c.c_int), "Boolean": ("Boolean", c.c_int),
                  "String": ("String", c.c_char_p)}
-        return {k: Accessor(getattr(fmu, f"fmi2Get{n}"), getattr(fmu, f"fmi2Set{n}"), t, 2)
+        return {k: Accessor(raw[f"fmi2Get{n}"], raw[f"fmi2Set{n}"], f"fmi2Get{n}", f"fmi2Set{n}", t, 2)
                 for k, (n, t) in table.items()}
     table = {"Float64": c.c_double, "Float32": c.c_float, "Int8": c.c_int8, "UInt8": c.c_uint8,
              "Int16": c.c_int16, "UInt16": c.c_uint16, "Int32": c.c_int32, "UInt32": c.c_uint32,
              "Int64": c.c_int64, "UInt64": c.c_uint64, "Boolean": c.c_bool, "String": c.c_char_p}
-    out = {k: Accessor(getattr(fmu, f"fmi3Get{k}"), getattr(fmu, f"fmi3Set{k}"), t, 3) for k, t in table.items()}
+    out = {k: Accessor(raw[f"fmi3Get{k}"], raw[f"fmi3Set{k}"], f"fmi3Get{k}", f"fmi3Set{k}", t, 3)
+           for k, t in table.items()}
     out["Enumeration"] = out["Int64"]
     return out
 
 
-class _Group:
-    """Variables of one FMI type read or written in one call."""
+def check(status: int, function: str) -> None:
+    """Raise fmpy's ``FMICallException`` for a status worse than warning."""
+    if status > 1:
+        raise FMICallException(function=function, status=status)
 
-    def __init__(self, acc: Accessor, vrs: list[int], n_values: int):
+
+class _Group:
+    """Variables of one FMI type read or written in one call (arguments bound once)."""
+
+    def __init__(self, acc: Accessor, component, vrs: list[int], n_values: int):
         self.acc = acc
         self.vrs = (ctypes.c_uint * len(vrs))(*vrs)
-        self.n_vr = len(vrs)
-        self.n_values = n_values
         self.buf = (acc.ctype * n_values)()
-        self.view = None if acc.ctype is ctypes.c_char_p else np.ctypeslib.as_array(self.buf)
+        self.text = acc.ctype is ctypes.c_char_p
+        self.double = acc.ctype is ctypes.c_double   # float in, float out: no conversion needed
+        self.view = None if self.text else np.ctypeslib.as_array(self.buf)
+        args = (component, self.vrs, len(vrs), self.buf)
+        self.args = args if acc.version == 2 else args + (n_values,)
         self.items: list[tuple[int, int, int, bool]] = []   # (position, offset, count, is_vector)
 
 
@@ -159,7 +171,8 @@ class ValuePlan:
     """Prepared calls that get or set a fixed list of variables (built once, run every step).
 
     ``variables`` are fmpy model variables; ``sizes`` their element counts
-    (FMI 3 arrays are flattened row-major).
+    (FMI 3 arrays are flattened row-major).  Build it after instantiation: the
+    instance pointer is bound into the calls.
     """
 
     def __init__(self, fmu, accs: dict[str, Accessor], variables: Sequence[ModelVariable],
@@ -167,11 +180,11 @@ class ValuePlan:
         by_type: dict[str, list[tuple[int, ModelVariable, int, bool]]] = {}
         for pos, (v, n, vec) in enumerate(zip(variables, sizes, vector)):
             by_type.setdefault(v.type, []).append((pos, v, n, vec))
-        self.component = lambda: fmu.component
         self.groups: list[_Group] = []
         self.n = len(variables)
         for t, members in by_type.items():
-            g = _Group(accs[t], [m[1].valueReference for m in members], sum(m[2] for m in members))
+            g = _Group(accs[t], fmu.component, [m[1].valueReference for m in members],
+                       sum(m[2] for m in members))
             off = 0
             for pos, _, n, vec in members:
                 g.items.append((pos, off, n, vec))
@@ -180,29 +193,34 @@ class ValuePlan:
 
     def get(self) -> list:
         out = [None] * self.n
-        comp = self.component()
         for g in self.groups:
-            g.acc.call(g.acc.get, comp, g.vrs, g.n_vr, g.buf, g.n_values)
-            if g.view is None:
+            status = g.acc.get(*g.args)
+            if status > 1:
+                check(status, g.acc.get_name)
+            buf = g.buf
+            if g.text:
                 for pos, off, n, vec in g.items:
-                    vals = [b.decode("utf-8") if b is not None else "" for b in g.buf[off:off + n]]
+                    vals = [b.decode("utf-8") if b is not None else "" for b in buf[off:off + n]]
                     out[pos] = vals if vec else vals[0]
                 continue
             for pos, off, n, vec in g.items:
-                out[pos] = g.view[off:off + n].copy() if vec else g.view[off].item()
+                out[pos] = g.view[off:off + n].copy() if vec else buf[off]
         return out
 
     def set(self, values: Sequence) -> None:
-        comp = self.component()
         for g in self.groups:
+            buf = g.buf
             for pos, off, n, vec in g.items:
                 v = values[pos]
-                if g.view is None:
-                    vals = v if vec else [v]
-                    for k, s in enumerate(vals):
-                        g.buf[off + k] = str(s).encode("utf-8")
+                if g.text:
+                    for k, s in enumerate(v if vec else [v]):
+                        buf[off + k] = str(s).encode("utf-8")
                 elif vec:
                     g.view[off:off + n] = v
+                elif g.double:
+                    buf[off] = v
                 else:
-                    g.view[off] = v
-            g.acc.call(g.acc.set, comp, g.vrs, g.n_vr, g.buf, g.n_values)
+                    g.view[off] = v            # numpy converts (1.0 -> 1 for an integer input)
+            status = g.acc.set(*g.args)
+            if status > 1:
+                check(status, g.acc.set_name)
