@@ -1,5 +1,9 @@
 """The ``fmu`` component type: any FMI 2.0 / 3.0 co-simulation FMU as a Slave.
 
+A model-exchange FMU (or ``interface: me``) becomes a
+:class:`~cosim.fmu_me.MeFmuSlave` instead: :func:`open_slave` (and the ``fmu``
+factory) pick the class from the FMU.
+
 Through fmpy's low-level classes (``FMU2Slave``, ``FMU3Slave``): the model
 description is read once; value references and value buffers are prepared
 once per list of variables (:class:`~cosim.fmi.ValuePlan`), not per step.
@@ -17,6 +21,7 @@ Scenario form::
         fmu: ../fmus/build/Plant.fmu      # relative to the scenario file
         start: {m: 2.0, x0: [0, 1, 0]}   # parameters and start values
         logging: false
+        interface: cs                    # or me; default: cs when the FMU has it
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.model_description import ModelVariable
 
 from .errors import FmuError, ParameterError
-from .fmi import OpenedFmu, ValuePlan, accessors, kind_of, open_fmu, value_type
+from .fmi import OpenedFmu, ValuePlan, accessors, check, kind_of, open_fmu, value_type
 from .params import Params, validate
 from .registry import register
 from .slave import Slave, StepStatus, Variable
@@ -55,6 +60,7 @@ class FmuParams(Params):
     start: dict[str, Any] = {}
     logging: bool = False
     tolerance: float | None = None
+    interface: Literal["cs", "me"] | None = None
 
 
 class _State:
@@ -68,15 +74,16 @@ class _State:
 class FmuSlave(Slave):
     """An FMU as a Slave.  See the module docstring."""
 
-    def __init__(self, name: str, params: FmuParams):
+    #: the interface this class runs
+    interface: str = "cs"
+
+    def __init__(self, name: str, params: FmuParams, opened: OpenedFmu | None = None):
         self.name = name
         self.params = params
         self.where = f"FMU {params.fmu}"
-        self.opened: OpenedFmu = open_fmu(params.fmu)
+        self.opened = opened if opened is not None else open_fmu(params.fmu, self.interface)
         self._cleanup = weakref.finalize(self, self.opened.cleanup)
         md = self.opened.md
-        if self.opened.kind != "cs":
-            raise FmuError(f"{self.where}: model-exchange-only FMUs are not supported yet")
         self._md_vars = {v.name: v for v in md.modelVariables if value_type(v) is not None}
         self._by_vr = {(v.type, v.valueReference): v for v in md.modelVariables}
         self._start = self._check_start(params.start)
@@ -87,7 +94,11 @@ class FmuSlave(Slave):
         self._fmu = None
         self._initialized = False
         self._plans: dict[tuple, ValuePlan] = {}
+        self._last_get: tuple = (None, None)
+        self._last_set: tuple = (None, None)
         self._set_params: dict[str, Any] = {}
+        self._parameters = {n for n, v in self._md_vars.items()
+                            if v.causality in ("parameter", "structuralParameter")}
 
     # -- model description ------------------------------------------------------
 
@@ -196,9 +207,19 @@ class FmuSlave(Slave):
         except FMICallException as exc:
             raise FmuError(f"{self.where}: initialization failed: {exc}{self._last_message()}") from exc
         self._initialized = True
-        if o.version == 3:
+        self._plans.clear()                  # plans bind the instance
+        self._last_get = self._last_set = (None, None)
+        raw, comp = fmu._functions, fmu.component
+        if self.interface != "cs":
+            return
+        if o.version == 2:
+            do_step = raw["fmi2DoStep"]
+            self._do_step = lambda t, dt: do_step(comp, t, dt, 0)
+        else:
             self._ev, self._term, self._early, self._last = (ctypes.c_bool(), ctypes.c_bool(),
                                                             ctypes.c_bool(), ctypes.c_double())
+            do_step, refs = raw["fmi3DoStep"], [ctypes.byref(x) for x in (self._ev, self._term, self._early, self._last)]
+            self._do_step = lambda t, dt: do_step(comp, t, dt, False, *refs)
 
     def _plan(self, names: Sequence[str]) -> ValuePlan:
         key = tuple(names)
@@ -218,28 +239,32 @@ class FmuSlave(Slave):
             self._plan(list(values)).set(list(values.values()))
 
     def set(self, values: Mapping[str, Any]) -> None:
-        for k, v in values.items():
-            if self._md_vars[k].causality in ("parameter", "structuralParameter"):
-                self._set_params[k] = v
+        for k in values:
+            if k in self._parameters:      # re-applied after a reset
+                self._set_params[k] = values[k]
         try:
-            self._set_values(values)
+            keys = tuple(values)
+            if keys != self._last_set[0]:
+                self._last_set = (keys, self._plan(keys))
+            self._last_set[1].set(list(values.values()))
         except FMICallException as exc:
             raise FmuError(f"{self.where}: setting {', '.join(values)} failed: {exc}{self._last_message()}") from exc
 
     def get(self, names: Sequence[str]) -> list[Any]:
         try:
-            return self._plan(names).get()
+            if names is not self._last_get[0]:       # the master asks with the same list every step
+                self._last_get = (names, self._plan(names))
+            return self._last_get[1].get()
         except FMICallException as exc:
             raise FmuError(f"{self.where}: getting values failed: {exc}{self._last_message()}") from exc
 
     def step(self, t: float, dt: float) -> StepStatus:
-        fmu = self._fmu
         try:
+            status = self._do_step(t, dt)
+            if status > 1:
+                check(status, "fmi2DoStep" if self.opened.version == 2 else "fmi3DoStep")
             if self.opened.version == 2:
-                fmu.fmi2DoStep(fmu.component, t, dt, 0)
                 return StepStatus.OK
-            fmu.fmi3DoStep(fmu.component, t, dt, False, ctypes.byref(self._ev), ctypes.byref(self._term),
-                           ctypes.byref(self._early), ctypes.byref(self._last))
         except FMICallException as exc:
             if exc.status == 2 and not self._terminated():
                 return StepStatus.DISCARD
@@ -349,7 +374,17 @@ class _Scalar:
         self.name, self.type, self.dimensions = v.name, v.type, []
 
 
+def open_slave(name: str, params: FmuParams) -> FmuSlave:
+    """The slave for an FMU: co-simulation when it has it (or ``interface`` says so), else model exchange."""
+    opened = open_fmu(params.fmu, params.interface)
+    if opened.kind == "me":
+        from .fmu_me import MeFmuSlave
+
+        return MeFmuSlave(name, params, opened)
+    return FmuSlave(name, params, opened)
+
+
 @register("fmu", paths=("fmu",))
 def fmu(name: str, parameters: Mapping[str, Any]) -> FmuSlave:
-    """Factory of the ``fmu`` component type."""
-    return FmuSlave(name, validate(FmuParams, parameters))
+    """Factory of the ``fmu`` component type (a :class:`~cosim.fmu_me.MeFmuSlave` for model exchange)."""
+    return open_slave(name, validate(FmuParams, parameters))

@@ -268,3 +268,19 @@ def test_simulate_and_compare_against_analytic_references(build_fmu, tmp_path, f
     ref.write_text("time,x\n0,0\n1,1\n")
     assert main(["simulate", str(build_fmu("discard", fmi)), "-o", str(out), "--no-progress"]) == 0
     assert main(["compare", str(out), str(ref)]) == 0
+
+
+def test_an_unsupported_fmu_kind_is_one_line(build_fmu, tmp_path, capsys):
+    import zipfile
+
+    src = build_fmu("ode", 3)
+    dst = tmp_path / "scheduled.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            if item.filename == "modelDescription.xml":
+                data = data.replace(b"<CoSimulation", b"<ScheduledExecution")
+            zout.writestr(item, data)
+    assert main(["simulate", str(dst), "-o", str(tmp_path / "o.csv")]) == 2
+    err = capsys.readouterr().err
+    assert f"FMU {dst}: unsupported FMU kind: it offers scheduled execution" in err and err.count("\n") == 1
