@@ -28,6 +28,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, help="override the scenario's seed")
     run.add_argument("--steps", type=int, help="override the number of steps")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--resume", type=Path, metavar="DIR",
+                     help="continue learning from DIR/kb.sqlite (default: start with no knowledge)")
     run.add_argument("--stop-time", type=float, help="SSP only: stop time (default: DefaultExperiment)")
     run.add_argument("--step-size", type=float, help="SSP only: communication step (default: stop time / 500)")
     run.set_defaults(func=cmd_run)
@@ -96,7 +98,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         scenario = load_scenario(args.scenario)
     out = args.output or Path("runs") / scenario.spec.name
     try:
-        result = run_scenario(scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress)
+        result = run_scenario(scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress,
+                              resume=args.resume)
     finally:
         scenario.cleanup()
     print(f"{result['steps']} steps in {result['wall_time_s']:.2f} s -> {out}/")

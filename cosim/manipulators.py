@@ -45,6 +45,7 @@ class EpisodeRecord:
     start_value: float
     end_value: float
     start: dict
+    log: dict
 
 
 class Episodes(Manipulator):
@@ -65,10 +66,16 @@ class Episodes(Manipulator):
         Number of episodes after which the run ends.
     seed : int
         Seed of the generator that draws the reset values.
+    notify : list of str
+        Components told of each new episode: ``set({"episode": k})`` after the reset.
+    log : mapping of str to (VarRef, "start" | "end", bool)
+        Extra columns: a signal's value at the episode's start or end,
+        divided by the step size when the flag is set.
     """
 
     def __init__(self, component: str, ranges: Mapping[str, ResetRange], reach: VarRef | None,
-                 radius: float, max_steps: int, count: int | None, seed: int):
+                 radius: float, max_steps: int, count: int | None, seed: int,
+                 notify: list[str] = (), log: Mapping[str, tuple] | None = None):
         self.component = component
         self.ranges = dict(ranges)
         self.reach = reach
@@ -76,7 +83,10 @@ class Episodes(Manipulator):
         self.max_steps = int(max_steps)
         self.count = count
         self.rng = np.random.default_rng(seed)
+        self.notify = list(notify)
+        self.log = dict(log or {})
         self.finished: list[EpisodeRecord] = []
+        self._log_start: dict = {}
         self._episode = 0
         self._start_step = 0
         self._start_value = float("nan")
@@ -90,11 +100,21 @@ class Episodes(Manipulator):
         value = self._value(execution)
         reached = self.reach is not None and value < self.radius
         if reached or steps >= self.max_steps:
+            log = dict(self._log_start)
+            log.update(self._sample(execution, "end"))
             self.finished.append(EpisodeRecord(self._episode, self._start_step, steps, bool(reached),
-                                               self._start_value, value, self._start))
+                                               self._start_value, value, self._start, log))
             self._episode += 1
             if not self.done(execution):
                 self._begin(execution)
+
+    def signals(self) -> list[VarRef]:
+        """Everything this manipulator reads."""
+        return ([self.reach] if self.reach is not None else []) + [ref for ref, _, _ in self.log.values()]
+
+    def _sample(self, execution: Execution, at: str) -> dict:
+        return {col: float(execution.value(ref)) / (execution.step_size if per_step else 1.0)
+                for col, (ref, when, per_step) in self.log.items() if when == at}
 
     def done(self, execution: Execution) -> bool:
         return self.count is not None and len(self.finished) >= self.count
@@ -109,6 +129,10 @@ class Episodes(Manipulator):
             if self._start:
                 slave.set(self._start)
             slave.reset(execution.time)
+        for name in self.notify:
+            with blame(name, "set"):
+                execution.system.slaves[name].set({"episode": self._episode})
         execution.algorithm.exchange(execution.time)
         self._start_step = execution.n
         self._start_value = self._value(execution)
+        self._log_start = self._sample(execution, "start")

@@ -41,7 +41,8 @@ class EpisodeLog(Observer):
     Columns: ``episode, start_step, steps, reached, start_distance, end_distance,
     distance_per_step`` -- ``start_distance`` is the reach signal at the start
     (the distance to the beacon in the paper's protocol) and
-    ``distance_per_step`` the paper's learning-curve value, start distance / steps.
+    ``distance_per_step`` the paper's learning-curve value, start distance / steps
+    -- then the scenario's ``episodes.log`` columns (e.g. ``t_optimal``, ``n_schemata``).
     """
 
     COLUMNS = ("episode", "start_step", "steps", "reached", "start_distance", "end_distance",
@@ -56,7 +57,8 @@ class EpisodeLog(Observer):
     def simulation_initialized(self, execution: Execution) -> None:
         self._file = open(self.path, "w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
-        self._writer.writerow(self.COLUMNS)
+        self._extra = list(self.episodes.log)
+        self._writer.writerow([*self.COLUMNS, *self._extra])
 
     def step_complete(self, execution: Execution) -> None:
         finished = self.episodes.finished
@@ -65,7 +67,8 @@ class EpisodeLog(Observer):
         for e in finished[self._written:]:
             dps = e.start_value / e.steps if e.steps else float("nan")
             self._writer.writerow([e.episode, e.start_step, e.steps, int(e.reached),
-                                   repr(e.start_value), repr(e.end_value), repr(dps)])
+                                   repr(e.start_value), repr(e.end_value), repr(dps),
+                                   *(repr(e.log.get(c, float("nan"))) for c in self._extra)])
         self._written = len(finished)
         self._file.flush()
 

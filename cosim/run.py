@@ -14,17 +14,37 @@ from .scenario import Scenario
 __all__ = ["run_scenario"]
 
 
+def _take_knowledge(src: Path, out: Path) -> None:
+    """Copy ``src/kb.sqlite`` into ``out`` (a SQLite backup, so a live WAL is included)."""
+    import sqlite3
+
+    from .errors import ScenarioError
+
+    kb = src / "kb.sqlite"
+    if not kb.is_file():
+        raise ScenarioError(f"--resume {src}: no kb.sqlite there")
+    if src.resolve() == out.resolve():
+        return
+    out.mkdir(parents=True, exist_ok=True)
+    with sqlite3.connect(kb) as a, sqlite3.connect(out / "kb.sqlite") as b:
+        a.backup(b)
+
+
 def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: int | None = None,
-                 progress: bool = True) -> dict[str, Any]:
+                 progress: bool = True, resume: Path | None = None) -> dict[str, Any]:
     """Build, run and record ``scenario`` into ``out``; returns the summary.
 
+    ``resume``: a previous run's folder whose knowledge (``kb.sqlite``) the
+    components continue from (copied into ``out`` first when it is another folder).
     The summary is written whatever happens; on an error it says so
     (``status: error``) and the error propagates.
     """
     spec = scenario.spec
     seed = spec.seed if seed is None else seed
-    built = scenario.build(seed=seed, steps=steps)
     out = Path(out)
+    if resume is not None:
+        _take_knowledge(Path(resume), out)
+    built = scenario.build(seed=seed, steps=steps, run_dir=out, resume=resume is not None)
     out.mkdir(parents=True, exist_ok=True)
     observers = [Recorder(out / "signals.csv", built.record, spec.record_interval),
                  Progress(built.steps, spec.name, enabled=progress)]
@@ -40,6 +60,8 @@ def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: 
         "step_size": spec.step,
         "algorithm": spec.algorithm,
         "order": built.algorithm.order,
+        "channel_permutation": built.permutations or None,
+        "resumed_from": str(resume) if resume is not None else None,
         "status": "running",
     }
     t0 = time.perf_counter()
@@ -58,6 +80,7 @@ def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: 
             "episodes": len(built.episodes.finished) if built.episodes else None,
             "files": sorted(p.name for p in out.iterdir() if p.is_file()) + ["summary.json"],
             "versions": package_versions(),
+            "components": {n: s.summary() for n, s in built.system.slaves.items() if hasattr(s, "summary")},
         })
         summary["files"] = sorted(set(summary["files"]))
         write_summary(out / "summary.json", summary)

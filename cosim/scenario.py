@@ -38,10 +38,11 @@ import numpy as np
 import pydantic
 
 from . import registry
-from .algorithm import FixedStepAlgorithm, Options
+from .algorithm import FixedStepAlgorithm, Options, topological_order
 from .errors import AstrobabyError, ConnectionError_, ParameterError, ScenarioError, StepError
 from .manipulators import Episodes, ResetRange
 from .params import Params, first_error
+from .permutation import Permutation, draw
 from .system import System
 from .variables import VarRef, parse_connection, parse_ref
 from .yamlsrc import Lines, format_path, load, loads, where
@@ -88,12 +89,20 @@ class ReachSpec(Params):
     radius: pydantic.PositiveFloat
 
 
+class LogSpec(Params):
+    signal: str
+    at: Literal["start", "end"] = "end"
+    per_step: bool = False       # divide by the step size (a time in s -> a number of steps)
+
+
 class EpisodesSpec(Params):
     component: str
     reset: dict[str, RangeSpec | Vector] = {}
     reach: ReachSpec | None = None
     max_steps: pydantic.PositiveInt
     count: pydantic.PositiveInt | None = None
+    notify: list[str] = []                      # components told of each new episode (their 'episode')
+    log: dict[str, LogSpec | str] = {}          # extra episodes.csv columns: signal at start or end
 
 
 class ScenarioSpec(Params):
@@ -114,6 +123,7 @@ class ScenarioSpec(Params):
     episodes: EpisodesSpec | None = None
     step_rejection: RejectionSpec | None = None
     algebraic_loops: LoopSpec | None = None
+    channel_permutation: int | None = None
 
 
 def component_seed(seed: int, name: str) -> int:
@@ -130,6 +140,7 @@ class Built:
     record: list[VarRef]
     episodes: Episodes | None
     steps: int
+    permutations: dict
 
 
 class Scenario:
@@ -159,27 +170,70 @@ class Scenario:
             raise self.error(("stop", "time"), f"{stop.time} s is not a whole number of steps of {self.spec.step} s")
         return n
 
-    def build(self, seed: int | None = None, steps: int | None = None) -> Built:
-        """Construct every component and connection (no slave is set up yet)."""
+    def build(self, seed: int | None = None, steps: int | None = None, run_dir: Path | None = None,
+              resume: bool = False) -> Built:
+        """Construct every component and connection (no slave is set up yet).
+
+        ``run_dir``: the results folder, given to the component types that ask
+        for it (the learner's knowledge base); ``resume``: continue from what is there.
+        """
         spec = self.spec
         seed = spec.seed if seed is None else seed
         system = System()
         for name, comp in spec.components.items():
-            system.add_slave(self._make(name, comp, seed))
+            system.add_slave(self._make(name, comp, seed, run_dir, resume))
+        connections = []
         for i, text in enumerate(spec.connections):
             try:
-                system.connect(*parse_connection(text))
-            except (ValueError, ConnectionError_) as exc:
+                connections.append(parse_connection(text))
+            except ValueError as exc:
                 raise self.error(("connections", i), str(exc)) from None
-        record = self._record(system)
         order = self._order(system)
+        permutations: dict[str, dict] = {}
+        if spec.channel_permutation is not None:
+            connections, order = self._permute(system, connections, order, spec.channel_permutation,
+                                               permutations)
+        for i, (dest, source) in enumerate(connections):
+            try:
+                system.connect(dest, source)
+            except ConnectionError_ as exc:
+                raise self.error(("connections", min(i, len(spec.connections) - 1)), str(exc)) from None
+        record = self._record(system)
         episodes = self._episodes(system, seed)
-        read = record + ([episodes.reach] if episodes and episodes.reach else [])
+        read = record + (episodes.signals() if episodes else [])
         try:
             algorithm = FixedStepAlgorithm(system, spec.algorithm, order, read, self._options())
         except StepError as exc:
             raise self.error(("step_rejection",), str(exc)) from None
-        return Built(system, algorithm, record, episodes, self.steps(steps))
+        return Built(system, algorithm, record, episodes, self.steps(steps), permutations)
+
+    def _permute(self, system: System, connections: list, order: list[str] | None, seed: int,
+                 out: dict) -> tuple[list, list[str]]:
+        """Route connections of permutable variables through :class:`Permutation` slaves."""
+        rng = np.random.default_rng(component_seed(seed, "channel_permutation"))
+        names = list(system.slaves)
+        base = order or topological_order(names, {(s.component, d.component) for d, s in connections})
+        rewired = []
+        for dest, source in connections:
+            for side, ref in (("in", dest), ("out", source)):
+                comp = self.spec.components.get(ref.component)
+                if comp is None or ref.variable not in registry.info(comp.type).permute:
+                    continue
+                if dest.index is not None or source.index is not None:
+                    raise self.error(("channel_permutation",), f"{dest} <- {source}: only whole vectors "
+                                     "can be permuted")
+                var = system.variable(ref)
+                pname = f"perm_{ref.component}_{ref.variable}"
+                perm, sign = draw(rng, var.size)
+                system.add_slave(Permutation(pname, perm, sign))
+                out[f"{ref.component}.{ref.variable}"] = {"component": pname, "perm": perm, "sign": sign}
+                at = base.index(ref.component)
+                base.insert(at if side == "in" else at + 1, pname)
+                rewired += [(VarRef(pname, "in"), source), (dest, VarRef(pname, "out"))]
+                break
+            else:
+                rewired.append((dest, source))
+        return rewired, base
 
     def _options(self) -> Options:
         spec = self.spec
@@ -192,15 +246,19 @@ class Scenario:
             loop_iterations=loops.max_iterations if loops else 100,
         )
 
-    def _make(self, name: str, comp: ComponentSpec, seed: int):
+    def _make(self, name: str, comp: ComponentSpec, seed: int, run_dir: Path | None, resume: bool):
         where_ = ("components", name)
         try:
-            make = registry.factory(comp.type)
+            kind = registry.info(comp.type)
         except ScenarioError as exc:
             raise self.error(where_ + ("type",), str(exc)) from None
+        make = kind.factory
         params = dict(comp.parameters)
-        if registry.is_seeded(comp.type) and "seed" not in params:
+        if kind.seeded and "seed" not in params:
             params["seed"] = component_seed(seed, name)
+        if kind.run_dir:
+            params["run_dir"] = str(run_dir) if run_dir is not None else None
+            params["resume"] = resume
         base = self.path.parent if self.path is not None else Path.cwd()
         for key in registry.path_parameters(comp.type):
             if isinstance(params.get(key), str):
@@ -248,8 +306,18 @@ class Scenario:
         if reach is not None and (system.variable(reach).shape and reach.index is None):
             raise self.error(base + ("reach", "signal"), f"{reach} is a vector; name one element")
         radius = ep.reach.radius if ep.reach else 0.0
+        for i, n in enumerate(ep.notify):
+            if n not in system.slaves:
+                raise self.error(base + ("notify", i), f"no component called {n!r}")
+            if "episode" not in {v.name for v in system.slaves[n].variables()}:
+                raise self.error(base + ("notify", i), f"{n} has no 'episode' parameter to be notified through")
+        log = {}
+        for col, item in ep.log.items():
+            item = item if isinstance(item, LogSpec) else LogSpec(signal=item)
+            ref = self._ref(system, item.signal, base + ("log", col))
+            log[col] = (ref, item.at, item.per_step)
         return Episodes(ep.component, ranges, reach, radius, ep.max_steps, ep.count,
-                        component_seed(seed, "episodes"))
+                        component_seed(seed, "episodes"), notify=list(ep.notify), log=log)
 
     def _range(self, system: System, comp: str, key: str, value, path: tuple) -> ResetRange:
         try:

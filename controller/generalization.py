@@ -1,0 +1,148 @@
+"""Generalization by the correlation engine (operator G).
+
+Sec. III: "Baby Schemata are ordered by goodness, and a correlation 'engine'
+tries to find similarities among the baby schemata. First it tries to see if
+some of the values have been kept constant (within a fuzzy region), then it
+checks if the bad baby schemata also have this quality. If not it decides that
+this is a good characteristic in this class."  "Other relationships that we
+check if they were within a fuzzy boundary are the following: addition,
+subtraction, multiplication and division of two sensors and deltas of
+individual sensors (giving Astro-baby the ability to derive)."
+
+Sec. II-B(2)(b): "we will use only the least sophisticated operator of
+generalization: weighted averaging assuming all weights equal to 1" -- the
+constant c of a found feature, and the action of the new schema, are plain
+means over the good schemata.
+
+Features are numbers computed from a schema's mean percept ``x`` and context
+``k`` (the same percept ``lag`` steps before): ``x[i]``, ``x[i]+x[j]``,
+``x[i]-x[j]``, ``x[i]*x[j]``, ``x[i]/x[j]``, and the delta ``x[i]-k[i]``.
+Nothing here knows what a channel means.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+__all__ = ["Feature", "Finding", "features", "correlate"]
+
+
+@dataclass(frozen=True)
+class Feature:
+    """A number computed from a percept and its context."""
+
+    kind: str                 # channel | sum | difference | product | ratio | delta
+    channels: tuple[int, ...]
+
+    @property
+    def name(self) -> str:
+        i = self.channels
+        return {
+            "channel": lambda: f"x{i[0]}",
+            "sum": lambda: f"x{i[0]}+x{i[1]}",
+            "difference": lambda: f"x{i[0]}-x{i[1]}",
+            "product": lambda: f"x{i[0]}*x{i[1]}",
+            "ratio": lambda: f"x{i[0]}/x{i[1]}",
+            "delta": lambda: f"dx{i[0]}",
+        }[self.kind]()
+
+    @property
+    def complexity(self) -> int:
+        """1 for a channel, 2 for a delta or a pair."""
+        return 1 if self.kind == "channel" else 2
+
+    def values(self, x: np.ndarray, k: np.ndarray) -> np.ndarray:
+        """The feature over rows of percepts ``x`` and contexts ``k`` (2-D arrays)."""
+        i = self.channels
+        if self.kind == "channel":
+            return x[:, i[0]]
+        if self.kind == "delta":
+            return x[:, i[0]] - k[:, i[0]]
+        a, b = x[:, i[0]], x[:, i[1]]
+        if self.kind == "sum":
+            return a + b
+        if self.kind == "difference":
+            return a - b
+        if self.kind == "product":
+            return a * b
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(np.abs(b) > 1e-12, a / np.where(b == 0, 1.0, b), np.nan)
+
+    def value(self, x: np.ndarray, k: np.ndarray) -> float:
+        return float(self.values(x[None, :], k[None, :])[0])
+
+
+def features(n: int) -> list[Feature]:
+    """Every feature over ``n`` channels, simplest first."""
+    out = [Feature("channel", (i,)) for i in range(n)]
+    out += [Feature("delta", (i,)) for i in range(n)]
+    for i, j in combinations(range(n), 2):
+        out += [Feature("sum", (i, j)), Feature("difference", (i, j)), Feature("product", (i, j)),
+                Feature("ratio", (i, j)), Feature("ratio", (j, i))]
+    return out
+
+
+@dataclass(frozen=True)
+class Finding:
+    """A feature kept constant (f ≈ c within ± band) in the good schemata and not in the bad."""
+
+    feature: Feature
+    c: float
+    band: float
+    good_inside: float
+    bad_inside: float
+    n_good: int
+    n_bad: int
+
+    @property
+    def score(self) -> float:
+        return self.good_inside - self.bad_inside
+
+
+def correlate(x: np.ndarray, k: np.ndarray, goodness: np.ndarray, *, fuzzy: float, share: float,
+              min_good_inside: float, max_bad_inside: float, simplicity: float) -> Finding | None:
+    """Look for a feature kept constant in the good schemata and not in the bad ones.
+
+    Parameters
+    ----------
+    x, k : ndarray, shape (n_schemata, n_channels)
+        Mean percept and context of each schema.
+    goodness : ndarray, shape (n_schemata,)
+        Mean Δgoodness of each schema.
+    fuzzy : float
+        Half-width of the fuzzy band, as a fraction of the feature's standard
+        deviation over all schemata.
+    share : float
+        Fraction of the schemata, by goodness, taken as the good ones (the top)
+        and as the bad ones (the bottom).
+    min_good_inside, max_bad_inside : float
+        A feature qualifies when at least ``min_good_inside`` of the good and at
+        most ``max_bad_inside`` of the bad lie inside its band.
+    simplicity : float
+        A compound feature must beat the best simpler one by this much.
+    """
+    order = np.argsort(-goodness, kind="stable")
+    m = max(2, int(round(share * len(order))))
+    good, bad = order[:m], order[-m:]
+    best: Finding | None = None
+    for f in features(x.shape[1]):
+        v = f.values(x, k)
+        if not np.all(np.isfinite(v)):
+            continue
+        spread = float(np.std(v))
+        if spread <= 1e-12:
+            continue
+        c = float(np.mean(v[good]))          # G: equal-weight averaging
+        band = fuzzy * spread
+        g_in = float(np.mean(np.abs(v[good] - c) <= band))
+        b_in = float(np.mean(np.abs(v[bad] - c) <= band))
+        if g_in < min_good_inside or b_in > max_bad_inside:
+            continue
+        found = Finding(f, c, band, g_in, b_in, len(good), len(bad))
+        margin = simplicity if (best is not None and f.complexity > best.feature.complexity) else 0.0
+        if best is None or found.score > best.score + margin:
+            best = found
+    return best

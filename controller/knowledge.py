@@ -1,0 +1,140 @@
+"""The knowledge base: the semantic network in SQLite.
+
+Sec. II-B(1): "The storage of schema is done based upon a concept called
+semantic network" (Fig. 1) -- here: levels of resolution with their goals, the
+goal links between them (which level's sub-goal a finer level pursues), the
+schemata with their statistics, and the events by which the network grew
+(level created, feature found, goal passed, schema promoted, schema killed),
+each with the step at which it happened.
+
+WAL journal mode; the learner commits at least once per episode and when it
+terminates, so a run that stops on an error keeps what it had learned up to
+its last episode.
+"""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+from pathlib import Path
+from typing import Any
+
+from cosim.errors import ParameterError
+
+__all__ = ["KnowledgeBase", "FORMAT", "VERSION"]
+
+FORMAT = "astrobaby-kb"
+VERSION = 1
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS levels (
+    id INTEGER PRIMARY KEY, position INTEGER NOT NULL, created INTEGER NOT NULL,
+    goal TEXT NOT NULL, goal_target REAL NOT NULL,
+    plan_feature TEXT, plan_c REAL, plan_band REAL, plan_action TEXT, plan_n INTEGER);
+CREATE TABLE IF NOT EXISTS goal_links (
+    coarse INTEGER NOT NULL, fine INTEGER NOT NULL, goal TEXT NOT NULL, PRIMARY KEY (coarse, fine));
+CREATE TABLE IF NOT EXISTS schemata (
+    id INTEGER PRIMARY KEY, level INTEGER NOT NULL, key TEXT NOT NULL, action TEXT NOT NULL,
+    percept TEXT NOT NULL, context TEXT NOT NULL, n INTEGER NOT NULL, mean REAL NOT NULL,
+    successes INTEGER NOT NULL, promoted INTEGER NOT NULL, killed INTEGER NOT NULL,
+    created INTEGER NOT NULL, active INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS events (
+    id INTEGER PRIMARY KEY AUTOINCREMENT, step INTEGER NOT NULL, kind TEXT NOT NULL,
+    level INTEGER, schema INTEGER, detail TEXT NOT NULL);
+"""
+
+EVENT_KINDS = ("level created", "feature found", "goal passed", "schema promoted", "schema killed")
+
+
+class KnowledgeBase:
+    """One SQLite file holding a learner's semantic network.
+
+    Parameters
+    ----------
+    path : Path
+    fresh : bool
+        Start empty ("all knowledge was deleted from the database (except
+        bootstrap)"); otherwise the file must be an astrobaby knowledge base of
+        this version.
+    """
+
+    def __init__(self, path: str | Path, fresh: bool):
+        self.path = Path(path)
+        if fresh and self.path.exists():
+            for suffix in ("", "-wal", "-shm"):
+                Path(str(self.path) + suffix).unlink(missing_ok=True)
+        if not fresh:
+            check_file(self.path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.db = sqlite3.connect(self.path)
+        self.db.execute("PRAGMA journal_mode=WAL")
+        self.db.executescript(_SCHEMA)
+        self.db.executemany("INSERT OR IGNORE INTO meta VALUES (?, ?)",
+                            [("format", FORMAT), ("version", str(VERSION))])
+        self.db.commit()
+
+    # -- writing ------------------------------------------------------------------
+
+    def event(self, step: int, kind: str, level: int | None, schema: int | None, **detail) -> None:
+        assert kind in EVENT_KINDS, kind
+        self.db.execute("INSERT INTO events (step, kind, level, schema, detail) VALUES (?, ?, ?, ?, ?)",
+                        (step, kind, level, schema, json.dumps(detail, default=float)))
+
+    def set_meta(self, **values: Any) -> None:
+        self.db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
+                            [(k, json.dumps(v)) for k, v in values.items()])
+
+    def save_levels(self, rows: list[tuple], links: list[tuple]) -> None:
+        self.db.execute("DELETE FROM levels")
+        self.db.executemany("INSERT INTO levels VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
+        self.db.execute("DELETE FROM goal_links")
+        self.db.executemany("INSERT INTO goal_links VALUES (?, ?, ?)", links)
+
+    def save_schemata(self, rows: list[tuple]) -> None:
+        self.db.executemany("INSERT OR REPLACE INTO schemata VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
+
+    def commit(self) -> None:
+        self.db.commit()
+
+    def close(self) -> None:
+        self.db.commit()
+        self.db.close()
+
+    # -- reading ------------------------------------------------------------------
+
+    def meta(self) -> dict[str, Any]:
+        out = {}
+        for k, v in self.db.execute("SELECT key, value FROM meta"):
+            try:
+                out[k] = json.loads(v)
+            except json.JSONDecodeError:
+                out[k] = v
+        return out
+
+    def rows(self, table: str, order: str = "id") -> list[sqlite3.Row]:
+        self.db.row_factory = sqlite3.Row
+        try:
+            return list(self.db.execute(f"SELECT * FROM {table} ORDER BY {order}"))
+        finally:
+            self.db.row_factory = None
+
+
+def check_file(path: Path) -> None:
+    """A ParameterError (one line) unless ``path`` is an astrobaby KB of this version."""
+    if not path.is_file():
+        raise ParameterError(f"knowledge base {path}: no such file", ("knowledge_base",))
+    try:
+        db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        try:
+            meta = dict(db.execute("SELECT key, value FROM meta"))
+        finally:
+            db.close()
+    except sqlite3.DatabaseError:
+        raise ParameterError(f"knowledge base {path}: not an astrobaby knowledge base (not SQLite "
+                             "or no meta table)", ("knowledge_base",)) from None
+    if meta.get("format") != FORMAT:
+        raise ParameterError(f"knowledge base {path}: not an astrobaby knowledge base", ("knowledge_base",))
+    if meta.get("version") != str(VERSION):
+        raise ParameterError(f"knowledge base {path}: version {meta.get('version')} is not supported "
+                             f"(this astrobaby reads version {VERSION})", ("knowledge_base",))

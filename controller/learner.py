@@ -1,0 +1,317 @@
+"""The multiresolutional schema learner as a Slave (component type ``schema-learner``).
+
+Inputs: ``percept`` (a vector of any length -- numbers, nothing else) and
+``goal`` (a scalar whose distance to the parameter ``target`` is the creator's
+cost).  Output: ``action`` (a vector within per-channel bounds).  Everything
+the learner knows it found itself; see the modules of :mod:`controller` for
+the mechanisms and the paper's words they implement:
+
+* :mod:`~controller.perception` -- percepts and contexts at a resolution;
+* :mod:`~controller.experience` -- experiences and Δgoodness;
+* :mod:`~controller.schema` -- baby schemata by abduction, statistics, refinement;
+* :mod:`~controller.situations` -- coarse-to-fine situation search;
+* :mod:`~controller.generalization` -- the correlation engine, operator G;
+* :mod:`~controller.levels` -- levels, goals, goal passing;
+* :mod:`~controller.pruning` -- the Bayes estimator;
+* :mod:`~controller.knowledge` -- the semantic network in SQLite.
+
+One step (``step(t, dt)``, with the percept and goal of time t set):
+
+1. perceive: quantize the percept, keep the context;
+2. learn from the last step: the experience (situation, action, result,
+   Δgoodness) of the actuator level refines the schema that acted, or -- after
+   a random move -- becomes a baby schema by abduction when its Δgoodness is
+   beyond the desired threshold; coarser levels refine their plans;
+3. every ``generalize_every`` steps after ``random_moves``: the correlation
+   engine looks for a feature; a finding creates a lower-resolution level and
+   passes the goal (:meth:`SchemaLearner._pass_goal`);
+4. decide, descending the chain of levels (task decomposition); with no rule
+   for the situation, the bootstrap: a random signal to the actuators.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cosim.slave import Slave, StepStatus, Variable
+
+from .experience import Experience, Goodness
+from .generalization import correlate
+from .knowledge import KnowledgeBase
+from .levels import Goal, Level, Plan
+from .parameters import LearnerParams
+from .perception import Perception
+from .pruning import BayesPruning
+from .schema import Schema
+from .situations import NestedIndex
+from .store import restore, snapshot
+
+__all__ = ["SchemaLearner"]
+
+
+class SchemaLearner(Slave):
+    """The learner.  See the module docstring."""
+
+    def __init__(self, name: str, params: LearnerParams):
+        self.name = name
+        self.p = params
+        n, m = params.percept_size, params.action_size
+        a = params.action
+        low = np.broadcast_to(np.asarray(a.low, dtype=float), (m,))
+        high = np.broadcast_to(np.asarray(a.high, dtype=float), (m,))
+        #: the values each actuator channel can take
+        self.grid = np.linspace(low, high, a.levels).T          # (m, levels)
+        self._vars = [
+            Variable("percept", "input", (n,), description="sensor channels (meaning unknown)"),
+            Variable("goal", "input", (), description="the goal percept; cost |goal - target|"),
+            Variable("episode", "parameter", (), type="integer", description="set at an episode start"),
+            Variable("action", "output", (m,), description="actuator commands"),
+            Variable("n_schemata", "output", (), description="schemata alive"),
+            Variable("n_killed", "output", (), description="schemata killed so far"),
+            Variable("n_levels", "output", (), description="levels of resolution"),
+            Variable("acting_level", "output", (), description="the level whose rule acted (-1: random)"),
+        ]
+        self.pruning = BayesPruning(params.bayes_pruning, params.kill_threshold, params.promote,
+                                    params.min_trials)
+        self.kb: KnowledgeBase | None = None
+
+    # -- Slave ------------------------------------------------------------------------
+
+    def variables(self) -> Sequence[Variable]:
+        return self._vars
+
+    def setup(self, start_time: float) -> None:
+        p = self.p
+        self.rng = np.random.default_rng(p.seed)
+        self.perception = Perception(p.percept_size, p.bins, p.lag, p.calibration_steps)
+        self.step_count = 0
+        self.killed = 0
+        self.next_id = 1
+        self.chain: list[Level] = [self._actuator_level(0, Goal(None, p.target), 0)]
+        self.goodness = Goodness()
+        self.percept = np.zeros(p.percept_size)
+        self.goal_value = 0.0
+        self.action = self.grid[:, self.grid.shape[1] // 2].copy()
+        self._held, self._hold_left = self.action.copy(), 0
+        self._acted: Schema | Level | None = None
+        self._last: Experience | None = None
+        self.kb = self._open_kb()
+        if self.kb is not None and p.resume:
+            restore(self, self.kb)
+
+    def set(self, values: Mapping[str, Any]) -> None:
+        for k, v in values.items():
+            if k == "percept":
+                self.percept = np.asarray(v, dtype=float)
+            elif k == "goal":
+                self.goal_value = float(v)
+            elif k == "episode":
+                self.new_episode()
+            else:
+                raise KeyError(f"{self.name}: no input or parameter called {k!r}")
+
+    def step(self, t: float, dt: float) -> StepStatus:
+        self.step_count += 1
+        per = self.perception
+        per.observe(self.percept)
+        context = per.context
+        if context is not None and per.calibrated:
+            experience = self.goodness.experience(self, per.percept, context, self.goal_value)
+            if experience is not None:
+                self._learn(experience)
+            if self._may_generalize():
+                self._generalize()
+            self.action = self._decide(per.percept, context)
+        else:
+            self.action = self._random()
+            self._acted = None
+        self.goodness.remember(self, per.percept, context, self.action, self._acted)
+        return StepStatus.OK
+
+    def get(self, names: Sequence[str]) -> list[Any]:
+        out = []
+        for n in names:
+            if n == "action":
+                out.append(self.action.copy())
+            elif n == "n_schemata":
+                out.append(float(sum(len(lv.schemata) for lv in self.chain) - self._dead()))
+            elif n == "n_killed":
+                out.append(float(self.killed))
+            elif n == "n_levels":
+                out.append(float(len(self.chain)))
+            elif n == "acting_level":
+                acted = self._acted
+                out.append(float(-1 if acted is None else acted.id if isinstance(acted, Level) else acted.level))
+            elif n == "percept":
+                out.append(self.percept.copy())
+            elif n == "goal":
+                out.append(self.goal_value)
+            else:
+                raise KeyError(f"{self.name}: no variable {n!r}")
+        return out
+
+    def reset(self, start_time: float) -> None:
+        """Start over with no knowledge (the bootstrap only)."""
+        self.terminate()
+        self.setup(start_time)
+
+    def terminate(self) -> None:
+        if self.kb is not None:
+            snapshot(self, self.kb)
+            self.kb.close()
+            self.kb = None
+
+    def summary(self) -> dict[str, Any]:
+        """Levels and events for the run's summary.json."""
+        return {"levels": [{"id": lv.id, "goal": lv.goal.describe(),
+                            "plan": lv.plan.describe() if lv.plan else None} for lv in self.chain],
+                "schemata": float(sum(len(lv.schemata) for lv in self.chain) - self._dead()),
+                "killed": self.killed, "events": list(self.events)}
+
+    # -- episodes ---------------------------------------------------------------------
+
+    def new_episode(self) -> None:
+        """No experience spans an episode reset; the knowledge base is committed."""
+        self.perception.restart()
+        self.goodness.restart()
+        self._acted = None
+        self._hold_left = 0
+        if self.kb is not None and self.step_count:
+            snapshot(self, self.kb)
+
+    # -- learning ---------------------------------------------------------------------
+
+    def _actuator_level(self, id_: int, goal: Goal, step: int) -> Level:
+        return Level(id_, goal, step, index=NestedIndex(self.p.scales, self.p.min_depth))
+
+    @property
+    def actuator(self) -> Level:
+        return self.chain[-1]
+
+    def _learn(self, e: Experience) -> None:
+        """Sec. III: refine the schema that acted, or abduce a baby schema from a random move."""
+        level = self.actuator
+        dg = e.dgoodness[-1]
+        acted = e.acted
+        if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
+            acted.refine(e.percept, e.context, dg)
+            self._judge(acted, level)
+        elif acted is None and abs(dg) > self.p.desired:
+            self._abduce(level, e, dg)
+        for lv, dgl in zip(self.chain[:-1], e.dgoodness[:-1]):
+            if lv.plan.met(e.percept, e.context) and dgl > self.p.desired:
+                lv.plan.refine(lv.plan.feature.value(e.percept, e.context), e.action)
+
+    def _abduce(self, level: Level, e: Experience, dg: float) -> None:
+        """IF (percept(n-1) ∧ percept(n) ∧ Δgoodness desired) THEN action -- or refine its twin."""
+        key = self.perception.key(e.percept, e.context)
+        for s in level.index.exact(key):
+            if np.array_equal(s.action, e.action):
+                if not s.killed:
+                    s.refine(e.percept, e.context, dg)
+                    self._judge(s, level)
+                return
+        s = Schema(self.next_id, level.id, key, e.action.copy(), e.percept.copy(), e.context.copy(),
+                   self.step_count, desired=self.p.desired)
+        self.next_id += 1
+        s.stats.add(dg, self.p.desired)
+        level.schemata.append(s)
+        level.index.add(s)
+
+    def _judge(self, s: Schema, level: Level) -> None:
+        verdict = self.pruning.judge(s)
+        if verdict == "killed":
+            s.killed = True
+            self.killed += 1
+            self._event("schema killed", level.id, s.id, estimate=s.stats.successes / s.stats.n)
+        elif verdict == "promoted":
+            s.promoted = True
+            self._event("schema promoted", level.id, s.id, n=s.stats.n, mean=s.stats.mean)
+        level.index.touch(s)
+
+    def _dead(self) -> int:
+        return sum(1 for lv in self.chain for s in lv.schemata if s.killed)
+
+    def _may_generalize(self) -> bool:
+        p = self.p
+        return (self.step_count > p.random_moves and self.step_count % p.generalize_every == 0
+                and len(self.chain) < p.max_levels
+                and sum(1 for s in self.actuator.schemata if not s.killed) >= p.min_schemata)
+
+    def _generalize(self) -> None:
+        """The correlation engine over the actuator level's schemata (good and bad)."""
+        alive = [s for s in self.actuator.schemata if not s.killed]
+        x = np.array([s.percept for s in alive])
+        k = np.array([s.context for s in alive])
+        g = np.array([s.stats.mean for s in alive])
+        p = self.p
+        finding = correlate(x, k, g, fuzzy=p.fuzzy, share=p.share, min_good_inside=p.min_good_inside,
+                            max_bad_inside=p.max_bad_inside, simplicity=p.simplicity)
+        if finding is not None:
+            self._pass_goal(finding, alive, x, k, g)
+
+    def _pass_goal(self, finding, alive, x, k, g) -> None:
+        """Create "IF <empty> ∧ goal THEN make f = c"; the goal moves down, "make f = c" up."""
+        f = finding.feature
+        v = f.values(x, k)
+        good = (g > self.p.desired) & (np.abs(v - finding.c) <= finding.band)
+        action = np.mean([s.action for s, ok in zip(alive, good) if ok], axis=0) if good.any() \
+            else np.mean([s.action for s in alive], axis=0)
+        old = self.actuator
+        coarse = Level(self.next_id, old.goal, self.step_count,
+                       plan=Plan(f, finding.c, finding.band, action, int(good.sum()) or 1))
+        coarse.schemata = old.schemata                     # the evidence stays with the goal it served
+        coarse.scale = old.scale
+        self.next_id += 1
+        fine = self._actuator_level(self.next_id, Goal(f, finding.c), self.step_count)
+        self.next_id += 1
+        self.chain[-1:] = [coarse, fine]
+        self._event("feature found", old.id, None, feature=f.name, kind=f.kind, channels=list(f.channels),
+                    c=finding.c, band=finding.band, good_inside=finding.good_inside,
+                    bad_inside=finding.bad_inside)
+        self._event("level created", coarse.id, None, goal=coarse.goal.describe(), plan=coarse.plan.describe())
+        self._event("level created", fine.id, None, goal=fine.goal.describe())
+        self._event("goal passed", fine.id, None, coarse=coarse.id, goal=fine.goal.describe())
+        self.goodness.levels_changed(self)
+
+    # -- deciding ---------------------------------------------------------------------
+
+    def _decide(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
+        """Descend the chain: a met sub-goal acts with its plan; else the actuator level's rules."""
+        for lv in self.chain[:-1]:
+            if lv.plan.met(percept, context):
+                self._acted = lv
+                return lv.plan.action.copy()
+        s = self.actuator.index.search(self.perception.key(percept, context))
+        if s is not None:
+            self._acted = s
+            return s.action
+        self._acted = None
+        return self._random()
+
+    def _random(self) -> np.ndarray:
+        """Bootstrap: "IF <no rule for this situation> THEN <give random signal to actuators>"."""
+        if self._hold_left <= 0:
+            cols = self.rng.integers(0, self.grid.shape[1], size=self.grid.shape[0])
+            self._held = self.grid[np.arange(self.grid.shape[0]), cols]
+            self._hold_left = self.p.hold
+        self._hold_left -= 1
+        return self._held.copy()
+
+    # -- knowledge base ---------------------------------------------------------------
+
+    def _open_kb(self) -> KnowledgeBase | None:
+        p = self.p
+        self.events: list[dict] = []
+        if p.run_dir is None:
+            return None
+        return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=not p.resume)
+
+    def _event(self, kind: str, level: int | None, schema: int | None, **detail) -> None:
+        self.events.append({"step": self.step_count, "kind": kind, "level": level, "schema": schema, **detail})
+        if self.kb is not None:
+            self.kb.event(self.step_count, kind, level, schema, **detail)

@@ -1,0 +1,81 @@
+"""Parameters of the ``schema-learner`` component (validated pydantic models).
+
+Every threshold on Δgoodness is dimensionless: in units of the running mean
+|Δgoodness| of the level it applies to, because the learner does not know the
+units of its goal (metres, radians, or anything else).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import pydantic
+from pydantic import Field
+
+from cosim.params import Params
+
+__all__ = ["ActionParams", "LearnerParams"]
+
+PosInt = Annotated[int, Field(gt=0)]
+Fraction = Annotated[float, Field(gt=0, le=1)]
+
+
+class ActionParams(Params):
+    """Actuator channels: bounds and the levels a command can take.
+
+    ``levels`` >= 2 equally spaced values from ``low`` to ``high`` (5 gives
+    -1, -1/2, 0, 1/2, 1 for the default bounds), so that bang-bang is something
+    the learner discovers, not something the action set imposes.
+    """
+
+    low: float | list[float] = -1.0
+    high: float | list[float] = 1.0
+    levels: Annotated[int, Field(ge=5)] = 5
+
+
+class LearnerParams(Params):
+    """Parameters of the multiresolutional schema learner (see the module docstrings of controller/)."""
+
+    percept_size: PosInt
+    action_size: PosInt
+    action: ActionParams = ActionParams()
+    target: float = 0.0
+    # perception (resolution rho: quanta per standard deviation, time lag, nesting)
+    bins: Annotated[float, Field(gt=0)] = 1.0
+    lag: PosInt = 1
+    scales: Annotated[int, Field(ge=1, le=8)] = 4
+    min_depth: Annotated[int, Field(ge=0)] = 1
+    calibration_steps: PosInt = 100
+    # bootstrap and baby schemata
+    hold: PosInt = 2
+    desired: Annotated[float, Field(ge=0)] = 0.5
+    # generalization
+    random_moves: Annotated[int, Field(ge=0)] = 0
+    generalize_every: PosInt = 100
+    min_schemata: PosInt = 40
+    fuzzy: Annotated[float, Field(gt=0)] = 0.5
+    share: Fraction = 0.3
+    min_good_inside: Fraction = 0.7
+    max_bad_inside: Fraction = 0.35
+    simplicity: Annotated[float, Field(ge=0)] = 0.1
+    max_levels: Annotated[int, Field(ge=1)] = 3
+    # Bayes-estimator pruning and promotion
+    bayes_pruning: bool = False
+    kill_threshold: Fraction = 0.35
+    promote: Fraction = 0.7
+    min_trials: PosInt = 5
+    # knowledge base
+    knowledge_base: str = "kb.sqlite"
+    run_dir: str | None = None
+    resume: bool = False
+    seed: int = 0
+
+    @pydantic.model_validator(mode="after")
+    def _bounds(self) -> "LearnerParams":
+        for name in ("low", "high"):
+            v = getattr(self.action, name)
+            if isinstance(v, list) and len(v) != self.action_size:
+                raise ValueError(f"action.{name}: {len(v)} values for action_size {self.action_size}")
+        if self.min_depth >= self.scales:
+            raise ValueError(f"min_depth must be < scales ({self.scales})")
+        return self

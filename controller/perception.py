@@ -1,0 +1,104 @@
+"""Perception: percepts quantized at a resolution, with their context.
+
+Sec. II-B(2): a level of resolution i views the sensors through a vector
+ρ_i "which contains the minimum distinguishable discrete of a spatial
+dimension or time in the i-th level".  Here ρ_i is a quantum per percept
+channel (space) and a lag in steps (time):
+
+* the *percept* π_i is "a set of information delivered from the sensors",
+  quantized: ``floor(x / quantum)``;
+* the *context* κ_i is "a set of information delivered from the sensors at
+  time t − ρ_i": the percept ``lag`` steps ago, quantized the same way.
+
+The learner knows nothing of its channels, not even their scale: the quantum
+of each channel is calibrated from its own spread during the first steps (the
+random moves of the bootstrap) and then frozen, ``quantum = std / bins``.
+
+Nested resolutions (Sec. II-B(2)(a), search time): coarser cells are exact
+unions of finer ones -- the cell at scale ``2^k`` is ``floor(key / 2^k)`` of
+the finest key -- so a search can go coarse to fine (:mod:`controller.situations`).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+
+__all__ = ["Calibration", "Perception"]
+
+
+class Calibration:
+    """Running mean and variance of each channel (Welford), frozen into quanta."""
+
+    def __init__(self, n: int):
+        self.n = 0
+        self.mean = np.zeros(n)
+        self.m2 = np.zeros(n)
+
+    def add(self, x: np.ndarray) -> None:
+        self.n += 1
+        d = x - self.mean
+        self.mean += d / self.n
+        self.m2 += d * (x - self.mean)
+
+    def quanta(self, bins: float) -> np.ndarray:
+        """``std / bins`` per channel; a channel that never moved gets quantum 1."""
+        std = np.sqrt(self.m2 / max(self.n - 1, 1))
+        return np.where(std > 1e-12, std / bins, 1.0)
+
+
+class Perception:
+    """Quantizes percepts and keeps the context (the percept ``lag`` steps ago).
+
+    Parameters
+    ----------
+    n : int
+        Number of percept channels.
+    bins : float
+        Quanta per standard deviation of a channel (the finest resolution).
+    lag : int
+        Time part of the resolution: the context is the percept this many steps ago.
+    calibration_steps : int
+        Steps whose percepts set the quanta.
+    """
+
+    def __init__(self, n: int, bins: float, lag: int, calibration_steps: int):
+        self.n = n
+        self.bins = bins
+        self.lag = lag
+        self.calibration_steps = calibration_steps
+        self.calibration = Calibration(n)
+        self.quanta: np.ndarray | None = None
+        self.history: deque[np.ndarray] = deque(maxlen=lag + 1)
+
+    @property
+    def calibrated(self) -> bool:
+        return self.quanta is not None
+
+    def observe(self, percept: np.ndarray) -> None:
+        """Take in this step's percept (calibrating until the quanta are frozen)."""
+        x = np.asarray(percept, dtype=float)
+        self.history.append(x.copy())
+        if self.quanta is None:
+            self.calibration.add(x)
+            if self.calibration.n >= self.calibration_steps:
+                self.quanta = self.calibration.quanta(self.bins)
+
+    def restart(self) -> None:
+        """Forget the context (a new episode: no situation spans the reset)."""
+        self.history.clear()
+
+    @property
+    def percept(self) -> np.ndarray:
+        return self.history[-1]
+
+    @property
+    def context(self) -> np.ndarray | None:
+        """The percept ``lag`` steps ago, None until there is one."""
+        return self.history[0] if len(self.history) > self.lag else None
+
+    def key(self, percept: np.ndarray, context: np.ndarray) -> tuple[int, ...]:
+        """The finest situation cell: quantized percept followed by quantized context."""
+        q = self.quanta
+        return tuple(np.floor(np.concatenate([percept, context]) / np.concatenate([q, q])).astype(int).tolist())

@@ -1,0 +1,101 @@
+"""Saving a learner into its knowledge base and restoring it (``--resume``)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from cosim.errors import ParameterError
+
+from .generalization import Feature
+from .knowledge import KnowledgeBase
+from .levels import Goal, Level, Plan
+from .schema import Schema, Statistics
+from .situations import NestedIndex
+
+__all__ = ["snapshot", "restore", "feature_text", "parse_feature"]
+
+
+def feature_text(f: Feature | None) -> str:
+    return "goal" if f is None else f"{f.kind}:{','.join(map(str, f.channels))}"
+
+
+def parse_feature(text: str | None) -> Feature | None:
+    if text is None or text == "goal":
+        return None
+    kind, chans = text.split(":")
+    return Feature(kind, tuple(int(c) for c in chans.split(",")))
+
+
+def _vec(a) -> str:
+    return json.dumps([float(x) for x in np.asarray(a).ravel()])
+
+
+def snapshot(learner, kb: KnowledgeBase) -> None:
+    """Write the whole semantic network and commit (once per episode, and at the end)."""
+    chain = learner.chain
+    levels, links, schemata = [], [], []
+    for pos, lv in enumerate(chain):
+        plan = lv.plan
+        levels.append((lv.id, pos, lv.created, feature_text(lv.goal.feature), lv.goal.target,
+                       feature_text(plan.feature) if plan else None, plan.c if plan else None,
+                       plan.band if plan else None, _vec(plan.action) if plan else None,
+                       plan.n if plan else None))
+        if pos + 1 < len(chain):
+            links.append((lv.id, chain[pos + 1].id, chain[pos + 1].goal.describe()))
+        for s in lv.schemata:
+            schemata.append((s.id, lv.id, json.dumps(list(s.key)), _vec(s.action), _vec(s.percept),
+                             _vec(s.context), s.stats.n, s.stats.mean, s.stats.successes, int(s.promoted),
+                             int(s.killed), s.created, int(lv is chain[-1])))
+    kb.save_levels(levels, links)
+    kb.db.execute("DELETE FROM schemata")
+    kb.save_schemata(schemata)
+    per = learner.perception
+    kb.set_meta(percept_size=learner.p.percept_size, action_size=learner.p.action_size,
+                quanta=None if per.quanta is None else [float(q) for q in per.quanta],
+                step=learner.step_count, killed=learner.killed, next_id=learner.next_id,
+                scales={str(lv.id): lv.scale for lv in chain})
+    kb.commit()
+
+
+def restore(learner, kb: KnowledgeBase) -> None:
+    """Load the network saved by :func:`snapshot` into a freshly set-up learner."""
+    meta = kb.meta()
+    p = learner.p
+    if meta.get("percept_size") not in (None, p.percept_size) or meta.get("action_size") not in (None, p.action_size):
+        raise ParameterError(f"knowledge base {kb.path}: made for {meta.get('percept_size')} percept and "
+                             f"{meta.get('action_size')} action channels, this learner has "
+                             f"{p.percept_size} and {p.action_size}", ("knowledge_base",))
+    rows = kb.rows("levels", "position")
+    if not rows:
+        return
+    scales = meta.get("scales") or {}
+    chain = []
+    for r in rows:
+        plan = None
+        if r["plan_feature"] is not None:
+            plan = Plan(parse_feature(r["plan_feature"]), r["plan_c"], r["plan_band"],
+                        np.array(json.loads(r["plan_action"])), r["plan_n"])
+        lv = Level(r["id"], Goal(parse_feature(r["goal"]), r["goal_target"]), r["created"], plan=plan)
+        lv.scale = float(scales.get(str(r["id"]), 0.0))
+        chain.append(lv)
+    chain[-1].index = NestedIndex(p.scales, p.min_depth)
+    by_id = {lv.id: lv for lv in chain}
+    for r in kb.rows("schemata"):
+        lv = by_id.get(r["level"])
+        if lv is None:
+            continue
+        s = Schema(r["id"], r["level"], tuple(json.loads(r["key"])), np.array(json.loads(r["action"])),
+                   np.array(json.loads(r["percept"])), np.array(json.loads(r["context"])), r["created"],
+                   Statistics(r["n"], r["mean"], r["successes"]), bool(r["promoted"]), bool(r["killed"]),
+                   desired=p.desired)
+        lv.schemata.append(s)
+        if lv is chain[-1]:
+            lv.index.add(s)
+    learner.chain = chain
+    if meta.get("quanta") is not None:
+        learner.perception.quanta = np.array(meta["quanta"])
+    learner.step_count = int(meta.get("step", 0))
+    learner.killed = int(meta.get("killed", 0))
+    learner.next_id = int(meta.get("next_id", 1))
