@@ -8,7 +8,8 @@ E_{k,i} = {[s_i(t_{k,i}), a_i(t_{k,i}), ρ_i → s_i(t_k)] g_{k,i}, ρ_i}, with
 g_{k,i} "the increment of goodness achieved during the interval of time".
 
 Sec. III: random commands give "a change in the environment and a change in
-the goodness (change in the distance to goal divided by the step size)".
+the goodness (change in the [cost] to goal divided by the step size)" (the paper's cost
+is its robot's; here it is whatever the creator connects to ``goal``).
 
 Here, for each level's goal with cost c (|goal − target|, or |f − c| for a
 passed goal): the *goodness* of a step is the improvement of the cost per
@@ -50,6 +51,10 @@ class Goodness:
 
     #: weight of the newest |Δgoodness| in the running scale of a level
     ALPHA = 0.01
+    #: a |Δgoodness| beyond this many scales is a discontinuity of the percept (a wrapping
+    #: channel, a dropout), not an effect of the action: no experience is made of it
+    JUMP = 8.0
+    WARMUP = 50
 
     def __init__(self) -> None:
         self.restart()
@@ -81,7 +86,13 @@ class Goodness:
         dg = []
         for lv, r, r0 in zip(learner.chain, rates, old_rates):
             d = r - r0
+            if lv.seen > self.WARMUP and abs(d) > self.JUMP * lv.scale:
+                dg.append(None)
+                continue
+            lv.seen += 1
             lv.scale = abs(d) if lv.scale == 0.0 else lv.scale + self.ALPHA * (abs(d) - lv.scale)
             dg.append(d / lv.scale if lv.scale > 0 else 0.0)
+        if dg[-1] is None:
+            return None
         p, k, a, acted = prev
-        return Experience(p, k, a, acted, percept.copy(), tuple(dg))
+        return Experience(p, k, a, acted, percept.copy(), tuple(0.0 if d is None else d for d in dg))

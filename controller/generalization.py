@@ -87,15 +87,28 @@ def features(n: int) -> list[Feature]:
 
 @dataclass(frozen=True)
 class Finding:
-    """A feature kept constant (f ≈ c within ± band) in the good schemata and not in the bad."""
+    """Features kept constant (f ≈ c within ± band) in the good schemata and not in the bad."""
 
+    features: tuple[Feature, ...]
+    c: tuple[float, ...]
+    band: tuple[float, ...]
+    good_inside: tuple[float, ...]
+    bad_inside: tuple[float, ...]
+    n_good: int
+    n_bad: int
+
+    @property
+    def score(self) -> float:
+        return max(g - b for g, b in zip(self.good_inside, self.bad_inside))
+
+
+@dataclass(frozen=True)
+class _Candidate:
     feature: Feature
     c: float
     band: float
     good_inside: float
     bad_inside: float
-    n_good: int
-    n_bad: int
 
     @property
     def score(self) -> float:
@@ -103,8 +116,20 @@ class Finding:
 
 
 def correlate(x: np.ndarray, k: np.ndarray, goodness: np.ndarray, *, fuzzy: float, share: float,
-              min_good_inside: float, max_bad_inside: float, simplicity: float) -> Finding | None:
-    """Look for a feature kept constant in the good schemata and not in the bad ones.
+              cover: float, max_bad_inside: float, simplicity: float,
+              exclude: tuple[Feature, ...] = ()) -> Finding | None:
+    """Look for features kept constant in the good schemata and not in the bad ones.
+
+    For each feature: ``c`` is the mean over the good schemata (G); the fuzzy
+    band is the half-width that holds the ``cover`` fraction of the good values
+    around ``c``.  The feature is *kept constant* when that band is narrow --
+    at most ``fuzzy`` times the feature's standard deviation over all schemata
+    -- and a good characteristic when at most ``max_bad_inside`` of the bad
+    schemata fall inside it (features in ``exclude`` are not looked at).  Every
+    qualifying single channel within ``simplicity`` of the best score is kept
+    (the paper's first stage nulls several channels at once); a compound
+    feature (a delta or a pair) only when it beats every single channel by
+    ``simplicity``.
 
     Parameters
     ----------
@@ -112,37 +137,40 @@ def correlate(x: np.ndarray, k: np.ndarray, goodness: np.ndarray, *, fuzzy: floa
         Mean percept and context of each schema.
     goodness : ndarray, shape (n_schemata,)
         Mean Δgoodness of each schema.
-    fuzzy : float
-        Half-width of the fuzzy band, as a fraction of the feature's standard
-        deviation over all schemata.
     share : float
         Fraction of the schemata, by goodness, taken as the good ones (the top)
         and as the bad ones (the bottom).
-    min_good_inside, max_bad_inside : float
-        A feature qualifies when at least ``min_good_inside`` of the good and at
-        most ``max_bad_inside`` of the bad lie inside its band.
-    simplicity : float
-        A compound feature must beat the best simpler one by this much.
     """
     order = np.argsort(-goodness, kind="stable")
-    m = max(2, int(round(share * len(order))))
+    m = max(3, int(round(share * len(order))))
     good, bad = order[:m], order[-m:]
-    best: Finding | None = None
+    found: list[_Candidate] = []
     for f in features(x.shape[1]):
+        if f in exclude:
+            continue
         v = f.values(x, k)
         if not np.all(np.isfinite(v)):
             continue
         spread = float(np.std(v))
         if spread <= 1e-12:
             continue
-        c = float(np.mean(v[good]))          # G: equal-weight averaging
-        band = fuzzy * spread
+        c = float(np.mean(v[good]))                       # G: equal-weight averaging
+        band = float(np.quantile(np.abs(v[good] - c), cover))
+        if band > fuzzy * spread:
+            continue
         g_in = float(np.mean(np.abs(v[good] - c) <= band))
         b_in = float(np.mean(np.abs(v[bad] - c) <= band))
-        if g_in < min_good_inside or b_in > max_bad_inside:
+        if b_in > max_bad_inside:
             continue
-        found = Finding(f, c, band, g_in, b_in, len(good), len(bad))
-        margin = simplicity if (best is not None and f.complexity > best.feature.complexity) else 0.0
-        if best is None or found.score > best.score + margin:
-            best = found
-    return best
+        found.append(_Candidate(f, c, band, g_in, b_in))
+    if not found:
+        return None
+    channels = [q for q in found if q.feature.complexity == 1]
+    best_channel = max((q.score for q in channels), default=-np.inf)
+    compound = max((q for q in found if q.feature.complexity > 1), key=lambda q: q.score, default=None)
+    if compound is not None and compound.score > best_channel + simplicity:
+        chosen = [compound]
+    else:
+        chosen = [q for q in channels if q.score >= best_channel - simplicity]
+    return Finding(tuple(q.feature for q in chosen), tuple(q.c for q in chosen), tuple(q.band for q in chosen),
+                   tuple(q.good_inside for q in chosen), tuple(q.bad_inside for q in chosen), len(good), len(bad))

@@ -30,8 +30,9 @@ _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS levels (
     id INTEGER PRIMARY KEY, position INTEGER NOT NULL, created INTEGER NOT NULL,
-    goal TEXT NOT NULL, goal_target REAL NOT NULL,
-    plan_feature TEXT, plan_c REAL, plan_band REAL, plan_action TEXT, plan_n INTEGER);
+    goal TEXT NOT NULL, goal_features TEXT NOT NULL, goal_target TEXT NOT NULL, goal_band TEXT NOT NULL,
+    plan TEXT, plan_features TEXT, plan_c TEXT, plan_band TEXT, plan_action TEXT, plan_n INTEGER,
+    channels TEXT);
 CREATE TABLE IF NOT EXISTS goal_links (
     coarse INTEGER NOT NULL, fine INTEGER NOT NULL, goal TEXT NOT NULL, PRIMARY KEY (coarse, fine));
 CREATE TABLE IF NOT EXISTS schemata (
@@ -87,7 +88,7 @@ class KnowledgeBase:
 
     def save_levels(self, rows: list[tuple], links: list[tuple]) -> None:
         self.db.execute("DELETE FROM levels")
-        self.db.executemany("INSERT INTO levels VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
+        self.db.executemany("INSERT INTO levels VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
         self.db.execute("DELETE FROM goal_links")
         self.db.executemany("INSERT INTO goal_links VALUES (?, ?, ?)", links)
 

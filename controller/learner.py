@@ -1,7 +1,7 @@
 """The multiresolutional schema learner as a Slave (component type ``schema-learner``).
 
 Inputs: ``percept`` (a vector of any length -- numbers, nothing else) and
-``goal`` (a scalar whose distance to the parameter ``target`` is the creator's
+``goal`` (a scalar whose difference from the parameter ``target`` is the creator's
 cost).  Output: ``action`` (a vector within per-channel bounds).  Everything
 the learner knows it found itself; see the modules of :mod:`controller` for
 the mechanisms and the paper's words they implement:
@@ -47,7 +47,7 @@ from .parameters import LearnerParams
 from .perception import Perception
 from .pruning import BayesPruning
 from .schema import Schema
-from .situations import NestedIndex
+from .situations import NestedIndex, TypicalActions
 from .store import restore, snapshot
 
 __all__ = ["SchemaLearner"]
@@ -91,7 +91,8 @@ class SchemaLearner(Slave):
         self.step_count = 0
         self.killed = 0
         self.next_id = 1
-        self.chain: list[Level] = [self._actuator_level(0, Goal(None, p.target), 0)]
+        self.next_level = 1
+        self.chain: list[Level] = [self._actuator_level(0, Goal((), p.target), 0)]
         self.goodness = Goodness()
         self.percept = np.zeros(p.percept_size)
         self.goal_value = 0.0
@@ -185,8 +186,16 @@ class SchemaLearner(Slave):
 
     # -- learning ---------------------------------------------------------------------
 
-    def _actuator_level(self, id_: int, goal: Goal, step: int) -> Level:
-        return Level(id_, goal, step, index=NestedIndex(self.p.scales, self.p.min_depth))
+    def _actuator_level(self, id_: int, goal: Goal, step: int, channels: tuple[int, ...] | None = None) -> Level:
+        p = self.p
+        return Level(id_, goal, step, index=NestedIndex(p.scales, p.min_depth), channels=channels,
+                     typical=TypicalActions(p.action_size, self.grid.shape[1], p.scales, p.min_depth,
+                                            p.min_evidence))
+
+    def _levels_of(self, action: np.ndarray) -> np.ndarray:
+        """Command level index of each channel."""
+        g = self.grid
+        return np.abs(g - action[:, None]).argmin(axis=1)
 
     @property
     def actuator(self) -> Level:
@@ -197,18 +206,23 @@ class SchemaLearner(Slave):
         level = self.actuator
         dg = e.dgoodness[-1]
         acted = e.acted
+        level.typical.add(self.perception.key(e.percept, e.context, level.channels), self._levels_of(e.action), dg)
         if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
             acted.refine(e.percept, e.context, dg)
             self._judge(acted, level)
         elif acted is None and abs(dg) > self.p.desired:
             self._abduce(level, e, dg)
         for lv, dgl in zip(self.chain[:-1], e.dgoodness[:-1]):
-            if lv.plan.met(e.percept, e.context) and dgl > self.p.desired:
-                lv.plan.refine(lv.plan.feature.value(e.percept, e.context), e.action)
+            if lv.plan.met(e.percept, e.context):
+                lv.evidence.append((e.percept, e.context, dgl, e.action))
+                if len(lv.evidence) > self.p.evidence:
+                    del lv.evidence[: len(lv.evidence) - self.p.evidence]
+                if dgl > self.p.desired:
+                    lv.plan.refine(lv.plan.values(e.percept, e.context), e.action)
 
     def _abduce(self, level: Level, e: Experience, dg: float) -> None:
         """IF (percept(n-1) ∧ percept(n) ∧ Δgoodness desired) THEN action -- or refine its twin."""
-        key = self.perception.key(e.percept, e.context)
+        key = self.perception.key(e.percept, e.context, level.channels)
         for s in level.index.exact(key):
             if np.array_equal(s.action, e.action):
                 if not s.killed:
@@ -238,41 +252,78 @@ class SchemaLearner(Slave):
 
     def _may_generalize(self) -> bool:
         p = self.p
-        return (self.step_count > p.random_moves and self.step_count % p.generalize_every == 0
-                and len(self.chain) < p.max_levels
-                and sum(1 for s in self.actuator.schemata if not s.killed) >= p.min_schemata)
+        return self.step_count > p.random_moves and self.step_count % p.generalize_every == 0
 
     def _generalize(self) -> None:
-        """The correlation engine over the actuator level's schemata (good and bad)."""
+        """The correlation engine: first over the plans' evidence, then the actuator level's schemata."""
+        for lv in self.chain[:-1]:
+            if self._extend(lv):
+                return
         alive = [s for s in self.actuator.schemata if not s.killed]
+        if len(self.chain) >= self.p.max_levels or len(alive) < self.p.min_schemata:
+            return
         x = np.array([s.percept for s in alive])
         k = np.array([s.context for s in alive])
         g = np.array([s.stats.mean for s in alive])
         p = self.p
-        finding = correlate(x, k, g, fuzzy=p.fuzzy, share=p.share, min_good_inside=p.min_good_inside,
+        finding = correlate(x, k, g, fuzzy=p.fuzzy, share=p.share, cover=p.cover,
                             max_bad_inside=p.max_bad_inside, simplicity=p.simplicity)
         if finding is not None:
             self._pass_goal(finding, alive, x, k, g)
 
+    def _extend(self, level: Level) -> bool:
+        """More features kept constant among the good experiences with the plan met: a conjunct."""
+        p = self.p
+        if len(level.evidence) < p.min_schemata:
+            return False
+        x = np.array([e[0] for e in level.evidence])
+        k = np.array([e[1] for e in level.evidence])
+        g = np.array([e[2] for e in level.evidence])
+        finding = correlate(x, k, g, fuzzy=p.fuzzy, share=p.share, cover=p.cover,
+                            max_bad_inside=p.max_bad_inside, simplicity=p.simplicity,
+                            exclude=level.plan.features)
+        if finding is None:
+            return False
+        level.plan.extend(finding.features, np.array(finding.c), np.array(finding.band))
+        level.evidence.clear()
+        for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside,
+                                   finding.bad_inside):
+            self._event("feature found", level.id, None, feature=f.name, feature_kind=f.kind,
+                        channels=list(f.channels), c=c, band=b, good_inside=gi, bad_inside=bi)
+        i = self.chain.index(level)
+        finer = self.chain[i + 1]
+        goal = level.plan.subgoal()
+        if finer is self.actuator:
+            self.chain[-1] = self._actuator_level(self.next_level, goal, self.step_count, level.plan.channels())
+            self.next_level += 1
+            finer = self.chain[-1]
+            self._event("level created", finer.id, None, goal=goal.describe())
+        else:
+            finer.goal = goal
+        self._event("goal passed", finer.id, None, coarse=level.id, goal=goal.describe())
+        self.goodness.levels_changed(self)
+        return True
+
     def _pass_goal(self, finding, alive, x, k, g) -> None:
         """Create "IF <empty> ∧ goal THEN make f = c"; the goal moves down, "make f = c" up."""
-        f = finding.feature
-        v = f.values(x, k)
-        good = (g > self.p.desired) & (np.abs(v - finding.c) <= finding.band)
-        action = np.mean([s.action for s, ok in zip(alive, good) if ok], axis=0) if good.any() \
-            else np.mean([s.action for s in alive], axis=0)
+        inside = np.ones(len(alive), dtype=bool)
+        for f, c, b in zip(finding.features, finding.c, finding.band):
+            inside &= np.abs(f.values(x, k) - c) <= b
+        good = (g > self.p.desired) & inside
+        pool = [s.action for s, ok in zip(alive, good) if ok] or [s.action for s in alive]
+        plan = Plan(finding.features, np.array(finding.c), np.array(finding.band),
+                    np.mean(pool, axis=0), len(pool))              # G: equal-weight averaging
         old = self.actuator
-        coarse = Level(self.next_id, old.goal, self.step_count,
-                       plan=Plan(f, finding.c, finding.band, action, int(good.sum()) or 1))
+        coarse = Level(self.next_level, old.goal, self.step_count, plan=plan)
         coarse.schemata = old.schemata                     # the evidence stays with the goal it served
         coarse.scale = old.scale
-        self.next_id += 1
-        fine = self._actuator_level(self.next_id, Goal(f, finding.c), self.step_count)
-        self.next_id += 1
+        fine = self._actuator_level(self.next_level + 1, plan.subgoal(), self.step_count, plan.channels())
+        self.next_level += 2
         self.chain[-1:] = [coarse, fine]
-        self._event("feature found", old.id, None, feature=f.name, kind=f.kind, channels=list(f.channels),
-                    c=finding.c, band=finding.band, good_inside=finding.good_inside,
-                    bad_inside=finding.bad_inside)
+        for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside,
+                                   finding.bad_inside):
+            self._event("feature found", old.id, None, feature=f.name, feature_kind=f.kind,
+                        channels=list(f.channels), c=c, band=b, good_inside=gi, bad_inside=bi)
         self._event("level created", coarse.id, None, goal=coarse.goal.describe(), plan=coarse.plan.describe())
         self._event("level created", fine.id, None, goal=fine.goal.describe())
         self._event("goal passed", fine.id, None, coarse=coarse.id, goal=fine.goal.describe())
@@ -286,12 +337,15 @@ class SchemaLearner(Slave):
             if lv.plan.met(percept, context):
                 self._acted = lv
                 return lv.plan.action.copy()
-        s = self.actuator.index.search(self.perception.key(percept, context))
-        if s is not None:
-            self._acted = s
-            return s.action
-        self._acted = None
-        return self._random()
+        act = self.actuator
+        best, _ = act.typical.search(self.perception.key(percept, context, act.channels), self.p.desired)
+        random = self._random()
+        if (best < 0).all():
+            self._acted = None
+            return random
+        self._acted = act
+        rows = np.arange(len(best))
+        return np.where(best >= 0, self.grid[rows, np.maximum(best, 0)], random)
 
     def _random(self) -> np.ndarray:
         """Bootstrap: "IF <no rule for this situation> THEN <give random signal to actuators>"."""

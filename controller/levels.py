@@ -26,28 +26,34 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .generalization import Feature
-from .situations import NestedIndex
+from .situations import NestedIndex, TypicalActions
 
 __all__ = ["Goal", "Plan", "Level"]
 
 
 @dataclass(frozen=True)
 class Goal:
-    """A cost to minimize: ``|goal input − target|`` (the creator's), or ``|f(percept) − c|``.
+    """A cost to minimize.
 
-    ``feature`` None means the creator's goal percept (the ``goal`` input).
+    Without features: ``|goal input − target|`` (the creator's goal).  With
+    features (a passed goal, "make f = c"): ``Σ |f_i − c_i| / band_i``, each
+    term in units of its own fuzzy band.
     """
 
-    feature: Feature | None = None
-    target: float = 0.0
+    features: tuple[Feature, ...] = ()
+    target: tuple[float, ...] | float = 0.0
+    band: tuple[float, ...] = ()
 
     def cost(self, percept: np.ndarray, context: np.ndarray, goal: float) -> float:
-        value = goal if self.feature is None else self.feature.value(percept, context)
-        return abs(value - self.target)
+        if not self.features:
+            return abs(goal - self.target)
+        return sum(abs(f.value(percept, context) - c) / b
+                   for f, c, b in zip(self.features, self.target, self.band))
 
     def describe(self) -> str:
-        what = "goal" if self.feature is None else self.feature.name
-        return f"minimize |{what} - {self.target:.4g}|"
+        if not self.features:
+            return f"minimize |goal - {self.target:.4g}|"
+        return "make " + " and ".join(f"{f.name} = {c:.4g}" for f, c in zip(self.features, self.target))
 
 
 @dataclass
@@ -55,26 +61,44 @@ class Plan:
     """"IF <empty> ∧ goal THEN make f = c" with the action that serves the goal once f ≈ c.
 
     ``c`` and ``action`` are refined by averaging every time a good experience
-    is met with f inside the band (Sec. III: "this number is refined every time
-    the same schema is encountered").
+    is met with every f inside its band (Sec. III: "this number is refined
+    every time the same schema is encountered").
     """
 
-    feature: Feature
-    c: float
-    band: float
+    features: tuple[Feature, ...]
+    c: np.ndarray
+    band: np.ndarray
     action: np.ndarray
     n: int
 
-    def met(self, percept: np.ndarray, context: np.ndarray) -> bool:
-        return abs(self.feature.value(percept, context) - self.c) <= self.band
+    def values(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
+        return np.array([f.value(percept, context) for f in self.features])
 
-    def refine(self, f: float, action: np.ndarray) -> None:
+    def met(self, percept: np.ndarray, context: np.ndarray) -> bool:
+        return bool(np.all(np.abs(self.values(percept, context) - self.c) <= self.band))
+
+    def refine(self, values: np.ndarray, action: np.ndarray) -> None:
         self.n += 1
-        self.c += (f - self.c) / self.n
+        self.c += (values - self.c) / self.n
         self.action += (action - self.action) / self.n
 
+    def extend(self, features, c, band) -> None:
+        """Add conjuncts found later: "make f1 = c1 and f2 = c2"."""
+        self.features = self.features + tuple(features)
+        self.c = np.concatenate([self.c, c])
+        self.band = np.concatenate([self.band, band])
+
+    def channels(self) -> tuple[int, ...]:
+        """The percept channels the plan's features are made of."""
+        return tuple(sorted({i for f in self.features for i in f.channels}))
+
+    def subgoal(self) -> Goal:
+        """The goal this plan passes to the next finer level: "make f = c"."""
+        return Goal(self.features, tuple(float(c) for c in self.c), tuple(float(b) for b in self.band))
+
     def describe(self) -> str:
-        return f"IF <empty> AND goal THEN make {self.feature.name} = {self.c:.4g} (±{self.band:.3g})"
+        parts = [f"{f.name} = {c:.4g} (±{b:.3g})" for f, c, b in zip(self.features, self.c, self.band)]
+        return "IF <empty> AND goal THEN make " + " and ".join(parts)
 
 
 @dataclass
@@ -86,6 +110,13 @@ class Level:
     created: int
     plan: Plan | None = None
     index: NestedIndex | None = None
+    typical: TypicalActions | None = None
     schemata: list = field(default_factory=list)
     #: running scale of |Δgoodness| at this level, so that thresholds are dimensionless
     scale: float = 0.0
+    #: experiences of this level's goal seen so far (the scale's warm-up)
+    seen: int = 0
+    #: the percept channels its situations are made of (None: all)
+    channels: tuple[int, ...] | None = None
+    #: recent experiences with the plan met: (percept, context, Δgoodness, action), for extending it
+    evidence: list = field(default_factory=list)

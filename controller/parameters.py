@@ -49,16 +49,18 @@ class LearnerParams(Params):
     # bootstrap and baby schemata
     hold: PosInt = 2
     desired: Annotated[float, Field(ge=0)] = 0.5
+    min_evidence: PosInt = 2       # experiences of a command in a situation before it is typical
     # generalization
     random_moves: Annotated[int, Field(ge=0)] = 0
     generalize_every: PosInt = 100
-    min_schemata: PosInt = 40
-    fuzzy: Annotated[float, Field(gt=0)] = 0.5
-    share: Fraction = 0.3
-    min_good_inside: Fraction = 0.7
-    max_bad_inside: Fraction = 0.35
-    simplicity: Annotated[float, Field(ge=0)] = 0.1
+    min_schemata: PosInt = 600
+    fuzzy: Annotated[float, Field(gt=0)] = 0.6
+    share: Fraction = 0.05
+    cover: Fraction = 0.8
+    max_bad_inside: Fraction = 0.3
+    simplicity: Annotated[float, Field(ge=0)] = 0.15
     max_levels: Annotated[int, Field(ge=1)] = 3
+    evidence: PosInt = 3000        # experiences with a plan met, kept for extending it
     # Bayes-estimator pruning and promotion
     bayes_pruning: bool = False
     kill_threshold: Fraction = 0.35

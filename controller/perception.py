@@ -98,7 +98,15 @@ class Perception:
         """The percept ``lag`` steps ago, None until there is one."""
         return self.history[0] if len(self.history) > self.lag else None
 
-    def key(self, percept: np.ndarray, context: np.ndarray) -> tuple[int, ...]:
-        """The finest situation cell: quantized percept followed by quantized context."""
+    def key(self, percept: np.ndarray, context: np.ndarray, channels: tuple[int, ...] | None = None) -> tuple[int, ...]:
+        """The finest situation cell: quantized percept followed by quantized context.
+
+        ``channels``: the channels a level attends to (all when None) -- a level
+        whose goal is "make f = c" perceives its situations through the
+        channels of f.
+        """
         q = self.quanta
+        if channels is not None:
+            idx = list(channels)
+            percept, context, q = percept[idx], context[idx], q[idx]
         return tuple(np.floor(np.concatenate([percept, context]) / np.concatenate([q, q])).astype(int).tolist())

@@ -20,7 +20,9 @@ benchmark.
 
 from __future__ import annotations
 
-__all__ = ["NestedIndex", "FlatIndex"]
+import numpy as np
+
+__all__ = ["NestedIndex", "FlatIndex", "TypicalActions"]
 
 
 class _Node:
@@ -134,7 +136,7 @@ class FlatIndex:
     """The same question answered by scanning every stored situation (for comparison).
 
     A search returns the best usable schema among the stored situations nearest
-    to ``key`` (Chebyshev distance in finest cells).
+    to ``key`` (Chebyshev metric in finest cells).
     """
 
     def __init__(self) -> None:
@@ -152,3 +154,70 @@ class FlatIndex:
             if best_d is None or d < best_d or (d == best_d and s.score > best.score):
                 best, best_d = s, d
         return best
+
+
+class _StatsNode:
+    __slots__ = ("children", "n", "total")
+
+    def __init__(self, channels: int, levels: int) -> None:
+        self.children: dict[tuple[int, ...], _StatsNode] = {}
+        self.n = np.zeros((channels, levels))        # experiences per channel and command level
+        self.total = np.zeros((channels, levels))    # their summed Δgoodness
+
+
+class TypicalActions:
+    """G[E] per situation: "a generalized statement of experience is declared
+    typical for a particular situation" (Sec. II-B(2)(b)).
+
+    For every situation cell, at every nested scale, the experiences are
+    averaged per actuator channel and command level (equal weights); the typical
+    command of a channel is the level with the best mean Δgoodness.  A search
+    descends coarse to fine and answers each channel from the deepest cell that
+    has ``min_evidence`` experiences of it -- the same nested search as
+    :class:`NestedIndex`, its cost independent of how many situations are stored.
+    """
+
+    def __init__(self, channels: int, levels: int, scales: int, min_depth: int, min_evidence: int):
+        self.channels, self.levels = channels, levels
+        self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
+        self.root = _StatsNode(channels, levels)
+        self.cells = 0
+        self._rows = np.arange(channels)
+
+    def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
+        return [tuple(k >> s for k in key) for s in range(self.scales - 1, -1, -1)]
+
+    def add(self, key: tuple[int, ...], levels: np.ndarray, dgoodness: float, count: int = 1) -> None:
+        """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
+        command ``levels`` (indices)."""
+        node = self.root
+        for cell in self._path(key):
+            child = node.children.get(cell)
+            if child is None:
+                child = node.children[cell] = _StatsNode(self.channels, self.levels)
+            node = child
+            node.n[self._rows, levels] += count
+            node.total[self._rows, levels] += dgoodness * count
+        if node.n.sum() == self.channels * count:    # a new finest cell
+            self.cells += 1
+
+    def search(self, key: tuple[int, ...], desired: float) -> tuple[np.ndarray, np.ndarray]:
+        """Per channel: the typical level index (-1: none known) and its mean Δgoodness."""
+        best = np.full(self.channels, -1)
+        value = np.full(self.channels, -np.inf)
+        node = self.root
+        for depth, cell in enumerate(self._path(key)):
+            node = node.children.get(cell)
+            if node is None:
+                break
+            if depth < self.min_depth:
+                continue
+            enough = node.n >= self.min_evidence
+            with np.errstate(invalid="ignore", divide="ignore"):
+                mean = np.where(enough, node.total / np.maximum(node.n, 1), -np.inf)
+            top = np.argmax(mean, axis=1)
+            top_value = mean[self._rows, top]
+            known = np.isfinite(top_value) & (top_value > desired)
+            best = np.where(known, top, best)
+            value = np.where(known, top_value, value)
+        return best, value

@@ -12,20 +12,21 @@ from .generalization import Feature
 from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
 from .schema import Schema, Statistics
-from .situations import NestedIndex
 
 __all__ = ["snapshot", "restore", "feature_text", "parse_feature"]
 
 
-def feature_text(f: Feature | None) -> str:
-    return "goal" if f is None else f"{f.kind}:{','.join(map(str, f.channels))}"
+def feature_text(features) -> str:
+    """``["channel:1", "product:0,2"]`` as JSON."""
+    return json.dumps([f"{f.kind}:{','.join(map(str, f.channels))}" for f in features])
 
 
-def parse_feature(text: str | None) -> Feature | None:
-    if text is None or text == "goal":
-        return None
-    kind, chans = text.split(":")
-    return Feature(kind, tuple(int(c) for c in chans.split(",")))
+def parse_feature(text: str) -> tuple[Feature, ...]:
+    out = []
+    for item in json.loads(text):
+        kind, chans = item.split(":")
+        out.append(Feature(kind, tuple(int(c) for c in chans.split(","))))
+    return tuple(out)
 
 
 def _vec(a) -> str:
@@ -38,10 +39,13 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
     levels, links, schemata = [], [], []
     for pos, lv in enumerate(chain):
         plan = lv.plan
-        levels.append((lv.id, pos, lv.created, feature_text(lv.goal.feature), lv.goal.target,
-                       feature_text(plan.feature) if plan else None, plan.c if plan else None,
-                       plan.band if plan else None, _vec(plan.action) if plan else None,
-                       plan.n if plan else None))
+        g = lv.goal
+        levels.append((lv.id, pos, lv.created, g.describe(), feature_text(g.features),
+                       json.dumps(g.target if g.features else [g.target]), json.dumps(list(g.band)),
+                       plan.describe() if plan else None, feature_text(plan.features) if plan else None,
+                       _vec(plan.c) if plan else None, _vec(plan.band) if plan else None,
+                       _vec(plan.action) if plan else None, plan.n if plan else None,
+                       json.dumps(list(lv.channels)) if lv.channels is not None else None))
         if pos + 1 < len(chain):
             links.append((lv.id, chain[pos + 1].id, chain[pos + 1].goal.describe()))
         for s in lv.schemata:
@@ -55,6 +59,7 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
     kb.set_meta(percept_size=learner.p.percept_size, action_size=learner.p.action_size,
                 quanta=None if per.quanta is None else [float(q) for q in per.quanta],
                 step=learner.step_count, killed=learner.killed, next_id=learner.next_id,
+                next_level=learner.next_level,
                 scales={str(lv.id): lv.scale for lv in chain})
     kb.commit()
 
@@ -74,13 +79,17 @@ def restore(learner, kb: KnowledgeBase) -> None:
     chain = []
     for r in rows:
         plan = None
-        if r["plan_feature"] is not None:
-            plan = Plan(parse_feature(r["plan_feature"]), r["plan_c"], r["plan_band"],
-                        np.array(json.loads(r["plan_action"])), r["plan_n"])
-        lv = Level(r["id"], Goal(parse_feature(r["goal"]), r["goal_target"]), r["created"], plan=plan)
+        if r["plan_features"] is not None:
+            plan = Plan(parse_feature(r["plan_features"]), np.array(json.loads(r["plan_c"])),
+                        np.array(json.loads(r["plan_band"])), np.array(json.loads(r["plan_action"])), r["plan_n"])
+        features, target = parse_feature(r["goal_features"]), json.loads(r["goal_target"])
+        goal = Goal(features, tuple(target), tuple(json.loads(r["goal_band"]))) if features else Goal((), target[0])
+        lv = Level(r["id"], goal, r["created"], plan=plan)
         lv.scale = float(scales.get(str(r["id"]), 0.0))
+        lv.channels = tuple(json.loads(r["channels"])) if r["channels"] is not None else None
         chain.append(lv)
-    chain[-1].index = NestedIndex(p.scales, p.min_depth)
+    fresh = learner._actuator_level(chain[-1].id, chain[-1].goal, chain[-1].created, chain[-1].channels)
+    chain[-1].index, chain[-1].typical = fresh.index, fresh.typical
     by_id = {lv.id: lv for lv in chain}
     for r in kb.rows("schemata"):
         lv = by_id.get(r["level"])
@@ -92,10 +101,12 @@ def restore(learner, kb: KnowledgeBase) -> None:
                    desired=p.desired)
         lv.schemata.append(s)
         if lv is chain[-1]:
-            lv.index.add(s)
+            lv.index.add(s)     # the typical actions are rebuilt from the schemata's statistics
+            lv.typical.add(s.key, learner._levels_of(s.action), s.stats.mean, s.stats.n)
     learner.chain = chain
     if meta.get("quanta") is not None:
         learner.perception.quanta = np.array(meta["quanta"])
     learner.step_count = int(meta.get("step", 0))
     learner.killed = int(meta.get("killed", 0))
     learner.next_id = int(meta.get("next_id", 1))
+    learner.next_level = int(meta.get("next_level", len(chain)))

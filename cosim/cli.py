@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from importlib.metadata import entry_points
 from pathlib import Path
 
 from .errors import AstrobabyError, ScenarioError
@@ -50,6 +51,8 @@ def _parser() -> argparse.ArgumentParser:
     from .compare import add_parser as add_compare
 
     add_compare(sub)
+    for ep in entry_points(group="astrobaby.commands"):   # commands of other packages (kb show)
+        ep.load()(sub)
 
     val = sub.add_parser("validate", help="check a scenario without running it")
     val.add_argument("scenario", type=Path)

@@ -26,8 +26,12 @@ def _take_knowledge(src: Path, out: Path) -> None:
     if src.resolve() == out.resolve():
         return
     out.mkdir(parents=True, exist_ok=True)
-    with sqlite3.connect(kb) as a, sqlite3.connect(out / "kb.sqlite") as b:
-        a.backup(b)
+    try:
+        with sqlite3.connect(kb) as a, sqlite3.connect(out / "kb.sqlite") as b:
+            a.backup(b)
+    except sqlite3.DatabaseError as exc:
+        (out / "kb.sqlite").unlink(missing_ok=True)
+        raise ScenarioError(f"--resume {src}: {kb} is not an astrobaby knowledge base ({exc})") from None
 
 
 def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: int | None = None,

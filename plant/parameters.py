@@ -136,6 +136,8 @@ class SensorParams(Params):
     obstacle_range: SensorGroupParams = Field(default_factory=_off)
     obstacle_bearing: SensorGroupParams = Field(default_factory=_off)
     obstacle_max_range: Positive = 100.0
+    #: include the off-axis angle in ``angles`` (else just the two Euler angles yaw, pitch)
+    off_axis: bool = True
 
 
 class RobotParams(Params):
@@ -263,6 +265,8 @@ def sensor_groups(p: SensorParams) -> list[SensorGroup]:
     groups = []
     for name, size, unit in SENSOR_GROUPS:
         g = getattr(p, name)
+        if name == "angles" and not p.off_axis:
+            size = 2
         if g.enabled:
             groups.append(SensorGroup(name, size, unit, g.noise, g.dropout))
     return groups

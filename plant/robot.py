@@ -40,6 +40,7 @@ from cosim.registry import register
 from cosim.slave import Slave, StepStatus, Variable
 
 from .model import RigidBodyModel
+from .optimal import axis_limits, t_optimal, turn_acceleration
 from .parameters import RobotParams, sensor_groups, thruster_layout
 from .sensors import SensorSuite, target_reading, to_body
 from .world import Beacon, Currents, Obstacles
@@ -73,6 +74,7 @@ class RobotState:
     torque: np.ndarray
     starts: dict
     seed: int
+    t_optimal: float
 
 
 def _variables(n_thrust: int, n_sensors: int, channel_names: Sequence[str], sensor_names) -> list[Variable]:
@@ -97,6 +99,7 @@ def _variables(n_thrust: int, n_sensors: int, channel_names: Sequence[str], sens
         V("collisions", "output", (), description="obstacle entries since reset"),
         V("force", "output", vec, unit="N", description="thruster force in the last step, body"),
         V("torque", "output", vec, unit="N m", description="thruster torque in the last step, body"),
+        V("t_optimal", "output", (), unit="s", description="time-optimal bound from this episode's start"),
     ]
 
 
@@ -230,6 +233,7 @@ class ExudynRobot(Slave):
             beacon=self._beacon.copy(), beacon_start=self._beacon_motion.position.copy(),
             thrust=np.array(self._u), external_force=self._f_ext.copy(), force=np.array(self._F),
             torque=np.array(self._T), starts={k: s.copy() for k, s in self._starts.items()}, seed=self._seed,
+            t_optimal=self._t_optimal,
         )
 
     def set_state(self, state: RobotState) -> None:
@@ -254,6 +258,7 @@ class ExudynRobot(Slave):
         self._F, self._T = state.force.tolist(), state.torque.tolist()
         self._starts = {k: s.copy() for k, s in state.starts.items()}
         self._seed = state.seed
+        self._t_optimal = state.t_optimal
         self._world_dirty = True
 
     def terminate(self) -> None:
@@ -299,7 +304,9 @@ class ExudynRobot(Slave):
         self._has_distance, self._has_angles = "distance" in names, "angles" in names
         self._optional = [n for n in ("rates", "velocity", "obstacle_range", "obstacle_bearing")
                           if n in names]
-        self._default_groups = self._has_distance and self._has_angles and not self._optional
+        self._default_groups = (self._has_distance and self._has_angles and not self._optional
+                                and self.params.sensors.off_axis)
+        self._n_angles = 3 if self.params.sensors.off_axis else 2
 
     def _begin_episode(self) -> None:
         """Episode start at the current (start) coordinates: clocks, counters, outputs."""
@@ -312,10 +319,24 @@ class ExudynRobot(Slave):
         self._beacon_l = self._beacon.tolist()
         self._collisions = 0
         self._inside = self._obstacles.inside(np.array(self._qs[:3]))
+        self._t_optimal = self._episode_bound()
         self._F, self._T = [0.0] * 3, [0.0] * 3
         self._world_dirty = True
         self.suite.clear()
         self._measure()
+
+    def _episode_bound(self) -> float:
+        """t_optimal (s) from the current (start) pose to the beacon: turn then thrust."""
+        torque, forward = axis_limits(self.layout)
+        x, rv = np.array(self._qs[:3]), self._qs[3:6]
+        d_body = np.array(to_body(rv, (self._beacon - x).tolist()))
+        dist = float(np.linalg.norm(d_body))
+        if dist < 1e-12:
+            return 0.0
+        d = d_body / dist
+        theta = math.acos(max(-1.0, min(1.0, d[0])))
+        alpha = turn_acceleration(d, torque, self.params.inertia_tensor())
+        return t_optimal(theta, dist, alpha, forward / self.params.mass)
 
     def _apply_world_force(self, t: float) -> None:
         """World force of this step: currents at the start-of-step position + external force."""
@@ -345,7 +366,7 @@ class ExudynRobot(Slave):
         else:
             clean = [dist] if self._has_distance else []
             if self._has_angles:
-                clean += self._angles
+                clean += self._angles[:self._n_angles]
             if self._optional:
                 clean += self._optional_values(qs[3:6], qs[:3])
         self._sensors = self.suite.read(clean, self._rng)
@@ -389,6 +410,7 @@ class ExudynRobot(Slave):
             "collisions": lambda: float(self._collisions),
             "force": lambda: np.array(self._F),
             "torque": lambda: np.array(self._T),
+            "t_optimal": lambda: self._t_optimal,
             "thrust": lambda: np.array(self._u),
             "external_force": lambda: self._f_ext.copy(),
         }.get(name)

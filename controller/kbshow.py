@@ -1,0 +1,78 @@
+"""``astrobaby kb show KB.sqlite [--dot FILE]``: what a learner knows.
+
+Prints the levels with their goals and plans (coarsest first), the goal links,
+the top schemata of each level, and the events with the step at which they
+happened; ``--dot`` writes the semantic network for Graphviz.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .knowledge import KnowledgeBase, check_file
+
+__all__ = ["add_parser", "show", "dot"]
+
+
+def add_parser(subparsers) -> None:
+    kb = subparsers.add_parser("kb", help="inspect a learner's knowledge base")
+    sub = kb.add_subparsers(dest="kb_command", required=True, metavar="KB_COMMAND")
+    s = sub.add_parser("show", help="levels, goals, top schemata and events of a kb.sqlite")
+    s.add_argument("kb", type=Path)
+    s.add_argument("--top", type=int, default=5, help="schemata shown per level")
+    s.add_argument("--dot", type=Path, help="also write the semantic network as Graphviz dot")
+    s.set_defaults(func=cmd_show)
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    check_file(args.kb)
+    kb = KnowledgeBase(args.kb, fresh=False)
+    try:
+        print(show(kb, args.top))
+        if args.dot:
+            args.dot.write_text(dot(kb), encoding="utf-8")
+            print(f"semantic network -> {args.dot}")
+    finally:
+        kb.close()
+    return 0
+
+
+def show(kb: KnowledgeBase, top: int = 5) -> str:
+    meta = kb.meta()
+    lines = [f"knowledge base {kb.path} (format {meta.get('format')} v{meta.get('version')}, "
+             f"step {meta.get('step', 0)}, killed {meta.get('killed', 0)})", "", "levels (coarsest first):"]
+    for r in kb.rows("levels", "position"):
+        lines.append(f"  level {r['id']}: goal {r['goal']}" + (f"\n      plan {r['plan']} [n={r['plan_n']}]"
+                                                              if r["plan"] else ""))
+        rows = kb.db.execute("SELECT id, key, action, n, mean, promoted, killed FROM schemata WHERE level=? "
+                             "AND killed=0 ORDER BY mean * n DESC LIMIT ?", (r["id"], top)).fetchall()
+        count = kb.db.execute("SELECT COUNT(*), SUM(killed) FROM schemata WHERE level=?", (r["id"],)).fetchone()
+        lines.append(f"      {count[0]} schemata ({count[1] or 0} killed); top:")
+        for sid, key, action, n, mean, promoted, _ in rows:
+            tag = "schema" if promoted else "baby"
+            lines.append(f"        #{sid} {tag} IF {key} THEN {action}  (n={n}, mean dgoodness {mean:.3g})")
+    links = kb.rows("goal_links", "coarse")
+    if links:
+        lines += ["", "goal links:"] + [f"  level {r['coarse']} -> level {r['fine']}: {r['goal']}" for r in links]
+    lines += ["", "events:"]
+    for r in kb.rows("events"):
+        if r["kind"] in ("schema promoted", "schema killed"):
+            continue
+        lines.append(f"  step {r['step']:>7}: {r['kind']} (level {r['level']}) {r['detail']}")
+    counts = kb.db.execute("SELECT kind, COUNT(*) FROM events WHERE kind LIKE 'schema %' GROUP BY kind").fetchall()
+    for kind, n in counts:
+        lines.append(f"  {n} x {kind}")
+    return "\n".join(lines)
+
+
+def dot(kb: KnowledgeBase) -> str:
+    """The semantic network: levels (boxes) linked by the goals they pass, with their plans."""
+    out = ["digraph knowledge {", "  rankdir=TB;", '  node [shape=box, fontname="Helvetica"];']
+    for r in kb.rows("levels", "position"):
+        label = f"level {r['id']}\\n{r['goal']}" + (f"\\n{r['plan']}" if r["plan"] else "")
+        out.append(f'  L{r["id"]} [label="{label.replace(chr(34), chr(39))}"];')
+    for r in kb.rows("goal_links", "coarse"):
+        out.append(f'  L{r["coarse"]} -> L{r["fine"]} [label="{r["goal"]}"];')
+    out.append("}")
+    return "\n".join(out) + "\n"

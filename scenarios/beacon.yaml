@@ -1,0 +1,60 @@
+# The paper's protocol ("LEARNING CURVES"): all knowledge deleted except the
+# bootstrap; the robot at a random pose, the beacon at a random position; when
+# the robot reaches the beacon, a new random start and beacon; the knowledge
+# base persists across episodes.  Sensor noise on, as in the paper.
+#
+# The learner sees the sensor vector (distance, then the yaw and pitch Euler
+# angles of the beacon in body axes -- though it is not told so) and
+# the goal percept (the measured distance, to be brought to 0); it drives the
+# four thrust channels [main, roll, pitch, yaw] with commands in [-1, 1].
+name: beacon
+description: learn to fly to a beacon from no knowledge (the paper's protocol)
+seed: 1
+step: 0.2                 # s, the control step
+stop: {steps: 40000}
+order: [learner, robot]
+components:
+  robot:
+    type: exudyn-robot
+    parameters:
+      mass: 10.0                 # kg
+      inertia: [1.0, 2.0, 2.0]   # kg m^2
+      layout: sub
+      max_force: 4.0             # N, main engine
+      max_torque: 0.4            # N m per couple
+      substeps: 4
+      sensors:
+        distance: {noise: 0.0005}  # m
+        angles: {noise: 0.0005}    # rad: yaw, pitch of the beacon in body axes
+        off_axis: false
+  learner:
+    type: schema-learner
+    parameters:
+      percept_size: 3
+      action_size: 4
+      action: {low: -1.0, high: 1.0, levels: 5}
+      target: 0.0
+      random_moves: 0
+      bayes_pruning: false
+connections:
+  - learner.percept <- robot.sensors
+  - learner.goal <- robot.sensors[0]
+  - robot.thrust <- learner.action
+record: [robot.distance, robot.angles, robot.position, robot.thrust, learner.action, learner.acting_level,
+         learner.n_schemata, learner.n_levels]
+record_interval: 5
+episodes:
+  component: robot
+  notify: [learner]
+  reset:
+    start_position: {low: [-1, -1, -1], high: [1, 1, 1]}
+    start_rotation: {low: [-3.1, -3.1, -3.1], high: [3.1, 3.1, 3.1]}
+    beacon_position: {low: [-12, -12, -12], high: [12, 12, 12]}
+  reach:
+    signal: robot.distance
+    radius: 1.0
+  max_steps: 400
+  log:
+    t_optimal: {signal: robot.t_optimal, at: start, per_step: true}
+    n_schemata: learner.n_schemata
+    n_killed: learner.n_killed

@@ -1,0 +1,161 @@
+"""The learner's mechanisms, each on its own: perception, situation search, the
+correlation engine, Bayes pruning, goals and plans."""
+
+import numpy as np
+import pytest
+
+from controller.generalization import Feature, correlate, features
+from controller.levels import Goal, Plan
+from controller.perception import Perception
+from controller.pruning import BayesPruning, success_estimate
+from controller.schema import Schema
+from controller.situations import FlatIndex, NestedIndex, TypicalActions
+
+
+def test_quanta_are_calibrated_from_the_channels_own_spread_then_frozen():
+    rng = np.random.default_rng(0)
+    per = Perception(2, bins=2.0, lag=1, calibration_steps=500)
+    for _ in range(500):
+        per.observe(rng.normal([0.0, 5.0], [1.0, 100.0]))
+    assert per.calibrated
+    np.testing.assert_allclose(per.quanta, [0.5, 50.0], rtol=0.1)
+    frozen = per.quanta.copy()
+    per.observe(np.array([1e6, 1e6]))
+    np.testing.assert_array_equal(per.quanta, frozen)
+
+
+def test_context_is_the_percept_lag_steps_ago_and_an_episode_forgets_it():
+    per = Perception(1, bins=1.0, lag=2, calibration_steps=1)
+    for v in (1.0, 2.0, 3.0):
+        per.observe(np.array([v]))
+    assert per.context[0] == 1.0 and per.percept[0] == 3.0
+    per.restart()
+    per.observe(np.array([9.0]))
+    assert per.context is None
+
+
+def test_nested_cells_are_unions_of_finer_cells():
+    idx = NestedIndex(scales=4, min_depth=0)
+    for key in [(5, -3), (-8, 7)]:
+        path = idx._path(key)
+        for coarse, fine in zip(path, path[1:]):
+            assert coarse == tuple(k >> 1 for k in fine)     # floor division by 2: nested
+
+
+class S:
+    def __init__(self, key, score, usable=True):
+        self.key, self.score, self.usable, self.killed = key, score, usable, False
+
+
+def test_coarse_to_fine_search_finds_the_exact_situation_first_then_the_nearest_class():
+    idx = NestedIndex(scales=3, min_depth=0)
+    a, b, c = S((0, 0), 1.0), S((1, 1), 5.0), S((7, 7), 9.0)
+    for s in (a, b, c):
+        idx.add(s)
+    assert idx.search((0, 0)) is a            # the exact situation answers first
+    assert idx.search((1, 0)) is b            # unknown: its 2x2 class holds a and b; b is better
+    assert idx.search((6, 6)) is c
+    b.usable = False
+    idx.touch(b)
+    assert idx.search((1, 0)) is a            # the cached best was invalidated
+    assert idx.search((100, 100)) is None
+
+
+def test_nested_and_flat_search_agree_on_known_situations():
+    rng = np.random.default_rng(1)
+    nested, flat = NestedIndex(scales=4, min_depth=3), FlatIndex()
+    schemata = [S(tuple(rng.integers(-50, 50, size=3).tolist()), float(rng.normal())) for _ in range(400)]
+    for s in schemata:
+        nested.add(s)
+        flat.add(s)
+    for s in schemata[:50]:
+        exact = max((t for t in schemata if t.key == s.key), key=lambda t: t.score)
+        assert nested.search(s.key) is exact and flat.search(s.key) is exact
+
+
+def test_typical_actions_average_experiences_per_channel_and_level():
+    ta = TypicalActions(channels=2, levels=3, scales=2, min_depth=0, min_evidence=2)
+    rng = np.random.default_rng(2)
+    for _ in range(400):                       # channel 0 matters (level 2 best), channel 1 is noise
+        levels = rng.integers(0, 3, size=2)
+        ta.add((0, 0), levels, float(levels[0] == 2) * 2.0 + rng.normal(0, 0.1))
+    best, value = ta.search((0, 0), desired=1.0)
+    assert best[0] == 2 and value[0] > 1.5
+    assert best[1] == -1                       # every level of the noise channel averages ~2/3 < 1
+    assert ta.search((9, 9), desired=1.0)[0].tolist() == [-1, -1]
+
+
+def test_features_cover_channels_deltas_and_pairs():
+    names = {f.name for f in features(3)}
+    assert {"x0", "x2", "dx1", "x0+x1", "x0-x2", "x1*x2", "x0/x2", "x2/x0"} <= names
+    f = Feature("ratio", (0, 1))
+    assert f.value(np.array([6.0, 3.0]), np.zeros(2)) == 2.0
+
+
+def planted(n=600, seed=3, channel=2, permute=None):
+    """Schemata whose goodness is high exactly when one channel is near 0.3."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-3, 3, size=(n, 4))
+    k = x + rng.normal(0, 0.1, size=x.shape)
+    g = np.exp(-((x[:, channel] - 0.3) / 0.4) ** 2) * 3 + rng.normal(0, 0.2, n)
+    if permute is not None:
+        x, k = x[:, permute], k[:, permute]
+    return x, k, g
+
+
+KW = dict(fuzzy=0.6, share=0.1, cover=0.8, max_bad_inside=0.3, simplicity=0.15)
+
+
+def test_the_correlation_engine_finds_a_planted_feature_and_its_constant():
+    x, k, g = planted()
+    found = correlate(x, k, g, **KW)
+    assert found is not None and [f.name for f in found.features] == ["x2"]
+    assert found.c[0] == pytest.approx(0.3, abs=0.15)
+    assert found.bad_inside[0] < 0.1 <= 0.8 <= found.good_inside[0]
+
+
+def test_the_correlation_engine_follows_a_permuted_channel():
+    x, k, g = planted(permute=[3, 1, 0, 2])          # new column j = old column permute[j]: 2 -> 3
+    found = correlate(x, k, g, **KW)
+    assert [f.name for f in found.features] == ["x3"]
+
+
+def test_no_feature_in_noise():
+    rng = np.random.default_rng(4)
+    x = rng.uniform(-3, 3, size=(600, 4))
+    assert correlate(x, x.copy(), rng.normal(size=600), **KW) is None
+
+
+def test_bayes_estimate_kills_and_promotes():
+    assert success_estimate(0, 0) == 0.5 and success_estimate(9, 10) == pytest.approx(10 / 12)
+    judge = BayesPruning(enabled=True, threshold=0.35, promote=0.7, min_trials=5)
+    s = Schema(1, 0, (0,), np.zeros(1), np.zeros(1), np.zeros(1), 0, desired=0.5)
+    for _ in range(4):
+        s.stats.add(-1.0, 0.5)
+    assert judge.judge(s) is None                  # not enough trials yet
+    s.stats.add(-1.0, 0.5)
+    assert judge.judge(s) == "killed"
+    t = Schema(2, 0, (0,), np.zeros(1), np.zeros(1), np.zeros(1), 0, desired=0.5)
+    for _ in range(6):
+        t.stats.add(2.0, 0.5)
+    assert judge.judge(t) == "promoted"
+    assert BayesPruning(False, 0.35, 0.7, 5).judge(s) is None   # pruning off: nobody is killed
+
+
+def test_refinement_averages_the_numbers_of_a_re_encountered_schema():
+    s = Schema(1, 0, (0,), np.zeros(1), np.array([1.0]), np.array([1.0]), 0, desired=0.0)
+    s.stats.add(1.0, 0.0)
+    s.refine(np.array([3.0]), np.array([5.0]), 3.0)
+    assert s.stats.mean == 2.0 and s.percept[0] == 2.0 and s.context[0] == 3.0
+
+
+def test_goals_and_plans():
+    f = Feature("channel", (1,))
+    plan = Plan((f,), np.array([0.5]), np.array([0.2]), np.array([1.0, 0.0]), n=1)
+    x = np.array([9.0, 0.6])
+    assert plan.met(x, x) and not plan.met(np.array([9.0, 1.0]), x)
+    plan.refine(np.array([0.3]), np.array([0.0, 0.0]))
+    assert plan.c[0] == pytest.approx(0.4) and plan.action[0] == pytest.approx(0.5)
+    sub = plan.subgoal()
+    assert sub.cost(np.array([0.0, 0.8]), x, goal=123.0) == pytest.approx(abs(0.8 - 0.4) / 0.2)
+    assert Goal((), 2.0).cost(x, x, goal=5.0) == 3.0

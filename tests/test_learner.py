@@ -1,0 +1,134 @@
+"""The schema learner as a component: the Slave contract, its knowledge base, honesty
+(channels permuted), determinism, and the paper's first stage on scenarios/beacon.yaml."""
+
+import csv
+import json
+import re
+import sqlite3
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from controller import schema_learner
+from cosim.cli import main
+from cosim.testing import check_slave
+
+ROOT = Path(__file__).resolve().parent.parent
+BEACON = ROOT / "scenarios" / "beacon.yaml"
+ANGLE_CHANNELS = {1, 2}          # plant sensor channels: [distance, yaw, pitch]
+
+
+def test_the_learner_is_a_slave():
+    params = {"percept_size": 3, "action_size": 2, "calibration_steps": 3}
+    check_slave(lambda: schema_learner("l", params), inputs={"percept": np.array([1.0, 2.0, 3.0]), "goal": 1.0},
+                steps=8)
+
+
+def test_its_commands_take_the_levels_of_its_action_set():
+    l = schema_learner("l", {"percept_size": 2, "action_size": 3, "calibration_steps": 2,
+                             "action": {"low": [-1, 0, -2], "high": [1, 1, 2], "levels": 5}})
+    l.setup(0.0)
+    seen = set()
+    for k in range(50):
+        l.set({"percept": np.array([np.sin(k), np.cos(k)]), "goal": float(k % 7)})
+        l.step(k * 0.1, 0.1)
+        a = l.get(["action"])[0]
+        seen |= {tuple(a)}
+        assert {a[0]} <= {-1, -0.5, 0, 0.5, 1} and {a[2]} <= {-2, -1, 0, 1, 2} and 0 <= a[1] <= 1
+    assert len(seen) > 10                           # the bootstrap: random signals to the actuators
+    l.terminate()
+
+
+def test_nothing_in_controller_names_what_a_channel_means():
+    words = re.compile(r"\b(angles?|euler|nose|beacon|distance|thrust|yaw|pitch|roll|torque|velocity)\b", re.I)
+    hits = [f"{p.name}:{i}: {line.strip()}" for p in (ROOT / "controller").glob("*.py")
+            for i, line in enumerate(p.read_text().splitlines(), 1) if words.search(line)]
+    assert hits == []
+
+
+def run(tmp_path, name, *extra, scenario=BEACON):
+    out = tmp_path / name
+    assert main(["run", str(scenario), "-o", str(out), "--no-progress", *extra]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def first_finding(summary):
+    events = summary["components"]["learner"]["events"]
+    return next(e for e in events if e["kind"] == "feature found")
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_stage_1_the_first_generalization_nulls_an_angle_channel(tmp_path, seed):
+    """Sec. III: "the Euler angle between the nose of the sub and the goal are very small in
+    all the good schemata, so it creates ... make sensor_n = 0"."""
+    _, summary = run(tmp_path, f"s{seed}", "--steps", "3000", "--seed", str(seed))
+    found = first_finding(summary)
+    assert set(found["channels"]) <= ANGLE_CHANNELS
+    assert abs(found["c"]) < 0.3                   # rad: small against the channel's +-pi range
+    kinds = [e["kind"] for e in summary["components"]["learner"]["events"]]
+    assert {"level created", "goal passed"} <= set(kinds)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_stage_1_with_channels_permuted_finds_the_permuted_angle_channel(tmp_path, seed):
+    text = BEACON.read_text().replace("seed: 1\n", "seed: 1\nchannel_permutation: 5\n", 1)
+    scenario = tmp_path / "permuted.yaml"
+    scenario.write_text(text)
+    _, summary = run(tmp_path, f"p{seed}", "--steps", "3000", "--seed", str(seed), scenario=scenario)
+    perm = summary["channel_permutation"]["learner.percept"]["perm"]
+    assert perm != [0, 1, 2]                        # really permuted
+    found = first_finding(summary)
+    assert {perm[j] for j in found["channels"]} <= ANGLE_CHANNELS   # learner channel j = plant perm[j]
+    assert abs(found["c"]) < 0.3
+
+
+def test_the_same_seed_gives_the_same_episodes(tmp_path):
+    a, _ = run(tmp_path, "a", "--steps", "1500")
+    b, _ = run(tmp_path, "b", "--steps", "1500")
+    assert (a / "episodes.csv").read_text() == (b / "episodes.csv").read_text()
+    assert (a / "signals.csv").read_text() == (b / "signals.csv").read_text()
+
+
+def test_episodes_csv_has_the_paper_columns(tmp_path):
+    out, _ = run(tmp_path, "e", "--steps", "900")
+    with open(out / "episodes.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert {"episode", "start_distance", "steps", "reached", "distance_per_step", "t_optimal",
+            "n_schemata", "n_killed"} <= set(rows[0])
+    for r in rows:
+        assert float(r["distance_per_step"]) == pytest.approx(float(r["start_distance"]) / int(r["steps"]))
+        assert 0 < float(r["t_optimal"]) < int(r["steps"]) or r["reached"] == "1"
+
+
+def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path, capsys):
+    first, _ = run(tmp_path, "first", "--steps", "2000")
+    db = sqlite3.connect(first / "kb.sqlite")
+    assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+    levels = db.execute("SELECT COUNT(*) FROM levels").fetchone()[0]
+    schemata = db.execute("SELECT COUNT(*) FROM schemata").fetchone()[0]
+    kinds = {k for (k,) in db.execute("SELECT kind FROM events")}
+    links = db.execute("SELECT COUNT(*) FROM goal_links").fetchone()[0]
+    db.close()
+    assert levels >= 2 and schemata > 100 and links == levels - 1 and "goal passed" in kinds
+    second, summary = run(tmp_path, "second", "--steps", "300", "--resume", str(first))
+    db = sqlite3.connect(second / "kb.sqlite")
+    step = json.loads(dict(db.execute("SELECT key, value FROM meta"))["step"])
+    assert step == 2000 + 300 and db.execute("SELECT COUNT(*) FROM levels").fetchone()[0] >= levels
+    db.close()
+    assert summary["resumed_from"] == str(first)
+    assert main(["kb", "show", str(second / "kb.sqlite"), "--dot", str(tmp_path / "kb.dot")]) == 0
+    out = capsys.readouterr().out
+    assert "levels (coarsest first):" in out and "goal passed" in out
+    assert (tmp_path / "kb.dot").read_text().startswith("digraph knowledge {")
+
+
+def test_a_knowledge_base_that_is_not_ours_is_one_line(tmp_path, capsys):
+    bad = tmp_path / "old"
+    bad.mkdir()
+    (bad / "kb.sqlite").write_text("not a database")
+    assert main(["run", str(BEACON), "-o", str(tmp_path / "x"), "--steps", "10", "--resume", str(bad),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "not an astrobaby knowledge base" in err and err.count("\n") == 1
+    assert main(["kb", "show", str(bad / "kb.sqlite")]) == 2
