@@ -256,9 +256,10 @@ class SchemaLearner(Slave):
 
     def _generalize(self) -> None:
         """The correlation engine: first over the plans' evidence, then the actuator level's schemata."""
-        for lv in self.chain[:-1]:
-            if self._extend(lv):
-                return
+        if self.p.extend_plans:
+            for lv in self.chain[:-1]:
+                if self._extend(lv):
+                    return
         alive = [s for s in self.actuator.schemata if not s.killed]
         if len(self.chain) >= self.p.max_levels or len(alive) < self.p.min_schemata:
             return

@@ -59,7 +59,8 @@ class LearnerParams(Params):
     cover: Fraction = 0.8
     max_bad_inside: Fraction = 0.3
     simplicity: Annotated[float, Field(ge=0)] = 0.15
-    max_levels: Annotated[int, Field(ge=1)] = 3
+    max_levels: Annotated[int, Field(ge=1)] = 2
+    extend_plans: bool = False     # look for further conjuncts of a plan among its evidence
     evidence: PosInt = 3000        # experiences with a plan met, kept for extending it
     # Bayes-estimator pruning and promotion
     bayes_pruning: bool = False
