@@ -62,6 +62,7 @@ class Goodness:
     def restart(self) -> None:
         """Forget the last step (a new episode, or a new set of levels)."""
         self._prev = None
+        self._goal_before: float | None = None
         self._costs: list[float] | None = None
         self._rates: list[float] | None = None
 
@@ -74,7 +75,9 @@ class Goodness:
 
     def experience(self, learner, percept: np.ndarray, context: np.ndarray, goal: float) -> Experience | None:
         """The experience that ended with this percept, or None while there is none yet."""
-        costs = [lv.goal.cost(percept, context, goal) for lv in learner.chain]
+        before = self._goal_before
+        self._goal_before = goal
+        costs = [lv.goal.cost(percept, context, goal, before) for lv in learner.chain]
         prev, old_costs, old_rates = self._prev, self._costs, self._rates
         self._costs = costs
         if old_costs is None:

@@ -186,9 +186,10 @@ class SchemaLearner(Slave):
 
     # -- learning ---------------------------------------------------------------------
 
-    def _actuator_level(self, id_: int, goal: Goal, step: int, channels: tuple[int, ...] | None = None) -> Level:
+    def _actuator_level(self, id_: int, goal: Goal, step: int, channels: tuple[int, ...] | None = None,
+                        fine: float = 1.0) -> Level:
         p = self.p
-        return Level(id_, goal, step, index=NestedIndex(p.scales, p.min_depth), channels=channels,
+        return Level(id_, goal, step, index=NestedIndex(p.scales, p.min_depth), channels=channels, fine=fine,
                      typical=TypicalActions(p.action_size, self.grid.shape[1], p.scales, p.min_depth,
                                             p.min_evidence))
 
@@ -206,7 +207,9 @@ class SchemaLearner(Slave):
         level = self.actuator
         dg = e.dgoodness[-1]
         acted = e.acted
-        level.typical.add(self.perception.key(e.percept, e.context, level.channels), self._levels_of(e.action), dg)
+        levels = self._levels_of(e.action)
+        for lv, d in zip(self.chain, e.dgoodness):
+            lv.typical.add(self.perception.key(e.percept, e.context, lv.channels, lv.fine), levels, d)
         if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
             acted.refine(e.percept, e.context, dg)
             self._judge(acted, level)
@@ -222,7 +225,7 @@ class SchemaLearner(Slave):
 
     def _abduce(self, level: Level, e: Experience, dg: float) -> None:
         """IF (percept(n-1) ∧ percept(n) ∧ Δgoodness desired) THEN action -- or refine its twin."""
-        key = self.perception.key(e.percept, e.context, level.channels)
+        key = self.perception.key(e.percept, e.context, level.channels, level.fine)
         for s in level.index.exact(key):
             if np.array_equal(s.action, e.action):
                 if not s.killed:
@@ -293,7 +296,7 @@ class SchemaLearner(Slave):
                         channels=list(f.channels), c=c, band=b, good_inside=gi, bad_inside=bi)
         i = self.chain.index(level)
         finer = self.chain[i + 1]
-        goal = level.plan.subgoal()
+        goal = level.plan.subgoal(self.p.anticipation)
         if finer is self.actuator:
             self.chain[-1] = self._actuator_level(self.next_level, goal, self.step_count, level.plan.channels())
             self.next_level += 1
@@ -315,10 +318,12 @@ class SchemaLearner(Slave):
         plan = Plan(finding.features, np.array(finding.c), np.array(finding.band),
                     np.mean(pool, axis=0), len(pool))              # G: equal-weight averaging
         old = self.actuator
-        coarse = Level(self.next_level, old.goal, self.step_count, plan=plan)
+        coarse = Level(self.next_level, old.goal, self.step_count, plan=plan, channels=old.channels,
+                       typical=old.typical, fine=old.fine)
         coarse.schemata = old.schemata                     # the evidence stays with the goal it served
-        coarse.scale = old.scale
-        fine = self._actuator_level(self.next_level + 1, plan.subgoal(), self.step_count, plan.channels())
+        coarse.scale, coarse.seen = old.scale, old.seen
+        fine = self._actuator_level(self.next_level + 1, plan.subgoal(self.p.anticipation), self.step_count,
+                                   plan.channels(), old.fine * self.p.refine)
         self.next_level += 2
         self.chain[-1:] = [coarse, fine]
         for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside,
@@ -333,20 +338,31 @@ class SchemaLearner(Slave):
     # -- deciding ---------------------------------------------------------------------
 
     def _decide(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
-        """Descend the chain: a met sub-goal acts with its plan; else the actuator level's rules."""
-        for lv in self.chain[:-1]:
-            if lv.plan.met(percept, context):
-                self._acted = lv
-                return lv.plan.action.copy()
-        act = self.actuator
-        best, _ = act.typical.search(self.perception.key(percept, context, act.channels), self.p.desired)
+        """Task decomposition, finest level first: each level commands the channels it knows.
+
+        The actuator level pursues its sub-goal ("make f = c") with the typical
+        actions of the situation; every coarser level then fills the channels
+        still open -- with its plan's action while its sub-goal is met, else with
+        its own typical actions; what no level knows gets the bootstrap's random
+        signal.
+        """
+        action = np.full(self.grid.shape[0], np.nan)
+        self._acted = None
+        for lv in reversed(self.chain):
+            open_ = np.isnan(action)
+            if not open_.any():
+                break
+            if lv.plan is not None and lv.plan.met(percept, context):
+                action[open_] = lv.plan.action[open_]
+                self._acted = self._acted or lv
+                break
+            best, _ = lv.typical.search(self.perception.key(percept, context, lv.channels, lv.fine), self.p.desired)
+            fill = open_ & (best >= 0)
+            if fill.any():
+                action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
+                self._acted = self._acted or lv
         random = self._random()
-        if (best < 0).all():
-            self._acted = None
-            return random
-        self._acted = act
-        rows = np.arange(len(best))
-        return np.where(best >= 0, self.grid[rows, np.maximum(best, 0)], random)
+        return np.where(np.isnan(action), random, action)
 
     def _random(self) -> np.ndarray:
         """Bootstrap: "IF <no rule for this situation> THEN <give random signal to actuators>"."""

@@ -43,12 +43,20 @@ class Goal:
     features: tuple[Feature, ...] = ()
     target: tuple[float, ...] | float = 0.0
     band: tuple[float, ...] = ()
+    #: steps ahead the value is judged, extrapolated with its change over the lag
+    anticipation: float = 0.0
 
-    def cost(self, percept: np.ndarray, context: np.ndarray, goal: float) -> float:
+    def cost(self, percept: np.ndarray, context: np.ndarray, goal: float, goal_before: float | None = None) -> float:
+        """The cost now, of the value ``anticipation`` lags ahead: v + h (v − v_before)."""
+        h = self.anticipation
         if not self.features:
-            return abs(goal - self.target)
-        return sum(abs(f.value(percept, context) - c) / b
-                   for f, c, b in zip(self.features, self.target, self.band))
+            before = goal if goal_before is None else goal_before
+            return abs(goal + h * (goal - before) - self.target)
+        total = 0.0
+        for f, c, b in zip(self.features, self.target, self.band):
+            v = f.value(percept, context)
+            total += abs(v + h * (v - f.value(context, context)) - c) / b
+        return total
 
     def describe(self) -> str:
         if not self.features:
@@ -92,9 +100,10 @@ class Plan:
         """The percept channels the plan's features are made of."""
         return tuple(sorted({i for f in self.features for i in f.channels}))
 
-    def subgoal(self) -> Goal:
+    def subgoal(self, anticipation: float = 0.0) -> Goal:
         """The goal this plan passes to the next finer level: "make f = c"."""
-        return Goal(self.features, tuple(float(c) for c in self.c), tuple(float(b) for b in self.band))
+        return Goal(self.features, tuple(float(c) for c in self.c), tuple(float(b) for b in self.band),
+                    anticipation)
 
     def describe(self) -> str:
         parts = [f"{f.name} = {c:.4g} (±{b:.3g})" for f, c, b in zip(self.features, self.c, self.band)]
@@ -118,5 +127,7 @@ class Level:
     seen: int = 0
     #: the percept channels its situations are made of (None: all)
     channels: tuple[int, ...] | None = None
+    #: its spatial resolution relative to the first level's (finer levels: > 1)
+    fine: float = 1.0
     #: recent experiences with the plan met: (percept, context, Δgoodness, action), for extending it
     evidence: list = field(default_factory=list)

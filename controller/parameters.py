@@ -49,6 +49,8 @@ class LearnerParams(Params):
     # bootstrap and baby schemata
     hold: PosInt = 2
     desired: Annotated[float, Field(ge=0)] = 0.5
+    anticipation: Annotated[float, Field(ge=0)] = 0.0   # lags ahead a passed goal's value is judged
+    refine: Annotated[float, Field(ge=1)] = 8.0        # a new finer level's resolution / its parent's
     min_evidence: PosInt = 2       # experiences of a command in a situation before it is typical
     # generalization
     random_moves: Annotated[int, Field(ge=0)] = 0

@@ -98,14 +98,16 @@ class Perception:
         """The percept ``lag`` steps ago, None until there is one."""
         return self.history[0] if len(self.history) > self.lag else None
 
-    def key(self, percept: np.ndarray, context: np.ndarray, channels: tuple[int, ...] | None = None) -> tuple[int, ...]:
+    def key(self, percept: np.ndarray, context: np.ndarray, channels: tuple[int, ...] | None = None,
+            fine: float = 1.0) -> tuple[int, ...]:
         """The finest situation cell: quantized percept followed by quantized context.
 
         ``channels``: the channels a level attends to (all when None) -- a level
         whose goal is "make f = c" perceives its situations through the
-        channels of f.
+        channels of f.  ``fine``: the level's resolution relative to the
+        calibrated one (a finer level divides the quanta by it).
         """
-        q = self.quanta
+        q = self.quanta / fine
         if channels is not None:
             idx = list(channels)
             percept, context, q = percept[idx], context[idx], q[idx]

@@ -60,7 +60,7 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
                 quanta=None if per.quanta is None else [float(q) for q in per.quanta],
                 step=learner.step_count, killed=learner.killed, next_id=learner.next_id,
                 next_level=learner.next_level,
-                scales={str(lv.id): lv.scale for lv in chain})
+                scales={str(lv.id): lv.scale for lv in chain}, fine={str(lv.id): lv.fine for lv in chain})
     kb.commit()
 
 
@@ -87,9 +87,12 @@ def restore(learner, kb: KnowledgeBase) -> None:
         lv = Level(r["id"], goal, r["created"], plan=plan)
         lv.scale = float(scales.get(str(r["id"]), 0.0))
         lv.channels = tuple(json.loads(r["channels"])) if r["channels"] is not None else None
+        lv.fine = float((meta.get("fine") or {}).get(str(r["id"]), 1.0))
+        made = learner._actuator_level(lv.id, lv.goal, lv.created, lv.channels, lv.fine)
+        lv.typical = made.typical
+        if r["plan_features"] is None:
+            lv.index = made.index
         chain.append(lv)
-    fresh = learner._actuator_level(chain[-1].id, chain[-1].goal, chain[-1].created, chain[-1].channels)
-    chain[-1].index, chain[-1].typical = fresh.index, fresh.typical
     by_id = {lv.id: lv for lv in chain}
     for r in kb.rows("schemata"):
         lv = by_id.get(r["level"])
@@ -100,9 +103,10 @@ def restore(learner, kb: KnowledgeBase) -> None:
                    Statistics(r["n"], r["mean"], r["successes"]), bool(r["promoted"]), bool(r["killed"]),
                    desired=p.desired)
         lv.schemata.append(s)
-        if lv is chain[-1]:
-            lv.index.add(s)     # the typical actions are rebuilt from the schemata's statistics
-            lv.typical.add(s.key, learner._levels_of(s.action), s.stats.mean, s.stats.n)
+        if lv.index is not None:
+            lv.index.add(s)
+        # the typical actions are rebuilt from the schemata's statistics
+        lv.typical.add(s.key, learner._levels_of(s.action), s.stats.mean, s.stats.n)
     learner.chain = chain
     if meta.get("quanta") is not None:
         learner.perception.quanta = np.array(meta["quanta"])
