@@ -152,12 +152,16 @@ class FmuSlave(Slave):
     def variables(self) -> Sequence[Variable]:
         return self._variables
 
+    def _fmu_class(self) -> type:
+        """fmpy's class for this FMU's version and interface."""
+        return FMU2Slave if self.opened.version == 2 else FMU3Slave
+
     def setup(self, start_time: float) -> None:
         o = self.opened
-        FMU = FMU2Slave if o.version == 2 else FMU3Slave
+        iface = o.md.coSimulation if self.interface == "cs" else o.md.modelExchange
         try:
-            self._fmu = FMU(guid=o.md.guid, unzipDirectory=str(o.unzipdir),
-                            modelIdentifier=o.md.coSimulation.modelIdentifier, instanceName=self.name)
+            self._fmu = self._fmu_class()(guid=o.md.guid, unzipDirectory=str(o.unzipdir),
+                                          modelIdentifier=iface.modelIdentifier, instanceName=self.name)
         except Exception as exc:
             raise FmuError(f"{self.where}: cannot load the binary: {exc}") from exc
         self._accs = accessors(self._fmu, o.version)

@@ -40,7 +40,7 @@ from fmpy.sundials.libraries import sundials_cvode
 from fmpy.sundials.sundials_types import sunrealtype
 
 from .errors import FmuError
-from .fmi import OpenedFmu, accessors
+from .fmi import OpenedFmu
 from .fmu import FmuParams, FmuSlave, _State
 from .slave import StepStatus
 
@@ -102,17 +102,8 @@ class MeFmuSlave(FmuSlave):
 
     # -- life cycle -------------------------------------------------------------
 
-    def setup(self, start_time: float) -> None:
-        o = self.opened
-        Model = FMU2Model if o.version == 2 else FMU3Model
-        try:
-            self._fmu = Model(guid=o.md.guid, unzipDirectory=str(o.unzipdir),
-                              modelIdentifier=o.md.modelExchange.modelIdentifier, instanceName=self.name)
-        except Exception as exc:
-            raise FmuError(f"{self.where}: cannot load the binary: {exc}") from exc
-        self._accs = accessors(self._fmu, o.version)
-        self._instantiate()
-        self._initialize(start_time)
+    def _fmu_class(self) -> type:
+        return FMU2Model if self.opened.version == 2 else FMU3Model
 
     def _initialize(self, start_time: float) -> None:
         """FmuSlave's initialization, then the initial event iteration and a new solver."""

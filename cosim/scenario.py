@@ -45,7 +45,7 @@ from .params import Params, first_error
 from .permutation import Permutation, draw
 from .system import System
 from .variables import VarRef, parse_connection, parse_ref
-from .yamlsrc import Lines, format_path, load, loads, where
+from .yamlsrc import Lines, load, loads, where
 
 __all__ = ["ScenarioSpec", "Scenario", "load_scenario", "component_seed"]
 
