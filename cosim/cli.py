@@ -19,7 +19,7 @@ __all__ = ["main"]
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="astrobaby", description="Astro-baby: a robot that learns its own rules, '
+    p = argparse.ArgumentParser(prog="astrobaby", description="Astro-baby: a robot that learns its own rules, "
                                 "and an FMI co-simulation master to couple it to any plant.")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
