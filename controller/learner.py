@@ -217,9 +217,10 @@ class SchemaLearner(Slave):
             self._abduce(level, e, dg)
         for lv, dgl in zip(self.chain[:-1], e.dgoodness[:-1]):
             if lv.plan.met(e.percept, e.context):
-                lv.evidence.append((e.percept, e.context, dgl, e.action))
-                if len(lv.evidence) > self.p.evidence:
-                    del lv.evidence[: len(lv.evidence) - self.p.evidence]
+                if self.p.extend_plans:
+                    lv.evidence.append((e.percept, e.context, dgl, e.action))
+                    if len(lv.evidence) > self.p.evidence:
+                        del lv.evidence[: len(lv.evidence) - self.p.evidence]
                 if dgl > self.p.desired:
                     lv.plan.refine(lv.plan.values(e.percept, e.context), e.action)
 
