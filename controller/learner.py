@@ -90,6 +90,7 @@ class SchemaLearner(Slave):
         self.perception = Perception(p.percept_size, p.bins, p.lag, p.calibration_steps)
         self.step_count = 0
         self.killed = 0
+        self.created = 0
         self.next_id = 1
         self.next_level = 1
         self.chain: list[Level] = [self._actuator_level(0, Goal((), p.target), 0)]
@@ -139,7 +140,7 @@ class SchemaLearner(Slave):
             if n == "action":
                 out.append(self.action.copy())
             elif n == "n_schemata":
-                out.append(float(sum(len(lv.schemata) for lv in self.chain) - self._dead()))
+                out.append(float(self.created - self.killed))
             elif n == "n_killed":
                 out.append(float(self.killed))
             elif n == "n_levels":
@@ -170,7 +171,7 @@ class SchemaLearner(Slave):
         """Levels and events for the run's summary.json."""
         return {"levels": [{"id": lv.id, "goal": lv.goal.describe(),
                             "plan": lv.plan.describe() if lv.plan else None} for lv in self.chain],
-                "schemata": float(sum(len(lv.schemata) for lv in self.chain) - self._dead()),
+                "schemata": float(self.created - self.killed),
                 "killed": self.killed, "events": list(self.events)}
 
     # -- episodes ---------------------------------------------------------------------
@@ -236,6 +237,7 @@ class SchemaLearner(Slave):
         s = Schema(self.next_id, level.id, key, e.action.copy(), e.percept.copy(), e.context.copy(),
                    self.step_count, desired=self.p.desired)
         self.next_id += 1
+        self.created += 1
         s.stats.add(dg, self.p.desired)
         level.schemata.append(s)
         level.index.add(s)
@@ -250,9 +252,6 @@ class SchemaLearner(Slave):
             s.promoted = True
             self._event("schema promoted", level.id, s.id, n=s.stats.n, mean=s.stats.mean)
         level.index.touch(s)
-
-    def _dead(self) -> int:
-        return sum(1 for lv in self.chain for s in lv.schemata if s.killed)
 
     def _may_generalize(self) -> bool:
         p = self.p

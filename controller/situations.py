@@ -202,22 +202,32 @@ class TypicalActions:
             self.cells += 1
 
     def search(self, key: tuple[int, ...], desired: float) -> tuple[np.ndarray, np.ndarray]:
-        """Per channel: the typical level index (-1: none known) and its mean Δgoodness."""
-        best = np.full(self.channels, -1)
-        value = np.full(self.channels, -np.inf)
-        node = self.root
+        """Per channel: the typical level index (-1: none known) and its mean Δgoodness.
+
+        The deepest cell on the way down that knows a channel answers for it.
+        """
+        nodes, node = [], self.root
         for depth, cell in enumerate(self._path(key)):
             node = node.children.get(cell)
             if node is None:
                 break
-            if depth < self.min_depth:
-                continue
+            if depth >= self.min_depth:
+                nodes.append(node)
+        best = np.full(self.channels, -1)
+        value = np.full(self.channels, -np.inf)
+        missing = np.ones(self.channels, dtype=bool)
+        rows = self._rows
+        for node in reversed(nodes):
             enough = node.n >= self.min_evidence
-            with np.errstate(invalid="ignore", divide="ignore"):
-                mean = np.where(enough, node.total / np.maximum(node.n, 1), -np.inf)
+            compared = enough.sum(axis=1) >= 2
+            if not (compared & missing).any():
+                continue
+            mean = np.where(enough, node.total / np.maximum(node.n, 1), -np.inf)
             top = np.argmax(mean, axis=1)
-            top_value = mean[self._rows, top]
-            known = np.isfinite(top_value) & (top_value > desired)
-            best = np.where(known, top, best)
-            value = np.where(known, top_value, value)
+            top_value = mean[rows, top]
+            take = missing & compared & (top_value > desired)
+            best[take], value[take] = top[take], top_value[take]
+            missing &= ~take
+            if not missing.any():
+                break
         return best, value

@@ -108,6 +108,7 @@ def restore(learner, kb: KnowledgeBase) -> None:
         # the typical actions are rebuilt from the schemata's statistics
         lv.typical.add(s.key, learner._levels_of(s.action), s.stats.mean, s.stats.n)
     learner.chain = chain
+    learner.created = sum(len(lv.schemata) for lv in chain)
     if meta.get("quanta") is not None:
         learner.perception.quanta = np.array(meta["quanta"])
     learner.step_count = int(meta.get("step", 0))
