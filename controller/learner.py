@@ -93,7 +93,7 @@ class SchemaLearner(Slave):
         self.created = 0
         self.next_id = 1
         self.next_level = 1
-        self.chain: list[Level] = [self._actuator_level(0, Goal((), p.target), 0)]
+        self.chain: list[Level] = [self._actuator_level(0, Goal((), p.target, anticipation=p.goal_anticipation), 0)]
         self.goodness = Goodness()
         self.percept = np.zeros(p.percept_size)
         self.goal_value = 0.0

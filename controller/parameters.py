@@ -50,6 +50,7 @@ class LearnerParams(Params):
     hold: PosInt = 2
     desired: Annotated[float, Field(ge=0)] = 0.5
     anticipation: Annotated[float, Field(ge=0)] = 0.0   # lags ahead a passed goal's value is judged
+    goal_anticipation: Annotated[float, Field(ge=0)] = 0.0   # the same for the creator's goal
     refine: Annotated[float, Field(ge=1)] = 8.0        # a new finer level's resolution / its parent's
     min_evidence: PosInt = 2       # experiences of a command in a situation before it is typical
     # generalization

@@ -83,7 +83,8 @@ def restore(learner, kb: KnowledgeBase) -> None:
             plan = Plan(parse_feature(r["plan_features"]), np.array(json.loads(r["plan_c"])),
                         np.array(json.loads(r["plan_band"])), np.array(json.loads(r["plan_action"])), r["plan_n"])
         features, target = parse_feature(r["goal_features"]), json.loads(r["goal_target"])
-        goal = Goal(features, tuple(target), tuple(json.loads(r["goal_band"]))) if features else Goal((), target[0])
+        goal = (Goal(features, tuple(target), tuple(json.loads(r["goal_band"])), p.anticipation) if features
+                else Goal((), target[0], anticipation=p.goal_anticipation))
         lv = Level(r["id"], goal, r["created"], plan=plan)
         lv.scale = float(scales.get(str(r["id"]), 0.0))
         lv.channels = tuple(json.loads(r["channels"])) if r["channels"] is not None else None

@@ -154,3 +154,51 @@ class Gain(Slave):
 @register("test-gain")
 def gain(name, parameters):
     return Gain(name, validate(GainParams, parameters))
+
+
+class DoubleIntegratorParams(Params):
+    alpha: float = 0.2          # acceleration per unit command
+    noise: float = 5e-4
+    seed: int = 0
+
+
+class DoubleIntegrator(Slave):
+    """x'' = alpha u, integrated exactly over a held command; output y = x + noise, parameter x0."""
+
+    def __init__(self, name, p: DoubleIntegratorParams):
+        self.name, self.p = name, p
+        self.x0 = 0.0
+
+    def variables(self):
+        return [Variable("u", "input", (1,)), Variable("y", "output", (1,)), Variable("x", "output"),
+                Variable("x0", "parameter")]
+
+    def setup(self, start_time):
+        self.rng = np.random.default_rng(self.p.seed)
+        self.x, self.v, self.u = self.x0, 0.0, 0.0
+        self._y = np.array([self.x])
+
+    def set(self, values):
+        if "u" in values:
+            self.u = float(np.clip(values["u"][0], -1, 1))
+        if "x0" in values:
+            self.x0 = float(values["x0"])
+
+    def step(self, t, dt):
+        a = self.p.alpha * self.u
+        self.x += self.v * dt + 0.5 * a * dt * dt
+        self.v += a * dt
+        self._y = np.array([self.x + self.rng.normal(0, self.p.noise)])
+        return StepStatus.OK
+
+    def get(self, names):
+        return [{"y": self._y, "x": self.x, "u": np.array([self.u]), "x0": self.x0}[n] for n in names]
+
+    def reset(self, start_time):
+        self.x, self.v, self.u = self.x0, 0.0, 0.0
+        self._y = np.array([self.x])
+
+
+@register("test-double-integrator", seeded=True)
+def double_integrator(name, parameters):
+    return DoubleIntegrator(name, validate(DoubleIntegratorParams, parameters))

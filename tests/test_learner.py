@@ -132,3 +132,48 @@ def test_a_knowledge_base_that_is_not_ours_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "not an astrobaby knowledge base" in err and err.count("\n") == 1
     assert main(["kb", "show", str(bad / "kb.sqlite")]) == 2
+
+
+DI = """\
+name: di
+seed: {seed}
+step: 0.2
+stop: {{steps: 10000}}
+order: [learner, plant]
+components:
+  plant: {{type: test-double-integrator}}
+  learner:
+    type: schema-learner
+    parameters: {{percept_size: 1, action_size: 1, bins: 4, hold: 1, goal_anticipation: 6, max_levels: 1,
+                 calibration_steps: {calibration}}}
+connections:
+  - learner.percept <- plant.y
+  - learner.goal <- plant.y[0]
+  - plant.u <- learner.action
+record: [plant.x]
+episodes:
+  component: plant
+  notify: [learner]
+  reset: {{x0: {{low: -3, high: 3}}}}
+  max_steps: 200
+"""
+
+
+def mean_error_by_fifth(tmp_path, seed, calibration):
+    path = tmp_path / f"di{seed}-{calibration}.yaml"
+    path.write_text(DI.format(seed=seed, calibration=calibration))
+    out, _ = run(tmp_path, path.stem, scenario=path)
+    with open(out / "signals.csv", newline="") as f:
+        x = np.abs([float(r["plant.x"]) for r in csv.DictReader(f)])
+    return [float(x[i * len(x) // 5:(i + 1) * len(x) // 5].mean()) for i in range(5)]
+
+
+def test_on_a_plant_it_never_saw_it_learns_to_null_its_goal(tmp_path):
+    """A 1-D double integrator (x'' = 0.2 u), goal |x|: after learning, the error over the last
+    fifth of the run is under a third of a random policy's (the bootstrap alone: calibration
+    never ends), for three seeds; and it shrinks from the first fifth."""
+    random = mean_error_by_fifth(tmp_path, 1, 10**9)
+    for seed in (1, 2, 3):
+        learned = mean_error_by_fifth(tmp_path, seed, 100)
+        assert learned[-1] < np.mean(random) / 3, (seed, learned, random)
+        assert learned[-1] < learned[0], (seed, learned)
