@@ -192,7 +192,7 @@ class SchemaLearner(Slave):
         p = self.p
         return Level(id_, goal, step, index=NestedIndex(p.scales, p.min_depth), channels=channels, fine=fine,
                      typical=TypicalActions(p.action_size, self.grid.shape[1], p.scales, p.min_depth,
-                                            p.min_evidence))
+                                            p.min_evidence, p.significance))
 
     def _levels_of(self, action: np.ndarray) -> np.ndarray:
         """Command level index of each channel."""

@@ -53,6 +53,7 @@ class LearnerParams(Params):
     goal_anticipation: Annotated[float, Field(ge=0)] = 0.0   # the same for the creator's goal
     refine: Annotated[float, Field(ge=1)] = 8.0        # a new finer level's resolution / its parent's
     min_evidence: PosInt = 2       # experiences of a command in a situation before it is typical
+    significance: Annotated[float, Field(ge=0)] = 0.0   # standard errors a typical command must win by
     # generalization
     random_moves: Annotated[int, Field(ge=0)] = 0
     generalize_every: PosInt = 100

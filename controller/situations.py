@@ -177,8 +177,10 @@ class TypicalActions:
     :class:`NestedIndex`, its cost independent of how many situations are stored.
     """
 
-    def __init__(self, channels: int, levels: int, scales: int, min_depth: int, min_evidence: int):
+    def __init__(self, channels: int, levels: int, scales: int, min_depth: int, min_evidence: int,
+                 significance: float = 0.0):
         self.channels, self.levels = channels, levels
+        self.significance = significance
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
         self.root = _StatsNode(channels, levels)
         self.cells = 0
@@ -226,6 +228,11 @@ class TypicalActions:
             top = np.argmax(mean, axis=1)
             top_value = mean[rows, top]
             take = missing & compared & (top_value > desired)
+            if self.significance > 0:
+                # the command matters here: it beats the channel's pooled mean by more than
+                # `significance` standard errors (Δgoodness is in units of its own typical size)
+                pooled = node.total.sum(axis=1) / np.maximum(node.n.sum(axis=1), 1)
+                take &= top_value - pooled > self.significance / np.sqrt(np.maximum(node.n[rows, top], 1))
             best[take], value[take] = top[take], top_value[take]
             missing &= ~take
             if not missing.any():

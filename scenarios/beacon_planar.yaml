@@ -1,0 +1,60 @@
+# The paper's protocol in the plane: the same robot with a main engine and one
+# couple about its vertical axis, beacon and starts in the horizontal plane.  This is
+# where the learner's attitude level works today (see README, "The learner"): on seed
+# 1, 30 000 steps, the reach rate rises from ~0.25 to ~0.4 and distance_per_step is
+# about twice a random policy's; seed 3 does not learn within this budget.
+name: beacon_planar
+description: learn to fly to a beacon in the plane (main engine + one couple)
+seed: 1
+step: 0.2
+stop: {steps: 30000}
+order: [learner, robot]
+components:
+  robot:
+    type: exudyn-robot
+    parameters:
+      mass: 10.0
+      inertia: [1.0, 2.0, 2.0]
+      layout: custom
+      channels:
+        - {name: main, range: [0, 1], nozzles: [{position: [-0.5, 0, 0], direction: [1, 0, 0], max: 4.0}]}
+        - name: yaw
+          range: [-1, 1]
+          nozzles:
+            - {position: [0.5, 0, 0], direction: [0, 1, 0], max: 0.4}
+            - {position: [-0.5, 0, 0], direction: [0, -1, 0], max: 0.4}
+      substeps: 4
+      sensors:
+        distance: {noise: 0.0005}
+        angles: {noise: 0.0005}
+        off_axis: false
+  learner:
+    type: schema-learner
+    parameters:
+      percept_size: 3
+      action_size: 2
+      hold: 1               # a random signal is held one step
+      anticipation: 6       # a passed goal is judged 6 lags ahead (damping)
+      significance: 1       # a typical command must win by one standard error
+      refine: 4             # the attitude level's resolution: 4x the first level's
+connections:
+  - learner.percept <- robot.sensors
+  - learner.goal <- robot.sensors[0]
+  - robot.thrust <- learner.action
+record: [robot.distance, robot.angles, robot.thrust, learner.acting_level, learner.n_schemata]
+record_interval: 5
+episodes:
+  component: robot
+  notify: [learner]
+  reset:
+    start_position: {low: [-1, -1, 0], high: [1, 1, 0]}
+    start_rotation: {low: [0, 0, -3.1], high: [0, 0, 3.1]}
+    beacon_position: {low: [-12, -12, 0], high: [12, 12, 0]}
+  reach:
+    signal: robot.distance
+    radius: 1.0
+  max_steps: 400
+  log:
+    t_optimal: {signal: robot.t_optimal, at: start, per_step: true}
+    n_schemata: learner.n_schemata
+    n_killed: learner.n_killed
