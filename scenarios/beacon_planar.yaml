@@ -1,8 +1,8 @@
 # The paper's protocol in the plane: the same robot with a main engine and one
 # couple about its vertical axis, beacon and starts in the horizontal plane.  This is
-# where the learner's attitude level works today (see README, "The learner"): on seed
-# 1, 30 000 steps, the reach rate rises from ~0.25 to ~0.4 and distance_per_step is
-# about twice a random policy's; seed 3 does not learn within this budget.
+# where the learner's attitude level works today (see README, "The learner"): over the
+# last two thirds of a 30 000-step run the beacon is reached in 25-45 % of the episodes
+# (seeds 1-3), against 4-8 % for a random policy.
 name: beacon_planar
 description: learn to fly to a beacon in the plane (main engine + one couple)
 seed: 1
@@ -37,6 +37,7 @@ components:
       anticipation: 6       # a passed goal is judged 6 lags ahead (damping)
       significance: 1       # a typical command must win by one standard error
       refine: 4             # the attitude level's resolution: 4x the first level's
+      min_depth: 2          # answers come from the two finest of the four nested scales
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

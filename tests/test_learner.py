@@ -177,3 +177,24 @@ def test_on_a_plant_it_never_saw_it_learns_to_null_its_goal(tmp_path):
         learned = mean_error_by_fifth(tmp_path, seed, 100)
         assert learned[-1] < np.mean(random) / 3, (seed, learned, random)
         assert learned[-1] < learned[0], (seed, learned)
+
+
+PLANAR = ROOT / "scenarios" / "beacon_planar.yaml"
+
+
+def reach_rate(out: Path) -> float:
+    with open(out / "episodes.csv", newline="") as f:
+        reached = [int(r["reached"]) for r in csv.DictReader(f)]
+    return float(np.mean(reached[len(reached) // 3:]))
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_in_the_plane_learning_reaches_the_beacon_far_more_often_than_random(tmp_path, seed):
+    """The paper's protocol in the plane: over the last two thirds of the episodes the learner
+    reaches the beacon at least twice as often as a random policy (the bootstrap alone) does."""
+    learned, _ = run(tmp_path, "learned", "--seed", str(seed), scenario=PLANAR)
+    random_text = PLANAR.read_text().replace("      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 ")
+    random_scenario = tmp_path / "random.yaml"
+    random_scenario.write_text(random_text)
+    random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
+    assert reach_rate(learned) >= max(0.2, 2 * reach_rate(random)), (reach_rate(learned), reach_rate(random))
