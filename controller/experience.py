@@ -66,9 +66,6 @@ class Goodness:
         self._costs: list[float] | None = None
         self._rates: list[float] | None = None
 
-    def levels_changed(self, learner) -> None:
-        self.restart()
-
     def remember(self, learner, percept, context, action, acted) -> None:
         """What was seen and done this step, for the experience of the next."""
         self._prev = (percept.copy(), None if context is None else context.copy(), action.copy(), acted)

@@ -290,10 +290,7 @@ class SchemaLearner(Slave):
             return False
         level.plan.extend(finding.features, np.array(finding.c), np.array(finding.band))
         level.evidence.clear()
-        for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside,
-                                   finding.bad_inside):
-            self._event("feature found", level.id, None, feature=f.name, feature_kind=f.kind,
-                        channels=list(f.channels), c=c, band=b, good_inside=gi, bad_inside=bi)
+        self._found(level.id, finding)
         i = self.chain.index(level)
         finer = self.chain[i + 1]
         goal = level.plan.subgoal(self.p.anticipation)
@@ -305,7 +302,7 @@ class SchemaLearner(Slave):
         else:
             finer.goal = goal
         self._event("goal passed", finer.id, None, coarse=level.id, goal=goal.describe())
-        self.goodness.levels_changed(self)
+        self.goodness.restart()
         return True
 
     def _pass_goal(self, finding, alive, x, k, g) -> None:
@@ -326,14 +323,11 @@ class SchemaLearner(Slave):
                                    plan.channels(), old.fine * self.p.refine)
         self.next_level += 2
         self.chain[-1:] = [coarse, fine]
-        for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside,
-                                   finding.bad_inside):
-            self._event("feature found", old.id, None, feature=f.name, feature_kind=f.kind,
-                        channels=list(f.channels), c=c, band=b, good_inside=gi, bad_inside=bi)
+        self._found(old.id, finding)
         self._event("level created", coarse.id, None, goal=coarse.goal.describe(), plan=coarse.plan.describe())
         self._event("level created", fine.id, None, goal=fine.goal.describe())
         self._event("goal passed", fine.id, None, coarse=coarse.id, goal=fine.goal.describe())
-        self.goodness.levels_changed(self)
+        self.goodness.restart()
 
     # -- deciding ---------------------------------------------------------------------
 
@@ -381,6 +375,13 @@ class SchemaLearner(Slave):
         if p.run_dir is None:
             return None
         return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=not p.resume)
+
+    def _found(self, level: int, finding) -> None:
+        """One "feature found" event per feature of a finding."""
+        for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside,
+                                   finding.bad_inside):
+            self._event("feature found", level, None, feature=f.name, feature_kind=f.kind,
+                        channels=list(f.channels), c=c, band=b, good_inside=gi, bad_inside=bi)
 
     def _event(self, kind: str, level: int | None, schema: int | None, **detail) -> None:
         self.events.append({"step": self.step_count, "kind": kind, "level": level, "schema": schema, **detail})

@@ -76,6 +76,11 @@ def topological_order(names: Sequence[str], edges: Iterable[tuple[str, str]]) ->
     return order
 
 
+def _no_rollback(t: float, dt: float, failed: list[str]) -> StepError:
+    return StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {'; '.join(failed)}"
+                     " (set step_rejection.min_step to retry with smaller steps)")
+
+
 @dataclass(frozen=True)
 class Options:
     """Options of :class:`FixedStepAlgorithm` (all off by default).
@@ -218,8 +223,7 @@ class FixedStepAlgorithm:
         if self.options.min_step is None:
             failed = self._try_step(windows)
             if failed:
-                raise StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {'; '.join(failed)}"
-                                " (set step_rejection.min_step to retry with smaller steps)")
+                raise _no_rollback(t, dt, failed)
         else:
             self._step_with_rollback(windows)
         self.iterate_loops(t + dt)
@@ -234,8 +238,7 @@ class FixedStepAlgorithm:
                         self.set_inputs(name)
                 for name, slave, _ in self._ordered:
                     if slave.step(t, dt) is not OK:
-                        raise StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {name} returned discard"
-                                        " (set step_rejection.min_step to retry with smaller steps)")
+                        raise _no_rollback(t, dt, [f"{name} returned discard"])
                 for name, _, _ in self._ordered:
                     self.read_outputs(name, t + dt)
                 return
@@ -243,8 +246,7 @@ class FixedStepAlgorithm:
                 if inputs:
                     self.set_inputs(name)
                 if slave.step(t, dt) is not OK:
-                    raise StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {name} returned discard"
-                                    " (set step_rejection.min_step to retry with smaller steps)")
+                    raise _no_rollback(t, dt, [f"{name} returned discard"])
                 self.read_outputs(name, t + dt)
         except AstrobabyError:
             raise

@@ -118,6 +118,7 @@ class ExudynRobot(Slave):
         self.name = name
         self.params = params
         self.layout = thruster_layout(params)
+        self._limits = axis_limits(self.layout)      # largest torque per axis, forward force
         self.suite = SensorSuite(sensor_groups(params.sensors))
         self._vars = _variables(len(self.layout), len(self.suite), self.layout.names,
                                 self.suite.names())
@@ -327,7 +328,7 @@ class ExudynRobot(Slave):
 
     def _episode_bound(self) -> float:
         """t_optimal (s) from the current (start) pose to the beacon: turn then thrust."""
-        torque, forward = axis_limits(self.layout)
+        torque, forward = self._limits
         x, rv = np.array(self._qs[:3]), self._qs[3:6]
         d_body = np.array(to_body(rv, (self._beacon - x).tolist()))
         dist = float(np.linalg.norm(d_body))
