@@ -219,13 +219,14 @@ def _log_categories() -> str:
         f"    <Category{_attrs(name=n, description=d)}/>\n" for n, d in cats) + "  </LogCategories>\n"
 
 
-def _fmi2_xml(m: Model, guid_: str, model_name: str, *, cs: bool = True, me: bool = False) -> str:
+def _fmi2_xml(m: Model, guid_: str, model_name: str, *, cs: bool = True, me: bool = False,
+              tool: str = GENERATION_TOOL) -> str:
     index = {v.name: i + 1 for i, v in enumerate(m.variables)}
     caps = dict(modelIdentifier=m.name, canGetAndSetFMUstate="true", canSerializeFMUstate="true",
                 canNotUseMemoryManagementFunctions="true")
     nx = sum(v.derivative is not None for v in m.variables)
     out = ['<?xml version="1.0" encoding="UTF-8"?>\n',
-           f'<fmiModelDescription{_attrs(fmiVersion="2.0", modelName=model_name, guid=guid_, description=m.description, generationTool=GENERATION_TOOL, variableNamingConvention="flat", numberOfEventIndicators="0")}>\n']
+           f'<fmiModelDescription{_attrs(fmiVersion="2.0", modelName=model_name, guid=guid_, description=m.description, generationTool=tool, variableNamingConvention="flat", numberOfEventIndicators="0")}>\n']
     if me:
         out.append(f"  <ModelExchange{_attrs(**caps)}/>\n")
     if cs:
@@ -274,10 +275,10 @@ def _initial_unknowns(m: Model) -> list[Var]:
     return res
 
 
-def _fmi3_xml(m: Model, token: str, model_name: str) -> str:
+def _fmi3_xml(m: Model, token: str, model_name: str, *, tool: str = GENERATION_TOOL) -> str:
     vrs = {v.name: v.vr for v in m.variables}
     out = ['<?xml version="1.0" encoding="UTF-8"?>\n',
-           f'<fmiModelDescription{_attrs(fmiVersion="3.0", modelName=model_name, instantiationToken=token, description=m.description, generationTool=GENERATION_TOOL, variableNamingConvention="flat")}>\n',
+           f'<fmiModelDescription{_attrs(fmiVersion="3.0", modelName=model_name, instantiationToken=token, description=m.description, generationTool=tool, variableNamingConvention="flat")}>\n',
            f'  <CoSimulation{_attrs(modelIdentifier=m.name, canHandleVariableCommunicationStepSize="true", canGetAndSetFMUState="true", canSerializeFMUState="true", hasEventMode="false", canReturnEarlyAfterIntermediateUpdate="false", providesIntermediateUpdate="false")}/>\n',
            _log_categories(),
            f'  <DefaultExperiment{_attrs(startTime="0", stopTime=repr(m.stop_time), stepSize=repr(m.step_size))}/>\n',

@@ -59,6 +59,7 @@ __attribute__((weak)) void md_get_x(ModelData *m, double x[]) { (void)m; (void)x
 __attribute__((weak)) void md_set_x(ModelData *m, const double x[]) { (void)m; (void)x; }
 __attribute__((weak)) void md_get_dx(ModelData *m, double dx[]) { (void)m; (void)dx; }
 __attribute__((weak)) Status md_check_structural(Instance *c, ModelData *m) { (void)c; (void)m; return ST_OK; }
+__attribute__((weak)) Status md_check_parameters(Instance *c, ModelData *m) { (void)c; (void)m; return ST_OK; }
 
 static bool mode_in(Instance *c, const char *fname, unsigned mask) {
     if (mask & (1u << c->mode)) return true;

@@ -78,6 +78,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component comp) {
 fmi2Status fmi2ExitInitializationMode(fmi2Component comp) {
     INST(comp);
     if (!mode_in(c, "fmi2ExitInitializationMode", B(M_INITIALIZATION))) return fmi2Error;
+    if (md_check_parameters(c, c->m) > ST_WARNING) return fmi2Error;
     update(c); /* still initializing: computes initial values */
     c->mode = c->type == IF_CS ? M_STEP : M_EVENT;
     update(c);
@@ -96,6 +97,10 @@ fmi2Status fmi2Terminate(fmi2Component comp) {
 fmi2Status fmi2Reset(fmi2Component comp) {
     Instance *c = comp;
     if (!c) return fmi2Error;
+#ifdef FAIL_RESET
+    LOG_ERR(c, "fmi2Reset() is not supported by this build (variant no_reset).");
+    return fmi2Error;
+#endif
     instance_reset(c);
     LOG_CALL(c, "fmi2Reset()");
     return fmi2OK;

@@ -105,6 +105,7 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance inst, fmi3Boolean toleranceD
 fmi3Status fmi3ExitInitializationMode(fmi3Instance inst) {
     INST(inst);
     if (!mode_in(c, "fmi3ExitInitializationMode", B(M_INITIALIZATION))) return fmi3Error;
+    if (md_check_parameters(c, c->m) > ST_WARNING) return fmi3Error;
     update(c);
     c->mode = M_STEP;
     update(c);
@@ -125,6 +126,10 @@ fmi3Status fmi3Terminate(fmi3Instance inst) {
 fmi3Status fmi3Reset(fmi3Instance inst) {
     Instance *c = inst;
     if (!c) return fmi3Error;
+#ifdef FAIL_RESET
+    LOG_ERR(c, "fmi3Reset() is not supported by this build (variant no_reset).");
+    return fmi3Error;
+#endif
     instance_reset(c);
     LOG_CALL(c, "fmi3Reset()");
     return fmi3OK;

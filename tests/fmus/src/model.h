@@ -77,6 +77,8 @@ void   md_set_x(ModelData *m, const double x[]);
 void   md_get_dx(ModelData *m, double dx[]);
 /* optional: validate a structural parameter change; default accepts */
 Status md_check_structural(Instance *c, ModelData *m);
+/* optional: validate the parameters when initialization ends; default accepts */
+Status md_check_parameters(Instance *c, ModelData *m);
 
 /* ---- provided by fmi2.c / fmi3.c ---- */
 void fmu_log(Instance *c, Status status, const char *category, const char *fmt, ...)
