@@ -170,20 +170,23 @@ class _Group:
 class ValuePlan:
     """Prepared calls that get or set a fixed list of variables (built once, run every step).
 
-    ``variables`` are fmpy model variables; ``sizes`` their element counts
-    (FMI 3 arrays are flattened row-major).  Build it after instantiation: the
-    instance pointer is bound into the calls.
+    ``variables`` are fmpy model variables, or tuples of FMI 2 scalars of one
+    type that make one vector (``x[0]``, ``x[1]``, ...); ``sizes`` their element
+    counts (FMI 3 arrays are flattened row-major).  Build it after
+    instantiation: the instance pointer is bound into the calls.
     """
 
-    def __init__(self, fmu, accs: dict[str, Accessor], variables: Sequence[ModelVariable],
+    def __init__(self, fmu, accs: dict[str, Accessor],
+                 variables: Sequence[ModelVariable | tuple[ModelVariable, ...]],
                  sizes: Sequence[int], vector: Sequence[bool]):
-        by_type: dict[str, list[tuple[int, ModelVariable, int, bool]]] = {}
+        by_type: dict[str, list[tuple[int, tuple[ModelVariable, ...], int, bool]]] = {}
         for pos, (v, n, vec) in enumerate(zip(variables, sizes, vector)):
-            by_type.setdefault(v.type, []).append((pos, v, n, vec))
+            elements = v if isinstance(v, tuple) else (v,)
+            by_type.setdefault(elements[0].type, []).append((pos, elements, n, vec))
         self.groups: list[_Group] = []
         self.n = len(variables)
         for t, members in by_type.items():
-            g = _Group(accs[t], fmu.component, [m[1].valueReference for m in members],
+            g = _Group(accs[t], fmu.component, [e.valueReference for m in members for e in m[1]],
                        sum(m[2] for m in members))
             off = 0
             for pos, _, n, vec in members:

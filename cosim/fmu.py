@@ -8,7 +8,11 @@ Through fmpy's low-level classes (``FMU2Slave``, ``FMU3Slave``): the model
 description is read once; value references and value buffers are prepared
 once per list of variables (:class:`~cosim.fmi.ValuePlan`), not per step.
 FMI 3 arrays are vectors (flattened row-major); structural parameters are set
-in configuration mode.  ``fmi2Discard`` / ``fmi3Discard`` become
+in configuration mode.  FMI 2 has no arrays: scalars named ``x[0]`` ...
+``x[n-1]`` (of one causality and type, all indices present) are declared as
+one vector ``x`` of shape (n,), so that ``plant.x <- ...`` connects the whole
+vector and ``plant.x[1]`` one element, as for any other slave (``vectors:
+false`` keeps the scalars; start values may name either).  ``fmi2Discard`` / ``fmi3Discard`` become
 :data:`StepStatus.DISCARD` (the master may roll back and retry with a smaller
 step); an FMU asking to terminate, or failing, is an :class:`FmuError`.  The
 FMU's log messages go to the Python logger ``astrobaby.fmu.<instance>``.
@@ -20,6 +24,8 @@ Scenario form::
       parameters:
         fmu: ../fmus/build/Plant.fmu      # relative to the scenario file
         start: {m: 2.0, x0: [0, 1, 0]}   # parameters and start values
+        vectors: true                    # FMI 2 scalars x[0]..x[n-1] as one vector x
+        build_command: python fmus/thruster/build.py   # named in the error if the file is missing
         logging: false
         interface: cs                    # or me; default: cs when the FMU has it
 """
@@ -31,8 +37,10 @@ import difflib
 import ctypes
 import logging
 import math
+import re
 import weakref
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any, Literal
 
 from fmpy import calloc, free
@@ -58,6 +66,8 @@ class FmuParams(Params):
 
     fmu: str
     start: dict[str, Any] = {}
+    vectors: bool = True
+    build_command: str | None = None
     logging: bool = False
     tolerance: float | None = None
     interface: Literal["cs", "me"] | None = None
@@ -86,8 +96,11 @@ class FmuSlave(Slave):
         md = self.opened.md
         self._md_vars = {v.name: v for v in md.modelVariables if value_type(v) is not None}
         self._by_vr = {(v.type, v.valueReference): v for v in md.modelVariables}
+        self._vectors = (scalar_vectors(self._md_vars) if params.vectors and self.opened.version == 2
+                         else {})
         self._start = self._check_start(params.start)
         self._sizes = {n: self._size(v) for n, v in self._md_vars.items()}
+        self._sizes.update({n: len(e) for n, e in self._vectors.items()})
         self._variables = self._declare(md)
         self.log = logging.getLogger(f"astrobaby.fmu.{name}")
         self.messages: collections.deque[str] = collections.deque(maxlen=20)
@@ -99,6 +112,7 @@ class FmuSlave(Slave):
         self._set_params: dict[str, Any] = {}
         self._parameters = {n for n, v in self._md_vars.items()
                             if v.causality in ("parameter", "structuralParameter")}
+        self._parameters |= {n for n, e in self._vectors.items() if e[0].name in self._parameters}
 
     # -- model description ------------------------------------------------------
 
@@ -125,8 +139,18 @@ class FmuSlave(Slave):
         for u in md.outputs:
             deps = u.dependencies
             feed[u.variable.name] = deps is None or any(d.causality == "input" for d in deps)
+        first = {e[0].name: name for name, e in self._vectors.items()}
+        members = {x.name for e in self._vectors.values() for x in e}
         out = []
         for name, v in self._md_vars.items():
+            if name in first:                        # an FMI 2 vector, where its element 0 is
+                vec = first[name]
+                out.append(Variable(vec, kind_of(v), (self._sizes[vec],), value_type(v),
+                                    unit=v.unit or "", description=v.description or "",
+                                    direct_feedthrough=any(feed.get(x.name, False)
+                                                           for x in self._vectors[vec])))
+            if name in members:
+                continue
             n = self._sizes[name]
             out.append(Variable(name, kind_of(v), (n,) if n is not None else (), value_type(v),
                                 unit=v.unit or "", description=v.description or "",
@@ -136,9 +160,18 @@ class FmuSlave(Slave):
     def _check_start(self, start: Mapping[str, Any]) -> dict[str, Any]:
         out = {}
         for name, value in start.items():
+            if name in self._vectors:
+                elements = self._vectors[name]
+                if not (isinstance(value, list) and len(value) == len(elements)):
+                    raise ParameterError(f"{self.where}: {name} is a vector of {len(elements)}; "
+                                         f"give a list of {len(elements)} values, got {value!r}", ("start", name))
+                for k, x in enumerate(value):
+                    out.update(self._check_start({elements[k].name: x}))
+                continue
             v = self._md_vars.get(name)
             if v is None:
-                close = difflib.get_close_matches(name, list(self._md_vars), n=3, cutoff=0.5)
+                close = difflib.get_close_matches(name, list(self._md_vars) + list(self._vectors),
+                                                  n=3, cutoff=0.5)
                 hint = f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
                 raise ParameterError(f"{self.where} has no variable {name!r}{hint}", ("start", name))
             if v.causality in ("output", "local", "calculatedParameter") and v.initial not in ("exact", "approx"):
@@ -230,7 +263,8 @@ class FmuSlave(Slave):
         plan = self._plans.get(key)
         if plan is None:
             try:
-                variables = [self._md_vars[n] for n in names]
+                variables = [tuple(self._vectors[n]) if n in self._vectors else self._md_vars[n]
+                             for n in names]
             except KeyError as exc:
                 raise FmuError(f"{self.where}: no variable {exc.args[0]!r}") from None
             sizes = [self._sizes[n] or 1 for n in names]
@@ -371,6 +405,31 @@ def _convert(value: Any, kind: str, v: ModelVariable, where: str) -> Any:
     return float(value) if kind == "real" else value
 
 
+def scalar_vectors(variables: Mapping[str, ModelVariable]) -> dict[str, list[ModelVariable]]:
+    """FMI 2 scalars ``x[0]`` ... ``x[n-1]`` that form a vector ``x``, by ``x``.
+
+    Only complete runs from index 0 of one causality and one type count, and
+    only where no variable is called ``x`` itself; 1-based names (``x[1]`` ...
+    ``x[n]``, as Modelica tools write them) stay scalars.
+    """
+    found: dict[str, dict[int, ModelVariable]] = {}
+    for name, v in variables.items():
+        m = _ELEMENT.match(name)
+        if m:
+            found.setdefault(m.group(1), {})[int(m.group(2))] = v
+    out = {}
+    for base, items in found.items():
+        elements = [items.get(k) for k in range(len(items))]
+        if base in variables or None in elements:
+            continue
+        if len({(e.causality, e.type, e.variability) for e in elements}) == 1:
+            out[base] = elements
+    return out
+
+
+_ELEMENT = re.compile(r"^(.+)\[(\d+)\]$")
+
+
 class _Scalar:
     """One element of an array variable, for checking element types."""
 
@@ -380,7 +439,12 @@ class _Scalar:
 
 def open_slave(name: str, params: FmuParams) -> FmuSlave:
     """The slave for an FMU: co-simulation when it has it (or ``interface`` says so), else model exchange."""
-    opened = open_fmu(params.fmu, params.interface)
+    try:
+        opened = open_fmu(params.fmu, params.interface)
+    except FmuError as exc:
+        if params.build_command and not Path(params.fmu).exists():
+            raise FmuError(f"{exc}; build it first: {params.build_command}") from None
+        raise
     if opened.kind == "me":
         from .fmu_me import MeFmuSlave
 

@@ -71,7 +71,7 @@ def simulate_fmu(fmu: Path, out: Path, input_csv: Path | None = None, start_time
                  output_interval: float | None = None, outputs: list[str] | None = None,
                  start: dict[str, Any] | None = None, progress: bool = True) -> dict[str, Any]:
     """Run one FMU and write ``out`` (first column ``time``, exact variable names)."""
-    slave = open_slave("fmu", FmuParams(fmu=str(fmu), start=start or {}))
+    slave = open_slave("fmu", FmuParams(fmu=str(fmu), start=start or {}, vectors=False))  # exact FMI names
     try:
         ex = slave.opened.md.defaultExperiment
         t0 = start_time if start_time is not None else (float(ex.startTime) if ex and ex.startTime else 0.0)

@@ -38,3 +38,23 @@ def build_fmu(tmp_path_factory):
         return cache[key]
 
     return build
+
+
+@pytest.fixture(scope="session")
+def thruster_root(tmp_path_factory) -> Path:
+    """A copy of ``scenarios/`` next to ``fmus/build/`` holding the C plant FMUs, as
+    ``python fmus/thruster/build.py`` makes them (FMI 2 and 3, and their ``no_reset`` variants),
+    so that the shipped scenarios' ``../fmus/build/...`` paths resolve."""
+    import importlib.util
+    import shutil
+
+    spec = importlib.util.spec_from_file_location("thruster_build", ROOT / "fmus" / "thruster" / "build.py")
+    builder = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = builder
+    spec.loader.exec_module(builder)
+    root = tmp_path_factory.mktemp("thruster")
+    shutil.copytree(ROOT / "scenarios", root / "scenarios")
+    for fmi in (2, 3):
+        for variant in (None, "no_reset"):
+            builder.build(fmi, root / "fmus" / "build", variant=variant)
+    return root
