@@ -101,6 +101,10 @@ class FmuSlave(Slave):
         self._start = self._check_start(params.start)
         self._sizes = {n: self._size(v) for n, v in self._md_vars.items()}
         self._sizes.update({n: len(e) for n, e in self._vectors.items()})
+        for name, value in self._start.items():
+            if isinstance(value, list) and len(value) != self._sizes[name]:
+                raise ParameterError(f"{self.where}: {name} is an array of {self._sizes[name]}; "
+                                     f"give {self._sizes[name]} values, got {len(value)}", ("start", name))
         self._variables = self._declare(md)
         self.log = logging.getLogger(f"astrobaby.fmu.{name}")
         self.messages: collections.deque[str] = collections.deque(maxlen=20)

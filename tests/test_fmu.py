@@ -284,3 +284,28 @@ def test_an_unsupported_fmu_kind_is_one_line(build_fmu, tmp_path, capsys):
     assert main(["simulate", str(dst), "-o", str(tmp_path / "o.csv")]) == 2
     err = capsys.readouterr().err
     assert f"FMU {dst}: unsupported FMU kind: it offers scheduled execution" in err and err.count("\n") == 1
+
+
+def test_fmi2_scalars_from_index_0_of_one_kind_are_one_vector():
+    from types import SimpleNamespace as V
+
+    from cosim.fmu import scalar_vectors
+
+    def var(name, causality="output", type_="Real"):
+        return name, V(name=name, causality=causality, type=type_, variability="continuous")
+
+    variables = dict([var("x[0]"), var("x[1]"), var("x[2]"),           # a vector x of 3
+                      var("y[1]"), var("y[2]"),                         # 1-based (Modelica): scalars
+                      var("z[0]"), var("z[2]"),                         # a gap: scalars
+                      var("u[0]", "input"), var("u[1]"),                # mixed causality: scalars
+                      var("w"), var("w[0]"),                            # w itself exists: scalars
+                      var("der(x[0])"), var("A[0,1]")])
+    found = scalar_vectors(variables)
+    assert list(found) == ["x"] and [v.name for v in found["x"]] == ["x[0]", "x[1]", "x[2]"]
+
+
+@pytest.mark.parametrize("vectors", [True, False])
+def test_fmi2_vectors_can_be_kept_as_scalars(thruster_root, vectors):
+    fmu = thruster_root / "fmus" / "build" / "AstroBabyThruster-fmi2.fmu"
+    names = {v.name for v in make_fmu("m", {"fmu": str(fmu), "vectors": vectors}).variables()}
+    assert ("thrust" in names) == vectors and ("thrust[3]" in names) != vectors

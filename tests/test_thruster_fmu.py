@@ -173,13 +173,16 @@ def reach_rate(out) -> float:
 def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_far_more_often_than_random(
         thruster_root, tmp_path):
     """thruster_fmu3.yaml, the planar protocol: over the last two thirds of the episodes the learner
-    reaches the beacon at least twice as often as a random policy does (one seed)."""
+    reaches the beacon at least twice as often as a random policy does (one seed; 24 000 of the
+    scenario's 30 000 steps, and 12 000 for the random policy, whose rate does not grow, to keep the
+    test near 35 s)."""
     scenario = thruster_root / "scenarios" / "thruster_fmu3.yaml"
-    assert main(["run", str(scenario), "-o", str(tmp_path / "learned"), "--no-progress"]) == 0
+    assert main(["run", str(scenario), "-o", str(tmp_path / "learned"), "--no-progress", "--steps", "24000"]) == 0
     random_scenario = scenario.with_name("thruster_fmu3_random.yaml")
     random_scenario.write_text(scenario.read_text().replace(
         "      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 "))
-    assert main(["run", str(random_scenario), "-o", str(tmp_path / "random"), "--no-progress"]) == 0
+    assert main(["run", str(random_scenario), "-o", str(tmp_path / "random"), "--no-progress",
+                 "--steps", "12000"]) == 0
     learned, random = reach_rate(tmp_path / "learned"), reach_rate(tmp_path / "random")
     assert learned >= max(0.2, 2 * random), (learned, random)
 
@@ -235,6 +238,14 @@ def test_an_fmu_that_cannot_reset_is_one_line_and_the_run_says_so(thruster_root,
     assert "cannot reset" in err and f"fmi{fmi}Reset() is not supported" in err, err
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["status"] == "error" and "cannot reset" in summary["error"]
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_start_vector_of_the_wrong_length_is_one_line(thruster_root, capsys, fmi):
+    path = variant(thruster_root, fmi, "inertia: [1.0, 2.0, 2.0]", "inertia: [1.0, 2.0]")
+    assert main(["validate", str(path)]) == 2
+    err = one_line_error(capsys)
+    assert "components.plant.parameters.start.inertia" in err and "3" in err, err
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
