@@ -15,6 +15,7 @@ from cosim.fmu import FmuParams, open_slave
 from cosim.run import run_scenario
 from cosim.scenario import scenario_from_text
 from plant.robot import exudyn_robot
+from test_learner import reach_rate
 
 STEP, SUBSTEPS, STOP = 0.05, 5, 20.0
 STARTS = {"start_position": [1.0, -2.0, 0.5], "start_rotation": [0.4, -0.3, 0.9],
@@ -162,12 +163,6 @@ def test_fmu_state_restores_exactly_and_reset_takes_the_new_start_values(thruste
 
 
 # -- the learner against the C plant (issue 6, point 3) ---------------------------------------
-
-
-def reach_rate(out) -> float:
-    with open(out / "episodes.csv", newline="") as f:
-        reached = [int(r["reached"]) for r in csv.DictReader(f)]
-    return float(np.mean(reached[len(reached) // 3:]))
 
 
 def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_far_more_often_than_random(
