@@ -14,6 +14,7 @@ from cosim.cli import main
 from cosim.fmu import FmuParams, open_slave
 from cosim.run import run_scenario
 from cosim.scenario import scenario_from_text
+from cosim.testing import check_slave
 from plant.robot import exudyn_robot
 from test_learner import reach_rate
 
@@ -106,6 +107,12 @@ def test_fmi2_scalars_and_fmi3_arrays_give_identical_runs(runs):
     assert runs[2].keys() == runs[3].keys()
     for name in runs[2]:
         assert np.array_equal(runs[2][name], runs[3][name]), name
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_the_fmu_is_a_slave(thruster_root, fmi):
+    params = FmuParams(fmu=str(fmu_path(thruster_root, fmi)), start=dict(STARTS, beacon_position=BEACON))
+    check_slave(lambda: open_slave("plant", params), inputs={"thrust": np.array([0.7, 0.2, -0.4, 0.9])})
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
