@@ -102,8 +102,11 @@ class SchemaLearner(Slave):
         self._acted: Schema | Level | None = None
         self._last: Experience | None = None
         self.kb = self._open_kb()
-        if self.kb is not None and p.resume:
+        if self.kb is not None and (p.resume or p.frozen):
             restore(self, self.kb)
+        if self.kb is not None and p.frozen:       # frozen: it reads its knowledge, never writes it
+            self.kb.close()
+            self.kb = None
 
     def set(self, values: Mapping[str, Any]) -> None:
         for k, v in values.items():
@@ -122,11 +125,12 @@ class SchemaLearner(Slave):
         per.observe(self.percept)
         context = per.context
         if context is not None and per.calibrated:
-            experience = self.goodness.experience(self, per.percept, context, self.goal_value)
-            if experience is not None:
-                self._learn(experience)
-            if self._may_generalize():
-                self._generalize()
+            if not self.p.frozen:
+                experience = self.goodness.experience(self, per.percept, context, self.goal_value)
+                if experience is not None:
+                    self._learn(experience)
+                if self._may_generalize():
+                    self._generalize()
             self.action = self._decide(per.percept, context)
         else:
             self.action = self._random()
@@ -374,7 +378,7 @@ class SchemaLearner(Slave):
         self.events: list[dict] = []
         if p.run_dir is None:
             return None
-        return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=not p.resume)
+        return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=not (p.resume or p.frozen))
 
     def _found(self, level: int, finding) -> None:
         """One "feature found" event per feature of a finding."""

@@ -75,6 +75,7 @@ class LearnerParams(Params):
     knowledge_base: str = "kb.sqlite"
     run_dir: str | None = None
     resume: bool = False
+    frozen: bool = False           # act on what it knows (and the bootstrap), learn nothing, write nothing
     seed: int = 0
 
     @pydantic.model_validator(mode="after")

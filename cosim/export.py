@@ -1,0 +1,170 @@
+"""``astrobaby export ...``: components as FMI 2.0 co-simulation FMUs (through pythonfmu).
+
+:func:`export_fmu` writes an FMU whose model class is :class:`cosim.pyfmu.SlaveFmu`:
+the component type and its parameters go into the FMU's resources
+(``astrobaby_component.json``), together with the files the component keeps
+(a learner's knowledge base).  pythonfmu leaves ``ModelStructure/InitialUnknowns``
+out of the model description and declares every output as depending on every
+input; :func:`fix_model_structure` writes both from the slave's variables, so that
+``fmpy.validation.validate_fmu`` finds no problem.
+
+The ``export`` command's kinds come from the ``astrobaby.exports`` entry points
+(``plant``: :mod:`plant.export`, ``controller``: :mod:`controller.export`), so
+``cosim`` knows nothing of either.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import tempfile
+import zipfile
+from collections.abc import Mapping, Sequence
+from importlib.metadata import entry_points
+from pathlib import Path
+from typing import Any
+from xml.etree import ElementTree as ET
+
+import yaml
+
+from . import registry
+from .errors import AstrobabyError, ParameterError, ScenarioError
+from .pyfmu import CONFIG
+
+__all__ = ["add_parser", "export_fmu", "fix_model_structure", "parse_params", "ExportError"]
+
+#: the FMU's entry module: pythonfmu's loader looks for the text "class X(Fmi2Slave):"
+ENTRY = '''"""Entry module of an astrobaby FMU; the model class is cosim.pyfmu.SlaveFmu."""
+from cosim.pyfmu import SlaveFmu as Fmi2Slave  # pythonfmu finds "class <name>(Fmi2Slave):" by its text
+
+
+class AstroBabyFmu(Fmi2Slave):
+    """A component of astrobaby as an FMU (what it is: resources/astrobaby_component.json)."""
+'''
+
+
+class ExportError(AstrobabyError, ValueError):
+    """An FMU that cannot be exported from what was given."""
+
+
+def add_parser(subparsers) -> None:
+    """The ``export`` command; its kinds (``plant``, ``controller``) from ``astrobaby.exports``."""
+    export = subparsers.add_parser("export", help="export a component as an FMI 2.0 co-simulation FMU")
+    kinds = export.add_subparsers(dest="export_kind", required=True, metavar="KIND")
+    for ep in sorted(entry_points(group="astrobaby.exports"), key=lambda e: e.name):
+        ep.load()(kinds)
+
+
+def parse_params(items: Sequence[str]) -> dict[str, Any]:
+    """``["mass=12", "inertia=[1, 2, 2]"]`` -> ``{"mass": 12, "inertia": [1, 2, 2]}`` (values as YAML)."""
+    out = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip():
+            raise ExportError(f"--param {item!r}: give NAME=VALUE")
+        try:
+            out[name.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise ExportError(f"--param {item!r}: the value is not YAML ({exc.problem})") from None
+    return out
+
+
+def export_fmu(out: Path, model_name: str, component_type: str, parameters: Mapping[str, Any], *,
+               where: str, description: str = "", starts: Mapping[str, Any] | None = None,
+               tunable: Sequence[str] = (), run_files: Mapping[str, Path] | None = None,
+               can_get_state: bool = False) -> Path:
+    """Write the component ``component_type`` with ``parameters`` as an FMU at ``out``.
+
+    Parameters
+    ----------
+    where : str
+        Where the parameters come from, for error messages (``scenarios/x.yaml: components.robot``).
+    starts : mapping, optional
+        Start values of the slave's parameter variables (vectors as lists).
+    tunable : sequence of str
+        Parameter variables that take effect when set in step mode (the others are ``fixed``).
+    run_files : mapping of str to Path, optional
+        Files the component reads from its folder (``{"kb.sqlite": path}``); the FMU
+        copies them into its working folder at initialization.
+    can_get_state : bool
+        The slave implements ``get_state`` / ``set_state``.
+    """
+    from pythonfmu import FmuBuilder
+
+    parameters = dict(parameters)
+    slave = _probe(model_name, component_type, parameters, where)
+    config = {"model_name": model_name, "description": description, "type": component_type,
+              "parameters": parameters, "starts": {k: _plain(v) for k, v in (starts or {}).items()},
+              "tunable": list(tunable), "run_files": sorted(run_files) if run_files is not None else None}
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="astrobaby-export-") as tmp:
+        tmp = Path(tmp)
+        script = tmp / "astrobaby_fmu.py"
+        script.write_text(ENTRY, encoding="utf-8")
+        files = [tmp / CONFIG]
+        files[0].write_text(json.dumps(config, indent=1), encoding="utf-8")
+        for name, path in (run_files or {}).items():
+            shutil.copyfile(path, tmp / name)
+            files.append(tmp / name)
+        path_before = list(sys.path)
+        try:
+            built = FmuBuilder.build_FMU(script, dest=out, project_files=files,
+                                         canGetAndSetFMUstate=can_get_state, canSerializeFMUstate=can_get_state)
+        finally:
+            sys.path[:] = path_before         # the builder leaves its temporary folder on sys.path
+    feedthrough = {v.name for v in slave.variables() if v.causality == "output" and v.direct_feedthrough}
+    fix_model_structure(Path(built), feedthrough)
+    return Path(built)
+
+
+def _probe(model_name: str, component_type: str, parameters: dict, where: str):
+    """The component made once here, so bad parameters fail with one line before anything is built."""
+    try:
+        return registry.factory(component_type)(model_name, parameters)
+    except ParameterError as exc:
+        field = ".".join(str(p) for p in exc.path)
+        raise ExportError(f"{where}: parameters{'.' + field if field else ''}: {exc.message}") from None
+    except ScenarioError as exc:
+        raise ExportError(f"{where}: {exc}") from None
+
+
+def _plain(value):
+    return value.tolist() if hasattr(value, "tolist") else value
+
+
+def fix_model_structure(fmu: Path, feedthrough: set[str] = frozenset()) -> None:
+    """Complete ``ModelStructure`` in ``fmu``'s model description (rewritten in place).
+
+    ``Outputs``: an output whose slave variable is not ``direct_feedthrough``
+    depends on no input (``dependencies=""``); ``InitialUnknowns``: every output
+    (they are ``initial="calculated"``), as FMI 2.0 requires.
+    """
+    with zipfile.ZipFile(fmu) as z:
+        entries = {info: z.read(info.filename) for info in z.infolist()}
+    md_info = next(i for i in entries if i.filename == "modelDescription.xml")
+    root = ET.fromstring(entries[md_info])
+    variables = root.find("ModelVariables").findall("ScalarVariable")
+    outputs = [(i + 1, v) for i, v in enumerate(variables) if v.get("causality") == "output"]
+    structure = root.find("ModelStructure")
+    for child in list(structure):
+        structure.remove(child)
+    if outputs:
+        node = ET.SubElement(structure, "Outputs")
+        for index, v in outputs:
+            base = v.get("name").split("[")[0]
+            attrib = {"index": str(index)}
+            if base not in feedthrough:
+                attrib["dependencies"] = ""
+            ET.SubElement(node, "Unknown", attrib)
+        initial = ET.SubElement(structure, "InitialUnknowns")
+        for index, _ in outputs:
+            ET.SubElement(initial, "Unknown", {"index": str(index)})
+    ET.indent(root)
+    entries[md_info] = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+    tmp = fmu.with_suffix(".fmu.tmp")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+        for info, data in entries.items():
+            z.writestr(info, data)
+    tmp.replace(fmu)
