@@ -36,7 +36,10 @@ __all__ = ["add_parser", "export_fmu", "fix_model_structure", "parse_params", "E
 
 #: the FMU's entry module: pythonfmu's loader looks for the text "class X(Fmi2Slave):"
 ENTRY = '''"""Entry module of an astrobaby FMU; the model class is cosim.pyfmu.SlaveFmu."""
+import cosim.pyfmu
 from cosim.pyfmu import SlaveFmu as Fmi2Slave  # pythonfmu finds "class <name>(Fmi2Slave):" by its text
+
+cosim.pyfmu.hold(globals())   # pythonfmu 0.7.0 drops a reference to these globals per instance
 
 
 class AstroBabyFmu(Fmi2Slave):

@@ -39,7 +39,7 @@ from pythonfmu.variables import Boolean, Integer, Real, String
 
 from .slave import StepStatus
 
-__all__ = ["SlaveFmu", "CONFIG", "scalar_parameters"]
+__all__ = ["SlaveFmu", "CONFIG", "scalar_parameters", "hold"]
 
 #: the file in the FMU's resources that says which component the FMU is
 CONFIG = "astrobaby_component.json"
@@ -255,6 +255,23 @@ class SlaveFmu(Fmi2Slave):
         if slave is not None:
             slave.terminate()
         return None
+
+
+_HELD: list[dict] = []
+
+
+def hold(namespace: dict) -> None:
+    """Keep one more reference to an FMU entry module's globals.
+
+    pythonfmu 0.7.0's loader (``findClass`` in its C++ part) executes the entry
+    module's text with the module's globals each time it makes an instance, and
+    then releases a reference to those globals that it never took
+    (``Py_DECREF`` of ``PyModule_GetDict``): without this, the second instance
+    of an FMU in one process finds the module emptied ("module has no attribute
+    'AstroBabyFmu'") or crashes the process.  The entry module calls this on
+    every execution, which balances each release.
+    """
+    _HELD.append(namespace)
 
 
 def _scalar_names(name: str, shape: tuple) -> list[str]:

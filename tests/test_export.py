@@ -1,0 +1,196 @@
+"""`astrobaby export plant|controller`: components as FMI 2.0 co-simulation FMUs (pythonfmu).
+
+The plant FMU runs the same code as the native plant, so through our master, next to it, on
+the same thrust schedule its outputs are bit-equal; it passes fmpy's validation; its state
+round-trips (also serialized).  Bad input: one line, exit code 2."""
+
+import sqlite3
+import zipfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+import numpy as np
+import pytest
+import yaml
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from cosim.cli import main
+from cosim.execution import Execution
+from cosim.fmu import fmu as fmu_slave
+from cosim.scenario import component_seed, scenario_from_text
+from cosim.testing import check_slave
+
+ROOT = Path(__file__).resolve().parent.parent
+PLANAR = ROOT / "scenarios" / "beacon_planar.yaml"
+WATCHED = ["sensors", "position", "velocity", "rotation", "angular_velocity", "distance", "t_optimal"]
+
+
+@pytest.fixture(scope="module")
+def plant_fmu(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("export") / "AstroBabyPlant.fmu"
+    assert main(["export", "plant", str(PLANAR), "-o", str(out)]) == 0
+    return out
+
+
+def scalars(names_shapes):
+    return [f"{n}[{k}]" if shape else n for n, shape in names_shapes for k in range(shape or 1)]
+
+
+def test_the_plant_fmu_passes_fmpy_validation_with_a_complete_model_structure(plant_fmu):
+    assert validate_fmu(str(plant_fmu)) == []
+    md = read_model_description(str(plant_fmu))
+    outputs = [v for v in md.modelVariables if v.causality == "output"]
+    assert [u.variable.name for u in md.initialUnknowns] == [v.name for v in outputs]
+    assert all(u.dependencies == [] for u in md.outputs)          # no output depends on an input directly
+    names = {v.name: v for v in md.modelVariables}
+    assert {"thrust[0]", "thrust[1]", "external_force[2]", "sensors[2]", "distance"} <= set(names)
+    assert names["mass"].causality == "parameter" and float(names["mass"].start) == 10.0
+    assert int(names["seed"].start) == component_seed(1, "robot")   # the seed the scenario runs it with
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+
+
+def test_without_the_fix_pythonfmu_s_model_description_would_not_validate(plant_fmu, tmp_path):
+    """The post-processing is what makes it valid: drop InitialUnknowns and fmpy complains."""
+    broken = tmp_path / "broken.fmu"
+    with zipfile.ZipFile(plant_fmu) as src, zipfile.ZipFile(broken, "w") as dst:
+        for info in src.infolist():
+            data = src.read(info.filename)
+            if info.filename == "modelDescription.xml":
+                root = ET.fromstring(data)
+                structure = root.find("ModelStructure")
+                structure.remove(structure.find("InitialUnknowns"))
+                data = ET.tostring(root, encoding="UTF-8", xml_declaration=True)
+            dst.writestr(info, data)
+    assert any("InitialUnknowns" in p or "initial unknown" in p.lower() for p in validate_fmu(str(broken)))
+
+
+def side_by_side(plant_fmu, steps=60):
+    """The native robot of beacon_planar and its FMU, one thrust schedule, our master."""
+    robot = yaml.safe_load(PLANAR.read_text())["components"]["robot"]
+    robot["parameters"]["seed"] = component_seed(1, "robot")
+    schedule = {"time": [0.0, 2.0, 4.0, 7.0, 9.0],
+                "signals": {"u": [[1.0, 0.5], [0.3, -1.0], [0.0, 0.2], [1.0, 1.0], [0.5, -0.4]]}}
+    scenario = {"name": "side_by_side", "seed": 1, "step": 0.2, "stop": {"steps": steps},
+                "components": {"native": robot,
+                               "fmu": {"type": "fmu", "parameters": {"fmu": str(plant_fmu)}},
+                               "sched": {"type": "schedule", "parameters": schedule}},
+                "connections": ["native.thrust <- sched.u", "fmu.thrust[0] <- sched.u[0]",
+                                "fmu.thrust[1] <- sched.u[1]"]}
+    built = scenario_from_text(yaml.safe_dump(scenario)).build()
+    return built, Execution(built.algorithm, 0.2, 0.0, [], [])
+
+
+def test_through_our_master_the_plant_fmu_gives_the_native_plant_s_outputs_bit_for_bit(plant_fmu):
+    built, ex = side_by_side(plant_fmu)
+    native, fmu = built.system.slaves["native"], built.system.slaves["fmu"]
+    shapes = [(n, native.variable(n).shape[0] if native.variable(n).shape else 0) for n in WATCHED]
+    names = scalars(shapes)
+    try:
+        ex.initialize()
+        moved = 0.0
+        for n in range(60):
+            ex.step()
+            a = np.concatenate([np.atleast_1d(x) for x in native.get(WATCHED)])
+            b = np.array(fmu.get(names))
+            np.testing.assert_array_equal(a, b, err_msg=f"step {n + 1}")
+            moved = max(moved, float(np.abs(a[3:6]).max()))
+        assert moved > 0.5                           # m: the thrust did move the robot
+    finally:
+        ex.close()
+
+
+def test_the_plant_fmu_state_round_trips_exactly_also_serialized(plant_fmu):
+    built, ex = side_by_side(plant_fmu)
+    fmu = built.system.slaves["fmu"]
+    names = scalars([("position", 3), ("rotation", 3), ("sensors", 3), ("velocity", 3)])
+    try:
+        ex.initialize()
+        for _ in range(20):
+            ex.step()
+        state = fmu.get_state()
+        raw = fmu._fmu
+        blob = raw.serializeFMUstate(raw.getFMUState())
+        t = 20 * 0.2
+        fmu.set({"thrust[0]": 1.0, "thrust[1]": -1.0})
+        first = []
+        for k in range(10):
+            fmu.step(t + k * 0.2, 0.2)
+            first.append(fmu.get(names))
+        for restore in (lambda: fmu.set_state(state), lambda: raw.setFMUState(raw.deSerializeFMUstate(blob))):
+            restore()
+            fmu.set({"thrust[0]": 1.0, "thrust[1]": -1.0})
+            again = []
+            for k in range(10):
+                fmu.step(t + k * 0.2, 0.2)
+                again.append(fmu.get(names))
+            assert again == first
+        assert first[-1] != first[0]
+    finally:
+        ex.close()
+
+
+def test_the_plant_fmu_is_a_slave_that_resets_with_new_start_values(plant_fmu):
+    inputs = {"thrust[0]": 1.0, "thrust[1]": 0.5}
+    check_slave(lambda: fmu_slave("p", {"fmu": str(plant_fmu)}), inputs=inputs, dt=0.2)
+    p = fmu_slave("p", {"fmu": str(plant_fmu)})
+    p.setup(0.0)
+    try:
+        p.set({"start_position[0]": 3.0, "beacon_position[1]": 4.0})
+        p.reset(0.0)                                   # fmi2Reset: the model is built anew
+        x, beacon = p.get(["position[0]", "beacon[1]"])
+        assert (x, beacon) == (3.0, 4.0)
+    finally:
+        p.terminate()
+
+
+def test_parameters_given_on_the_command_line_are_baked_in(tmp_path):
+    out = tmp_path / "p.fmu"
+    assert main(["export", "plant", "--param", "mass=12.5", "--param", "layout=omni", "-o", str(out)]) == 0
+    names = {v.name: v for v in read_model_description(str(out)).modelVariables}
+    assert float(names["mass"].start) == 12.5
+    assert "thrust[5]" in names and "thrust[6]" not in names      # omni: six channels
+
+
+def one_line_error(capsys, argv, *words):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("astrobaby: error: ") and err.count("\n") == 1, err
+    for w in words:
+        assert w in err, err
+    return err
+
+
+def test_bad_plant_input_is_one_line(tmp_path, capsys):
+    out = str(tmp_path / "x.fmu")
+    no_robot = tmp_path / "no_robot.yaml"
+    no_robot.write_text("name: s\nstep: 0.1\nstop: {steps: 1}\ncomponents:\n"
+                        "  u: {type: schedule, parameters: {time: [0], signals: {u: [[0]]}}}\n")
+    one_line_error(capsys, ["export", "plant", str(no_robot), "-o", out], "no component of type exudyn-robot")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(PLANAR.read_text().replace("mass: 10.0", "mass: -3"))
+    one_line_error(capsys, ["export", "plant", str(bad), "-o", out], "bad.yaml:", "mass", "greater than 0")
+    one_line_error(capsys, ["export", "plant", "--param", "mass=-3", "-o", out], "--param mass")
+    one_line_error(capsys, ["export", "plant", "--param", "masss=3", "-o", out], "masss", "unknown field")
+    one_line_error(capsys, ["export", "plant", "--param", "mass", "-o", out], "NAME=VALUE")
+    assert not Path(out).exists()
+
+
+def test_bad_knowledge_bases_are_one_line(tmp_path, capsys):
+    out = str(tmp_path / "c.fmu")
+    text = tmp_path / "notes.sqlite"
+    text.write_text("not a database")
+    one_line_error(capsys, ["export", "controller", "--kb", str(text), "-o", out], "not an astrobaby knowledge base")
+    other = tmp_path / "other.sqlite"
+    with sqlite3.connect(other) as db:
+        db.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+        db.execute("INSERT INTO meta VALUES ('format', 'something-else')")
+    one_line_error(capsys, ["export", "controller", "--kb", str(other), "-o", out], "not an astrobaby knowledge base")
+    future = tmp_path / "future.sqlite"
+    with sqlite3.connect(future) as db:
+        db.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+        db.executemany("INSERT INTO meta VALUES (?, ?)", [("format", "astrobaby-kb"), ("version", "99")])
+    one_line_error(capsys, ["export", "controller", "--kb", str(future), "-o", out], "version 99 is not supported")
+    one_line_error(capsys, ["export", "controller", "--kb", str(tmp_path / "none.sqlite"), "-o", out],
+                   "no such file")
+    assert not Path(out).exists()
