@@ -194,3 +194,106 @@ def test_bad_knowledge_bases_are_one_line(tmp_path, capsys):
     one_line_error(capsys, ["export", "controller", "--kb", str(tmp_path / "none.sqlite"), "-o", out],
                    "no such file")
     assert not Path(out).exists()
+
+
+# -- the closed loop under a master that is not ours: libcosim (libcosimpy) -------------------
+
+def libcosim_episode(plant: Path, controller: Path, starts: dict, step: float, max_steps: int,
+                     radius: float) -> list[float]:
+    """One fresh libcosim execution of plant + controller FMUs: the distance (m) after each step,
+    up to the first below ``radius``."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.ERROR)
+    pv = {v.name: v.valueReference for v in read_model_description(str(plant)).modelVariables}
+    cv = {v.name: v.valueReference for v in read_model_description(str(controller)).modelVariables}
+    ex = CosimExecution.from_step_size(step_size=round(step * 1e9))
+    p = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(plant), instance_name="robot"))
+    c = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(controller), instance_name="learner"))
+    assert min(p, c) >= 0
+    for name, value in starts.items():
+        assert ex.real_initial_value(slave_index=p, variable_reference=pv[name], value=float(value))
+    for dest, source in LOOP:
+        (a, va), (b, vb) = [(p, pv[n[6:]]) if n.startswith("robot.") else (c, cv[n[8:]]) for n in (source, dest)]
+        assert ex.connect_real_variables(a, va, b, vb) == 0
+    observer = CosimObserver.create_last_value()
+    ex.add_observer(observer=observer)
+    distances = []
+    while len(distances) < max_steps and not (distances and distances[-1] < radius):
+        assert ex.step(step_count=1)
+        distances.append(observer.last_real_values(slave_index=p, variable_references=[pv["distance"]])[0])
+    return distances
+
+
+#: the closed loop of beacon_planar.yaml, element by element (dest, source)
+LOOP = ([(f"learner.percept[{i}]", f"robot.sensors[{i}]") for i in range(3)] + [("learner.goal", "robot.sensors[0]")]
+        + [(f"robot.thrust[{j}]", f"learner.action[{j}]") for j in range(2)])
+
+
+def our_episode(plant: Path, controller: Path, starts: dict, step: float, max_steps: int, radius: float,
+                algorithm: str) -> list[float]:
+    """The same closed loop under our master (``jacobi``, as libcosim, or ``gauss-seidel``, learner first)."""
+    scenario = {"name": "loop", "step": step, "stop": {"steps": max_steps}, "algorithm": algorithm,
+                "components": {"robot": {"type": "fmu", "parameters": {"fmu": str(plant), "start": starts}},
+                               "learner": {"type": "fmu", "parameters": {"fmu": str(controller)}}},
+                "connections": [f"{d} <- {s}" for d, s in LOOP]}
+    if algorithm == "gauss-seidel":
+        scenario["order"] = ["learner", "robot"]
+    built = scenario_from_text(yaml.safe_dump(scenario)).build()
+    ex = Execution(built.algorithm, step, 0.0, [], [])
+    robot = built.system.slaves["robot"]
+    distances = []
+    try:
+        ex.initialize()
+        while len(distances) < max_steps and not (distances and distances[-1] < radius):
+            ex.step()
+            distances.append(robot.get(["distance"])[0])
+    finally:
+        ex.close()
+    return distances
+
+
+def planar_starts(count: int, seed: int) -> list[dict]:
+    """Episode starts drawn as beacon_planar.yaml draws them (position, heading, beacon in the plane)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        x, y = rng.uniform(-1, 1, 2)
+        bx, by = rng.uniform(-12, 12, 2)
+        start = {"start_position[0]": x, "start_position[1]": y, "start_rotation[2]": rng.uniform(-3.1, 3.1),
+                 "beacon_position[0]": bx, "beacon_position[1]": by}
+        out.append({k: float(v) for k, v in start.items()})
+    return out
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory) -> Path:
+    """The planar protocol learned with our master (seed 1, 12 000 steps of 0.2 s)."""
+    out = tmp_path_factory.mktemp("planar")
+    assert main(["run", str(PLANAR), "-o", str(out), "--steps", "12000", "--no-progress"]) == 0
+    return out
+
+
+def test_plant_and_learned_controller_fmus_fly_to_the_beacon_under_libcosim(trained, plant_fmu, tmp_path):
+    """Exported plant + frozen controller (the knowledge of the run above) under libcosim, a fresh
+    execution per fixed start: the closed loop is the one our master computes (Jacobi, as libcosim),
+    and the learned controller reaches the beacon at least twice as often as the same FMU with no
+    knowledge (the bootstrap's random signals), and in at least a fifth of the starts -- the
+    criterion of the planar learning test.  Not half: see README, "Exporting FMUs"."""
+    learned = tmp_path / "AstroBabyController.fmu"
+    assert main(["export", "controller", "--kb", str(trained / "kb.sqlite"), "--frozen", "-o", str(learned)]) == 0
+    assert validate_fmu(str(learned)) == []
+    blank_run = tmp_path / "blank"
+    assert main(["run", str(PLANAR), "-o", str(blank_run), "--steps", "1", "--no-progress"]) == 0
+    blank = tmp_path / "Blank.fmu"
+    assert main(["export", "controller", "--kb", str(blank_run / "kb.sqlite"), "--frozen", "-o", str(blank)]) == 0
+    starts = planar_starts(16, seed=7)
+    theirs = libcosim_episode(plant_fmu, learned, starts[0], 0.2, 60, 1.0)
+    ours = our_episode(plant_fmu, learned, starts[0], 0.2, 60, 1.0, "jacobi")
+    np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-9)      # m, over 60 steps of 0.2 s
+    rate = {name: np.mean([libcosim_episode(plant_fmu, fmu, s, 0.2, 400, 1.0)[-1] < 1.0 for s in starts])
+            for name, fmu in (("learned", learned), ("blank", blank))}
+    assert rate["learned"] >= max(0.2, 2 * rate["blank"]), rate
