@@ -23,7 +23,7 @@ import tempfile
 from pathlib import Path
 
 from cosim.errors import ParameterError
-from cosim.export import ExportError, export_fmu, parse_params
+from cosim.export import ExportError, component_arguments, export_fmu, parse_params
 from cosim.params import validate
 
 from .knowledge import check_file
@@ -41,10 +41,7 @@ def add_parser(kinds) -> None:
     p.add_argument("--frozen", action="store_true", help="act on what it knows, learn nothing")
     p.add_argument("--scenario", type=Path, help="take the learner's parameters from this scenario "
                    "(default: the one DIR/summary.json names)")
-    p.add_argument("--component", help="which schema-learner component (when the scenario has several)")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="a learner parameter (value in YAML)")
-    p.add_argument("-o", "--output", type=Path, default=DEFAULT_OUT, help=f"the FMU (default {DEFAULT_OUT})")
+    component_arguments(p, TYPE, DEFAULT_OUT)
     p.set_defaults(func=cmd_controller)
 
 

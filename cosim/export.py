@@ -32,7 +32,7 @@ from . import registry
 from .errors import AstrobabyError, ParameterError, ScenarioError
 from .pyfmu import CONFIG
 
-__all__ = ["add_parser", "export_fmu", "fix_model_structure", "parse_params", "ExportError"]
+__all__ = ["add_parser", "component_arguments", "export_fmu", "fix_model_structure", "parse_params", "ExportError"]
 
 #: the FMU's entry module: pythonfmu's loader looks for the text "class X(Fmi2Slave):"
 ENTRY = '''"""Entry module of an astrobaby FMU; the model class is cosim.pyfmu.SlaveFmu."""
@@ -57,6 +57,15 @@ def add_parser(subparsers) -> None:
     kinds = export.add_subparsers(dest="export_kind", required=True, metavar="KIND")
     for ep in sorted(entry_points(group="astrobaby.exports"), key=lambda e: e.name):
         ep.load()(kinds)
+
+
+def component_arguments(parser, component_type: str, default_out: Path) -> None:
+    """The options every export kind has: ``--component``, ``--param NAME=VALUE``, ``-o``."""
+    parser.add_argument("--component", help=f"which {component_type} component (when the scenario has several)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="a parameter of the component, over the scenario's (value in YAML: mass=12, "
+                             "inertia=[1,2,2])")
+    parser.add_argument("-o", "--output", type=Path, default=default_out, help=f"the FMU (default {default_out})")
 
 
 def parse_params(items: Sequence[str]) -> dict[str, Any]:

@@ -18,7 +18,7 @@ import argparse
 from pathlib import Path
 
 from cosim.errors import ParameterError
-from cosim.export import ExportError, export_fmu, parse_params
+from cosim.export import ExportError, component_arguments, export_fmu, parse_params
 from cosim.params import validate
 
 from .parameters import RobotParams
@@ -33,10 +33,7 @@ DEFAULT_OUT = Path("fmus/build/AstroBabyPlant.fmu")
 def add_parser(kinds) -> None:
     p = kinds.add_parser("plant", help="the Exudyn robot (parameters from a scenario or --param)")
     p.add_argument("scenario", type=Path, nargs="?", help="a scenario whose exudyn-robot component to export")
-    p.add_argument("--component", help="which exudyn-robot component (when the scenario has several)")
-    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="a robot parameter (value in YAML: mass=12, layout=omni, inertia=[1,2,2])")
-    p.add_argument("-o", "--output", type=Path, default=DEFAULT_OUT, help=f"the FMU (default {DEFAULT_OUT})")
+    component_arguments(p, TYPE, DEFAULT_OUT)
     p.set_defaults(func=cmd_plant)
 
 

@@ -297,3 +297,23 @@ def test_plant_and_learned_controller_fmus_fly_to_the_beacon_under_libcosim(trai
     rate = {name: np.mean([libcosim_episode(plant_fmu, fmu, s, 0.2, 400, 1.0)[-1] < 1.0 for s in starts])
             for name, fmu in (("learned", learned), ("blank", blank))}
     assert rate["learned"] >= max(0.2, 2 * rate["blank"]), rate
+
+
+def test_a_still_learning_controller_fmu_goes_on_learning_in_its_run_dir(trained, tmp_path):
+    out = tmp_path / "Learning.fmu"
+    assert main(["export", "controller", "--kb", str(trained / "kb.sqlite"), "-o", str(out)]) == 0
+    work = tmp_path / "work"
+    c = fmu_slave("c", {"fmu": str(out), "start": {"run_dir": str(work)}})
+    c.setup(0.0)
+    rng = np.random.default_rng(3)
+    try:
+        for k in range(150):
+            c.set({"percept[0]": 8.0 + rng.normal(), "percept[1]": rng.normal(), "percept[2]": rng.normal(),
+                   "goal": 8.0})
+            c.step(k * 0.2, 0.2)
+        assert c.get(["n_levels"])[0] >= 2                      # it acts on the knowledge it was given
+    finally:
+        c.terminate()
+    with sqlite3.connect(work / "kb.sqlite") as db, sqlite3.connect(trained / "kb.sqlite") as before:
+        step = lambda d: int(dict(d.execute("SELECT key, value FROM meta"))["step"])  # noqa: E731
+        assert step(db) == step(before) + 150
