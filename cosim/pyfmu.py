@@ -266,10 +266,11 @@ def hold(namespace: dict) -> None:
     pythonfmu 0.7.0's loader (``findClass`` in its C++ part) executes the entry
     module's text with the module's globals each time it makes an instance, and
     then releases a reference to those globals that it never took
-    (``Py_DECREF`` of ``PyModule_GetDict``): without this, the second instance
-    of an FMU in one process finds the module emptied ("module has no attribute
-    'AstroBabyFmu'") or crashes the process.  The entry module calls this on
-    every execution, which balances each release.
+    (``Py_DECREF`` of ``PyModule_GetDict``).  Our entry module defines no
+    function that would keep its globals alive, so without this the second
+    instance of an FMU in one process finds the module emptied ("module has no
+    attribute 'AstroBabyFmu'") or crashes the process.  The entry module calls
+    this on every execution, which balances each release.
     """
     _HELD.append(namespace)
 
