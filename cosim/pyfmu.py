@@ -70,6 +70,7 @@ class SlaveFmu(Fmi2Slave):
         self._changed: set[str] = set()          # inputs set since the last step
         self._slave = None
         self._mode = "instantiated"              # -> "initialization" -> "step"
+        self._start_time = 0.0
         self._work: Path | None = None
         self._own_work = False
         self.run_dir = ""
@@ -121,7 +122,9 @@ class SlaveFmu(Fmi2Slave):
             def get():
                 if name not in self._outputs:
                     self._refresh()
-                value = self._outputs.get(name, 0.0)
+                value = self._outputs.get(name)
+                if value is None:                    # before initialization: nothing computed yet
+                    return 0.0
                 return value[k] if vector else value
         else:
             def get():
@@ -143,12 +146,19 @@ class SlaveFmu(Fmi2Slave):
             elif tunable and self._mode == "step":           # e.g. a learner's new episode
                 self._slave.set({name: self._values[name]})
             elif self._mode == "initialization":
-                    self._slave = self._close(self._slave)   # rebuilt with the new value
+                self._invalidate()
         return set_ if v.causality != "output" else None
 
     def _set_setting(self, name: str, value) -> None:
+        """A fixed parameter: it takes effect at the next initialization (after fmi2Reset in step mode)."""
         self._settings[name] = value
+        if self._mode == "initialization":
+            self._invalidate()
+
+    def _invalidate(self) -> None:
+        """A parameter changed in initialization mode: the slave is made anew when next needed."""
         self._slave = self._close(self._slave)
+        self._outputs = {}
 
     # -- life cycle ---------------------------------------------------------------------
     def setup_experiment(self, start_time: float, stop_time=None, tolerance=None):
@@ -239,7 +249,7 @@ class SlaveFmu(Fmi2Slave):
                       and n not in set(self.config.get("tunable", ()))}
             if params:
                 slave.set(params)
-            slave.setup(getattr(self, "_start_time", 0.0))
+            slave.setup(self._start_time)
             self._slave = slave
             self._changed = set(self._inputs)        # the first step passes every input
             self._refresh()

@@ -144,6 +144,37 @@ def test_the_plant_fmu_is_a_slave_that_resets_with_new_start_values(plant_fmu):
         p.terminate()
 
 
+def test_the_exudyn_model_is_built_at_initialization_not_at_export(plant_fmu, tmp_path, monkeypatch):
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Slave
+
+    from plant.model import RigidBodyModel
+
+    built = []
+    original = RigidBodyModel.build
+    monkeypatch.setattr(RigidBodyModel, "build", lambda self, *a: built.append(a) or original(self, *a))
+    assert main(["export", "plant", "-o", str(tmp_path / "p.fmu")]) == 0
+    assert built == []                                   # exporting declares variables only
+    md = read_model_description(str(plant_fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(str(plant_fmu))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="p")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.setReal([vr["start_position[0]"]], [2.0])
+        assert built == []
+        fmu.enterInitializationMode()
+        assert fmu.getReal([vr["position[0]"]]) == [2.0]  # outputs are computed in initialization mode
+        fmu.setReal([vr["start_position[0]"]], [5.0])     # ... and follow what is set there
+        fmu.exitInitializationMode()
+        assert fmu.getReal([vr["position[0]"]]) == [5.0] and len(built) == 2
+        fmu.terminate()
+    finally:
+        fmu.freeInstance()
+
+
 def test_parameters_given_on_the_command_line_are_baked_in(tmp_path):
     out = tmp_path / "p.fmu"
     assert main(["export", "plant", "--param", "mass=12.5", "--param", "layout=omni", "-o", str(out)]) == 0
@@ -317,3 +348,16 @@ def test_a_still_learning_controller_fmu_goes_on_learning_in_its_run_dir(trained
     with sqlite3.connect(work / "kb.sqlite") as db, sqlite3.connect(trained / "kb.sqlite") as before:
         step = lambda d: int(dict(d.execute("SELECT key, value FROM meta"))["step"])  # noqa: E731
         assert step(db) == step(before) + 150
+
+
+def test_a_knowledge_base_that_does_not_fit_the_learner_is_one_line(trained, tmp_path, capsys):
+    out = str(tmp_path / "c.fmu")
+    kb = str(trained / "kb.sqlite")
+    one_line_error(capsys, ["export", "controller", "--kb", kb, "--param", "percept_size=4", "-o", out],
+                   "made for 3 percept and 2 action channels", "has 4 and 2")
+    one_line_error(capsys, ["export", "controller", "--kb", kb, "--param", "bins=-1", "-o", out],
+                   "parameters.bins", "greater than 0")
+    no_learner = str(ROOT / "scenarios" / "open_loop_slew.yaml")
+    one_line_error(capsys, ["export", "controller", "--kb", kb, "--scenario", no_learner, "-o", out],
+                   "no single schema-learner component")
+    assert not Path(out).exists()
