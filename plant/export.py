@@ -75,10 +75,11 @@ def robot_parameters(scenario: Path | None, component: str | None,
         return validate(RobotParams, raw), where
     except ParameterError as exc:
         field = ".".join(map(str, exc.path))
-        if not exc.path or exc.path[0] in overrides or sc is None:
-            raise ExportError(f"--param {field}: {exc.message}" if exc.path and exc.path[0] in overrides
-                              else f"{where}: parameters.{field}: {exc.message}") from None
-        raise sc.error(("components", name, "parameters") + exc.path, exc.message) from None
+        if exc.path and exc.path[0] in overrides:
+            raise ExportError(f"--param {field}: {exc.message}") from None
+        if sc is not None:          # the scenario's line
+            raise sc.error(("components", name, "parameters") + exc.path, exc.message) from None
+        raise ExportError(f"{where}: parameters.{field}: {exc.message}") from None
 
 
 def export_plant(params: RobotParams, out: Path, where: str = "defaults") -> Path:
