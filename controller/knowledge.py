@@ -68,7 +68,8 @@ class KnowledgeBase:
         if not fresh:
             check_file(self.path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.db = sqlite3.connect(self.path)
+        # one learner uses it at a time, but an FMU master may call it from several threads (libcosim)
+        self.db = sqlite3.connect(self.path, check_same_thread=False)
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.executescript(_SCHEMA)
         self.db.executemany("INSERT OR IGNORE INTO meta VALUES (?, ?)",

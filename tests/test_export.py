@@ -361,3 +361,22 @@ def test_a_knowledge_base_that_does_not_fit_the_learner_is_one_line(trained, tmp
     one_line_error(capsys, ["export", "controller", "--kb", kb, "--scenario", no_learner, "-o", out],
                    "no single schema-learner component")
     assert not Path(out).exists()
+
+
+def test_under_libcosim_a_still_learning_controller_keeps_what_it_learned(trained, plant_fmu, tmp_path):
+    """libcosim calls an FMU from several threads: the knowledge base must not mind."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    out = tmp_path / "Learning.fmu"
+    assert main(["export", "controller", "--kb", str(trained / "kb.sqlite"), "-o", str(out)]) == 0
+    work = tmp_path / "work"
+    vr = {v.name: v.valueReference for v in read_model_description(str(out)).modelVariables}
+    ex = CosimExecution.from_step_size(step_size=round(0.2e9))
+    c = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(out), instance_name="learner"))
+    assert ex.string_initial_value(slave_index=c, variable_reference=vr["run_dir"], value=str(work))
+    assert ex.step(step_count=40)
+    del ex                                              # libcosim terminates the FMU: the learner commits
+    with sqlite3.connect(work / "kb.sqlite") as db, sqlite3.connect(trained / "kb.sqlite") as before:
+        step = lambda d: int(dict(d.execute("SELECT key, value FROM meta"))["step"])  # noqa: E731
+        assert step(db) == step(before) + 40
