@@ -380,3 +380,39 @@ def test_under_libcosim_a_still_learning_controller_keeps_what_it_learned(traine
     with sqlite3.connect(work / "kb.sqlite") as db, sqlite3.connect(trained / "kb.sqlite") as before:
         step = lambda d: int(dict(d.execute("SELECT key, value FROM meta"))["step"])  # noqa: E731
         assert step(db) == step(before) + 40
+
+
+def test_the_frozen_controller_fmu_is_the_native_frozen_learner(trained, tmp_path):
+    """Same code underneath: given the same percepts, the FMU's actions are the native frozen
+    learner's (the run's parameters and knowledge), bit for bit; and it is a conformant slave."""
+    from controller import schema_learner
+    from controller.export import learner_parameters
+
+    out = tmp_path / "Frozen.fmu"
+    assert main(["export", "controller", "--kb", str(trained / "kb.sqlite"), "--frozen", "-o", str(out)]) == 0
+    params, _ = learner_parameters(trained / "kb.sqlite", None, None, {})
+    run_dir = tmp_path / "native"
+    run_dir.mkdir()
+    (run_dir / "kb.sqlite").write_bytes((trained / "kb.sqlite").read_bytes())
+    native = schema_learner("learner", dict(params, frozen=True, run_dir=str(run_dir)))
+    fmu = fmu_slave("learner", {"fmu": str(out)})
+    rng = np.random.default_rng(5)
+    percepts = [np.array([6.0 + 2 * rng.normal(), rng.uniform(-3, 3), rng.normal()]) for _ in range(120)]
+    native.setup(0.0)
+    fmu.setup(0.0)
+    try:
+        levels = set()
+        for k, x in enumerate(percepts):
+            native.set({"percept": x, "goal": x[0]})
+            fmu.set({"percept[0]": x[0], "percept[1]": x[1], "percept[2]": x[2], "goal": x[0]})
+            native.step(k * 0.2, 0.2)
+            fmu.step(k * 0.2, 0.2)
+            a, level = native.get(["action", "acting_level"])
+            assert fmu.get(["action[0]", "action[1]", "acting_level"]) == [*a.tolist(), level], f"step {k}"
+            levels.add(level)
+        assert len(levels) > 1                       # its rules acted, not only the bootstrap
+    finally:
+        native.terminate()
+        fmu.terminate()
+    inputs = {"percept[0]": 5.0, "percept[1]": 0.3, "percept[2]": -0.1, "goal": 5.0}
+    check_slave(lambda: fmu_slave("c", {"fmu": str(out)}), inputs=inputs, dt=0.2)
