@@ -140,8 +140,9 @@ def gain_balance(loop: Loop, F, amplitude: float) -> float | None:
 
     def excess(w: float) -> float:
         a_sigma = amplitude * abs(1 + 1j * w * loop.lead)
-        N = control.describing_function(F, a_sigma)
-        return math.log(abs(H(1j * w)) * abs(N))
+        N = complex(np.ravel(control.describing_function(F, a_sigma))[0])
+        gain = abs(complex(H(1j * w))) * abs(N)
+        return math.log(gain) if math.isfinite(gain) and gain > 0 else -50.0
 
     lo, hi = loop.omega_max * 1e-4, loop.omega_max
     try:
