@@ -267,7 +267,8 @@ def _plot_baselines(learner: dict | None, baselines: dict, n: int, path: Path) -
         steps, reached = np.asarray(e["steps"][:n]), np.asarray(e["reached"][:n]) > 0
         x = k + (i - len(series) / 2) * 0.15
         line, = ax.plot(x[reached], steps[reached], "o", ms=5, label=f"{label} (reached)")
-        ax.plot(x[~reached], steps[~reached], "x", ms=6, color=line.get_color(), label=f"{label} (not reached)")
+        if not reached.all():
+            ax.plot(x[~reached], steps[~reached], "x", ms=6, color=line.get_color(), label=f"{label} (not reached)")
     ax.set_xlabel("episode (same start for every controller)")
     ax.set_ylabel("steps")
     ax.set_title("Time to goal")

@@ -1,0 +1,133 @@
+"""``astrobaby analyze DIR``: every section and figure on a tiny planar run; partial analyses;
+bad input (one line, exit 2); the baseline component types."""
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis.baselines import lqr_baseline, time_optimal_baseline
+from analysis.runs import read_events
+from cosim.cli import main
+from cosim.errors import ParameterError
+from cosim.testing import check_slave
+
+ROOT = Path(__file__).resolve().parent.parent
+SECTIONS = ["run", "stages", "bangbang", "describing_function", "phase_plane", "baselines"]
+
+
+@pytest.fixture(scope="session")
+def planar_run(tmp_path_factory) -> Path:
+    """A short beacon_planar run (the learner passes its first goal at step 1200)."""
+    out = tmp_path_factory.mktemp("planar") / "run"
+    assert main(["run", str(ROOT / "scenarios" / "beacon_planar.yaml"), "-o", str(out), "--steps", "2500",
+                 "--no-progress"]) == 0
+    return out
+
+
+@pytest.fixture(scope="session")
+def analysed(planar_run) -> dict:
+    assert main(["analyze", str(planar_run), "--episodes", "3", "--window", "500", "--no-progress"]) == 0
+    return json.loads((planar_run / "analysis.json").read_text())
+
+
+def test_analyze_writes_every_section_and_every_figure(planar_run, analysed):
+    assert analysed["run"] == str(planar_run)
+    assert [s["id"] for s in analysed["sections"]] == SECTIONS
+    for s in analysed["sections"]:
+        assert set(s) == {"id", "title", "text", "table", "figures"}
+        assert isinstance(s["text"], str) and s["text"]
+        assert isinstance(s["table"], (dict, list))
+        for f in s["figures"]:
+            assert f.startswith("figures/") and (planar_run / f).stat().st_size > 1000, f
+    figures = {f for s in analysed["sections"] for f in s["figures"]}
+    assert figures == {"figures/stages_yaw.png", "figures/chatter_yaw.png", "figures/describing_function_yaw.png",
+                       "figures/phase_plane_yaw.png", "figures/baselines.png"}
+
+
+def _section(doc, id_):
+    return next(s for s in doc["sections"] if s["id"] == id_)
+
+
+def test_stage_1_is_the_knowledge_bases_first_generalization(planar_run, analysed):
+    first = next(e for e in read_events(planar_run / "kb.sqlite") if e["kind"] in ("feature found", "goal passed"))
+    rows = _section(analysed, "stages")["table"]
+    assert rows[0]["stage"].startswith("1") and rows[0]["step"] == first["step"]
+
+
+def test_baselines_start_like_the_learner_and_reach_the_beacon(planar_run, analysed):
+    """Same seed, same episode starts: the baselines' t_optimal per episode equals the learner's;
+    both python-control baselines reach the beacon in every one of the 3 episodes."""
+    learner = np.genfromtxt(planar_run / "episodes.csv", delimiter=",", names=True)
+    for law in ("time-optimal", "lqr"):
+        base = np.genfromtxt(planar_run / "baselines" / law / "episodes.csv", delimiter=",", names=True)
+        assert len(base) == 3
+        np.testing.assert_allclose(base["t_optimal"], learner["t_optimal"][:3], rtol=1e-12)
+        assert base["reached"].all()
+    rows = _section(analysed, "baselines")["table"]
+    assert [r["controller"] for r in rows][-2:] == ["time-optimal baseline", "lqr baseline"]
+
+
+def test_a_run_without_learner_or_episodes_gives_a_partial_analysis(tmp_path, capsys):
+    out = tmp_path / "slew"
+    assert main(["run", str(ROOT / "scenarios" / "open_loop_slew.yaml"), "-o", str(out), "--no-progress"]) == 0
+    assert main(["analyze", str(out), "--no-progress"]) == 0
+    doc = json.loads((out / "analysis.json").read_text())
+    assert [s["id"] for s in doc["sections"]] == SECTIONS
+    assert "no learner" in _section(doc, "stages")["text"]
+    assert "does not record robot.angles[0]" in _section(doc, "bangbang")["text"]
+    assert "no episodes" in _section(doc, "baselines")["text"]
+
+
+def _error(capsys, argv) -> str:
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("astrobaby: error: ") and "\n" not in err and "Traceback" not in err
+    return err
+
+
+def test_a_folder_that_is_not_a_run_is_one_line_exit_2(tmp_path, capsys):
+    assert "not a run (no summary.json)" in _error(capsys, ["analyze", str(tmp_path)])
+    assert "no such folder" in _error(capsys, ["analyze", str(tmp_path / "missing")])
+    (tmp_path / "summary.json").write_text("{not json")
+    assert "not a readable summary" in _error(capsys, ["analyze", str(tmp_path)])
+    (tmp_path / "summary.json").write_text(json.dumps({"scenario_file": str(tmp_path / "gone.yaml")}))
+    assert "gone.yaml not found" in _error(capsys, ["analyze", str(tmp_path)])
+
+
+def test_bad_options_and_a_broken_signals_file_are_one_line_exit_2(planar_run, tmp_path, capsys):
+    assert "--episodes must be >= 1" in _error(capsys, ["analyze", str(planar_run), "--episodes", "0"])
+    assert "--late must be in (0, 1]" in _error(capsys, ["analyze", str(planar_run), "--late", "1.5"])
+    broken = tmp_path / "broken"
+    shutil.copytree(planar_run, broken, ignore=shutil.ignore_patterns("baselines", "figures"))
+    (broken / "signals.csv").write_text("time,robot.distance\n0.0,abc\n")
+    before = (broken / "episodes.csv").read_bytes()
+    assert "signals.csv: not a numeric table" in _error(capsys, ["analyze", str(broken)])
+    assert (broken / "episodes.csv").read_bytes() == before
+
+
+PARAMS = {"alpha_max": [0.2], "bound": [1.0], "step": 0.2}
+
+
+@pytest.mark.parametrize("factory", [time_optimal_baseline, lqr_baseline])
+def test_baselines_are_slaves(factory):
+    check_slave(lambda: factory("b", PARAMS), inputs={"error": np.array([0.4]), "angular_velocity": np.array([0.1])})
+    with pytest.raises(ParameterError, match="bound"):
+        factory("b", {**PARAMS, "bound": [1.0, 1.0]})
+    with pytest.raises(ParameterError):
+        factory("b", {**PARAMS, "gain": 3})
+
+
+@pytest.mark.parametrize("factory", [time_optimal_baseline, lqr_baseline])
+def test_baselines_turn_towards_the_beacon_and_thrust_only_when_aligned(factory):
+    b = factory("b", PARAMS)
+    b.setup(0.0)
+    b.set({"error": np.array([1.0]), "angular_velocity": np.array([0.0])})
+    b.step(0.0, 0.2)
+    torque, main_ = b.get(["torque", "main"])
+    assert torque[0] > 0.5 and main_ == 0.0      # a positive command reduces a positive error
+    b.set({"error": np.array([0.01]), "angular_velocity": np.array([0.0])})
+    b.step(0.2, 0.2)
+    assert b.get(["main"])[0] == 1.0
