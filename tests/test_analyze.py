@@ -131,3 +131,16 @@ def test_baselines_turn_towards_the_beacon_and_thrust_only_when_aligned(factory)
     b.set({"error": np.array([0.01]), "angular_velocity": np.array([0.0])})
     b.step(0.2, 0.2)
     assert b.get(["main"])[0] == 1.0
+
+
+def test_analyze_works_in_3d_on_both_attitude_axes(tmp_path):
+    """beacon.yaml (3-D, layout sub, every 5th step recorded): yaw and pitch are analysed each."""
+    out = tmp_path / "beacon"
+    assert main(["run", str(ROOT / "scenarios" / "beacon.yaml"), "-o", str(out), "--steps", "1800",
+                 "--no-progress"]) == 0
+    assert main(["analyze", str(out), "--no-baselines", "--no-progress"]) == 0
+    doc = json.loads((out / "analysis.json").read_text())
+    assert [r["axis"] for r in _section(doc, "bangbang")["table"]] == ["yaw", "pitch"]
+    assert _section(doc, "phase_plane")["figures"] == ["figures/phase_plane_yaw.png", "figures/phase_plane_pitch.png"]
+    assert "every 5 steps" in _section(doc, "bangbang")["text"]
+    assert "--no-baselines" in _section(doc, "baselines")["text"]
