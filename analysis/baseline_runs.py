@@ -19,6 +19,7 @@ import yaml
 from cosim.run import run_scenario
 from cosim.scenario import scenario_from_text
 
+from . import baselines  # noqa: F401  (registers the baseline types even before the entry points are installed)
 from .attitude import Plant
 from .runs import Run, read_csv
 
