@@ -144,3 +144,13 @@ def test_analyze_works_in_3d_on_both_attitude_axes(tmp_path):
     assert _section(doc, "phase_plane")["figures"] == ["figures/phase_plane_yaw.png", "figures/phase_plane_pitch.png"]
     assert "every 5 steps" in _section(doc, "bangbang")["text"]
     assert "--no-baselines" in _section(doc, "baselines")["text"]
+
+
+def test_the_same_run_gives_the_same_analysis(planar_run, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(planar_run, copy, ignore=shutil.ignore_patterns("baselines", "figures", "analysis.json"))
+    texts = []
+    for _ in range(2):
+        assert main(["analyze", str(copy), "--no-baselines", "--no-progress"]) == 0
+        texts.append((copy / "analysis.json").read_text())
+    assert texts[0] == texts[1]
