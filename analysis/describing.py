@@ -33,7 +33,7 @@ import control
 import numpy as np
 import scipy.optimize
 
-__all__ = ["Loop", "MeasuredLaw", "Prediction", "linear_part", "predict", "gain_balance", "relay"]
+__all__ = ["Loop", "MeasuredLaw", "Prediction", "linear_part", "predict", "gain_balance", "relay", "simulate_loop"]
 
 
 @dataclass(frozen=True)
@@ -151,3 +151,31 @@ def gain_balance(loop: Loop, F, amplitude: float) -> float | None:
         return float(scipy.optimize.brentq(excess, lo, hi, xtol=1e-9 * hi))
     except (ValueError, ZeroDivisionError):
         return None
+
+
+def simulate_loop(alpha: float, lead: float, delay_steps: int, F, h: float, t_end: float,
+                  e0: float) -> tuple[np.ndarray, np.ndarray]:
+    """The sampled loop itself, simulated with python-control: time (s) and angle error (rad).
+
+    A discrete-time :func:`control.nlsys` at the step ``h``: the exact
+    zero-order-hold discretisation (:func:`control.c2d`) of ``e'' = -alpha u``,
+    the law ``u_k = F(e_k + T de/dt_k)`` evaluated every step (``F`` may keep a
+    state, as a relay with hysteresis does) and applied ``delay_steps`` steps
+    later, from rest at ``e0``.
+    """
+    n = int(delay_steps)
+    plant = control.c2d(control.ss([[0, 1], [0, 0]], [[0], [-alpha]], [[1, 0]], [[0]]), h, "zoh")
+    Ad, Bd = np.asarray(plant.A), np.asarray(plant.B).ravel()
+
+    def update(t, x, u, params):          # x = [e, de/dt, the last n commands, newest first]
+        command = float(F(x[0] + lead * x[1]))
+        if n == 0:
+            return Ad @ x[:2] + Bd * command
+        return np.concatenate([Ad @ x[:2] + Bd * x[-1], [command], x[2:-1]])
+
+    loop = control.nlsys(update, None, states=2 + n, inputs=0, outputs=2 + n, dt=h)
+    t = np.arange(0.0, t_end, h)
+    x0 = np.zeros(2 + n)
+    x0[0] = e0
+    x0[2:] = float(F(e0))
+    return t, np.asarray(control.input_output_response(loop, t, 0, x0).states[0])

@@ -2,8 +2,8 @@
 
 The known case: a relay (ideal, or with hysteresis) switching on sigma = e + T de/dt,
 a double integrator e'' = -alpha u and a delay -- not the learner.  The loop is
-simulated with python-control (a discrete-time ``nlsys`` stepping the exact
-zero-order-hold discretisation of the double integrator at a fine step h, the
+simulated with python-control (``simulate_loop``: a discrete-time ``nlsys`` stepping the
+exact zero-order-hold discretisation of the double integrator at a fine step h, the
 relay sampled at h, the delay as a line of N = delay / h held commands; its
 continuous equivalent delay is delay + h/2), and the predicted amplitude of e and
 frequency must lie within 15 % of the simulated ones.
@@ -12,27 +12,13 @@ frequency must lie within 15 % of the simulated ones.
 import numpy as np
 import pytest
 
-import control
 
-from analysis.describing import Loop, MeasuredLaw, gain_balance, predict, relay
+from analysis.describing import Loop, MeasuredLaw, gain_balance, predict, relay, simulate_loop
 
 
 def simulate(alpha: float, lead: float, delay: float, width: float, h: float, t_end: float):
     """Amplitude of e (half its peak-to-peak) and angular frequency of the settled limit cycle."""
-    n = int(round(delay / h))
-    plant = control.c2d(control.ss([[0, 1], [0, 0]], [[0], [-alpha]], [[1, 0]], [[0]]), h, "zoh")
-    Ad, Bd = np.asarray(plant.A), np.asarray(plant.B).ravel()
-
-    def update(t, x, u, params):      # x = [e, de/dt, relay output 1, ..., n steps ago]; applies the oldest
-        s = x[0] + lead * x[1]
-        out = 1.0 if s > width else (-1.0 if s < -width else x[2])
-        return np.concatenate([Ad @ x[:2] + Bd * x[-1], [out], x[2:-1]])
-
-    loop = control.nlsys(update, None, states=2 + n, inputs=0, outputs=2 + n, dt=h)
-    t = np.arange(0.0, t_end, h)
-    x0 = np.zeros(2 + n)
-    x0[0], x0[2:] = 0.3, 1.0
-    e = np.asarray(control.input_output_response(loop, t, 0, x0).states[0])
+    t, e = simulate_loop(alpha, lead, int(round(delay / h)), relay(1.0, width), h, t_end, 0.3)
     settled = t > t_end / 2
     es, ts = e[settled], t[settled]
     up = np.flatnonzero(np.diff(np.sign(es)) > 0)
