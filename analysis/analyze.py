@@ -161,7 +161,7 @@ def analyze(path: Path, opts: Options | None = None) -> dict:
                         "sections look at.", overview),
                 stages_section(results, learner is not None, run.step, opts.chatter_threshold, figures),
                 bangbang_section(results, note, figures),
-                describing_section(results, loops, note, figures),
+                describing_section(results, loops, note, figures, run.step, d),
                 phase_plane_section(results, figures, note),
                 _baselines(run, plant, learner, late_first, opts, figures)]
     doc = _json({"run": str(path), "sections": sections})

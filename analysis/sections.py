@@ -20,7 +20,8 @@ import numpy as np  # noqa: E402
 
 from .attitude import Plant  # noqa: E402
 from .bangbang import Characterisation  # noqa: E402
-from .describing import Loop, MeasuredLaw, gain_balance, predict, relay  # noqa: E402
+from .describing import Loop, MeasuredLaw, gain_balance, predict, relay, simulate_loop  # noqa: E402
+from .traces import half_cycles  # noqa: E402
 from .law import Law  # noqa: E402
 from .stages import Stages, Window, series_arrays  # noqa: E402
 from .traces import Trace  # noqa: E402
@@ -135,7 +136,18 @@ def _plot_chatter(r: AxisResult, path: Path, episodes: int = 3) -> None:
     plt.close(fig)
 
 
-def describing_section(results: list[AxisResult], loops: dict[str, Loop], note: str, figures: Path) -> dict:
+def _simulated(loop: Loop, F, r: AxisResult, step: float, delay_steps: int, periods: int = 5):
+    """The linearised loop simulated from rest at the measured amplitude: the half-cycle peak after ``periods``."""
+    if not (r.stats.amplitude and r.stats.omega):
+        return None
+    t, e = simulate_loop(loop.alpha, loop.lead, delay_steps, F, step, periods * 2 * np.pi / r.stats.omega,
+                         r.stats.amplitude)
+    peaks, _, _ = half_cycles(np.r_[0.0, e], np.zeros(len(e) + 1, dtype=int), step)
+    return float(peaks[-1]) if peaks.size else None
+
+
+def describing_section(results: list[AxisResult], loops: dict[str, Loop], note: str, figures: Path,
+                       step: float, delay_steps: int) -> dict:
     rows, figs, parts = [], [], []
     for r in results:
         law, loop = r.law, loops[r.trace.axis.name]
@@ -149,22 +161,26 @@ def describing_section(results: list[AxisResult], loops: dict[str, Loop], note: 
         for label, F in cases:
             p = predict(loop, F, amplitudes)
             balance = gain_balance(loop, F, r.stats.amplitude) if r.stats.amplitude else None
+            simulated = _simulated(loop, F, r, step, delay_steps)
             responses.append((label, p))
             rows.append({"axis": r.trace.axis.name, "nonlinearity": label, "lead T (s)": loop.lead,
                          "delay (s)": loop.delay, "alpha_max (rad/s^2)": loop.alpha,
                          "predicted amplitude (rad)": p.amplitude, "predicted frequency (rad/s)": p.omega,
                          "measured amplitude (rad)": r.stats.amplitude, "measured frequency (rad/s)": r.stats.omega,
-                         "frequency balancing the gain at the measured amplitude (rad/s)": balance})
+                         "frequency balancing the gain at the measured amplitude (rad/s)": balance,
+                         "linearised loop from the measured amplitude: amplitude after 5 periods (rad)": simulated})
             parts.append(f"{r.trace.axis.name}, {label}: " + (
                 f"limit cycle of {_fmt(p.amplitude)} rad at {_fmt(p.omega)} rad/s" if p.omega is not None else
                 f"no limit cycle (the loop lags more than 180 deg), gain balance at the measured amplitude "
-                f"{_fmt(balance)} rad/s") + f" vs measured {_fmt(r.stats.amplitude)} rad at {_fmt(r.stats.omega)} rad/s")
+                f"{_fmt(balance)} rad/s") + f" vs measured {_fmt(r.stats.amplitude)} rad at {_fmt(r.stats.omega)} rad/s"
+                f" (the linearised loop, simulated from that amplitude, is at {_fmt(simulated)} rad after 5 periods)")
         name = f"describing_function_{r.trace.axis.name}.png"
         _plot_nyquist(loop, cases, responses, figures / name, r.trace.axis.name, r.stats.omega)
         figs.append(f"figures/{name}")
     text = ("The describing-function prediction of the attitude chatter (python-control): the learned law, "
             "reduced to a function of sigma = e + T de/dt, acting on the axis linearised from the plant "
-            "(alpha_max / s^2) with the control step's delay, against the measured amplitude and frequency. "
+            "(alpha_max / s^2) with the control step's delay, against the measured amplitude and frequency; and that loop "
+            "simulated at the control step (python-control) from the measured amplitude. "
             + "; ".join(parts) + ". " + note)
     return section("describing_function", "Describing-function prediction of the chatter", text, rows, figs)
 
