@@ -45,11 +45,9 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
     for r in kb.rows("levels", "position"):
         lines.append(f"  level {r['id']}: goal {r['goal']}" + (f"\n      plan {r['plan']} [n={r['plan_n']}]"
                                                               if r["plan"] else ""))
-        rows = kb.db.execute("SELECT id, key, action, n, mean, promoted, killed FROM schemata WHERE level=? "
-                             "AND killed=0 ORDER BY mean * n DESC LIMIT ?", (r["id"], top)).fetchall()
-        count = kb.db.execute("SELECT COUNT(*), SUM(killed) FROM schemata WHERE level=?", (r["id"],)).fetchone()
-        lines.append(f"      {count[0]} schemata ({count[1] or 0} killed); top:")
-        for sid, key, action, n, mean, promoted, _ in rows:
+        count, killed = kb.schema_count(r["id"])
+        lines.append(f"      {count} schemata ({killed} killed); top:")
+        for sid, key, action, n, mean, promoted in kb.top_schemata(r["id"], top):
             tag = "schema" if promoted else "baby"
             lines.append(f"        #{sid} {tag} IF {key} THEN {action}  (n={n}, mean dgoodness {mean:.3g})")
     links = kb.rows("goal_links", "coarse")
@@ -60,9 +58,9 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
         if r["kind"] in ("schema promoted", "schema killed"):
             continue
         lines.append(f"  step {r['step']:>7}: {r['kind']} (level {r['level']}) {r['detail']}")
-    counts = kb.db.execute("SELECT kind, COUNT(*) FROM events WHERE kind LIKE 'schema %' GROUP BY kind").fetchall()
-    for kind, n in counts:
-        lines.append(f"  {n} x {kind}")
+    for kind, n in kb.event_counts().items():
+        if kind.startswith("schema "):
+            lines.append(f"  {n} x {kind}")
     return "\n".join(lines)
 
 

@@ -120,6 +120,25 @@ class KnowledgeBase:
         finally:
             self.db.row_factory = None
 
+    def top_schemata(self, level: int, top: int) -> list[tuple]:
+        """The ``top`` living schemata of ``level`` by n x mean Δgoodness:
+        ``(id, key, action, n, mean, promoted)`` rows."""
+        return self.db.execute("SELECT id, key, action, n, mean, promoted FROM schemata WHERE level=? "
+                               "AND killed=0 ORDER BY mean * n DESC LIMIT ?", (level, top)).fetchall()
+
+    def schema_count(self, level: int) -> tuple[int, int]:
+        """``(schemata, killed)`` of ``level``."""
+        n, killed = self.db.execute("SELECT COUNT(*), SUM(killed) FROM schemata WHERE level=?", (level,)).fetchone()
+        return n, killed or 0
+
+    def event_counts(self) -> dict[str, int]:
+        """How many events of each kind."""
+        return dict(self.db.execute("SELECT kind, COUNT(*) FROM events GROUP BY kind ORDER BY kind"))
+
+    def event_steps(self, kind: str) -> list[int]:
+        """The steps of the events of ``kind``, in order."""
+        return [s for (s,) in self.db.execute("SELECT step FROM events WHERE kind=? ORDER BY id", (kind,))]
+
 
 def check_file(path: Path) -> None:
     """A ParameterError (one line) unless ``path`` is an astrobaby KB of this version."""

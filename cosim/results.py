@@ -1,18 +1,20 @@
-"""What a run leaves on disk besides the signals: ``summary.json`` and ``episodes.csv``."""
+"""What a run leaves on disk besides the signals: ``summary.json``, ``episodes.csv``, and what
+the post-run writers of other packages add (figures)."""
 
 from __future__ import annotations
 
 import csv
 import json
 import platform
-from importlib.metadata import PackageNotFoundError, version
+import sys
+from importlib.metadata import PackageNotFoundError, entry_points, version
 from pathlib import Path
 from typing import Any
 
 from .execution import Execution, Observer
 from .manipulators import Episodes
 
-__all__ = ["package_versions", "write_summary", "EpisodeLog"]
+__all__ = ["package_versions", "write_summary", "write_results", "EpisodeLog"]
 
 _PACKAGES = ("astrobaby", "exudyn", "fmpy", "numpy", "scipy", "control", "pydantic", "pyyaml")
 
@@ -33,6 +35,28 @@ def write_summary(path: Path, summary: dict[str, Any]) -> None:
     tmp = path.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(summary, indent=2, default=str) + "\n", encoding="utf-8")
     tmp.replace(path)
+
+
+def write_results(out: Path, summary: dict[str, Any]) -> dict[str, list[str]]:
+    """Call every post-run writer of the ``astrobaby.results`` entry-point group.
+
+    A writer is ``writer(out, summary) -> list of paths written`` (``analysis``
+    registers its figures this way; ``cosim`` imports no such package).  A writer
+    that fails prints one warning line and the others still run: what the run
+    wrote stays.  Returns, per writer, the files it wrote, relative to ``out``.
+    """
+    written: dict[str, list[str]] = {}
+    for ep in sorted(entry_points(group="astrobaby.results"), key=lambda e: e.name):
+        try:
+            files = ep.load()(out, summary)
+        except Exception as exc:   # a broken writer must not cost the run's results
+            what = " ".join(f"{type(exc).__name__}: {exc}".split())
+            print(f"astrobaby: warning: results writer {ep.name} ({ep.value}) failed, its files are missing: "
+                  f"{what}", file=sys.stderr)
+            continue
+        written[ep.name] = [(Path(f).relative_to(out) if Path(f).is_relative_to(out) else Path(f)).as_posix()
+                            for f in files]
+    return written
 
 
 class EpisodeLog(Observer):

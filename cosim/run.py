@@ -1,4 +1,5 @@
-"""Run a scenario into a results folder: ``signals.csv``, ``episodes.csv``, ``summary.json``."""
+"""Run a scenario into a results folder: ``signals.csv``, ``episodes.csv``, ``summary.json``,
+then the post-run writers (figures) of the ``astrobaby.results`` entry points."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from typing import Any
 
 from .execution import Execution
 from .observers import Progress, Recorder
-from .results import EpisodeLog, package_versions, write_summary
+from .results import EpisodeLog, package_versions, write_results, write_summary
 from .scenario import Scenario
 
 __all__ = ["run_scenario"]
@@ -69,12 +70,14 @@ def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: 
         "status": "running",
     }
     t0 = time.perf_counter()
+    interrupted = False
     try:
         execution.run(built.steps)
         summary["status"] = "ok"
     except BaseException as exc:
         summary["status"] = "error"
         summary["error"] = f"{type(exc).__name__}: {exc}"
+        interrupted = not isinstance(exc, Exception)
         raise
     finally:
         summary.update({
@@ -88,4 +91,7 @@ def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: 
         })
         summary["files"] = sorted(set(summary["files"]))
         write_summary(out / "summary.json", summary)
+        if not interrupted:            # figures etc. of what was written, also after an error
+            summary["results"] = write_results(out, summary)
+            write_summary(out / "summary.json", summary)
     return summary

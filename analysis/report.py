@@ -1,0 +1,338 @@
+"""``astrobaby report DIR [-o FILE]``: one self-contained HTML page about a run.
+
+What ran (``summary.json``), what was learned (each knowledge base: levels with
+their goals and plans, goal links, top schemata, events), the episodes in
+thirds (``episodes.csv``), every figure under ``DIR/figures/``, and the sections
+of ``DIR/analysis.json`` when ``astrobaby analyze`` wrote one.  Figures are
+embedded as base64 ``data:`` URIs and the CSS is inline: the file needs nothing
+else to be opened, mailed or archived.  Every text taken from the run is escaped.
+
+``analysis.json``: ``{"run": DIR, "sections": [{"id": str, "title": str,
+"text": str, "table": {name: value} or [{column: value}, ...], "figures":
+["figures/NAME.png", ...]}, ...]}``; ``text``, ``table`` and ``figures`` are
+optional, other keys are refused.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import html
+import json
+import os
+import sqlite3
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .figures import FIGURES
+from .rundir import RunDirError, check_run, finite, fmt, knowledge_bases, read_episodes, read_summary
+
+__all__ = ["add_parser", "write_report", "render", "read_analysis"]
+
+_IMAGES = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg",
+           ".gif": "image/gif"}
+_SECTION_KEYS = {"id", "title", "text", "table", "figures"}
+_CUMULATIVE = ("n_schemata", "n_killed")     # episodes.csv columns shown at the end of a part, not averaged
+_CSS = """
+body { font-family: system-ui, sans-serif; max-width: 1000px; margin: 2em auto; padding: 0 1em; color: #222; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2em; }
+table { border-collapse: collapse; margin: .5em 0 1em; font-size: .9em; }
+th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: left; vertical-align: top; }
+th { background: #f2f2f2; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+code, .mono { font-family: ui-monospace, monospace; font-size: .9em; }
+figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figcaption { font-size: .9em; color: #555; } .note { color: #666; font-size: .9em; }
+.error { color: #a00; font-weight: bold; } .wide { overflow-x: auto; }
+"""
+
+
+def add_parser(subparsers) -> None:
+    r = subparsers.add_parser("report", help="one self-contained HTML page about a run (DIR/report.html)")
+    r.add_argument("run", type=Path, metavar="DIR", help="a results folder of `astrobaby run`")
+    r.add_argument("-o", "--output", type=Path, help="the HTML file (default: DIR/report.html)")
+    r.add_argument("--top", type=int, default=5, help="schemata shown per level")
+    r.set_defaults(func=cmd_report)
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    path = write_report(args.run, args.output, args.top)
+    print(f"report -> {path}")
+    return 0
+
+
+def write_report(run: Path, output: Path | None = None, top: int = 5) -> Path:
+    """Render the report of results folder ``run`` into ``output`` (default ``run/report.html``)."""
+    run = check_run(Path(run))
+    page = render(run, top)
+    output = Path(output) if output is not None else run / "report.html"
+    tmp = output.with_name(output.name + ".tmp")
+    tmp.write_text(page, encoding="utf-8")
+    tmp.replace(output)
+    return output
+
+
+def render(run: Path, top: int = 5) -> str:
+    """The report page of ``run`` as a string."""
+    summary = read_summary(run)
+    analysis = read_analysis(run)
+    referenced = {os.path.normpath(f) for s in analysis for f in s.get("figures", [])}
+    title = f"astrobaby run: {summary.get('scenario') or run.name}"
+    body = [f"<h1>{_e(title)}</h1>",
+            f'<p class="note">Results folder <code>{_e(run)}</code>. Sections: what ran; what was learned '
+            "(the knowledge base: levels of resolution, their goals and plans, the best schemata, the events "
+            "by which the network grew); the episodes; the figures; the analysis, when "
+            "<code>astrobaby analyze</code> was run.</p>",
+            _what_ran(summary), _learned(run, top), _episodes(read_episodes(run)),
+            _figures(run, referenced), _analysis(run, analysis)]
+    return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+            f"<title>{_e(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
+            + "\n".join(body) + "\n</body>\n</html>\n")
+
+
+# -- small HTML helpers -------------------------------------------------------------
+
+
+def _e(value: Any) -> str:
+    return html.escape(str(value), quote=True)
+
+
+def _cell(value: Any) -> str:
+    num = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
+    value = float(value) if isinstance(value, np.floating) else value
+    return f'<td class="num">{_e(fmt(value))}</td>' if num else f"<td>{_e(fmt(value))}</td>"
+
+
+def _table(header: list[str], rows: list[list[Any]]) -> str:
+    head = "".join(f"<th>{_e(h)}</th>" for h in header)
+    body = "".join("<tr>" + "".join(_cell(v) for v in row) + "</tr>" for row in rows)
+    return f'<div class="wide"><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>'
+
+
+def _pairs(items: dict[str, Any]) -> str:
+    return "<table><tbody>" + "".join(f"<tr><th>{_e(k)}</th>{_cell(v)}</tr>" for k, v in items.items()) \
+        + "</tbody></table>"
+
+
+def _text(text: str) -> str:
+    paras = [p for p in text.split("\n\n") if p.strip()]
+    return "".join("<p>" + "<br>".join(_e(line) for line in p.splitlines()) + "</p>" for p in paras)
+
+
+def _image(run: Path, rel: str, caption: str) -> str:
+    path = run / rel
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    mime = _IMAGES[path.suffix.lower()]
+    return (f'<figure><img src="data:{mime};base64,{data}" alt="{_e(rel)}">'
+            f"<figcaption><code>{_e(rel)}</code> {_e(caption)}</figcaption></figure>")
+
+
+# -- sections -----------------------------------------------------------------------
+
+
+def _what_ran(s: dict[str, Any]) -> str:
+    keys = [("scenario", "scenario"), ("scenario_file", "scenario file"), ("status", "status"),
+            ("error", "error"), ("seed", "seed"), ("steps", "steps"), ("step_size", "step (s)"),
+            ("end_time", "end time (s)"), ("wall_time_s", "wall time (s)"), ("episodes", "episodes"),
+            ("algorithm", "algorithm"), ("order", "order"), ("channel_permutation", "channel permutation"),
+            ("resumed_from", "resumed from"), ("files", "files"), ("results", "written after the run")]
+    items = {label: s[k] for k, label in keys if k in s}
+    out = ["<h2>What ran</h2>", _pairs(items)]
+    if s.get("status") not in (None, "ok"):
+        out.insert(1, f'<p class="error">The run did not finish: {_e(s.get("error", s.get("status")))}</p>')
+    if isinstance(s.get("versions"), dict):
+        out += ["<h3>Versions</h3>", _pairs(s["versions"])]
+    return "\n".join(out)
+
+
+def _learned(run: Path, top: int) -> str:
+    kbs = knowledge_bases(run)
+    out = ["<h2>What was learned</h2>"]
+    if not kbs:
+        return out[0] + '<p class="note">No knowledge base in this run (no learner).</p>'
+    from controller.knowledge import KnowledgeBase, check_file
+
+    for path in kbs:
+        check_file(path)
+        kb = KnowledgeBase(path, fresh=False)
+        try:
+            out.append(_knowledge(kb, path.name, top))
+        except sqlite3.DatabaseError as exc:
+            raise RunDirError(f"{path}: a damaged knowledge base ({exc})") from None
+        finally:
+            kb.close()
+    return "\n".join(out)
+
+
+def _knowledge(kb, name: str, top: int) -> str:
+    meta = kb.meta()
+    out = [f"<h3>Knowledge base <code>{_e(name)}</code></h3>",
+           f'<p class="note">At step {_e(meta.get("step", 0))}; {_e(meta.get("killed", 0))} schemata killed. '
+           "Levels coarsest first: each pursues its goal; its plan (found by generalization) is the goal it "
+           "passes to the next finer level.</p>"]
+    levels = kb.rows("levels", "position")
+    rows = []
+    for r in levels:
+        n, killed = kb.schema_count(r["id"])
+        rows.append([r["id"], r["goal"], r["plan"] or "-", r["plan_n"], n, killed])
+    out.append(_table(["level", "goal", "plan", "plan uses", "schemata", "killed"], rows))
+    links = kb.rows("goal_links", "coarse")
+    if links:
+        out += ["<h4>Goal links</h4>", _table(["coarse level", "finer level", "goal passed"],
+                                              [[r["coarse"], r["fine"], r["goal"]] for r in links])]
+    for r in levels:
+        best = kb.top_schemata(r["id"], top)
+        if best:
+            out.append(f"<h4>Top schemata of level {_e(r['id'])}</h4>")
+            out.append(_table(["#", "kind", "IF situation", "THEN action", "uses", "mean Δgoodness"],
+                              [[sid, "schema" if promoted else "baby", key, action, n, mean]
+                               for sid, key, action, n, mean, promoted in best]))
+    return "\n".join(out) + _events(kb)
+
+
+def _events(kb, limit: int = 200) -> str:
+    rows = [[r["step"], r["kind"], r["level"], _detail(r["detail"])] for r in kb.rows("events")
+            if not r["kind"].startswith("schema ")]
+    counts = {k: n for k, n in kb.event_counts().items() if k.startswith("schema ")}
+    out = ["<h4>Events</h4>"]
+    out.append(_table(["step", "event", "level", "detail"], rows[:limit]) if rows
+               else '<p class="note">No level created, feature found or goal passed.</p>')
+    if len(rows) > limit:
+        out.append(f'<p class="note">First {limit} of {len(rows)} events shown (<code>astrobaby kb show</code> '
+                   "lists all).</p>")
+    if counts:
+        out.append(_pairs({kind: n for kind, n in counts.items()}))
+    return "\n".join(out)
+
+
+def _detail(text: str) -> str:
+    try:
+        detail = json.loads(text)
+    except (TypeError, json.JSONDecodeError):
+        return str(text)
+    if not isinstance(detail, dict):
+        return fmt(detail)
+    return "; ".join(f"{k} {fmt(v)}" for k, v in detail.items())
+
+
+def _episodes(ep: dict[str, np.ndarray] | None) -> str:
+    out = ["<h2>Episodes</h2>"]
+    if ep is None:
+        return out[0] + '<p class="note">This run has no episodes.</p>'
+    n = len(ep["episode"])
+    cols = [c for c in ep if c not in ("episode", "start_step")]
+    parts = [(f"episodes {a + 1}-{b}", slice(a, b)) for a, b in _thirds(n)] + [("all", slice(0, n))]
+    header = ["part", "episodes"] + [c if c in _CUMULATIVE else "reached (fraction)" if c == "reached"
+                                     else f"mean {c}" for c in cols]
+    if "t_optimal" in ep:
+        header.append("median steps / t_optimal (reached)")
+    rows = []
+    for label, sl in parts:
+        row = [label, sl.stop - sl.start] + [_part_value(ep, c, sl) for c in cols]
+        if "t_optimal" in ep:
+            ok = (ep["reached"][sl] > 0.5) & (ep["t_optimal"][sl] > 0)
+            ratio = ep["steps"][sl][ok] / ep["t_optimal"][sl][ok]
+            row.append(float(np.median(ratio)) if ratio.size else None)
+        rows.append(row)
+    out.append(f'<p class="note">{n} episodes, in thirds. <code>reached</code> is the fraction of episodes '
+               "that reached the goal; <code>distance_per_step</code> is the paper's learning-curve value "
+               "(start distance / steps, higher is better); schema counts are at the end of each part.</p>")
+    out.append(_table(header, rows))
+    return "\n".join(out)
+
+
+def _thirds(n: int) -> list[tuple[int, int]]:
+    edges = [round(n * k / 3) for k in range(4)]
+    return [(a, b) for a, b in zip(edges, edges[1:]) if b > a]
+
+
+def _part_value(ep: dict[str, np.ndarray], column: str, sl: slice) -> float | None:
+    values = finite(ep[column][sl])
+    if not values.size:
+        return None
+    return float(values[-1]) if column in _CUMULATIVE else float(values.mean())
+
+
+def _figures(run: Path, referenced: set[str]) -> str:
+    found = sorted(p for p in (run / "figures").glob("*") if p.suffix.lower() in _IMAGES) \
+        if (run / "figures").is_dir() else []
+    rels = [os.path.normpath(p.relative_to(run)) for p in found]
+    shown = [r for r in rels if r not in referenced]
+    out = ["<h2>Figures</h2>"]
+    if not rels:
+        return out[0] + '<p class="note">No figures in <code>figures/</code>.</p>'
+    order = {name: i for i, name in enumerate(FIGURES)}
+    shown.sort(key=lambda r: (order.get(Path(r).name, len(order)), r))
+    out += [_image(run, r, FIGURES.get(Path(r).name, "")) for r in shown]
+    if len(shown) < len(rels):
+        out.append('<p class="note">The other figures are shown with the analysis sections below.</p>')
+    return "\n".join(out)
+
+
+def _analysis(run: Path, sections: list[dict[str, Any]]) -> str:
+    if not sections:
+        return ('<h2>Analysis</h2><p class="note">No <code>analysis.json</code> (run '
+                f"<code>astrobaby analyze {_e(run)}</code> for it).</p>")
+    out = ["<h2>Analysis</h2>"]
+    for s in sections:
+        out.append(f'<h3 id="{_e(s["id"])}">{_e(s["title"])}</h3>')
+        if s.get("text"):
+            out.append(_text(s["text"]))
+        table = s.get("table")
+        if isinstance(table, dict) and table:
+            out.append(_pairs(table))
+        elif isinstance(table, list) and table:
+            cols = list(dict.fromkeys(k for row in table for k in row))
+            out.append(_table(cols, [[row.get(c) for c in cols] for row in table]))
+        out += [_image(run, f, "") for f in s.get("figures", [])]
+    return "\n".join(out)
+
+
+def read_analysis(run: Path) -> list[dict[str, Any]]:
+    """The sections of ``run/analysis.json`` (``[]`` when there is none), checked; :class:`RunDirError` if bad."""
+    path = run / "analysis.json"
+    if not path.is_file():
+        return []
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as exc:
+        raise RunDirError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RunDirError(f"{path}: cannot be read ({exc})") from None
+    sections = data.get("sections") if isinstance(data, dict) else None
+    if not isinstance(sections, list):
+        raise RunDirError(f"{path}: must be an object with a list 'sections'")
+    for i, s in enumerate(sections):
+        _check_section(run, path, f"sections[{i}]", s)
+    return sections
+
+
+def _check_section(run: Path, path: Path, where: str, s: Any) -> None:
+    def bad(what: str) -> RunDirError:
+        return RunDirError(f"{path}: {where}{what}")
+
+    if not isinstance(s, dict):
+        raise bad(f": must be an object, got {type(s).__name__}")
+    if unknown := sorted(set(s) - _SECTION_KEYS):
+        raise bad(f": unknown key {unknown[0]!r} (known: {', '.join(sorted(_SECTION_KEYS))})")
+    for key in ("id", "title"):
+        if not isinstance(s.get(key), str):
+            raise bad(f".{key}: must be a string")
+    if "text" in s and not isinstance(s["text"], str):
+        raise bad(".text: must be a string")
+    table = s.get("table")
+    if table is not None and not (isinstance(table, dict)
+                                  or (isinstance(table, list) and all(isinstance(r, dict) for r in table))):
+        raise bad(".table: must be an object or a list of objects")
+    figures = s.get("figures", [])
+    if not isinstance(figures, list) or not all(isinstance(f, str) for f in figures):
+        raise bad(".figures: must be a list of paths")
+    for j, f in enumerate(figures):
+        target = (run / f).resolve()
+        if Path(f).is_absolute() or not target.is_relative_to(run.resolve()):
+            raise bad(f".figures[{j}]: {f}: must be a path inside the results folder")
+        if target.suffix.lower() not in _IMAGES:
+            raise bad(f".figures[{j}]: {f}: not an image ({', '.join(_IMAGES)})")
+        if not target.is_file():
+            raise bad(f".figures[{j}]: {f}: no such file")
