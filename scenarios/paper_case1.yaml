@@ -1,0 +1,70 @@
+# The paper's "LEARNING CURVES", case 1: no initial random moves -- generalization
+# (the correlation engine, operator G) may start from the first schemata.  The
+# robot and learner are beacon_planar.yaml's (a main engine and one couple, in the
+# plane: where the learner learns today), so the three cases differ only in
+# random_moves and bayes_pruning.
+#
+# What it tests: how the learning curve rises when generalization starts early.
+# How to read it: DIR/figures/learning_curve.png (distance_per_step per episode and
+# its moving average; higher is better, like the paper's Fig. 10a), schemata.png
+# (schemata alive and killed vs steps; no kills here), steps_vs_optimal.png
+# (steps / t_optimal; 1 is time-optimal).  The paper: case 1 rises but is noisier
+# than case 2.
+name: paper_case1
+description: the paper's learning-curve case 1 in the plane (random_moves 0, bayes_pruning false)
+seed: 1
+step: 0.2
+stop: {steps: 30000}
+order: [learner, robot]
+components:
+  robot:
+    type: exudyn-robot
+    parameters:
+      mass: 10.0
+      inertia: [1.0, 2.0, 2.0]
+      layout: custom
+      channels:
+        - {name: main, range: [0, 1], nozzles: [{position: [-0.5, 0, 0], direction: [1, 0, 0], max: 4.0}]}
+        - name: yaw
+          range: [-1, 1]
+          nozzles:
+            - {position: [0.5, 0, 0], direction: [0, 1, 0], max: 0.4}
+            - {position: [-0.5, 0, 0], direction: [0, -1, 0], max: 0.4}
+      substeps: 4
+      sensors:
+        distance: {noise: 0.0005}
+        angles: {noise: 0.0005}
+        off_axis: false
+  learner:
+    type: schema-learner
+    parameters:
+      percept_size: 3
+      action_size: 2
+      hold: 1               # a random signal is held one step
+      anticipation: 6       # a passed goal is judged 6 lags ahead (damping)
+      significance: 1       # a typical command must win by one standard error
+      refine: 4             # the attitude level's resolution: 4x the first level's
+      min_depth: 2          # answers come from the two finest of the four nested scales
+      random_moves: 0       # random moves before generalization starts
+      bayes_pruning: false  # kill schemata with a low Bayes estimate of success
+connections:
+  - learner.percept <- robot.sensors
+  - learner.goal <- robot.sensors[0]
+  - robot.thrust <- learner.action
+record: [robot.distance, robot.angles, robot.thrust, learner.acting_level, learner.n_schemata]
+record_interval: 5
+episodes:
+  component: robot
+  notify: [learner]
+  reset:
+    start_position: {low: [-1, -1, 0], high: [1, 1, 0]}
+    start_rotation: {low: [0, 0, -3.1], high: [0, 0, 3.1]}
+    beacon_position: {low: [-12, -12, 0], high: [12, 12, 0]}
+  reach:
+    signal: robot.distance
+    radius: 1.0
+  max_steps: 400
+  log:
+    t_optimal: {signal: robot.t_optimal, at: start, per_step: true}
+    n_schemata: learner.n_schemata
+    n_killed: learner.n_killed
