@@ -1,0 +1,94 @@
+"""analysis/figures.py: every `astrobaby run` with episodes writes its three figures, through the
+``astrobaby.results`` entry points; runs without episodes write none; a failing writer costs nothing else."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from analysis import figures
+from analysis.figures import moving_average, write_run_figures
+from cosim.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+THREE = ["figures/learning_curve.png", "figures/schemata.png", "figures/steps_vs_optimal.png"]
+
+
+def tiny_scenario(tmp_path: Path, steps: int = 400, max_steps: int = 40) -> Path:
+    """paper_case3.yaml cut down: ``steps`` steps in episodes of at most ``max_steps``."""
+    spec = yaml.safe_load((ROOT / "scenarios" / "paper_case3.yaml").read_text())
+    spec["stop"] = {"steps": steps}
+    spec["episodes"]["max_steps"] = max_steps
+    spec["components"]["learner"]["parameters"]["random_moves"] = 100
+    path = tmp_path / "tiny.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def png_pixels(path: Path) -> np.ndarray:
+    import matplotlib.image
+
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    return matplotlib.image.imread(path)
+
+
+def test_a_run_with_episodes_writes_the_three_figures(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", str(tiny_scenario(tmp_path)), "-o", str(out), "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok" and summary["episodes"] >= 5
+    assert summary["results"] == {"figures": THREE}
+    for name in THREE:
+        img = png_pixels(out / name)
+        assert img.shape[0] >= 300 and img.shape[1] >= 600
+        assert img[..., :3].std() > 0.05                 # something is drawn, not a blank canvas
+
+
+def test_a_run_without_episodes_writes_no_figures(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", str(ROOT / "scenarios" / "open_loop_slew.yaml"), "-o", str(out), "--no-progress"]) == 0
+    assert not (out / "figures").exists()
+    assert json.loads((out / "summary.json").read_text())["results"] == {"figures": []}
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_a_failing_figure_writer_warns_on_one_line_and_keeps_the_results(tmp_path, capsys, monkeypatch):
+    def broken(run, summary):
+        raise RuntimeError("no canvas\ntoday")
+
+    monkeypatch.setattr(figures, "write_run_figures", broken)
+    out = tmp_path / "run"
+    assert main(["run", str(tiny_scenario(tmp_path, steps=120)), "-o", str(out), "--no-progress"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["astrobaby: warning: results writer figures (analysis.figures:write_run_figures) failed, "
+                   "its files are missing: RuntimeError: no canvas today"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok" and summary["results"] == {}
+    assert (out / "episodes.csv").stat().st_size > 0 and (out / "signals.csv").stat().st_size > 0
+
+
+def test_figures_that_need_a_column_the_run_did_not_log_are_left_out(tmp_path):
+    (tmp_path / "episodes.csv").write_text(
+        "episode,start_step,steps,reached,start_distance,end_distance,distance_per_step\n"
+        "0,0,10,1,5.0,0.5,0.5\n1,10,20,0,4.0,6.0,0.2\n2,30,8,1,4.0,0.9,0.5\n")
+    written = write_run_figures(tmp_path, {"scenario": "hand-made"})
+    assert written == [tmp_path / "figures" / "learning_curve.png"]
+    png_pixels(written[0])
+
+
+def test_a_header_only_episodes_csv_is_no_episodes(tmp_path):
+    (tmp_path / "episodes.csv").write_text("episode,start_step,steps,reached,start_distance,end_distance,"
+                                           "distance_per_step\n")
+    assert write_run_figures(tmp_path, {}) == []
+    assert not (tmp_path / "figures").exists()
+
+
+def test_the_moving_average_is_the_trailing_mean():
+    x = np.random.default_rng(4).normal(size=37)
+    for w in (1, 3, 10, 50):
+        expected = [x[max(0, i - w + 1):i + 1].mean() for i in range(len(x))]
+        np.testing.assert_allclose(moving_average(x, w), expected, rtol=1e-12)
+    with pytest.raises(ValueError, match="window"):
+        moving_average(x, 0)
