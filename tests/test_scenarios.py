@@ -1,9 +1,13 @@
-"""The scenarios shipped in scenarios/: each validates; the open-loop ones match analytic values."""
+"""The scenarios shipped in scenarios/: each validates; the open-loop ones match analytic values; the paper's
+experiments and the dynamic worlds say what they test and run."""
 
 import csv
+import json
 from pathlib import Path
 
+import numpy as np
 import pytest
+import yaml
 
 from cosim.cli import main
 
@@ -37,3 +41,68 @@ def test_open_loop_translate_moves_by_half_a_t_squared(tmp_path):
     expected = 0.5 * (2.0 / 10.0) * 5.0**2           # F = 2 N, m = 10 kg
     assert abs(row["robot.position[0]"] / expected - 1) < 1e-6
     assert row["robot.distance"] == pytest.approx(20.0 - expected, rel=1e-9)
+
+
+# -- the paper's experiments and the dynamic worlds (README "The paper's experiments") --------
+
+PAPER_CASES = {"paper_case1": (0, False), "paper_case2": (1000, False), "paper_case3": (1000, True)}
+WORLDS = ["moving_beacon", "currents", "obstacles", "low_visibility"]
+
+
+def spec(name: str) -> dict:
+    return yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+
+
+def columns(path: Path) -> dict[str, np.ndarray]:
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+@pytest.mark.parametrize("name", [*PAPER_CASES, *WORLDS])
+def test_each_experiment_says_what_it_tests_and_runs_a_few_hundred_steps(tmp_path, name):
+    text = (SCENARIOS / f"{name}.yaml").read_text()
+    header = text[:text.index("\nname:")]
+    assert all(line.startswith("#") for line in header.splitlines())
+    assert "What it tests" in header and "How to read it" in header
+    out = tmp_path / name
+    assert main(["run", str(SCENARIOS / f"{name}.yaml"), "-o", str(out), "--no-progress", "--steps", "300"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok" and summary["steps"] == 300
+    with open(out / "episodes.csv", newline="") as f:
+        header_row = next(csv.reader(f))
+    assert {"distance_per_step", "t_optimal", "n_schemata", "n_killed"} <= set(header_row)
+    if name == "obstacles":
+        assert "collisions" in header_row
+
+
+@pytest.mark.parametrize("name", PAPER_CASES)
+def test_the_paper_cases_differ_from_beacon_planar_only_in_their_knobs(name):
+    case, planar = spec(name), spec("beacon_planar")
+    random_moves, pruning = PAPER_CASES[name]
+    learner = case["components"]["learner"]["parameters"]
+    assert learner.pop("random_moves") == random_moves and learner.pop("bayes_pruning") is pruning
+    assert learner == planar["components"]["learner"]["parameters"]
+    for key in ("components", "name", "description"):
+        case.pop(key), planar.pop(key)
+    assert case == planar
+    assert spec(name)["components"]["robot"] == spec("beacon_planar")["components"]["robot"]
+
+
+def test_the_moving_beacon_drifts_at_its_velocity(tmp_path):
+    out = tmp_path / "m"
+    assert main(["run", str(SCENARIOS / "moving_beacon.yaml"), "-o", str(out), "--no-progress", "--steps", "200"]) == 0
+    s = columns(out / "signals.csv")
+    dt = np.diff(s["time"])
+    v = spec("moving_beacon")["components"]["robot"]["parameters"]["beacon"]["velocity"]
+    for i in range(3):
+        np.testing.assert_allclose(np.diff(s[f"robot.beacon[{i}]"]), v[i] * dt, atol=1e-12)
+
+
+def test_low_visibility_sensors_are_noisy(tmp_path):
+    out = tmp_path / "lv"
+    assert main(["run", str(SCENARIOS / "low_visibility.yaml"), "-o", str(out), "--no-progress", "--steps", "200"]) == 0
+    s = columns(out / "signals.csv")
+    residual = s["robot.sensors[0]"] - s["robot.distance"]
+    sigma = spec("low_visibility")["components"]["robot"]["parameters"]["sensors"]["distance"]["noise"]
+    assert 0.5 * sigma < np.median(np.abs(residual)) < 2.0 * sigma     # |N(0, sigma)| has median 0.67 sigma
