@@ -2,7 +2,10 @@
 # (the correlation engine, operator G) may start from the first schemata.  The
 # robot and learner are beacon_planar.yaml's (a main engine and one couple, in the
 # plane: where the learner learns today), so the three cases differ only in
-# random_moves and bayes_pruning.
+# random_moves and bayes_pruning -- except min_schemata, 100 in all three cases
+# instead of beacon_planar's 600: 600 baby schemata take about 1200 steps to
+# collect, which would hold generalization back longer than case 2's 1000 random
+# moves and make cases 1 and 2 the same run.
 #
 # What it tests: how the learning curve rises when generalization starts early.
 # How to read it: DIR/figures/learning_curve.png (distance_per_step per episode and
@@ -45,6 +48,7 @@ components:
       significance: 1       # a typical command must win by one standard error
       refine: 4             # the attitude level's resolution: 4x the first level's
       min_depth: 2          # answers come from the two finest of the four nested scales
+      min_schemata: 100     # generalize once 100 baby schemata exist (beacon_planar: 600)
       random_moves: 0       # random moves before generalization starts
       bayes_pruning: false  # kill schemata with a low Bayes estimate of success
 connections:

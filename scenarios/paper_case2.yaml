@@ -1,7 +1,7 @@
 # The paper's "LEARNING CURVES", case 2: 1000 random moves before generalization
 # starts -- the correlation engine first gets a broad sample of baby schemata.
-# Robot and learner as in beacon_planar.yaml; only random_moves differs from
-# paper_case1.yaml.
+# Robot and learner as in paper_case1.yaml (beacon_planar.yaml's, min_schemata
+# 100); only random_moves differs from paper_case1.yaml.
 #
 # What it tests: whether a broad initial sample makes learning steadier.
 # How to read it: DIR/figures/learning_curve.png (distance_per_step per episode and
@@ -42,6 +42,7 @@ components:
       significance: 1       # a typical command must win by one standard error
       refine: 4             # the attitude level's resolution: 4x the first level's
       min_depth: 2          # answers come from the two finest of the four nested scales
+      min_schemata: 100     # generalize once 100 baby schemata exist (beacon_planar: 600)
       random_moves: 1000    # random moves before generalization starts
       bayes_pruning: false  # kill schemata with a low Bayes estimate of success
 connections:

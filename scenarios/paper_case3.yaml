@@ -1,7 +1,8 @@
 # The paper's "LEARNING CURVES", case 3: as case 2 (1000 random moves before
 # generalization), plus Bayes-estimator pruning: a schema whose estimated success
 # probability (s + 1)/(n + 2) falls below kill_threshold after min_trials uses is
-# killed.  Robot and learner as in beacon_planar.yaml.
+# killed.  Robot and learner as in paper_case1.yaml (beacon_planar.yaml's,
+# min_schemata 100).
 #
 # What it tests: whether pruning bad schemata keeps the schema count flat and the
 # learning curve better.
@@ -43,6 +44,7 @@ components:
       significance: 1       # a typical command must win by one standard error
       refine: 4             # the attitude level's resolution: 4x the first level's
       min_depth: 2          # answers come from the two finest of the four nested scales
+      min_schemata: 100     # generalize once 100 baby schemata exist (beacon_planar: 600)
       random_moves: 1000    # random moves before generalization starts
       bayes_pruning: true   # kill schemata with a low Bayes estimate of success
 connections:
