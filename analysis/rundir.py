@@ -107,5 +107,6 @@ def fmt(value: Any) -> str:
     if isinstance(value, (list, tuple)):
         return ", ".join(fmt(v) for v in value)
     if isinstance(value, dict):
-        return json.dumps(value, default=str)
+        return "; ".join(f"{k}: {json.dumps(v, default=str) if isinstance(v, dict) else fmt(v)}"
+                         for k, v in value.items())
     return str(value)
