@@ -125,12 +125,11 @@ def steps_vs_optimal(ep: dict[str, np.ndarray], title: str, path: Path) -> Path:
 
 def _kb_steps(run: Path) -> tuple[list[int], list[int]]:
     """Steps of the kill events and of the levels' creation, from the run's knowledge bases."""
-    from controller.knowledge import KnowledgeBase, check_file
+    from controller.knowledge import KnowledgeBase
 
     kills, levels = [], []
     for path in knowledge_bases(run):
-        check_file(path)
-        kb = KnowledgeBase(path, fresh=False)
+        kb = KnowledgeBase(path, fresh=False, read_only=True)
         try:
             kills += kb.event_steps("schema killed")
             levels += kb.event_steps("level created")

@@ -151,11 +151,10 @@ def _learned(run: Path, top: int) -> str:
     out = ["<h2>What was learned</h2>"]
     if not kbs:
         return out[0] + '<p class="note">No knowledge base in this run (no learner).</p>'
-    from controller.knowledge import KnowledgeBase, check_file
+    from controller.knowledge import KnowledgeBase
 
     for path in kbs:
-        check_file(path)
-        kb = KnowledgeBase(path, fresh=False)
+        kb = KnowledgeBase(path, fresh=False, read_only=True)
         try:
             out.append(_knowledge(kb, path.name, top))
         except sqlite3.DatabaseError as exc:

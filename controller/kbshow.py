@@ -27,7 +27,7 @@ def add_parser(subparsers) -> None:
 
 def cmd_show(args: argparse.Namespace) -> int:
     check_file(args.kb)
-    kb = KnowledgeBase(args.kb, fresh=False)
+    kb = KnowledgeBase(args.kb, fresh=False, read_only=True)
     try:
         print(show(kb, args.top))
         if args.dot:

@@ -58,10 +58,17 @@ class KnowledgeBase:
         Start empty ("all knowledge was deleted from the database (except
         bootstrap)"); otherwise the file must be an astrobaby knowledge base of
         this version.
+    read_only : bool
+        Open an existing knowledge base for reading only (``kb show``, reports):
+        the file is never written, not even its tables created.
     """
 
-    def __init__(self, path: str | Path, fresh: bool):
+    def __init__(self, path: str | Path, fresh: bool, read_only: bool = False):
         self.path = Path(path)
+        if read_only:
+            check_file(self.path)
+            self.db = sqlite3.connect(self.path.resolve().as_uri() + "?mode=ro", uri=True)
+            return
         if fresh and self.path.exists():
             for suffix in ("", "-wal", "-shm"):
                 Path(str(self.path) + suffix).unlink(missing_ok=True)

@@ -7,12 +7,14 @@ import json
 import os
 import re
 import shutil
+import sqlite3
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from controller.knowledge import FORMAT, VERSION
 from cosim.cli import main
 from test_figures import THREE, tiny_scenario
 
@@ -97,11 +99,21 @@ def bad_copy(tiny_run: Path, tmp_path: Path) -> Path:
     return run
 
 
+def meta_only(path: Path) -> None:
+    """A knowledge base with the right format and version but none of its tables."""
+    path.unlink()
+    with sqlite3.connect(path) as db:
+        db.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
+        db.executemany("INSERT INTO meta VALUES (?, ?)", [("format", FORMAT), ("version", str(VERSION))])
+    db.close()
+
+
 @pytest.mark.parametrize("case, damage, message", [
     ("no folder", lambda r: shutil.rmtree(r), "no such results folder"),
     ("no summary", lambda r: (r / "summary.json").unlink(), "not an astrobaby results folder (no summary.json"),
     ("summary not json", lambda r: (r / "summary.json").write_text("{\n  oops"), "summary.json:2: not valid JSON"),
     ("corrupt kb", lambda r: (r / "kb.sqlite").write_bytes(b"garbage" * 100), "kb.sqlite: not an astrobaby knowledge base"),
+    ("kb without tables", lambda r: meta_only(r / "kb.sqlite"), "kb.sqlite: a damaged knowledge base (no such table"),
     ("episodes not numbers", lambda r: (r / "episodes.csv").write_text(
         "episode,steps\n0,10\n1,ten\n"), "episodes.csv:3: column steps: not a number"),
     ("analysis not json", lambda r: (r / "analysis.json").write_text("[1,"), "analysis.json:1: not valid JSON"),
