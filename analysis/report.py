@@ -52,8 +52,15 @@ def add_parser(subparsers) -> None:
     r = subparsers.add_parser("report", help="one self-contained HTML page about a run (DIR/report.html)")
     r.add_argument("run", type=Path, metavar="DIR", help="a results folder of `astrobaby run`")
     r.add_argument("-o", "--output", type=Path, help="the HTML file (default: DIR/report.html)")
-    r.add_argument("--top", type=int, default=5, help="schemata shown per level")
+    r.add_argument("--top", type=_count, default=5, help="schemata shown per level")
     r.set_defaults(func=cmd_report)
+
+
+def _count(text: str) -> int:
+    n = int(text)
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {n}")
+    return n
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -68,8 +75,12 @@ def write_report(run: Path, output: Path | None = None, top: int = 5) -> Path:
     page = render(run, top)
     output = Path(output) if output is not None else run / "report.html"
     tmp = output.with_name(output.name + ".tmp")
-    tmp.write_text(page, encoding="utf-8")
-    tmp.replace(output)
+    try:
+        tmp.write_text(page, encoding="utf-8")
+        tmp.replace(output)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise RunDirError(f"{output}: cannot write the report ({exc.strerror or exc})") from None
     return output
 
 

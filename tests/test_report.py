@@ -143,6 +143,14 @@ def test_bad_input_is_one_line_and_exit_2(tiny_run, tmp_path, capsys, case, dama
     assert after == before                                 # the run's files are left as they were
 
 
+def test_an_output_that_cannot_be_written_is_one_line(tiny_run, tmp_path, capsys):
+    target = tmp_path / "no such folder" / "r.html"
+    assert main(["report", str(tiny_run), "-o", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"astrobaby: error: {target}: cannot write the report (No such file or directory)\n"
+    assert not target.parent.exists()
+
+
 def chromium_or_skip() -> Path:
     if CHROMIUM.is_file():
         return CHROMIUM
