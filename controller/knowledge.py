@@ -58,10 +58,17 @@ class KnowledgeBase:
         Start empty ("all knowledge was deleted from the database (except
         bootstrap)"); otherwise the file must be an astrobaby knowledge base of
         this version.
+    read_only : bool
+        Open an existing knowledge base for reading only (``kb show``, reports):
+        the file is never written, not even its tables created.
     """
 
-    def __init__(self, path: str | Path, fresh: bool):
+    def __init__(self, path: str | Path, fresh: bool, read_only: bool = False):
         self.path = Path(path)
+        if read_only:
+            check_file(self.path)
+            self.db = sqlite3.connect(self.path.resolve().as_uri() + "?mode=ro", uri=True)
+            return
         if fresh and self.path.exists():
             for suffix in ("", "-wal", "-shm"):
                 Path(str(self.path) + suffix).unlink(missing_ok=True)
@@ -120,6 +127,25 @@ class KnowledgeBase:
             return list(self.db.execute(f"SELECT * FROM {table} ORDER BY {order}"))
         finally:
             self.db.row_factory = None
+
+    def top_schemata(self, level: int, top: int) -> list[tuple]:
+        """The ``top`` living schemata of ``level`` by n x mean Δgoodness:
+        ``(id, key, action, n, mean, promoted)`` rows."""
+        return self.db.execute("SELECT id, key, action, n, mean, promoted FROM schemata WHERE level=? "
+                               "AND killed=0 ORDER BY mean * n DESC LIMIT ?", (level, top)).fetchall()
+
+    def schema_count(self, level: int) -> tuple[int, int]:
+        """``(schemata, killed)`` of ``level``."""
+        n, killed = self.db.execute("SELECT COUNT(*), SUM(killed) FROM schemata WHERE level=?", (level,)).fetchone()
+        return n, killed or 0
+
+    def event_counts(self) -> dict[str, int]:
+        """How many events of each kind."""
+        return dict(self.db.execute("SELECT kind, COUNT(*) FROM events GROUP BY kind ORDER BY kind"))
+
+    def event_steps(self, kind: str) -> list[int]:
+        """The steps of the events of ``kind``, in order."""
+        return [s for (s,) in self.db.execute("SELECT step FROM events WHERE kind=? ORDER BY id", (kind,))]
 
 
 def check_file(path: Path) -> None:
