@@ -78,6 +78,7 @@ class SchemaLearner(Slave):
         self.pruning = BayesPruning(params.bayes_pruning, params.kill_threshold, params.promote,
                                     params.min_trials)
         self.kb: KnowledgeBase | None = None
+        self._typical = params.desired if params.typical_desired is None else params.typical_desired
 
     # -- Slave ------------------------------------------------------------------------
 
@@ -99,6 +100,7 @@ class SchemaLearner(Slave):
         self.goal_value = 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
         self._held, self._hold_left = self.action.copy(), 0
+        self._mirror: tuple[int, int] | None = None
         self._acted: Schema | Level | None = None
         self._last: Experience | None = None
         self.kb = self._open_kb()
@@ -182,6 +184,7 @@ class SchemaLearner(Slave):
         self.goodness.restart()
         self._acted = None
         self._hold_left = 0
+        self._mirror = None
         if self.kb is not None and self.step_count:
             snapshot(self, self.kb)
 
@@ -203,10 +206,21 @@ class SchemaLearner(Slave):
     def actuator(self) -> Level:
         return self.chain[-1]
 
+    def _pursuing(self, percept: np.ndarray, context: np.ndarray) -> Level | None:
+        """The level whose goal is being pursued: the actuator level, or -- with ``sequence`` --
+        the first level of the string of sub-goals (Sec. II-B(1): "action is a string of subgoals
+        ... to be reached before the final goal is achieved") whose sub-goal is not met yet."""
+        if not self.p.sequence:
+            return self.actuator
+        for lv in self.chain:
+            if lv.plan is None and lv.goal.features and not lv.goal.met(percept, context, self.p.met_fraction):
+                return lv
+        return None
+
     def _learn(self, e: Experience) -> None:
         """Sec. III: refine the schema that acted, or abduce a baby schema from a random move."""
-        level = self.actuator
-        dg = e.dgoodness[-1]
+        level = self._pursuing(e.percept, e.context) or self.actuator
+        dg = e.dgoodness[self.chain.index(level)]
         acted = e.acted
         levels = self._levels_of(e.action)
         for lv, d in zip(self.chain, e.dgoodness):
@@ -216,8 +230,8 @@ class SchemaLearner(Slave):
             self._judge(acted, level)
         elif acted is None and abs(dg) > self.p.desired:
             self._abduce(level, e, dg)
-        for lv, dgl in zip(self.chain[:-1], e.dgoodness[:-1]):
-            if lv.plan.met(e.percept, e.context):
+        for lv, dgl in zip(self.chain, e.dgoodness):
+            if lv.plan is not None and lv.plan.met(e.percept, e.context):
                 if self.p.extend_plans:
                     lv.evidence.append((e.percept, e.context, dgl, e.action))
                     if len(lv.evidence) > self.p.evidence:
@@ -259,12 +273,15 @@ class SchemaLearner(Slave):
 
     def _generalize(self) -> None:
         """The correlation engine: first over the plans' evidence, then the actuator level's schemata."""
+        if self.p.focus is not None:
+            self._focus()
         if self.p.extend_plans:
-            for lv in self.chain[:-1]:
+            for lv in [lv for lv in self.chain if lv.plan is not None]:
                 if self._extend(lv):
                     return
         alive = [s for s in self.actuator.schemata if not s.killed]
-        if len(self.chain) >= self.p.max_levels or len(alive) < self.p.min_schemata:
+        depth = 1 + sum(lv.plan is not None for lv in self.chain)
+        if depth >= self.p.max_levels or len(alive) < self.p.min_schemata:
             return
         x = np.array([s.percept for s in alive])
         k = np.array([s.context for s in alive])
@@ -274,6 +291,15 @@ class SchemaLearner(Slave):
                             max_bad_inside=p.max_bad_inside, simplicity=p.simplicity)
         if finding is not None:
             self._pass_goal(finding, alive, x, k, g)
+
+    def _focus(self) -> None:
+        """Once the goal is passed, each level commands the channels that matter most to its goal: those
+        whose relevance (:meth:`TypicalActions.relevance`) is at least ``focus`` of the most relevant one's."""
+        if len(self.chain) > 1:
+            for lv in self.chain:
+                z = lv.typical.relevance()
+                top = z.max()
+                lv.commands = (z >= self.p.focus * top) & (z > 0) if top > 0 else np.zeros(len(z), dtype=bool)
 
     def _extend(self, level: Level) -> bool:
         """More features kept constant among the good experiences with the plan met: a conjunct."""
@@ -288,9 +314,15 @@ class SchemaLearner(Slave):
                             exclude=level.plan.features)
         if finding is None:
             return False
+        start = len(level.plan.features)
         level.plan.extend(finding.features, np.array(finding.c), np.array(finding.band))
         level.evidence.clear()
         self._found(level.id, finding)
+        if self.p.sequence:                  # the string of sub-goals grows: one more level per conjunct
+            for goal in level.plan.subgoals(self.p.anticipation, start):
+                self._sub_level(level, goal)
+            self.goodness.restart()
+            return True
         i = self.chain.index(level)
         finer = self.chain[i + 1]
         goal = level.plan.subgoal(self.p.anticipation)
@@ -319,15 +351,24 @@ class SchemaLearner(Slave):
                        typical=old.typical, fine=old.fine)
         coarse.schemata = old.schemata                     # the evidence stays with the goal it served
         coarse.scale, coarse.seen = old.scale, old.seen
-        fine = self._actuator_level(self.next_level + 1, plan.subgoal(self.p.anticipation), self.step_count,
-                                   plan.channels(), old.fine * self.p.refine)
-        self.next_level += 2
-        self.chain[-1:] = [coarse, fine]
+        self.next_level += 1
+        self.chain[-1:] = [coarse]
         self._found(old.id, finding)
         self._event("level created", coarse.id, None, goal=coarse.goal.describe(), plan=coarse.plan.describe())
-        self._event("level created", fine.id, None, goal=fine.goal.describe())
-        self._event("goal passed", fine.id, None, coarse=coarse.id, goal=fine.goal.describe())
+        goals = plan.subgoals(self.p.anticipation) if self.p.sequence else [plan.subgoal(self.p.anticipation)]
+        for goal in goals:
+            self._sub_level(coarse, goal)
         self.goodness.restart()
+
+    def _sub_level(self, coarse: Level, goal: Goal) -> Level:
+        """A new finer actuator level at the end of the chain, pursuing ``goal`` for ``coarse``."""
+        channels = tuple(sorted({i for f in goal.features for i in f.channels}))
+        fine = self._actuator_level(self.next_level, goal, self.step_count, channels, coarse.fine * self.p.refine)
+        self.next_level += 1
+        self.chain.append(fine)
+        self._event("level created", fine.id, None, goal=goal.describe())
+        self._event("goal passed", fine.id, None, coarse=coarse.id, goal=goal.describe())
+        return fine
 
     # -- deciding ---------------------------------------------------------------------
 
@@ -340,6 +381,8 @@ class SchemaLearner(Slave):
         its own typical actions; what no level knows gets the bootstrap's random
         signal.
         """
+        if self.p.sequence:
+            return self._decide_sequence(percept, context)
         action = np.full(self.grid.shape[0], np.nan)
         self._acted = None
         for lv in reversed(self.chain):
@@ -350,19 +393,66 @@ class SchemaLearner(Slave):
                 action[open_] = lv.plan.action[open_]
                 self._acted = self._acted or lv
                 break
-            best, _ = lv.typical.search(self.perception.key(percept, context, lv.channels, lv.fine), self.p.desired)
-            fill = open_ & (best >= 0)
-            if fill.any():
-                action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
-                self._acted = self._acted or lv
-        random = self._random()
-        return np.where(np.isnan(action), random, action)
+            self._fill(lv, action, percept, context)
+        return np.where(np.isnan(action), self._random(), action)
+
+    def _decide_sequence(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
+        """The plan as a string of sub-goals: the first one not met is pursued by its level.
+
+        Once every sub-goal of a plan is met, its level serves its own goal: its
+        typical actions in the channels it commands, then the plan's action (G
+        of the good schemata, on the levels of the action set) in the others.
+        What no level commands gets the bootstrap's random signal.
+        """
+        action = np.full(self.grid.shape[0], np.nan)
+        self._acted = None
+        pursuing = self._pursuing(percept, context)
+        if pursuing is not None:
+            self._fill(pursuing, action, percept, context)
+        else:
+            for lv in reversed(self.chain):
+                if lv.plan is not None and lv.plan.met(percept, context):
+                    self._fill(lv, action, percept, context)
+                    open_ = np.isnan(action)
+                    planned = self.grid[np.arange(len(action)), self._levels_of(lv.plan.action)]
+                    action[open_] = planned[open_]
+                    self._acted = self._acted or lv
+                    break
+        if pursuing is None and not self.chain[0].goal.features and self.chain[0].plan is None:
+            self._fill(self.chain[0], action, percept, context)      # no plan yet: the baby schemata
+        return np.where(np.isnan(action), self._random(), action)
+
+    def _fill(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray) -> None:
+        """The open channels of ``action`` that ``lv`` has a typical command for (and commands)."""
+        open_ = np.isnan(action)
+        if not open_.any():
+            return
+        best, _ = lv.typical.search(self.perception.key(percept, context, lv.channels, lv.fine), self._typical)
+        fill = open_ & (best >= 0)
+        if lv.commands is not None:
+            fill &= lv.commands
+        if fill.any():
+            action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
+            self._acted = self._acted or lv
 
     def _random(self) -> np.ndarray:
         """Bootstrap: "IF <no rule for this situation> THEN <give random signal to actuators>"."""
         if self._hold_left <= 0:
-            cols = self.rng.integers(0, self.grid.shape[1], size=self.grid.shape[0])
-            self._held = self.grid[np.arange(self.grid.shape[0]), cols]
+            m, levels = self.grid.shape
+            if self._mirror is not None:     # the second half of a doublet: the mirrored command
+                ch, col = self._mirror
+                self._held = self.grid[:, levels // 2].copy()
+                self._held[ch] = self.grid[ch, levels - 1 - col]
+                self._mirror = None
+            elif self.p.explore in ("one", "doublet"):   # one channel at a time, the others at mid-range
+                self._held = self.grid[:, levels // 2].copy()
+                ch, col = int(self.rng.integers(0, m)), int(self.rng.integers(0, levels))
+                self._held[ch] = self.grid[ch, col]
+                if self.p.explore == "doublet":
+                    self._mirror = (ch, col)
+            else:
+                cols = self.rng.integers(0, levels, size=m)
+                self._held = self.grid[np.arange(m), cols]
             self._hold_left = self.p.hold
         self._hold_left -= 1
         return self._held.copy()

@@ -58,6 +58,13 @@ class Goal:
             total += abs(v + h * (v - f.value(context, context)) - c) / b
         return total
 
+    def met(self, percept: np.ndarray, context: np.ndarray, fraction: float = 1.0) -> bool:
+        """Every |f − c| within ``fraction`` of its band (never, for the creator's goal)."""
+        if not self.features:
+            return False
+        return all(abs(f.value(percept, context) - c) <= fraction * b
+                   for f, c, b in zip(self.features, self.target, self.band))
+
     def describe(self) -> str:
         if not self.features:
             return f"minimize |goal - {self.target:.4g}|"
@@ -105,6 +112,11 @@ class Plan:
         return Goal(self.features, tuple(float(c) for c in self.c), tuple(float(b) for b in self.band),
                     anticipation)
 
+    def subgoals(self, anticipation: float = 0.0, start: int = 0) -> list[Goal]:
+        """The plan as a string of sub-goals, one per feature from ``start`` on: "make f_i = c_i"."""
+        return [Goal((f,), (float(c),), (float(b),), anticipation)
+                for f, c, b in list(zip(self.features, self.c, self.band))[start:]]
+
     def describe(self) -> str:
         parts = [f"{f.name} = {c:.4g} (±{b:.3g})" for f, c, b in zip(self.features, self.c, self.band)]
         return "IF <empty> AND goal THEN make " + " and ".join(parts)
@@ -129,5 +141,7 @@ class Level:
     channels: tuple[int, ...] | None = None
     #: its spatial resolution relative to the first level's (finer levels: > 1)
     fine: float = 1.0
+    #: the actuator channels it commands (None: every channel it has a typical command for)
+    commands: np.ndarray | None = None
     #: recent experiences with the plan met: (percept, context, Δgoodness, action), for extending it
     evidence: list = field(default_factory=list)

@@ -7,7 +7,7 @@ units of its goal (metres, radians, or anything else).
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 import pydantic
 from pydantic import Field
@@ -48,12 +48,16 @@ class LearnerParams(Params):
     calibration_steps: PosInt = 100
     # bootstrap and baby schemata
     hold: PosInt = 2
+    # the random signal: to every channel; to one at a time (the others at mid-range); or to one at a
+    # time as a doublet -- a random command, then its mirror about mid-range, so that it sums to nothing
+    explore: Literal["all", "one", "doublet"] = "all"
     desired: Annotated[float, Field(ge=0)] = 0.5
     anticipation: Annotated[float, Field(ge=0)] = 0.0   # lags ahead a passed goal's value is judged
     goal_anticipation: Annotated[float, Field(ge=0)] = 0.0   # the same for the creator's goal
     refine: Annotated[float, Field(ge=1)] = 8.0        # a new finer level's resolution / its parent's
     min_evidence: PosInt = 2       # experiences of a command in a situation before it is typical
     significance: Annotated[float, Field(ge=0)] = 0.0   # standard errors a typical command must win by
+    typical_desired: float | None = None   # mean Δgoodness a typical command needs (None: ``desired``)
     # generalization
     random_moves: Annotated[int, Field(ge=0)] = 0
     generalize_every: PosInt = 100
@@ -64,6 +68,9 @@ class LearnerParams(Params):
     max_bad_inside: Fraction = 0.3
     simplicity: Annotated[float, Field(ge=0)] = 0.15
     max_levels: Annotated[int, Field(ge=1)] = 2
+    sequence: bool = False         # a plan's sub-goals pursued one at a time, in order, each by its own level
+    focus: Fraction | None = None  # a level commands the channels whose relevance is this share of the best's
+    met_fraction: Fraction = 1.0   # a sub-goal of a sequence is met within this fraction of its band
     extend_plans: bool = False     # look for further conjuncts of a plan among its evidence
     evidence: PosInt = 3000        # experiences with a plan met, kept for extending it
     # Bayes-estimator pruning and promotion

@@ -203,6 +203,31 @@ class TypicalActions:
         if node.n.sum() == self.channels * count:    # a new finest cell
             self.cells += 1
 
+    def relevance(self, depth: int = 0, min_evidence: int = 3) -> np.ndarray:
+        """Per channel: how much its command explains Δgoodness, over the cells at ``depth``.
+
+        In each cell the per-level means are compared with the cell's mean: the
+        weighted sum of squares, over the variance of a Δgoodness in its own units
+        (π/2 for a normal variable whose mean magnitude is 1), summed over the
+        cells, is χ² with one degree of freedom per compared level beyond the
+        first when the command does not matter; the result is its z-score.
+        """
+        nodes = [self.root]
+        for _ in range(depth + 1):
+            nodes = [c for n in nodes for c in n.children.values()]
+        chi2, df = np.zeros(self.channels), np.zeros(self.channels)
+        for node in nodes:
+            ok = node.n >= min_evidence
+            n = np.where(ok, node.n, 0.0)
+            tot = np.where(ok, node.total, 0.0)
+            ns = n.sum(axis=1)
+            mean0 = tot.sum(axis=1) / np.maximum(ns, 1)
+            mean = tot / np.maximum(n, 1)
+            counted = ok.sum(axis=1) >= 2
+            chi2 += np.where(counted, (n * (mean - mean0[:, None]) ** 2).sum(axis=1), 0.0) / (np.pi / 2)
+            df += np.where(counted, ok.sum(axis=1) - 1, 0)
+        return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
+
     def search(self, key: tuple[int, ...], desired: float) -> tuple[np.ndarray, np.ndarray]:
         """Per channel: the typical level index (-1: none known) and its mean Δgoodness.
 
