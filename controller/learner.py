@@ -88,7 +88,7 @@ class SchemaLearner(Slave):
     def setup(self, start_time: float) -> None:
         p = self.p
         self.rng = np.random.default_rng(p.seed)
-        self.perception = Perception(p.percept_size, p.bins, p.lag, p.calibration_steps)
+        self.perception = Perception(p.percept_size, p.bins, p.lag, p.calibration_steps, p.context_change)
         self.step_count = 0
         self.killed = 0
         self.created = 0
@@ -230,6 +230,8 @@ class SchemaLearner(Slave):
             self._judge(acted, level)
         elif acted is None and abs(dg) > self.p.desired:
             self._abduce(level, e, dg)
+        elif acted is not None and self.p.reencounter:
+            self._abduce(level, e, dg, create=False)
         for lv, dgl in zip(self.chain, e.dgoodness):
             if lv.plan is not None and lv.plan.met(e.percept, e.context):
                 if self.p.extend_plans:
@@ -239,15 +241,21 @@ class SchemaLearner(Slave):
                 if dgl > self.p.desired:
                     lv.plan.refine(lv.plan.values(e.percept, e.context), e.action)
 
-    def _abduce(self, level: Level, e: Experience, dg: float) -> None:
-        """IF (percept(n-1) ∧ percept(n) ∧ Δgoodness desired) THEN action -- or refine its twin."""
+    def _abduce(self, level: Level, e: Experience, dg: float, create: bool = True) -> None:
+        """IF (percept(n-1) ∧ percept(n) ∧ Δgoodness desired) THEN action -- or refine its twin
+        (the schema of this situation and action, met again).  Its situation is the cell
+        ``schema_scale`` nested scales coarser than the level's finest."""
         key = self.perception.key(e.percept, e.context, level.channels, level.fine)
+        if self.p.schema_scale:
+            key = tuple(k >> self.p.schema_scale for k in key)
         for s in level.index.exact(key):
             if np.array_equal(s.action, e.action):
                 if not s.killed:
                     s.refine(e.percept, e.context, dg)
                     self._judge(s, level)
                 return
+        if not create:
+            return
         s = Schema(self.next_id, level.id, key, e.action.copy(), e.percept.copy(), e.context.copy(),
                    self.step_count, desired=self.p.desired)
         self.next_id += 1

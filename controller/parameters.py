@@ -46,12 +46,15 @@ class LearnerParams(Params):
     scales: Annotated[int, Field(ge=1, le=8)] = 4
     min_depth: Annotated[int, Field(ge=0)] = 1
     calibration_steps: PosInt = 100
+    context_change: bool = False   # the context as the change over the lag, on its own quanta
     # bootstrap and baby schemata
     hold: PosInt = 2
     # the random signal: to every channel; to one at a time (the others at mid-range); or to one at a
     # time as a doublet -- a random command, then its mirror about mid-range, so that it sums to nothing
     explore: Literal["all", "one", "doublet"] = "all"
     desired: Annotated[float, Field(ge=0)] = 0.5
+    schema_scale: Annotated[int, Field(ge=0)] = 0   # baby schemata's cells: this many nested scales coarser
+    reencounter: bool = False      # a schema is refined whenever its situation and action recur, not only at random
     anticipation: Annotated[float, Field(ge=0)] = 0.0   # lags ahead a passed goal's value is judged
     goal_anticipation: Annotated[float, Field(ge=0)] = 0.0   # the same for the creator's goal
     refine: Annotated[float, Field(ge=1)] = 8.0        # a new finer level's resolution / its parent's

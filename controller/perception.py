@@ -61,10 +61,17 @@ class Perception:
         Time part of the resolution: the context is the percept this many steps ago.
     calibration_steps : int
         Steps whose percepts set the quanta.
+    change : bool
+        The context enters a situation as the change ``percept − context``, quantized by the
+        change's own calibrated spread, instead of as the old percept on the percept's quanta
+        (the same information; the change gets a resolution of its own).
     """
 
-    def __init__(self, n: int, bins: float, lag: int, calibration_steps: int):
+    def __init__(self, n: int, bins: float, lag: int, calibration_steps: int, change: bool = False):
         self.n = n
+        self.change = change
+        self.change_calibration = Calibration(n)
+        self.change_quanta: np.ndarray | None = None
         self.bins = bins
         self.lag = lag
         self.calibration_steps = calibration_steps
@@ -82,8 +89,11 @@ class Perception:
         self.history.append(x.copy())
         if self.quanta is None:
             self.calibration.add(x)
+            if self.change and len(self.history) > self.lag:
+                self.change_calibration.add(x - self.history[0])
             if self.calibration.n >= self.calibration_steps:
                 self.quanta = self.calibration.quanta(self.bins)
+                self.change_quanta = self.change_calibration.quanta(self.bins)
 
     def restart(self) -> None:
         """Forget the context (a new episode: no situation spans the reset)."""
@@ -108,7 +118,11 @@ class Perception:
         calibrated one (a finer level divides the quanta by it).
         """
         q = self.quanta / fine
+        if self.change:
+            context, qc = percept - context, self.change_quanta / fine
+        else:
+            qc = q
         if channels is not None:
             idx = list(channels)
-            percept, context, q = percept[idx], context[idx], q[idx]
-        return tuple(np.floor(np.concatenate([percept, context]) / np.concatenate([q, q])).astype(int).tolist())
+            percept, context, q, qc = percept[idx], context[idx], q[idx], qc[idx]
+        return tuple(np.floor(np.concatenate([percept, context]) / np.concatenate([q, qc])).astype(int).tolist())

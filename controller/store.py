@@ -58,6 +58,7 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
     per = learner.perception
     kb.set_meta(percept_size=learner.p.percept_size, action_size=learner.p.action_size,
                 quanta=None if per.quanta is None else [float(q) for q in per.quanta],
+                change_quanta=None if per.change_quanta is None else [float(q) for q in per.change_quanta],
                 step=learner.step_count, killed=learner.killed, next_id=learner.next_id,
                 next_level=learner.next_level,
                 scales={str(lv.id): lv.scale for lv in chain}, fine={str(lv.id): lv.fine for lv in chain})
@@ -112,6 +113,8 @@ def restore(learner, kb: KnowledgeBase) -> None:
     learner.created = sum(len(lv.schemata) for lv in chain)
     if meta.get("quanta") is not None:
         learner.perception.quanta = np.array(meta["quanta"])
+    if meta.get("change_quanta") is not None:
+        learner.perception.change_quanta = np.array(meta["change_quanta"])
     learner.step_count = int(meta.get("step", 0))
     learner.killed = int(meta.get("killed", 0))
     learner.next_id = int(meta.get("next_id", 1))

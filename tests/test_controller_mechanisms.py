@@ -159,3 +159,61 @@ def test_goals_and_plans():
     sub = plan.subgoal()
     assert sub.cost(np.array([0.0, 0.8]), x, goal=123.0) == pytest.approx(abs(0.8 - 0.4) / 0.2)
     assert Goal((), 2.0).cost(x, x, goal=5.0) == 3.0
+
+
+def test_a_plan_is_a_string_of_sub_goals_each_met_within_a_fraction_of_its_band():
+    f, g = Feature("channel", (1,)), Feature("channel", (2,))
+    plan = Plan((f, g), np.array([0.0, 1.0]), np.array([0.5, 0.5]), np.zeros(2), n=1)
+    first, second = plan.subgoals()
+    assert first.features == (f,) and second.features == (g,) and second.target == (1.0,)
+    x = np.array([9.0, 0.2, 1.0])
+    assert first.met(x, x) and not first.met(x, x, fraction=0.2)      # |0.2| <= 0.5 but > 0.1
+    assert plan.subgoals(start=1)[0].features == (g,)
+    assert not Goal((), 0.0).met(x, x)                                 # the creator's goal is never "met"
+
+
+def test_relevance_tells_the_channel_that_moves_the_goal_from_the_ones_that_do_not():
+    ta = TypicalActions(channels=3, levels=5, scales=2, min_depth=0, min_evidence=2)
+    rng = np.random.default_rng(5)
+    for _ in range(3000):
+        key = (int(rng.integers(-4, 4)), 0)
+        levels = rng.integers(0, 5, size=3)
+        sign = 1.0 if key[0] >= 0 else -1.0         # its effect changes sign with the situation
+        ta.add(key, levels, sign * (levels[1] - 2) * 0.5 + rng.normal(0, 1.2))
+    z = ta.relevance()
+    assert z[1] > 10 and abs(z[0]) < 3 and abs(z[2]) < 3
+
+
+def exploring_learner(explore):
+    from controller import schema_learner
+    l = schema_learner("l", {"percept_size": 1, "action_size": 3, "calibration_steps": 10**9, "hold": 1,
+                             "explore": explore})
+    l.setup(0.0)
+    out = []
+    for k in range(400):
+        l.set({"percept": np.array([float(k)]), "goal": 1.0})
+        l.step(k * 0.1, 0.1)
+        out.append(l.get(["action"])[0])
+    l.terminate()
+    return np.array(out)
+
+
+def test_doublet_exploration_sends_one_channel_a_command_then_its_mirror():
+    a = exploring_learner("doublet")
+    assert np.all((a != 0).sum(axis=1) <= 1)                     # one channel at a time
+    np.testing.assert_array_equal(a[1::2], -a[0::2])            # then its mirror about mid-range
+    assert np.abs(a.sum(axis=0)).max() == 0 and (a != 0).any(axis=0).all()
+    one = exploring_learner("one")
+    assert np.all((one != 0).sum(axis=1) <= 1) and np.abs(one.sum(axis=0)).max() > 0
+
+
+def test_the_context_as_a_change_gets_quanta_of_its_own():
+    per = Perception(1, bins=1.0, lag=1, calibration_steps=400, change=True)
+    rng = np.random.default_rng(6)
+    x = 0.0
+    for _ in range(400):                       # a slow walk: wide spread, small changes
+        x += rng.normal(0, 0.01)
+        per.observe(np.array([x]))
+    assert per.change_quanta[0] < per.quanta[0] / 5
+    key = per.key(np.array([1.0]), np.array([0.9]))
+    assert key == (int(np.floor(1.0 / per.quanta[0])), int(np.floor(0.1 / per.change_quanta[0])))

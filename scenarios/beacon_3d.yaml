@@ -1,0 +1,74 @@
+# The paper's protocol on the 3-D robot (as scenarios/beacon.yaml: random pose, random beacon,
+# noise on, 400-step episodes), with the learner settings under which its attitude level learns
+# to null the first angle it found (README, "The learner"): over 40 000 steps the mean |x1| falls
+# from 2.3 to 0.9 rad while the body's rates stay bounded.  The robot does not reach the beacon
+# more often than a random policy yet: the second angle is not nulled.
+name: beacon_3d
+description: the paper's protocol in 3-D, with the settings under which the attitude level learns
+seed: 1
+step: 0.2                 # s, the control step
+stop: {steps: 40000}
+order: [learner, robot]
+components:
+  robot:
+    type: exudyn-robot
+    parameters:
+      mass: 10.0                 # kg
+      inertia: [1.0, 2.0, 2.0]   # kg m^2
+      layout: sub
+      max_force: 4.0             # N, main engine
+      max_torque: 0.4            # N m per couple
+      substeps: 4
+      sensors:
+        distance: {noise: 0.0005}  # m
+        angles: {noise: 0.0005}    # rad: yaw, pitch of the beacon in body axes
+        off_axis: false
+  learner:
+    type: schema-learner
+    parameters:
+      percept_size: 3
+      action_size: 4
+      action: {low: -1.0, high: 1.0, levels: 5}
+      target: 0.0
+      random_moves: 0
+      bayes_pruning: false
+      # what makes the 3-D attitude level learn (README, "The learner"): the random signal as
+      # doublets to one channel at a time (no lasting spin), the context as the reading 4 steps
+      # ago, a passed goal judged 3 lags ahead, each level commanding only the channels that
+      # matter to its goal, and a plan pursued as a string of sub-goals
+      hold: 1
+      explore: doublet
+      calibration_steps: 2000
+      bins: 2
+      lag: 4
+      anticipation: 3
+      refine: 8
+      min_depth: 2
+      significance: 2
+      typical_desired: 0.0
+      sequence: true
+      met_fraction: 0.2
+      focus: 0.6
+      reencounter: true
+connections:
+  - learner.percept <- robot.sensors
+  - learner.goal <- robot.sensors[0]
+  - robot.thrust <- learner.action
+record: [robot.angular_velocity, robot.distance, robot.angles, robot.position, robot.thrust, learner.action, learner.acting_level,
+         learner.n_schemata, learner.n_levels]
+record_interval: 5
+episodes:
+  component: robot
+  notify: [learner]
+  reset:
+    start_position: {low: [-1, -1, -1], high: [1, 1, 1]}
+    start_rotation: {low: [-3.1, -3.1, -3.1], high: [3.1, 3.1, 3.1]}
+    beacon_position: {low: [-12, -12, -12], high: [12, 12, 12]}
+  reach:
+    signal: robot.distance
+    radius: 1.0
+  max_steps: 400
+  log:
+    t_optimal: {signal: robot.t_optimal, at: start, per_step: true}
+    n_schemata: learner.n_schemata
+    n_killed: learner.n_killed
