@@ -198,3 +198,46 @@ def test_in_the_plane_learning_reaches_the_beacon_far_more_often_than_random(tmp
     random_scenario.write_text(random_text)
     random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
     assert reach_rate(learned) >= max(0.2, 2 * reach_rate(random)), (reach_rate(learned), reach_rate(random))
+
+
+BEACON_3D = ROOT / "scenarios" / "beacon_3d.yaml"
+
+
+def plant_channel_by_fifth(out: Path, column: str) -> list[float]:
+    with open(out / "signals.csv", newline="") as f:
+        x = np.abs([float(r[column]) for r in csv.DictReader(f)])
+    return [float(x[i * len(x) // 5:(i + 1) * len(x) // 5].mean()) for i in range(5)]
+
+
+def test_in_3d_the_attitude_level_learns_to_null_the_angle_it_was_given(tmp_path):
+    """scenarios/beacon_3d.yaml, seed 1: after stage 1 ("make x1 = c", x1 the beacon's yaw), the
+    finer level's |yaw| over the last fifth of 12 000 steps is under 0.6 of a random policy's (the
+    bootstrap alone; measured 1.14 vs 2.50 rad).  The beacon is not reached more often than at
+    random: the second angle is not nulled (README, "The learner")."""
+    learned, summary = run(tmp_path, "learned", "--steps", "12000", scenario=BEACON_3D)
+    assert set(first_finding(summary)["channels"]) == {1}
+    random_scenario = tmp_path / "random.yaml"
+    random_scenario.write_text(BEACON_3D.read_text().replace("calibration_steps: 2000", "calibration_steps: 1000000000"))
+    random, _ = run(tmp_path, "random", "--steps", "12000", scenario=random_scenario)
+    yaw, yaw_random = (plant_channel_by_fifth(o, "robot.angles[0]") for o in (learned, random))
+    assert yaw[-1] < 0.6 * np.mean(yaw_random), (yaw, yaw_random)
+
+
+def test_case_3_bayes_pruning_keeps_the_number_of_schemata_bounded(tmp_path):
+    """The paper's case 3 ("1000 random moves ... a Bayes estimator ... the number of schemata
+    remains constant") on scenarios/beacon_3d.yaml with baby schemata on cells 4x coarser: over
+    the last quarter of 16 000 steps the count grows < 10 % and schemata are killed.  Seed 1
+    (seed 3 holds too; with seed 2 stage 1 finds x1/x0, the finer level perceives the distance
+    channel as well, and the count keeps growing)."""
+    text = BEACON_3D.read_text().replace("random_moves: 0", "random_moves: 1000").replace(
+        "bayes_pruning: false", "bayes_pruning: true\n      schema_scale: 2")
+    scenario = tmp_path / "case3.yaml"
+    scenario.write_text(text)
+    out, summary = run(tmp_path, "case3", "--steps", "16000", scenario=scenario)
+    with open(out / "signals.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    n = np.array([float(r["learner.n_schemata"]) for r in rows])
+    quarter = n[3 * len(n) // 4:]
+    assert n[-1] > 100
+    assert quarter.max() < 1.1 * quarter[0], (quarter[0], quarter.max())
+    assert summary["components"]["learner"]["killed"] > 0
