@@ -20,6 +20,8 @@ benchmark.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["NestedIndex", "FlatIndex", "TypicalActions"]
@@ -157,12 +159,14 @@ class FlatIndex:
 
 
 class _StatsNode:
-    __slots__ = ("children", "n", "total")
+    __slots__ = ("children", "n", "total", "count")
 
     def __init__(self, channels: int, levels: int) -> None:
         self.children: dict[tuple[int, ...], _StatsNode] = {}
-        self.n = np.zeros((channels, levels))        # experiences per channel and command level
-        self.total = np.zeros((channels, levels))    # their summed Δgoodness
+        # plain lists, not arrays: a handful of numbers per cell, updated every step
+        self.n = [[0.0] * levels for _ in range(channels)]        # experiences per channel and level
+        self.total = [[0.0] * levels for _ in range(channels)]    # their summed Δgoodness
+        self.count = 0
 
 
 class TypicalActions:
@@ -184,23 +188,26 @@ class TypicalActions:
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
         self.root = _StatsNode(channels, levels)
         self.cells = 0
-        self._rows = np.arange(channels)
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
         return [tuple(k >> s for k in key) for s in range(self.scales - 1, -1, -1)]
 
-    def add(self, key: tuple[int, ...], levels: np.ndarray, dgoodness: float, count: int = 1) -> None:
+    def add(self, key: tuple[int, ...], levels, dgoodness: float, count: int = 1) -> None:
         """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
         command ``levels`` (indices)."""
         node = self.root
+        levels = [int(v) for v in levels]
+        gain = dgoodness * count
         for cell in self._path(key):
             child = node.children.get(cell)
             if child is None:
                 child = node.children[cell] = _StatsNode(self.channels, self.levels)
             node = child
-            node.n[self._rows, levels] += count
-            node.total[self._rows, levels] += dgoodness * count
-        if node.n.sum() == self.channels * count:    # a new finest cell
+            node.count += count
+            for ch, lv in enumerate(levels):
+                node.n[ch][lv] += count
+                node.total[ch][lv] += gain
+        if node.count == count:                      # a new finest cell
             self.cells += 1
 
     def relevance(self, depth: int = 0, min_evidence: int = 3) -> np.ndarray:
@@ -217,9 +224,10 @@ class TypicalActions:
             nodes = [c for n in nodes for c in n.children.values()]
         chi2, df = np.zeros(self.channels), np.zeros(self.channels)
         for node in nodes:
-            ok = node.n >= min_evidence
-            n = np.where(ok, node.n, 0.0)
-            tot = np.where(ok, node.total, 0.0)
+            node_n, node_total = np.array(node.n), np.array(node.total)
+            ok = node_n >= min_evidence
+            n = np.where(ok, node_n, 0.0)
+            tot = np.where(ok, node_total, 0.0)
             ns = n.sum(axis=1)
             mean0 = tot.sum(axis=1) / np.maximum(ns, 1)
             mean = tot / np.maximum(n, 1)
@@ -240,26 +248,32 @@ class TypicalActions:
                 break
             if depth >= self.min_depth:
                 nodes.append(node)
-        best = np.full(self.channels, -1)
-        value = np.full(self.channels, -np.inf)
-        missing = np.ones(self.channels, dtype=bool)
-        rows = self._rows
+        best = [-1] * self.channels
+        value = [-math.inf] * self.channels
+        missing = list(range(self.channels))
+        need, sig = self.min_evidence, self.significance
         for node in reversed(nodes):
-            enough = node.n >= self.min_evidence
-            compared = enough.sum(axis=1) >= 2
-            if not (compared & missing).any():
-                continue
-            mean = np.where(enough, node.total / np.maximum(node.n, 1), -np.inf)
-            top = np.argmax(mean, axis=1)
-            top_value = mean[rows, top]
-            take = missing & compared & (top_value > desired)
-            if self.significance > 0:
-                # the command matters here: it beats the channel's pooled mean by more than
-                # `significance` standard errors (Δgoodness is in units of its own typical size)
-                pooled = node.total.sum(axis=1) / np.maximum(node.n.sum(axis=1), 1)
-                take &= top_value - pooled > self.significance / np.sqrt(np.maximum(node.n[rows, top], 1))
-            best[take], value[take] = top[take], top_value[take]
-            missing &= ~take
-            if not missing.any():
+            still = []
+            for ch in missing:
+                ns, ts = node.n[ch], node.total[ch]
+                top, top_value, compared = -1, -math.inf, 0
+                for lv, n in enumerate(ns):
+                    if n >= need:
+                        compared += 1
+                        m = ts[lv] / n
+                        if m > top_value:
+                            top, top_value = lv, m
+                take = compared >= 2 and top_value > desired
+                if take and sig > 0:
+                    # the command matters here: it beats the channel's pooled mean by more than
+                    # `significance` standard errors (Δgoodness is in units of its own typical size)
+                    pooled = sum(ts) / max(sum(ns), 1)
+                    take = top_value - pooled > sig / math.sqrt(max(ns[top], 1))
+                if take:
+                    best[ch], value[ch] = top, top_value
+                else:
+                    still.append(ch)
+            missing = still
+            if not missing:
                 break
-        return best, value
+        return np.array(best), np.array(value)
