@@ -62,6 +62,8 @@ class KnowledgeBase:
 
     def __init__(self, path: str | Path, fresh: bool):
         self.path = Path(path)
+        #: the chain of levels (their ids) whose schemata were last written whole
+        self.chain_saved: tuple[int, ...] | None = None
         if fresh and self.path.exists():
             for suffix in ("", "-wal", "-shm"):
                 Path(str(self.path) + suffix).unlink(missing_ok=True)

@@ -77,6 +77,8 @@ class Schema:
     killed: bool = False
     #: set by the learner: the desired Δgoodness of its level
     desired: float = 0.0
+    #: its row in the knowledge base is up to date (cleared by every refinement)
+    saved: bool = False
 
     @property
     def usable(self) -> bool:
@@ -91,6 +93,7 @@ class Schema:
     def refine(self, percept: np.ndarray, context: np.ndarray, dgoodness: float) -> None:
         """A re-encounter: the statistics and the situation's numbers are averaged in."""
         self.stats.add(dgoodness, self.desired)
+        self.saved = False
         w = 1.0 / self.stats.n
         self.percept += w * (percept - self.percept)
         self.context += w * (context - self.context)

@@ -34,8 +34,14 @@ def _vec(a) -> str:
 
 
 def snapshot(learner, kb: KnowledgeBase) -> None:
-    """Write the whole semantic network and commit (once per episode, and at the end)."""
+    """Write the semantic network and commit (once per episode, and at the end).
+
+    Levels and links are rewritten; schemata only when they changed since the last
+    snapshot (all of them when the chain of levels changed).
+    """
     chain = learner.chain
+    shape = tuple(lv.id for lv in chain)
+    whole = kb.chain_saved != shape
     levels, links, schemata = [], [], []
     for pos, lv in enumerate(chain):
         plan = lv.plan
@@ -49,11 +55,16 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
         if pos + 1 < len(chain):
             links.append((lv.id, chain[pos + 1].id, chain[pos + 1].goal.describe()))
         for s in lv.schemata:
+            if s.saved and not whole:
+                continue
+            s.saved = True
             schemata.append((s.id, lv.id, json.dumps(list(s.key)), _vec(s.action), _vec(s.percept),
                              _vec(s.context), s.stats.n, s.stats.mean, s.stats.successes, int(s.promoted),
                              int(s.killed), s.created, int(lv is chain[-1])))
     kb.save_levels(levels, links)
-    kb.db.execute("DELETE FROM schemata")
+    if whole:
+        kb.db.execute("DELETE FROM schemata")
+        kb.chain_saved = shape
     kb.save_schemata(schemata)
     per = learner.perception
     kb.set_meta(percept_size=learner.p.percept_size, action_size=learner.p.action_size,
