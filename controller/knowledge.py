@@ -65,6 +65,8 @@ class KnowledgeBase:
 
     def __init__(self, path: str | Path, fresh: bool, read_only: bool = False):
         self.path = Path(path)
+        #: the chain of levels (their ids) whose schemata were last written whole
+        self.chain_saved: tuple[int, ...] | None = None
         if read_only:
             check_file(self.path)
             self.db = sqlite3.connect(self.path.resolve().as_uri() + "?mode=ro", uri=True)

@@ -34,8 +34,14 @@ def _vec(a) -> str:
 
 
 def snapshot(learner, kb: KnowledgeBase) -> None:
-    """Write the whole semantic network and commit (once per episode, and at the end)."""
+    """Write the semantic network and commit (once per episode, and at the end).
+
+    Levels and links are rewritten; schemata only when they changed since the last
+    snapshot (all of them when the chain of levels changed).
+    """
     chain = learner.chain
+    shape = tuple(lv.id for lv in chain)
+    whole = kb.chain_saved != shape
     levels, links, schemata = [], [], []
     for pos, lv in enumerate(chain):
         plan = lv.plan
@@ -49,15 +55,21 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
         if pos + 1 < len(chain):
             links.append((lv.id, chain[pos + 1].id, chain[pos + 1].goal.describe()))
         for s in lv.schemata:
+            if s.saved and not whole:
+                continue
+            s.saved = True
             schemata.append((s.id, lv.id, json.dumps(list(s.key)), _vec(s.action), _vec(s.percept),
                              _vec(s.context), s.stats.n, s.stats.mean, s.stats.successes, int(s.promoted),
                              int(s.killed), s.created, int(lv is chain[-1])))
     kb.save_levels(levels, links)
-    kb.db.execute("DELETE FROM schemata")
+    if whole:
+        kb.db.execute("DELETE FROM schemata")
+        kb.chain_saved = shape
     kb.save_schemata(schemata)
     per = learner.perception
     kb.set_meta(percept_size=learner.p.percept_size, action_size=learner.p.action_size,
                 quanta=None if per.quanta is None else [float(q) for q in per.quanta],
+                change_quanta=None if per.change_quanta is None else [float(q) for q in per.change_quanta],
                 step=learner.step_count, killed=learner.killed, next_id=learner.next_id,
                 next_level=learner.next_level,
                 scales={str(lv.id): lv.scale for lv in chain}, fine={str(lv.id): lv.fine for lv in chain})
@@ -112,6 +124,8 @@ def restore(learner, kb: KnowledgeBase) -> None:
     learner.created = sum(len(lv.schemata) for lv in chain)
     if meta.get("quanta") is not None:
         learner.perception.quanta = np.array(meta["quanta"])
+    if meta.get("change_quanta") is not None:
+        learner.perception.change_quanta = np.array(meta["change_quanta"])
     learner.step_count = int(meta.get("step", 0))
     learner.killed = int(meta.get("killed", 0))
     learner.next_id = int(meta.get("next_id", 1))
