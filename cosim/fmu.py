@@ -16,13 +16,19 @@ false`` keeps the scalars; start values may name either).  ``fmi2Discard`` / ``f
 :data:`StepStatus.DISCARD` (the master may roll back and retry with a smaller
 step); an FMU asking to terminate, or failing, is an :class:`FmuError`.  The
 FMU's log messages go to the Python logger ``astrobaby.fmu.<instance>``.
+Outputs with a settable start value (``initial="exact"``/``"approx"``) are
+declared ``resettable``: a value set for one is kept for the next
+(re)initialization, not written into the running FMU, so an episode reset can
+draw an FMU's start state.  ``fmu`` may name a file installed by a Python
+distribution, ``{package: crane-fmu, path: examples/HarmonicOscillator6D.fmu}``
+(the distribution's name as pip knows it, the path among its installed files).
 
 Scenario form::
 
     plant:
       type: fmu
       parameters:
-        fmu: ../fmus/build/Plant.fmu      # relative to the scenario file
+        fmu: ../fmus/build/Plant.fmu      # relative to the scenario file, or {package: ..., path: ...}
         start: {m: 2.0, x0: [0, 1, 0]}   # parameters and start values
         vectors: true                    # FMI 2 scalars x[0]..x[n-1] as one vector x
         build_command: python fmus/thruster/build.py   # named in the error if the file is missing
@@ -40,9 +46,11 @@ import math
 import re
 import weakref
 from collections.abc import Mapping, Sequence
+from importlib import metadata
 from pathlib import Path
 from typing import Any, Literal
 
+import pydantic
 from fmpy import calloc, free
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
@@ -71,6 +79,32 @@ class FmuParams(Params):
     logging: bool = False
     tolerance: float | None = None
     interface: Literal["cs", "me"] | None = None
+
+    @pydantic.field_validator("fmu", mode="before")
+    @classmethod
+    def _installed(cls, value: Any) -> Any:
+        return package_file(value) if isinstance(value, Mapping) else value
+
+
+def package_file(where: Mapping[str, Any]) -> str:
+    """The path of a file installed by a Python distribution: ``{package: NAME, path: FILE}``.
+
+    ``NAME`` is the distribution's name as pip knows it (``crane-fmu``),
+    ``FILE`` the path among its installed files (``examples/HarmonicOscillator6D.fmu``).
+    A ``ValueError`` says what is missing.
+    """
+    if set(where) != {"package", "path"} or not all(isinstance(v, str) for v in where.values()):
+        raise ValueError("give a path, or {package: NAME, path: FILE} for a file installed by a Python package")
+    name, path = where["package"], where["path"]
+    try:
+        dist = metadata.distribution(name)
+    except metadata.PackageNotFoundError:
+        raise ValueError(f"no installed package {name!r} (pip install {name})") from None
+    located = Path(str(dist.locate_file(path)))
+    if not located.is_file():
+        fmus = sorted(str(f) for f in dist.files or () if f.name.endswith(".fmu"))
+        raise ValueError(f"package {name!r} has no file {path!r}; its FMUs: {', '.join(fmus) or 'none'}")
+    return str(located)
 
 
 class _State:
@@ -105,6 +139,8 @@ class FmuSlave(Slave):
             if isinstance(value, list) and len(value) != self._sizes[name]:
                 raise ParameterError(f"{self.where}: {name} is an array of {self._sizes[name]}; "
                                      f"give {self._sizes[name]} values, got {len(value)}", ("start", name))
+        self._start_only = {n for n, v in self._md_vars.items() if _start_only(v)}
+        self._start_only |= {n for n, e in self._vectors.items() if all(map(_start_only, e))}
         self._variables = self._declare(md)
         self.log = logging.getLogger(f"astrobaby.fmu.{name}")
         self.messages: collections.deque[str] = collections.deque(maxlen=20)
@@ -152,13 +188,15 @@ class FmuSlave(Slave):
                 out.append(Variable(vec, kind_of(v), (self._sizes[vec],), value_type(v),
                                     unit=v.unit or "", description=v.description or "",
                                     direct_feedthrough=any(feed.get(x.name, False)
-                                                           for x in self._vectors[vec])))
+                                                           for x in self._vectors[vec]),
+                                    resettable=vec in self._start_only))
             if name in members:
                 continue
             n = self._sizes[name]
             out.append(Variable(name, kind_of(v), (n,) if n is not None else (), value_type(v),
                                 unit=v.unit or "", description=v.description or "",
-                                direct_feedthrough=feed.get(name, False)))
+                                direct_feedthrough=feed.get(name, False),
+                                resettable=name in self._start_only))
         return out
 
     def _check_start(self, start: Mapping[str, Any]) -> dict[str, Any]:
@@ -282,8 +320,12 @@ class FmuSlave(Slave):
 
     def set(self, values: Mapping[str, Any]) -> None:
         for k in values:
-            if k in self._parameters:      # re-applied after a reset
+            if k in self._parameters or k in self._start_only:      # applied at (re)initialization
                 self._set_params[k] = values[k]
+        if not self._start_only.isdisjoint(values):   # start values of outputs: only then
+            values = {k: v for k, v in values.items() if k not in self._start_only}
+            if not values:
+                return
         try:
             keys = tuple(values)
             if keys != self._last_set[0]:
@@ -386,6 +428,11 @@ class FmuSlave(Slave):
 
     def _last_message(self) -> str:
         return f" (the FMU says: {self.messages[-1]})" if self.messages else ""
+
+
+def _start_only(v: ModelVariable) -> bool:
+    """An output or local whose start value can be set, before initialization only."""
+    return v.causality in ("output", "local") and v.initial in ("exact", "approx") and v.variability != "constant"
 
 
 def _convert(value: Any, kind: str, v: ModelVariable, where: str) -> Any:

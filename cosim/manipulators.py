@@ -3,7 +3,8 @@
 :class:`Episodes` runs the paper's protocol on one component: at the start of
 each episode it draws the component's reset parameters (start pose, beacon
 position, ...) from uniform ranges, resets it, and ends the episode when a
-signal falls below a radius (reached) or after ``max_steps`` steps.  Other
+signal falls below a radius (reached) -- or its distance from a target does,
+on ``hold`` consecutive steps -- or after ``max_steps`` steps.  Other
 components are not touched: what the learner knows persists across episodes.
 """
 
@@ -60,6 +61,11 @@ class Episodes(Manipulator):
     reach : VarRef, optional
         The signal whose value below ``radius`` ends an episode as reached.
     radius : float
+    target : float, optional
+        With a target, the value compared with ``radius`` is ``|signal - target|``
+        (a setpoint error); it is also the episode's start and end value.
+    hold : int
+        Consecutive steps (the start included) the value must stay below ``radius``.
     max_steps : int
         Steps after which an episode ends unreached.
     count : int, optional
@@ -75,8 +81,12 @@ class Episodes(Manipulator):
 
     def __init__(self, component: str, ranges: Mapping[str, ResetRange], reach: VarRef | None,
                  radius: float, max_steps: int, count: int | None, seed: int,
-                 notify: list[str] = (), log: Mapping[str, tuple] | None = None):
+                 notify: list[str] = (), log: Mapping[str, tuple] | None = None,
+                 target: float | None = None, hold: int = 1):
         self.component = component
+        self.target = target
+        self.hold = int(hold)
+        self._inside = 0
         self.ranges = dict(ranges)
         self.reach = reach
         self.radius = float(radius)
@@ -98,7 +108,8 @@ class Episodes(Manipulator):
     def step_commencing(self, execution: Execution) -> None:
         steps = execution.n - self._start_step
         value = self._value(execution)
-        reached = self.reach is not None and value < self.radius
+        self._inside = self._inside + 1 if self.reach is not None and value < self.radius else 0
+        reached = self._inside >= self.hold
         if reached or steps >= self.max_steps:
             log = dict(self._log_start)
             log.update(self._sample(execution, "end"))
@@ -120,7 +131,10 @@ class Episodes(Manipulator):
         return self.count is not None and len(self.finished) >= self.count
 
     def _value(self, execution: Execution) -> float:
-        return float(execution.value(self.reach)) if self.reach is not None else float("nan")
+        if self.reach is None:
+            return float("nan")
+        value = float(execution.value(self.reach))
+        return value if self.target is None else abs(value - self.target)
 
     def _begin(self, execution: Execution) -> None:
         slave = execution.system.slaves[self.component]
@@ -134,5 +148,6 @@ class Episodes(Manipulator):
                 execution.system.slaves[name].set({"episode": self._episode})
         execution.algorithm.exchange(execution.time)
         self._start_step = execution.n
+        self._inside = 0
         self._start_value = self._value(execution)
         self._log_start = self._sample(execution, "start")

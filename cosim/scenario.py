@@ -20,7 +20,7 @@ before anything runs.
     episodes:                        # optional: the paper's protocol
       component: robot
       reset: {start_position: {low: [-5, -5, -5], high: [5, 5, 5]}}
-      reach: {signal: robot.distance, radius: 0.5}
+      reach: {signal: robot.distance, radius: 0.5}   # or {signal: p.x[0], target: 1, radius: 0.1, hold: 20}
       max_steps: 2000
 
 Every error names the file, the line and the field:
@@ -87,6 +87,8 @@ class RangeSpec(Params):
 class ReachSpec(Params):
     signal: str
     radius: pydantic.PositiveFloat
+    target: float | None = None      # reached when |signal - target| < radius (default: signal < radius)
+    hold: pydantic.PositiveInt = 1   # ... on this many consecutive steps
 
 
 class LogSpec(Params):
@@ -317,15 +319,17 @@ class Scenario:
             ref = self._ref(system, item.signal, base + ("log", col))
             log[col] = (ref, item.at, item.per_step)
         return Episodes(ep.component, ranges, reach, radius, ep.max_steps, ep.count,
-                        component_seed(seed, "episodes"), notify=list(ep.notify), log=log)
+                        component_seed(seed, "episodes"), notify=list(ep.notify), log=log,
+                        target=ep.reach.target if ep.reach else None, hold=ep.reach.hold if ep.reach else 1)
 
     def _range(self, system: System, comp: str, key: str, value, path: tuple) -> ResetRange:
         try:
             var = system.variable(VarRef(comp, key))
         except KeyError as exc:
             raise self.error(path, exc.args[0]) from None
-        if var.causality not in ("parameter", "input"):
-            raise self.error(path, f"{comp}.{key} is an {var.causality}; only parameters can be reset")
+        if var.causality not in ("parameter", "input") and not var.resettable:
+            raise self.error(path, f"{comp}.{key} is an {var.causality}; only parameters and start values "
+                             "can be reset")
         low, high = (value.low, value.high) if isinstance(value, RangeSpec) else (value, value)
         low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
         for arr in (low, high):

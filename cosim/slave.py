@@ -70,6 +70,10 @@ class Variable:
         For outputs: whether the output depends on inputs of the same step
         (the FMI ``ModelStructure/Outputs`` dependency); used to find
         algebraic loops.
+    resettable : bool
+        For outputs and locals: the variable has a start value that can be
+        set, taking effect at the next ``setup`` or ``reset`` (an FMU's
+        ``initial="exact"`` / ``"approx"``), so an episode reset may draw it.
     """
 
     name: str
@@ -79,6 +83,7 @@ class Variable:
     unit: str = ""
     description: str = ""
     direct_feedthrough: bool = False
+    resettable: bool = False
 
     @property
     def size(self) -> int:

@@ -175,6 +175,31 @@ def test_episodes_reset_the_component_and_end_the_run(tmp_path):
     assert summary["steps"] == 6 and summary["episodes"] == 2
 
 
+def test_a_reach_on_a_setpoint_error_must_hold(tmp_path):
+    """reach.target: the value is |signal - target|; reach.hold: on that many consecutive steps.
+    x = x0 + 0.1 n passes through 0.2 +- 0.15 from x0 = 0: inside at n = 1..3, reached on the 3rd."""
+    text = (EPISODES.replace("reset: {x0: {low: 0.0, high: 0.5}}", "reset: {x0: 0.0}")
+            .replace("radius: -100", "radius: 0.15\n    target: 0.2\n    hold: 3").replace("max_steps: 3", "max_steps: 5"))
+    out = tmp_path / "out"
+    assert main(["run", str(write(tmp_path, text)), "-o", str(out), "--no-progress"]) == 0
+    rows = [r.split(",") for r in (out / "episodes.csv").read_text().splitlines()[1:]]
+    assert [r[:4] for r in rows] == [["0", "0", "3", "1"], ["1", "3", "3", "1"]]
+    assert [float(r[4]) for r in rows] == pytest.approx([0.2, 0.2])          # |x0 - target|
+    assert [float(r[5]) for r in rows] == pytest.approx([0.1, 0.1])
+    held = text.replace("hold: 3", "hold: 4")                                # inside 3 steps only
+    assert main(["run", str(write(tmp_path, held)), "-o", str(out), "--no-progress", "--steps", "12"]) == 0
+    rows = [r.split(",") for r in (out / "episodes.csv").read_text().splitlines()[1:]]
+    assert [r[:4] for r in rows] == [["0", "0", "5", "0"], ["1", "5", "5", "0"]]
+
+
+def test_an_output_without_a_start_value_cannot_be_reset(tmp_path, capsys):
+    path = write(tmp_path, EPISODES.replace("reset: {x0: {low: 0.0, high: 0.5}}", "reset: {x: 1.0}").replace("radius: -100", "radius: 0.1"))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "episodes.reset.x: integ.x is an output; only parameters and start values can be reset" in err
+    assert err.count("\n") == 1
+
+
 LOOP = """\
 name: loop
 step: 0.1
