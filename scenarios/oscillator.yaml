@@ -8,7 +8,7 @@ name: oscillator
 description: drive x[0] of crane-fmu's HarmonicOscillator6D to a setpoint with f[0]
 seed: 1
 step: 0.2
-stop: {steps: 10000}
+stop: {steps: 6000}
 order: [learner, plant]
 components:
   plant:
@@ -20,11 +20,13 @@ components:
     parameters:
       percept_size: 2       # x[0], v[0]
       action_size: 1        # f[0]
-      action: {low: -2.0, high: 2.0, levels: 5}
+      action: {low: -2.0, high: 2.0, levels: 9}   # steps of 0.5: holding 1.0 needs f = 1 on average
       target: 1.0           # the setpoint of x[0]
-      bins: 4
-      hold: 1
-      goal_anticipation: 6
+      bins: 4               # quanta per standard deviation of each channel
+      hold: 2               # a random signal is held two steps
+      goal_anticipation: 3  # the goal is judged 3 lags ahead (damping)
+      desired: 0.1          # a command is typical when its mean Δgoodness passes 0.1 (near the
+                            # setpoint every command's Δgoodness is small; 0.5 leaves it to chance)
       max_levels: 1
 connections:
   - learner.percept[0] <- plant.x[0]

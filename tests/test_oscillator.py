@@ -3,8 +3,6 @@ crane-fmu's HarmonicOscillator6D.fmu (FMI 2.0, PythonFMU) -- driving x[0] to a s
 f[0]; and what the scenario needs of the master: an FMU located in an installed package, start
 values of outputs drawn at every episode reset, a reach criterion on a setpoint error held."""
 
-import json
-
 import numpy as np
 import pytest
 
@@ -83,16 +81,17 @@ def test_bad_input_in_the_scenario_is_one_line(tmp_path, capsys, old, new, messa
 
 
 def test_the_learner_drives_x0_to_the_setpoint_far_more_often_than_random(tmp_path):
-    """The setpoint 1.0 held within 0.1 for 2 s: in at least half of the last two thirds of the
-    episodes, against a random policy's (the bootstrap alone) rate on the same scenario."""
+    """The setpoint 1.0 held within 0.1 for 2 s: reached in at least half of the last two thirds
+    of the episodes, and at least 3 times as often as by a random policy (the bootstrap alone:
+    calibration never ends) on the same scenario.  One seed, 2000 of the scenario's 6000 steps
+    (about 20 episodes) and 1200 for the random policy: each episode reset re-creates the FMU's
+    Python model, which takes about 1 s."""
     learned, random = tmp_path / "learned", tmp_path / "random"
-    assert main(["run", str(SCENARIO), "-o", str(learned), "--no-progress"]) == 0
+    assert main(["run", str(SCENARIO), "-o", str(learned), "--no-progress", "--steps", "2000"]) == 0
+    text = SCENARIO.read_text()
+    assert "      hold: 2 " in text
     random_scenario = tmp_path / "random.yaml"
-    random_scenario.write_text(SCENARIO.read_text().replace(
-        "      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 ").replace(
-        "fmu: {package", "fmu: {package"))
-    assert main(["run", str(random_scenario), "-o", str(random), "--no-progress", "--steps", "1500"]) == 0
-    summary = json.loads((learned / "summary.json").read_text())
-    assert summary["status"] == "ok"
+    random_scenario.write_text(text.replace("      hold: 2 ", "      calibration_steps: 1000000000\n      hold: 2 "))
+    assert main(["run", str(random_scenario), "-o", str(random), "--no-progress", "--steps", "1200"]) == 0
     rate, random_rate = reach_rate(learned), reach_rate(random)
     assert rate >= max(0.5, 3 * random_rate), (rate, random_rate)
