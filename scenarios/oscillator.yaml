@@ -27,6 +27,7 @@ components:
       goal_anticipation: 3  # the goal is judged 3 lags ahead (damping)
       desired: 0.1          # a command is typical when its mean Δgoodness passes 0.1 (near the
                             # setpoint every command's Δgoodness is small; 0.5 leaves it to chance)
+      calibration_steps: 300   # random moves whose spread sets the quanta (100 is seed-sensitive here)
       max_levels: 1
 connections:
   - learner.percept[0] <- plant.x[0]
