@@ -58,3 +58,15 @@ def thruster_root(tmp_path_factory) -> Path:
         for variant in (None, "no_reset"):
             builder.build(fmi, root / "fmus" / "build", variant=variant)
     return root
+
+
+@pytest.fixture(scope="session")
+def built_root(thruster_root) -> Path:
+    """``thruster_root`` plus the Exudyn plant exported as ``fmus/build/AstroBabyPlant.fmu``
+    (``astrobaby export plant scenarios/beacon_planar.yaml``), so that every shipped scenario's
+    FMU path resolves."""
+    from cosim.cli import main
+
+    out = thruster_root / "fmus" / "build" / "AstroBabyPlant.fmu"
+    assert main(["export", "plant", str(thruster_root / "scenarios" / "beacon_planar.yaml"), "-o", str(out)]) == 0
+    return thruster_root

@@ -416,3 +416,33 @@ def test_the_frozen_controller_fmu_is_the_native_frozen_learner(trained, tmp_pat
         fmu.terminate()
     inputs = {"percept[0]": 5.0, "percept[1]": 0.3, "percept[2]": -0.1, "goal": 5.0}
     check_slave(lambda: fmu_slave("c", {"fmu": str(out)}), inputs=inputs, dt=0.2)
+
+
+# -- the learner, unchanged, against the exported plant FMU (issue 6, point 3) ---------------------
+
+
+def fmu_scenario(plant_fmu: Path, out: Path, random: bool = False) -> Path:
+    """scenarios/plant_fmu.yaml pointing at ``plant_fmu``; ``random``: the bootstrap alone (the
+    learner never calibrates, so it never generalizes and every move is a random signal)."""
+    spec = yaml.safe_load((ROOT / "scenarios" / "plant_fmu.yaml").read_text())
+    spec["components"]["plant"]["parameters"]["fmu"] = str(plant_fmu)
+    if random:
+        spec["components"]["learner"]["parameters"]["calibration_steps"] = 10**9
+    path = out / ("plant_fmu_random.yaml" if random else "plant_fmu.yaml")
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return path
+
+
+def test_in_the_plane_the_learner_reaches_the_beacon_of_the_exported_plant_far_more_often_than_random(
+        plant_fmu, tmp_path):
+    """plant_fmu.yaml, the planar protocol against the pythonfmu plant FMU through fmpy: over the last
+    two thirds of the episodes the learner reaches the beacon at least twice as often as a random
+    policy (one seed; 24 000 of the scenario's 30 000 steps, 12 000 for the random policy)."""
+    from test_learner import reach_rate
+
+    assert main(["run", str(fmu_scenario(plant_fmu, tmp_path)), "-o", str(tmp_path / "learned"),
+                 "--no-progress", "--steps", "24000"]) == 0
+    assert main(["run", str(fmu_scenario(plant_fmu, tmp_path, random=True)), "-o", str(tmp_path / "random"),
+                 "--no-progress", "--steps", "12000"]) == 0
+    learned, random = reach_rate(tmp_path / "learned"), reach_rate(tmp_path / "random")
+    assert learned >= max(0.2, 2 * random), (learned, random)

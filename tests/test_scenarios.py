@@ -21,10 +21,10 @@ def last_row(path: Path) -> dict[str, float]:
 
 
 @pytest.mark.parametrize("scenario", sorted(p.name for p in SCENARIOS.glob("*.yaml")))
-def test_every_shipped_scenario_validates(scenario, capsys, thruster_root):
+def test_every_shipped_scenario_validates(scenario, capsys, built_root):
     path = SCENARIOS / scenario
-    if "AstroBabyThruster" in path.read_text():      # the C plant FMU: validate next to a build of it
-        path = thruster_root / "scenarios" / scenario
+    if "fmus/build/" in path.read_text():      # our plant FMUs (C, exported): validate next to builds of them
+        path = built_root / "scenarios" / scenario
     assert main(["validate", str(path)]) == 0
     assert ": ok (" in capsys.readouterr().out
 
