@@ -1,0 +1,33 @@
+"""The paper's stage 2 in the plane (issue 4): after the goal is passed, the finer level's
+attitude commands are bang-bang -- read off a run with the analysis (analysis/bangbang.py), as
+`astrobaby analyze` reads it."""
+
+from pathlib import Path
+
+import numpy as np
+
+from analysis.attitude import robot_plant
+from analysis.bangbang import attitude_levels, characterise
+from analysis.runs import load_run
+from analysis.traces import axis_trace
+from cosim.cli import main
+
+PLANAR = Path(__file__).resolve().parent.parent / "scenarios" / "beacon_planar.yaml"
+
+
+def test_in_the_plane_the_attitude_level_commands_bang_bang_after_the_goal_is_passed(tmp_path):
+    """beacon_planar.yaml, seed 1, 12 000 steps: the goal was passed (stage 1), and over the last
+    third of the episodes at least 90 % of the attitude level's non-zero commands sit at a bound
+    (stage 2), while over all its channels the action set offers 5 levels, not 2."""
+    assert main(["run", str(PLANAR), "-o", str(tmp_path), "--steps", "12000", "--no-progress"]) == 0
+    run = load_run(tmp_path)
+    assert any(e["kind"] == "goal passed" for e in run.events)
+    plant = robot_plant(run)
+    (axis,) = plant.axes
+    trace = axis_trace(run, plant, axis)
+    levels = attitude_levels(run.events)
+    late = trace.episode >= int(trace.episode.max() * 2 / 3)
+    c = characterise(trace, levels, late)
+    assert c.commands > 200, c
+    assert c.saturated >= 0.9, c
+    assert len(np.unique(np.round(trace.u, 6))) >= 3      # the bound is discovered, not imposed
