@@ -52,16 +52,21 @@ def format_path(path: tuple) -> str:
     return out
 
 
-def _walk(node: yaml.Node, path: tuple, table: dict[tuple, int]) -> None:
+def _walk(node: yaml.Node, path: tuple, table: dict[tuple, int], source: str) -> None:
     table.setdefault(path, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
+        seen: dict[Any, int] = {}
         for key, value in node.value:
-            k = key.value
-            table[path + (k,)] = key.start_mark.line + 1
-            _walk(value, path + (k,), table)
+            k, line = key.value, key.start_mark.line + 1
+            if isinstance(key, yaml.ScalarNode) and k in seen:   # YAML would keep the last silently
+                raise ScenarioError(f"{source}:{line}: {format_path(path + (k,))}: duplicate key "
+                                    f"(first on line {seen[k]})")
+            seen[k] = line
+            table[path + (k,)] = line
+            _walk(value, path + (k,), table, source)
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            _walk(item, path + (i,), table)
+            _walk(item, path + (i,), table, source)
 
 
 def loads(text: str, source: str = "<string>") -> tuple[Any, Lines]:
@@ -78,7 +83,7 @@ def loads(text: str, source: str = "<string>") -> tuple[Any, Lines]:
         raise ScenarioError(f"{source}: YAML syntax error: {exc}") from None
     table: dict[tuple, int] = {}
     if node is not None:
-        _walk(node, (), table)
+        _walk(node, (), table, source)
     return data, Lines(source, table)
 
 

@@ -15,8 +15,8 @@ Outputs (values at the end of the last step)
     ``sensors``: the sensor vector (see :class:`plant.parameters.SensorParams`),
     the only output with noise and dropout; noise-free geometry: ``distance``
     (m), ``angles`` (yaw, pitch, off_axis, rad), ``position`` (m, world),
-    ``velocity`` (m/s, world), ``rotation`` (rotation vector, rad; Exudyn keeps
-    its norm at most pi), ``angular_velocity`` (rad/s, body), ``beacon`` (m,
+    ``velocity`` (m/s, world), ``rotation`` (rotation vector, rad; Exudyn's
+    runs on continuously, its norm up to 2 pi), ``angular_velocity`` (rad/s, body), ``beacon`` (m,
     world), ``collisions`` (count of obstacle entries since the last reset),
     ``force`` (N, body) and ``torque`` (N m, body) applied during the last step.
 

@@ -66,6 +66,9 @@ BAD = {
     "stop not a whole number of steps": (("stop: {time: 1.0}", "stop: {time: 1.05}"), 4, "stop.time",
                                          "not a whole number of steps"),
     "yaml syntax": (("  - integ.u <- src.a", "  - [integ.u <- src.a"), 16, "", "YAML syntax error"),
+    "duplicate key": (("seed: 3\n", "seed: 3\nstep: 0.2\n"), 4, "step", "duplicate key (first on line 3)"),
+    "duplicate parameter": (("      time: [0]\n", "      time: [0]\n      time: [1]\n"), 10,
+                            "components.src.parameters.time", "duplicate key (first on line 9)"),
 }
 
 
