@@ -178,6 +178,13 @@ def test_episodes_reset_the_component_and_end_the_run(tmp_path):
     assert summary["steps"] == 6 and summary["episodes"] == 2
 
 
+def test_a_run_ended_by_its_episode_count_shows_a_complete_progress_bar(tmp_path, capsys):
+    path = write(tmp_path, EPISODES.replace("radius: -100", "radius: 1e-9"))
+    assert main(["run", str(path), "-o", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    assert "6/6" in err and "episode count reached" in err and "6/10" not in err.splitlines()[-1]
+
+
 def test_a_reach_on_a_setpoint_error_must_hold(tmp_path):
     """reach.target: the value is |signal - target|; reach.hold: on that many consecutive steps.
     x = x0 + 0.1 n passes through 0.2 +- 0.15 from x0 = 0: inside at n = 1..3, reached on the 3rd."""
