@@ -19,14 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import AstrobabyError
 from cosim.scenario import Scenario, load_scenario
 
+from .rundir import RunDirError as RunError   # one error for an unreadable results folder
+
 __all__ = ["RunError", "Run", "load_run", "read_csv", "read_events", "episode_index"]
-
-
-class RunError(AstrobabyError, ValueError):
-    """A folder that is not a readable run (no summary, unreadable files)."""
 
 
 @dataclass
