@@ -3,7 +3,8 @@
 Sec. II-B(1): "The storage of schema is done based upon a concept called
 semantic network" (Fig. 1) -- here: levels of resolution with their goals, the
 goal links between them (which level's sub-goal a finer level pursues), the
-schemata with their statistics, and the events by which the network grew
+schemata with their statistics, the experience statistics the typical actions
+are drawn from (per finest situation cell), and the events by which the network grew
 (level created, feature found, goal passed, schema promoted, schema killed),
 each with the step at which it happened.
 
@@ -24,7 +25,7 @@ from cosim.errors import ParameterError
 __all__ = ["KnowledgeBase", "FORMAT", "VERSION"]
 
 FORMAT = "astrobaby-kb"
-VERSION = 1
+VERSION = 2
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -40,6 +41,9 @@ CREATE TABLE IF NOT EXISTS schemata (
     percept TEXT NOT NULL, context TEXT NOT NULL, n INTEGER NOT NULL, mean REAL NOT NULL,
     successes INTEGER NOT NULL, promoted INTEGER NOT NULL, killed INTEGER NOT NULL,
     created INTEGER NOT NULL, active INTEGER NOT NULL);
+CREATE TABLE IF NOT EXISTS typical (
+    level INTEGER NOT NULL, key TEXT NOT NULL, n TEXT NOT NULL, total TEXT NOT NULL,
+    PRIMARY KEY (level, key));
 CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, step INTEGER NOT NULL, kind TEXT NOT NULL,
     level INTEGER, schema INTEGER, detail TEXT NOT NULL);
@@ -104,6 +108,13 @@ class KnowledgeBase:
 
     def save_schemata(self, rows: list[tuple]) -> None:
         self.db.executemany("INSERT OR REPLACE INTO schemata VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
+
+    def save_typical(self, rows: list[tuple], whole: bool) -> None:
+        """``(level, key, n, total)`` rows of the typical actions' finest cells (all of them when
+        ``whole``, else the changed ones)."""
+        if whole:
+            self.db.execute("DELETE FROM typical")
+        self.db.executemany("INSERT OR REPLACE INTO typical VALUES (?, ?, ?, ?)", rows)
 
     def commit(self) -> None:
         self.db.commit()

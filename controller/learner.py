@@ -396,6 +396,7 @@ class SchemaLearner(Slave):
         if self.p.sequence:
             return self._decide_sequence(percept, context)
         action = np.full(self.grid.shape[0], np.nan)
+        noise = self._random()
         self._acted = None
         for lv in reversed(self.chain):
             open_ = np.isnan(action)
@@ -406,7 +407,9 @@ class SchemaLearner(Slave):
                 self._acted = self._acted or lv
                 break
             self._fill(lv, action, percept, context)
-        return np.where(np.isnan(action), self._random(), action)
+            if self.p.level_bootstrap and lv is self.actuator and len(self.chain) > 1:
+                self._bootstrap(lv, action, noise)
+        return np.where(np.isnan(action), noise, action)
 
     def _decide_sequence(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
         """The plan as a string of sub-goals: the first one not met is pursued by its level.
@@ -417,14 +420,27 @@ class SchemaLearner(Slave):
         What no level commands gets the bootstrap's random signal.
         """
         action = np.full(self.grid.shape[0], np.nan)
+        noise = self._random()
         self._acted = None
         pursuing = self._pursuing(percept, context)
         if pursuing is not None:
             self._fill(pursuing, action, percept, context)
+            if self.p.level_bootstrap:
+                self._bootstrap(pursuing, action, noise)
+            if self.p.quiet:
+                self._quiet(pursuing, action)
         else:
+            if self.p.pursue_met:             # at their own resolution the sub-goals are not met yet
+                for lv in self.chain:
+                    if lv.plan is None and lv.goal.features:
+                        self._fill(lv, action, percept, context)
+                        if self.p.level_bootstrap:
+                            self._bootstrap(lv, action, noise)
             for lv in reversed(self.chain):
                 if lv.plan is not None and lv.plan.met(percept, context):
                     self._fill(lv, action, percept, context)
+                    if self.p.level_bootstrap:
+                        self._bootstrap(lv, action, noise)
                     open_ = np.isnan(action)
                     planned = self.grid[np.arange(len(action)), self._levels_of(lv.plan.action)]
                     action[open_] = planned[open_]
@@ -432,7 +448,7 @@ class SchemaLearner(Slave):
                     break
         if pursuing is None and not self.chain[0].goal.features and self.chain[0].plan is None:
             self._fill(self.chain[0], action, percept, context)      # no plan yet: the baby schemata
-        return np.where(np.isnan(action), self._random(), action)
+        return np.where(np.isnan(action), noise, action)
 
     def _fill(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray) -> None:
         """The open channels of ``action`` that ``lv`` has a typical command for (and commands)."""
@@ -446,6 +462,25 @@ class SchemaLearner(Slave):
         if fill.any():
             action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
             self._acted = self._acted or lv
+
+    def _bootstrap(self, lv: Level, action: np.ndarray, noise: np.ndarray) -> None:
+        """The bootstrap at one level: "IF <no rule for this situation> THEN <random signal>" to the
+        open channels ``lv`` commands -- so that a level with no rule where a coarser plan is met
+        explores there instead of leaving its channels to the plan (which would never teach it)."""
+        own = np.isnan(action) if lv.commands is None else np.isnan(action) & lv.commands
+        action[own] = noise[own]
+
+    def _quiet(self, pursuing: Level, action: np.ndarray) -> None:
+        """While ``pursuing`` works on its sub-goal, the open channels take the quiet command of the
+        goal the sub-goal serves (:meth:`TypicalActions.quiet`: the command that changed its goodness
+        least) -- the plan is "first make f = c", so the coarser goal is left undisturbed meanwhile."""
+        coarse = self.chain[0]
+        for lv in self.chain[: self.chain.index(pursuing)]:
+            if lv.plan is not None:
+                coarse = lv
+        q = coarse.typical.quiet()
+        fill = np.isnan(action) & (q >= 0)
+        action[fill] = self.grid[np.arange(len(q)), np.maximum(q, 0)][fill]
 
     def _random(self) -> np.ndarray:
         """Bootstrap: "IF <no rule for this situation> THEN <give random signal to actuators>"."""

@@ -61,6 +61,9 @@ class LearnerParams(Params):
     min_evidence: PosInt = 2       # experiences of a command in a situation before it is typical
     significance: Annotated[float, Field(ge=0)] = 0.0   # standard errors a typical command must win by
     typical_desired: float | None = None   # mean Δgoodness a typical command needs (None: ``desired``)
+    # each acting level gives the bootstrap's random signal to its own channels where it has no rule, also
+    # where a coarser plan is met (the finer level "starts again to give random commands", Sec. III)
+    level_bootstrap: bool = False
     # generalization
     random_moves: Annotated[int, Field(ge=0)] = 0
     generalize_every: PosInt = 100
@@ -74,6 +77,12 @@ class LearnerParams(Params):
     sequence: bool = False         # a plan's sub-goals pursued one at a time, in order, each by its own level
     focus: Fraction | None = None  # a level commands the channels whose relevance is this share of the best's
     met_fraction: Fraction = 1.0   # a sub-goal of a sequence is met within this fraction of its band
+    # with ``sequence``: a sub-goal's level keeps commanding its channels where the sub-goal is met (at its
+    # own, finer resolution |f - c| is not 0 there), the plan's level fills the others
+    pursue_met: bool = False
+    # with ``sequence``: while a sub-goal is pursued, the channels its level does not command take the
+    # command that disturbed the coarser goal least (its "quiet" command), not a random signal
+    quiet: bool = False
     extend_plans: bool = False     # look for further conjuncts of a plan among its evidence
     evidence: PosInt = 3000        # experiences with a plan met, kept for extending it
     # Bayes-estimator pruning and promotion
@@ -94,6 +103,9 @@ class LearnerParams(Params):
             v = getattr(self.action, name)
             if isinstance(v, list) and len(v) != self.action_size:
                 raise ValueError(f"action.{name}: {len(v)} values for action_size {self.action_size}")
+        for name in ("pursue_met", "quiet"):
+            if getattr(self, name) and not self.sequence:
+                raise ValueError(f"{name} needs sequence: true (it acts on a plan's string of sub-goals)")
         if self.min_depth >= self.scales:
             raise ValueError(f"min_depth must be < scales ({self.scales})")
         return self

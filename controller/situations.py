@@ -159,13 +159,14 @@ class FlatIndex:
 
 
 class _StatsNode:
-    __slots__ = ("children", "n", "total", "count")
+    __slots__ = ("children", "n", "total", "sq", "count")
 
     def __init__(self, channels: int, levels: int) -> None:
         self.children: dict[tuple[int, ...], _StatsNode] = {}
         # plain lists, not arrays: a handful of numbers per cell, updated every step
         self.n = [[0.0] * levels for _ in range(channels)]        # experiences per channel and level
         self.total = [[0.0] * levels for _ in range(channels)]    # their summed Δgoodness
+        self.sq = [[0.0] * levels for _ in range(channels)]       # and its summed square
         self.count = 0
 
 
@@ -188,6 +189,8 @@ class TypicalActions:
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
         self.root = _StatsNode(channels, levels)
         self.cells = 0
+        #: finest cells changed since :meth:`rows` last reported them (for the knowledge base)
+        self.dirty: set[tuple[int, ...]] = set()
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
         return [tuple(k >> s for k in key) for s in range(self.scales - 1, -1, -1)]
@@ -195,20 +198,77 @@ class TypicalActions:
     def add(self, key: tuple[int, ...], levels, dgoodness: float, count: int = 1) -> None:
         """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
         command ``levels`` (indices)."""
-        node = self.root
         levels = [int(v) for v in levels]
-        gain = dgoodness * count
-        for cell in self._path(key):
-            child = node.children.get(cell)
-            if child is None:
-                child = node.children[cell] = _StatsNode(self.channels, self.levels)
-            node = child
+        gain, power = dgoodness * count, dgoodness * dgoodness * count
+        root = self.root
+        root.count += count
+        for ch, lv in enumerate(levels):
+            root.n[ch][lv] += count
+            root.sq[ch][lv] += power
+        for node in self._descend(key):
             node.count += count
             for ch, lv in enumerate(levels):
                 node.n[ch][lv] += count
                 node.total[ch][lv] += gain
         if node.count == count:                      # a new finest cell
             self.cells += 1
+        self.dirty.add(key)
+
+    def _descend(self, key: tuple[int, ...]):
+        """The nodes of ``key``'s cells, coarsest first, made where missing."""
+        node = self.root
+        for cell in self._path(key):
+            child = node.children.get(cell)
+            if child is None:
+                child = node.children[cell] = _StatsNode(self.channels, self.levels)
+            node = child
+            yield node
+
+    def _finest(self, key: tuple[int, ...]) -> _StatsNode:
+        node = self.root
+        for cell in self._path(key):
+            node = node.children[cell]
+        return node
+
+    def rows(self, everything: bool = False) -> list[tuple[tuple[int, ...], list, list]]:
+        """``(key, n, total)`` of the finest cells changed since the last call (all of them with
+        ``everything``): what :meth:`load` needs to rebuild these statistics exactly."""
+        if everything:
+            keys, stack = [], [(self.root, 0)]
+            while stack:
+                node, depth = stack.pop()
+                for cell, child in node.children.items():
+                    if depth + 1 == self.scales:
+                        keys.append(cell)
+                    else:
+                        stack.append((child, depth + 1))
+        else:
+            keys = sorted(self.dirty)
+        self.dirty = set()
+        return [(k, self._finest(k).n, self._finest(k).total) for k in keys]
+
+    def load(self, key: tuple[int, ...], n: list, total: list) -> None:
+        """Add a finest cell's saved statistics (:meth:`rows`) back into every scale."""
+        count = sum(n[0])
+        pairs = [(ch, lv) for ch in range(self.channels) for lv in range(self.levels)]
+        self.root.count += count
+        for ch, lv in pairs:
+            self.root.n[ch][lv] += n[ch][lv]
+        for node in self._descend(key):
+            node.count += count
+            for ch, lv in pairs:
+                node.n[ch][lv] += n[ch][lv]
+                node.total[ch][lv] += total[ch][lv]
+        self.cells += 1
+
+    def quiet(self) -> np.ndarray:
+        """Per channel: the command level that changed this goal's goodness least (the smallest mean
+        squared Δgoodness over every situation), -1 while fewer than two levels have ``min_evidence``."""
+        out = []
+        for ns, sq in zip(self.root.n, self.root.sq):
+            known = [(sq[lv] / n, lv) for lv, n in enumerate(ns) if n >= self.min_evidence]
+            out.append(min(known)[1] if len(known) >= 2 else -1)
+        return np.array(out)
 
     def relevance(self, depth: int = 0, min_evidence: int = 3) -> np.ndarray:
         """Per channel: how much its command explains Δgoodness, over the cells at ``depth``.

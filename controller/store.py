@@ -62,6 +62,8 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
                              _vec(s.context), s.stats.n, s.stats.mean, s.stats.successes, int(s.promoted),
                              int(s.killed), s.created, int(lv is chain[-1])))
     kb.save_levels(levels, links)
+    kb.save_typical([(lv.id, json.dumps(list(key)), json.dumps(n), json.dumps(total))
+                     for lv in chain for key, n, total in lv.typical.rows(everything=whole)], whole)
     if whole:
         kb.db.execute("DELETE FROM schemata")
         kb.chain_saved = shape
@@ -72,7 +74,10 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
                 change_quanta=None if per.change_quanta is None else [float(q) for q in per.change_quanta],
                 step=learner.step_count, killed=learner.killed, next_id=learner.next_id,
                 next_level=learner.next_level,
-                scales={str(lv.id): lv.scale for lv in chain}, fine={str(lv.id): lv.fine for lv in chain})
+                scales={str(lv.id): lv.scale for lv in chain}, fine={str(lv.id): lv.fine for lv in chain},
+                commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands]
+                          for lv in chain},
+                quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain})
     kb.commit()
 
 
@@ -101,12 +106,23 @@ def restore(learner, kb: KnowledgeBase) -> None:
         lv.scale = float(scales.get(str(r["id"]), 0.0))
         lv.channels = tuple(json.loads(r["channels"])) if r["channels"] is not None else None
         lv.fine = float((meta.get("fine") or {}).get(str(r["id"]), 1.0))
+        commands = (meta.get("commands") or {}).get(str(r["id"]))
+        lv.commands = None if commands is None else np.array(commands, dtype=bool)
         made = learner._actuator_level(lv.id, lv.goal, lv.created, lv.channels, lv.fine)
         lv.typical = made.typical
+        sq = (meta.get("quiet_sq") or {}).get(str(r["id"]))
+        if sq is not None:
+            lv.typical.root.sq = sq
         if r["plan_features"] is None:
             lv.index = made.index
         chain.append(lv)
     by_id = {lv.id: lv for lv in chain}
+    counted = set()
+    for r in kb.rows("typical", "level, key"):       # the experience statistics, exactly
+        lv = by_id.get(r["level"])
+        if lv is not None:
+            lv.typical.load(tuple(json.loads(r["key"])), json.loads(r["n"]), json.loads(r["total"]))
+            counted.add(lv.id)
     for r in kb.rows("schemata"):
         lv = by_id.get(r["level"])
         if lv is None:
@@ -118,8 +134,8 @@ def restore(learner, kb: KnowledgeBase) -> None:
         lv.schemata.append(s)
         if lv.index is not None:
             lv.index.add(s)
-        # the typical actions are rebuilt from the schemata's statistics
-        lv.typical.add(s.key, learner._levels_of(s.action), s.stats.mean, s.stats.n)
+        if lv.id not in counted:         # no experience statistics saved: rebuilt from the schemata's
+            lv.typical.add(s.key, learner._levels_of(s.action), s.stats.mean, s.stats.n)
     learner.chain = chain
     learner.created = sum(len(lv.schemata) for lv in chain)
     if meta.get("quanta") is not None:

@@ -217,3 +217,49 @@ def test_the_context_as_a_change_gets_quanta_of_its_own():
     assert per.change_quanta[0] < per.quanta[0] / 5
     key = per.key(np.array([1.0]), np.array([0.9]))
     assert key == (int(np.floor(1.0 / per.quanta[0])), int(np.floor(0.1 / per.change_quanta[0])))
+
+
+def _stats(node, out, path=()):
+    out[path] = (node.count, node.n, node.total)
+    for cell, child in node.children.items():
+        _stats(child, out, path + (cell,))
+    return out
+
+
+def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
+    """Snapshot, then restore into a frozen learner: every level's experience statistics (at every
+    nested scale), its commanded channels and quiet commands come back as they were, so a frozen
+    or exported learner decides as the learner did -- not from its baby schemata alone."""
+    from controller import schema_learner
+
+    params = {"percept_size": 2, "action_size": 2, "calibration_steps": 50, "min_schemata": 60,
+              "generalize_every": 50, "sequence": True, "focus": 0.5, "quiet": True, "pursue_met": True,
+              "level_bootstrap": True, "context_change": True, "run_dir": str(tmp_path), "seed": 3}
+    live = schema_learner("l", params)
+    live.setup(0.0)
+    x, v, rng = 3.0, 0.0, np.random.default_rng(1)
+    for k in range(3000):                       # a double integrator whose goal is its position
+        if k % 300 == 0:
+            live.set({"episode": 1})
+            x, v = rng.uniform(-5, 5), 0.0
+        live.set({"percept": np.array([x, rng.normal()]), "goal": x})
+        live.step(k * 0.2, 0.2)
+        v += 0.2 * 0.5 * live.get(["action"])[0][0]
+        x += 0.2 * v
+    assert len(live.chain) >= 2 and any(lv.commands is not None for lv in live.chain)
+    before = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in live.chain]
+    quiet = [lv.typical.quiet().tolist() for lv in live.chain]
+    live.terminate()
+    frozen = schema_learner("f", dict(params, frozen=True))
+    frozen.setup(0.0)
+    after = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in frozen.chain]
+    assert [a[0] for a in after] == [b[0] for b in before]
+    for (_, s0, sq0, c0), (_, s1, sq1, c1) in zip(before, after):
+        assert s1.keys() == s0.keys()
+        for path in s0:
+            assert s1[path][0] == s0[path][0]
+            np.testing.assert_allclose(s1[path][1], s0[path][1], rtol=0, atol=0)
+            np.testing.assert_allclose(s1[path][2], s0[path][2], rtol=1e-12, atol=1e-12)
+        assert sq1 == sq0
+        assert (c0 is None and c1 is None) or np.array_equal(c0, c1)
+    assert [lv.typical.quiet().tolist() for lv in frozen.chain] == quiet

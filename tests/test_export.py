@@ -311,9 +311,8 @@ def trained(tmp_path_factory) -> Path:
 def test_plant_and_learned_controller_fmus_fly_to_the_beacon_under_libcosim(trained, plant_fmu, tmp_path):
     """Exported plant + frozen controller (the knowledge of the run above) under libcosim, a fresh
     execution per fixed start: the closed loop is the one our master computes (Jacobi, as libcosim),
-    and the learned controller reaches the beacon at least twice as often as the same FMU with no
-    knowledge (the bootstrap's random signals), and in at least a fifth of the starts -- the
-    criterion of the planar learning test.  Not half: see README, "Exporting FMUs"."""
+    and the learned controller reaches the beacon from at least half of the starts (measured 11 of
+    16), three times as often as the same FMU with no knowledge (the bootstrap's random signals)."""
     learned = tmp_path / "AstroBabyController.fmu"
     assert main(["export", "controller", "--kb", str(trained / "kb.sqlite"), "--frozen", "-o", str(learned)]) == 0
     assert validate_fmu(str(learned)) == []
@@ -327,7 +326,7 @@ def test_plant_and_learned_controller_fmus_fly_to_the_beacon_under_libcosim(trai
     np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-9)      # m, over 60 steps of 0.2 s
     rate = {name: np.mean([libcosim_episode(plant_fmu, fmu, s, 0.2, 400, 1.0)[-1] < 1.0 for s in starts])
             for name, fmu in (("learned", learned), ("blank", blank))}
-    assert rate["learned"] >= max(0.2, 2 * rate["blank"]), rate
+    assert rate["learned"] >= max(0.5, 3 * rate["blank"]), rate
 
 
 def test_a_still_learning_controller_fmu_goes_on_learning_in_its_run_dir(trained, tmp_path):
@@ -433,16 +432,16 @@ def fmu_scenario(plant_fmu: Path, out: Path, random: bool = False) -> Path:
     return path
 
 
-def test_in_the_plane_the_learner_reaches_the_beacon_of_the_exported_plant_far_more_often_than_random(
+def test_in_the_plane_the_learner_reaches_the_beacon_of_the_exported_plant_in_most_episodes(
         plant_fmu, tmp_path):
     """plant_fmu.yaml, the planar protocol against the pythonfmu plant FMU through fmpy: over the last
-    two thirds of the episodes the learner reaches the beacon at least twice as often as a random
-    policy (one seed; 24 000 of the scenario's 30 000 steps, 12 000 for the random policy)."""
-    from test_learner import reach_rate
+    two thirds of the episodes the learner reaches the beacon in at least half of them, three times
+    as often as a random policy (one seed; 24 000 of the scenario's 30 000 steps, 12 000 for the
+    random policy)."""
+    from test_learner import assert_reaches_the_beacon
 
     assert main(["run", str(fmu_scenario(plant_fmu, tmp_path)), "-o", str(tmp_path / "learned"),
                  "--no-progress", "--steps", "24000"]) == 0
     assert main(["run", str(fmu_scenario(plant_fmu, tmp_path, random=True)), "-o", str(tmp_path / "random"),
                  "--no-progress", "--steps", "12000"]) == 0
-    learned, random = reach_rate(tmp_path / "learned"), reach_rate(tmp_path / "random")
-    assert learned >= max(0.2, 2 * random), (learned, random)
+    assert_reaches_the_beacon(tmp_path / "learned", tmp_path / "random")

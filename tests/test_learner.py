@@ -183,21 +183,30 @@ PLANAR = ROOT / "scenarios" / "beacon_planar.yaml"
 
 
 def reach_rate(out: Path) -> float:
+    """The share of the episodes over the last two thirds that reached the beacon."""
     with open(out / "episodes.csv", newline="") as f:
         reached = [int(r["reached"]) for r in csv.DictReader(f)]
     return float(np.mean(reached[len(reached) // 3:]))
 
 
+def assert_reaches_the_beacon(learned: Path, random: Path) -> None:
+    """The acceptance of issue 6 on a robot plant: the beacon reached in at least half of the last
+    episodes -- and at least three times as often as a random policy (the bootstrap alone)."""
+    rates = reach_rate(learned), reach_rate(random)
+    assert rates[0] >= max(0.5, 3 * rates[1]), rates
+
+
 @pytest.mark.parametrize("seed", [1, 2, 3])
-def test_in_the_plane_learning_reaches_the_beacon_far_more_often_than_random(tmp_path, seed):
-    """The paper's protocol in the plane: over the last two thirds of the episodes the learner
-    reaches the beacon at least twice as often as a random policy (the bootstrap alone) does."""
+def test_in_the_plane_learning_reaches_the_beacon_in_most_episodes(tmp_path, seed):
+    """The paper's protocol in the plane (30 000 steps): over the last two thirds of the episodes the
+    learner reaches the beacon in at least half of them, three times as often as a random policy
+    (measured 0.93 / 0.64 / 0.67 for seeds 1-3, random 0.04-0.08)."""
     learned, _ = run(tmp_path, "learned", "--seed", str(seed), scenario=PLANAR)
     random_text = PLANAR.read_text().replace("      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 ")
     random_scenario = tmp_path / "random.yaml"
     random_scenario.write_text(random_text)
     random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
-    assert reach_rate(learned) >= max(0.2, 2 * reach_rate(random)), (reach_rate(learned), reach_rate(random))
+    assert_reaches_the_beacon(learned, random)
 
 
 BEACON_3D = ROOT / "scenarios" / "beacon_3d.yaml"

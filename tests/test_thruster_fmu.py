@@ -16,7 +16,7 @@ from cosim.run import run_scenario
 from cosim.scenario import scenario_from_text
 from cosim.testing import check_slave
 from plant.robot import exudyn_robot
-from test_learner import reach_rate
+from test_learner import assert_reaches_the_beacon
 
 STEP, SUBSTEPS, STOP = 0.05, 5, 20.0
 STARTS = {"start_position": [1.0, -2.0, 0.5], "start_rotation": [0.4, -0.3, 0.9],
@@ -172,12 +172,12 @@ def test_fmu_state_restores_exactly_and_reset_takes_the_new_start_values(thruste
 # -- the learner against the C plant (issue 6, point 3) ---------------------------------------
 
 
-def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_far_more_often_than_random(
+def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_in_most_episodes(
         thruster_root, tmp_path):
     """thruster_fmu3.yaml, the planar protocol: over the last two thirds of the episodes the learner
-    reaches the beacon at least twice as often as a random policy does (one seed; 24 000 of the
-    scenario's 30 000 steps, and 12 000 for the random policy, whose rate does not grow, to keep the
-    test near 35 s)."""
+    reaches the beacon in at least half of them, three times as often as a random policy (one seed;
+    24 000 of the scenario's 30 000 steps, and 12 000 for the random policy, whose rate does not
+    grow, to keep the test near 35 s; measured 0.92, seed 2 0.72)."""
     scenario = thruster_root / "scenarios" / "thruster_fmu3.yaml"
     assert main(["run", str(scenario), "-o", str(tmp_path / "learned"), "--no-progress", "--steps", "24000"]) == 0
     random_scenario = scenario.with_name("thruster_fmu3_random.yaml")
@@ -185,8 +185,7 @@ def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_far_more_oft
         "      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 "))
     assert main(["run", str(random_scenario), "-o", str(tmp_path / "random"), "--no-progress",
                  "--steps", "12000"]) == 0
-    learned, random = reach_rate(tmp_path / "learned"), reach_rate(tmp_path / "random")
-    assert learned >= max(0.2, 2 * random), (learned, random)
+    assert_reaches_the_beacon(tmp_path / "learned", tmp_path / "random")
 
 
 def test_the_fmi2_and_fmi3_scenarios_run_the_same_episodes(thruster_root, tmp_path):
