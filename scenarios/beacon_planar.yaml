@@ -1,8 +1,8 @@
 # The paper's protocol in the plane: the same robot with a main engine and one
 # couple about its vertical axis, beacon and starts in the horizontal plane.  This is
-# where the learner's attitude level works today (see README, "The learner"): over the
-# last two thirds of a 30 000-step run the beacon is reached in 25-45 % of the episodes
-# (seeds 1-3), against 4-8 % for a random policy.
+# where the learner flies to the beacon today (see README, "The learner"): over the
+# last two thirds of a 30 000-step run the beacon is reached in 64-93 % of the episodes
+# (seeds 1-5), against 4-8 % for a random policy.
 name: beacon_planar
 description: learn to fly to a beacon in the plane (main engine + one couple)
 seed: 1

@@ -11,7 +11,7 @@
 # makes episodes longer or shorter depending on its direction), steps_vs_optimal.png
 # (t_optimal is computed for the beacon where it is at the episode start, so it is a
 # rough yardstick here), signals.csv's robot.beacon columns for the beacon's path.
-# Measured (seed 1): reached in 28 % of the last two thirds of the episodes.
+# Measured (seed 1): reached in 58 % of the last two thirds of the episodes.
 name: moving_beacon
 description: beacon_planar with a beacon drifting at 0.1 m/s
 seed: 1

@@ -13,8 +13,9 @@
 # (schemata alive and killed vs steps; no kills here), steps_vs_optimal.png
 # (steps / t_optimal; 1 is time-optimal).  The paper: case 1 rises but is noisier
 # than case 2.
-# Measured (seeds 1-3, README "The paper's experiments"): beacon reached in 6, 42, 21 %
-# of the last two thirds of the episodes; seed 1 generalized a spurious conjunct.
+# Measured (seeds 1-3, README "The paper's experiments"): beacon reached in 4, 43, 20 %
+# of the last two thirds of the episodes (case 2: 93, 84, 63 %): its stage 1 found biased
+# headings, and on seed 1 a spurious conjunct.
 name: paper_case1
 description: the paper's learning-curve case 1 in the plane (random_moves 0, bayes_pruning false)
 seed: 1
