@@ -45,6 +45,10 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
     for r in kb.rows("levels", "position"):
         lines.append(f"  level {r['id']}: goal {r['goal']}" + (f"\n      plan {r['plan']} [n={r['plan_n']}]"
                                                               if r["plan"] else ""))
+        commands = (meta.get("commands") or {}).get(str(r["id"]))
+        lines.append(f"      experience statistics in {kb.typical_cells(r['id'])} situation cells; commands "
+                     + ("every channel it knows" if commands is None else
+                        f"channels {[i for i, c in enumerate(commands) if c]}"))
         count, killed = kb.schema_count(r["id"])
         lines.append(f"      {count} schemata ({killed} killed); top:")
         for sid, key, action, n, mean, promoted in kb.top_schemata(r["id"], top):

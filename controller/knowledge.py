@@ -152,6 +152,10 @@ class KnowledgeBase:
         n, killed = self.db.execute("SELECT COUNT(*), SUM(killed) FROM schemata WHERE level=?", (level,)).fetchone()
         return n, killed or 0
 
+    def typical_cells(self, level: int) -> int:
+        """Finest situation cells of ``level`` with experience statistics."""
+        return self.db.execute("SELECT COUNT(*) FROM typical WHERE level=?", (level,)).fetchone()[0]
+
     def event_counts(self) -> dict[str, int]:
         """How many events of each kind."""
         return dict(self.db.execute("SELECT kind, COUNT(*) FROM events GROUP BY kind ORDER BY kind"))

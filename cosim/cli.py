@@ -9,6 +9,7 @@ error (signals, episodes, summary) stays on disk.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -122,6 +123,10 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("astrobaby: interrupted; results written so far are kept", file=sys.stderr)
         return 130
+    except BrokenPipeError:            # output piped into a reader that stopped early (| head)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())     # so that Python's own flush at exit is quiet too
+        return 0
 
 
 if __name__ == "__main__":

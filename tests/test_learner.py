@@ -2,9 +2,12 @@
 (channels permuted), determinism, and the paper's first stage on scenarios/beacon.yaml."""
 
 import csv
+import fcntl
 import json
 import re
 import sqlite3
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -120,7 +123,17 @@ def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path
     assert main(["kb", "show", str(second / "kb.sqlite"), "--dot", str(tmp_path / "kb.dot")]) == 0
     out = capsys.readouterr().out
     assert "levels (coarsest first):" in out and "goal passed" in out
+    assert "experience statistics in " in out and " situation cells" in out
     assert (tmp_path / "kb.dot").read_text().startswith("digraph knowledge {")
+    # piped into a reader that stops early (`| head -1`): no traceback, exit 0.  The pipe is made one
+    # page small (the child is still importing), so that the listing cannot fit in it
+    shown = subprocess.Popen([sys.executable, "-m", "cosim.cli", "kb", "show", str(second / "kb.sqlite"),
+                              "--top", "500"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    fcntl.fcntl(shown.stdout.fileno(), fcntl.F_SETPIPE_SZ, 4096)
+    assert shown.stdout.readline().startswith(b"knowledge base ")
+    shown.stdout.close()
+    assert shown.wait(timeout=60) == 0
+    assert b"Traceback" not in shown.stderr.read()
 
 
 def test_a_knowledge_base_that_is_not_ours_is_one_line(tmp_path, capsys):
