@@ -172,15 +172,16 @@ def test_fmu_state_restores_exactly_and_reset_takes_the_new_start_values(thruste
 # -- the learner against the C plant (issue 6, point 3) ---------------------------------------
 
 
+@pytest.mark.parametrize("fmi", [2, 3])
 def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_in_most_episodes(
-        thruster_root, tmp_path):
-    """thruster_fmu3.yaml, the planar protocol: over the last two thirds of the episodes the learner
+        thruster_root, tmp_path, fmi):
+    """thruster_fmu2/3.yaml, the planar protocol: over the last two thirds of the episodes the learner
     reaches the beacon in at least half of them, three times as often as a random policy (one seed;
     24 000 of the scenario's 30 000 steps, and 12 000 for the random policy, whose rate does not
-    grow, to keep the test near 35 s; measured 0.92, seed 2 0.72)."""
-    scenario = thruster_root / "scenarios" / "thruster_fmu3.yaml"
+    grow, to keep the test near 35 s; measured 0.92 with FMI 3.0, seed 2 0.72)."""
+    scenario = thruster_root / "scenarios" / f"thruster_fmu{fmi}.yaml"
     assert main(["run", str(scenario), "-o", str(tmp_path / "learned"), "--no-progress", "--steps", "24000"]) == 0
-    random_scenario = scenario.with_name("thruster_fmu3_random.yaml")
+    random_scenario = scenario.with_name(f"thruster_fmu{fmi}_random.yaml")
     random_scenario.write_text(scenario.read_text().replace(
         "      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 "))
     assert main(["run", str(random_scenario), "-o", str(tmp_path / "random"), "--no-progress",
