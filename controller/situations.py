@@ -166,7 +166,7 @@ class _StatsNode:
         # plain lists, not arrays: a handful of numbers per cell, updated every step
         self.n = [[0.0] * levels for _ in range(channels)]        # experiences per channel and level
         self.total = [[0.0] * levels for _ in range(channels)]    # their summed Δgoodness
-        self.sq = [[0.0] * levels for _ in range(channels)]       # and its summed square
+        self.sq: list | None = None      # summed squares, kept at the root only (TypicalActions.quiet)
         self.count = 0
 
 
@@ -188,6 +188,7 @@ class TypicalActions:
         self.significance = significance
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
         self.root = _StatsNode(channels, levels)
+        self.root.sq = [[0.0] * levels for _ in range(channels)]
         self.cells = 0
         #: finest cells changed since :meth:`rows` last reported them (for the knowledge base)
         self.dirty: set[tuple[int, ...]] = set()
