@@ -424,23 +424,17 @@ class SchemaLearner(Slave):
         self._acted = None
         pursuing = self._pursuing(percept, context)
         if pursuing is not None:
-            self._fill(pursuing, action, percept, context)
-            if self.p.level_bootstrap:
-                self._bootstrap(pursuing, action, noise)
+            self._act(pursuing, action, percept, context, noise)
             if self.p.quiet:
                 self._quiet(pursuing, action)
         else:
             if self.p.pursue_met:             # at their own resolution the sub-goals are not met yet
                 for lv in self.chain:
                     if lv.plan is None and lv.goal.features:
-                        self._fill(lv, action, percept, context)
-                        if self.p.level_bootstrap:
-                            self._bootstrap(lv, action, noise)
+                        self._act(lv, action, percept, context, noise)
             for lv in reversed(self.chain):
                 if lv.plan is not None and lv.plan.met(percept, context):
-                    self._fill(lv, action, percept, context)
-                    if self.p.level_bootstrap:
-                        self._bootstrap(lv, action, noise)
+                    self._act(lv, action, percept, context, noise)
                     open_ = np.isnan(action)
                     planned = self.grid[np.arange(len(action)), self._levels_of(lv.plan.action)]
                     action[open_] = planned[open_]
@@ -462,6 +456,14 @@ class SchemaLearner(Slave):
         if fill.any():
             action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
             self._acted = self._acted or lv
+
+    def _act(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray,
+             noise: np.ndarray) -> None:
+        """``lv``'s typical commands in the open channels; with ``level_bootstrap``, the bootstrap's
+        random signal in those of its channels it has no rule for."""
+        self._fill(lv, action, percept, context)
+        if self.p.level_bootstrap:
+            self._bootstrap(lv, action, noise)
 
     def _bootstrap(self, lv: Level, action: np.ndarray, noise: np.ndarray) -> None:
         """The bootstrap at one level: "IF <no rule for this situation> THEN <random signal>" to the

@@ -246,7 +246,8 @@ class TypicalActions:
         else:
             keys = sorted(self.dirty)
         self.dirty = set()
-        return [(k, self._finest(k).n, self._finest(k).total) for k in keys]
+        nodes = [self._finest(k) for k in keys]
+        return [(k, node.n, node.total) for k, node in zip(keys, nodes)]
 
     def load(self, key: tuple[int, ...], n: list, total: list) -> None:
         """Add a finest cell's saved statistics (:meth:`rows`) back into every scale."""
