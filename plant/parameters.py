@@ -138,6 +138,9 @@ class SensorParams(Params):
     obstacle_max_range: Positive = 100.0
     #: include the off-axis angle in ``angles`` (else just the two Euler angles yaw, pitch)
     off_axis: bool = True
+    #: the pitch of ``angles`` and ``obstacle_bearing``: the ZY Euler angle (``euler``), or the angle in
+    #: the body's x-z plane as the yaw is in its x-y plane (``planes``; see :mod:`plant.sensors`)
+    angle_convention: Literal["euler", "planes"] = "euler"
 
 
 class RobotParams(Params):

@@ -308,6 +308,7 @@ class ExudynRobot(Slave):
         self._default_groups = (self._has_distance and self._has_angles and not self._optional
                                 and self.params.sensors.off_axis)
         self._n_angles = 3 if self.params.sensors.off_axis else 2
+        self._planes = self.params.sensors.angle_convention == "planes"
 
     def _begin_episode(self) -> None:
         """Episode start at the current (start) coordinates: clocks, counters, outputs."""
@@ -360,7 +361,7 @@ class ExudynRobot(Slave):
     def _measure(self) -> None:
         """Noise-free geometry and the sensor reading at the current state."""
         qs = self._qs
-        dist, yaw, pitch, off = target_reading(qs[3:6], qs, self._beacon_l)
+        dist, yaw, pitch, off = target_reading(qs[3:6], qs, self._beacon_l, self._planes)
         self._distance, self._angles = dist, (yaw, pitch, off)
         if self._default_groups:
             clean = [dist, yaw, pitch, off]
@@ -395,7 +396,7 @@ class ExudynRobot(Slave):
         surface, k = self._obstacles.nearest(np.array(x))
         if surface >= max_range:
             return max_range, 0.0, 0.0
-        _, yaw, pitch, _ = target_reading(rv, x, self._obstacles.centers[k].tolist())
+        _, yaw, pitch, _ = target_reading(rv, x, self._obstacles.centers[k].tolist(), self._planes)
         return surface, yaw, pitch
 
     def _getter(self, name: str):

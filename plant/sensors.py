@@ -14,6 +14,13 @@ direction in body axes): a positive torque about body z reduces a positive yaw,
 one about body y a positive pitch, and ``off_axis`` is the angle between the
 nose (+x) and the target.  At zero distance the direction is taken as ``e_x``.
 
+With the ``planes`` convention the pitch is measured in the body's x-z plane as
+the yaw is in its x-y plane, ``pitch = atan2(-d_z, d_x)``: the angle between the
+nose and the target's projection on each plane.  Near the nose the two
+conventions agree; behind the robot the Euler pitch is near 0 (the yaw alone
+says "behind"), the plane pitch near ±π -- so that each angle alone is small
+only when the target is ahead.
+
 Noise and dropout ("low visibility")
 ------------------------------------
 The sensor vector is a concatenation of *groups* (distance, angles, rates, ...).
@@ -33,10 +40,11 @@ import numpy as np
 __all__ = ["direction_angles", "to_body", "target_reading", "SensorGroup", "SensorSuite"]
 
 
-def direction_angles(dx: float, dy: float, dz: float) -> tuple[float, float, float]:
-    """Yaw, pitch and off-axis angle (rad) of the unit vector ``d`` in body axes."""
+def direction_angles(dx: float, dy: float, dz: float, planes: bool = False) -> tuple[float, float, float]:
+    """Yaw, pitch and off-axis angle (rad) of the unit vector ``d`` in body axes
+    (``planes``: the pitch in the body's x-z plane)."""
     yaw = math.atan2(dy, dx)
-    pitch = math.atan2(-dz, math.hypot(dx, dy))
+    pitch = math.atan2(-dz, dx if planes else math.hypot(dx, dy))
     off_axis = math.acos(max(-1.0, min(1.0, dx)))
     return yaw, pitch, off_axis
 
@@ -68,11 +76,11 @@ def to_body(rotvec: Sequence[float], w: Sequence[float]) -> tuple[float, float, 
     return wx - a * cx + b * ex, wy - a * cy + b * ey, wz - a * cz + b * ez
 
 
-def target_reading(rotvec: Sequence[float], x: Sequence[float],
-                   target: Sequence[float]) -> tuple[float, float, float, float]:
+def target_reading(rotvec: Sequence[float], x: Sequence[float], target: Sequence[float],
+                   planes: bool = False) -> tuple[float, float, float, float]:
     """Distance (m) and yaw, pitch, off-axis angle (rad) of ``target`` seen from the body.
 
-    The same computation as ``direction_angles(*to_body(rotvec, target - x) / dist)``,
+    The same computation as ``direction_angles(*to_body(rotvec, target - x) / dist, planes)``,
     written out in one function because it runs every control step.
 
     Parameters
@@ -100,7 +108,7 @@ def target_reading(rotvec: Sequence[float], x: Sequence[float],
     if dist < 1e-12:
         return dist, 0.0, 0.0, 0.0
     c = dx / dist
-    return (dist, math.atan2(dy, dx), math.atan2(-dz, math.hypot(dx, dy)),
+    return (dist, math.atan2(dy, dx), math.atan2(-dz, dx if planes else math.hypot(dx, dy)),
             math.acos(1.0 if c > 1.0 else (-1.0 if c < -1.0 else c)))
 
 

@@ -136,6 +136,17 @@ def test_sensors_equal_independent_geometry():
     r.terminate()
 
 
+def test_plane_angle_convention_reaches_the_sensor_vector():
+    r = make(start_rotation=(0.2, -0.4, 2.9), beacon={"position": (-8.0, 3.0, -2.0)},
+             sensors={"off_axis": False, "angle_convention": "planes"})
+    run(r, 5, thrust=[0.0, 0.1, -0.1, 0.2])
+    sensors, x, rot, b = r.get(["sensors", "position", "rotation", "beacon"])
+    d = Rotation.from_rotvec(rot).as_matrix().T @ (b - x)
+    assert_allclose(sensors, [np.linalg.norm(d), np.arctan2(d[1], d[0]), np.arctan2(-d[2], d[0])],
+                    rtol=1e-12, atol=1e-12)
+    r.terminate()
+
+
 def test_noise_only_in_sensors_and_repeated_get_is_stable():
     r = make(sensors={"distance": {"noise": 0.1}, "angles": {"noise": 0.01}})
     run(r, 3)

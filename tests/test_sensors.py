@@ -53,6 +53,31 @@ def test_sign_conventions():
     assert target_reading([0, 0, 0], [1, 1, 1], [1, 1, 1]) == (0.0, 0.0, 0.0, 0.0)
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_plane_angles_match_scipy(seed):
+    """``planes``: the pitch is the angle in the body's x-z plane, as the yaw is in its x-y plane."""
+    rng = np.random.default_rng(seed)
+    rotvec, x, target = rng.normal(size=3) * 1.5, rng.normal(size=3) * 5, rng.normal(size=3) * 5
+    R = Rotation.from_rotvec(rotvec).as_matrix()
+    w = target - x
+    d = R.T @ (w / np.linalg.norm(w))
+    dist, yaw, pitch, off = target_reading(rotvec.tolist(), x.tolist(), target.tolist(), planes=True)
+    assert_allclose([dist, yaw, pitch, off],
+                    [np.linalg.norm(w), np.arctan2(d[1], d[0]), np.arctan2(-d[2], d[0]), np.arccos(d[0])],
+                    rtol=1e-12, atol=1e-12)
+    assert_allclose(direction_angles(*d, planes=True), (yaw, pitch, off), atol=1e-12)
+
+
+def test_plane_angles_are_small_only_ahead():
+    """Behind the robot the Euler pitch is 0 and the plane pitch ±π; near the nose they agree."""
+    behind = (-1.0, 0.0, -1e-9)
+    assert direction_angles(*behind)[1] == pytest.approx(0.0, abs=1e-8)
+    assert abs(direction_angles(*behind, planes=True)[1]) == pytest.approx(math.pi)
+    d = np.array([1.0, 0.01, -0.02])
+    d /= np.linalg.norm(d)
+    assert direction_angles(*d, planes=True) == pytest.approx(direction_angles(*d), abs=1e-5)
+
+
 def test_noise_statistics():
     suite = SensorSuite([SensorGroup("distance", 1, "m", noise=0.5),
                          SensorGroup("angles", 3, "rad", noise=0.02)])
