@@ -92,7 +92,8 @@ def _plot_series(r: AxisResult, threshold: float, path: Path) -> None:
                                   (r.stages.oscillation_free, "stage 3", "b")):
             if at is not None:
                 ax.axvline(at, color=colour, lw=1, label=label)
-    a.legend(fontsize=7)
+    if a.get_legend_handles_labels()[0]:           # no stage reached yet: nothing to label
+        a.legend(fontsize=7)
     a.set_title(f"{r.trace.axis.name}: attitude commands and chatter per window")
     fig.tight_layout()
     fig.savefig(path, dpi=100)

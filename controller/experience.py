@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Experience", "Goodness"]
+__all__ = ["Experience", "Goodness", "replay"]
 
 
 @dataclass(frozen=True)
@@ -83,16 +83,42 @@ class Goodness:
         self._rates = rates
         if old_rates is None or prev is None or prev[1] is None:
             return None
-        dg = []
-        for lv, r, r0 in zip(learner.chain, rates, old_rates):
-            d = r - r0
-            if lv.seen > self.WARMUP and abs(d) > self.JUMP * lv.scale:
-                dg.append(None)
-                continue
-            lv.seen += 1
-            lv.scale = abs(d) if lv.scale == 0.0 else lv.scale + self.ALPHA * (abs(d) - lv.scale)
-            dg.append(d / lv.scale if lv.scale > 0 else 0.0)
+        dg = [self.judge(lv, r - r0) for lv, r, r0 in zip(learner.chain, rates, old_rates)]
         if dg[-1] is None:
             return None
         p, k, a, acted = prev
         return Experience(p, k, a, acted, percept.copy(), tuple(0.0 if d is None else d for d in dg))
+
+    @classmethod
+    def judge(cls, level, d: float) -> float | None:
+        """A change of goodness ``d`` in units of ``level``'s running scale (which it updates);
+        None for a discontinuity."""
+        if level.seen > cls.WARMUP and abs(d) > cls.JUMP * level.scale:
+            return None
+        level.seen += 1
+        level.scale = abs(d) if level.scale == 0.0 else level.scale + cls.ALPHA * (abs(d) - level.scale)
+        return d / level.scale if level.scale > 0 else 0.0
+
+
+def replay(level, trials):
+    """The remembered trials judged by ``level``'s goal, as if it had been there: for each step
+    ``(percept, context, levels, random)`` of ``trials`` (None where an episode restarted), the
+    same with the Δgoodness it earned for this goal (in the level's units, whose scale warms up).
+
+    A new level's goal is judged over what the robot already did -- "by trial and error, the
+    space robot learns the function of its actuators" (Sec. I) -- without redoing the trials.
+    """
+    prev = cost = rate = None
+    for t in trials:
+        if t is None:
+            prev = cost = rate = None
+            continue
+        c = level.goal.cost(t[0], t[1], 0.0)
+        if cost is not None:
+            r = cost - c
+            if rate is not None and prev is not None:
+                dg = Goodness.judge(level, r - rate)
+                if dg is not None:
+                    yield (*prev, dg)
+            rate = r
+        cost, prev = c, t

@@ -31,6 +31,8 @@ One step (``step(t, dt)``, with the percept and goal of time t set):
 
 from __future__ import annotations
 
+from collections import deque
+from dataclasses import replace
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -39,7 +41,7 @@ import numpy as np
 
 from cosim.slave import Slave, StepStatus, Variable
 
-from .experience import Experience, Goodness
+from .experience import Experience, Goodness, replay
 from .generalization import correlate
 from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
@@ -55,6 +57,9 @@ __all__ = ["SchemaLearner"]
 
 class SchemaLearner(Slave):
     """The learner.  See the module docstring."""
+
+    #: with ``focus_explored``, a level's channels are chosen once the most relevant one's z-score is this high
+    FOCUS_Z = 3.0
 
     def __init__(self, name: str, params: LearnerParams):
         self.name = name
@@ -101,6 +106,8 @@ class SchemaLearner(Slave):
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
         self._held, self._hold_left = self.action.copy(), 0
         self._mirror: tuple[int, int] | None = None
+        self._explored = np.ones(p.action_size, dtype=bool)   # the channels the random signal commanded
+        self._trials: deque = deque(maxlen=p.trials)          # recent steps, for a new level's relevance
         self._acted: Schema | Level | None = None
         self._last: Experience | None = None
         self.kb = self._open_kb()
@@ -137,7 +144,11 @@ class SchemaLearner(Slave):
         else:
             self.action = self._random()
             self._acted = None
+            self._explored[:] = True
         self.goodness.remember(self, per.percept, context, self.action, self._acted)
+        if self.p.focus_explored and context is not None:
+            self._trials.append((per.percept.copy(), context.copy(), self._levels_of(self.action),
+                                 self._explored.copy()))
         return StepStatus.OK
 
     def get(self, names: Sequence[str]) -> list[Any]:
@@ -176,7 +187,9 @@ class SchemaLearner(Slave):
     def summary(self) -> dict[str, Any]:
         """Levels and events for the run's summary.json."""
         return {"levels": [{"id": lv.id, "goal": lv.goal.describe(),
-                            "plan": lv.plan.describe() if lv.plan else None} for lv in self.chain],
+                            "plan": lv.plan.describe() if lv.plan else None,
+                            "commands": None if lv.commands is None else np.flatnonzero(lv.commands).tolist()}
+                           for lv in self.chain],
                 "schemata": float(self.created - self.killed),
                 "killed": self.killed, "events": list(self.events)}
 
@@ -189,6 +202,7 @@ class SchemaLearner(Slave):
         self._acted = None
         self._hold_left = 0
         self._mirror = None
+        self._trials.append(None)
         if self.kb is not None and self.step_count:
             snapshot(self, self.kb)
 
@@ -228,7 +242,10 @@ class SchemaLearner(Slave):
         acted = e.acted
         levels = self._levels_of(e.action)
         for lv, d in zip(self.chain, e.dgoodness):
-            lv.typical.add(self.perception.key(e.percept, e.context, lv.channels, lv.fine), levels, d)
+            key = self.perception.key(e.percept, e.context, lv.channels, lv.fine)
+            lv.typical.add(key, levels, d)
+            if self.p.focus_explored:
+                lv.typical.explore(key, levels, d, self._explored)
         if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
             acted.refine(e.percept, e.context, dg)
             self._judge(acted, level)
@@ -244,6 +261,17 @@ class SchemaLearner(Slave):
                         del lv.evidence[: len(lv.evidence) - self.p.evidence]
                 if dgl > self.p.desired:
                     lv.plan.refine(lv.plan.values(e.percept, e.context), e.action)
+                    if self.p.refine_goals:
+                        self._refine_goals(lv.plan)
+
+    def _refine_goals(self, plan: Plan) -> None:
+        """The sub-goals "make f = c" take their plan's refined c (Sec. III: "sensor_n is not exactly
+        zero but a small number; this number is refined every time the same schema is encountered")."""
+        where = {f: i for i, f in enumerate(plan.features)}
+        for lv in self.chain:
+            g = lv.goal
+            if lv.plan is None and g.features and all(f in where for f in g.features):
+                lv.goal = replace(g, target=tuple(float(plan.c[where[f]]) for f in g.features))
 
     def _abduce(self, level: Level, e: Experience, dg: float, create: bool = True) -> None:
         """IF (percept(n-1) ∧ percept(n) ∧ Δgoodness desired) THEN action -- or refine its twin
@@ -307,11 +335,22 @@ class SchemaLearner(Slave):
     def _focus(self) -> None:
         """Once the goal is passed, each level commands the channels that matter most to its goal: those
         whose relevance (:meth:`TypicalActions.relevance`) is at least ``focus`` of the most relevant one's."""
-        if len(self.chain) > 1:
-            for lv in self.chain:
-                z = lv.typical.relevance()
-                top = z.max()
-                lv.commands = (z >= self.p.focus * top) & (z > 0) if top > 0 else np.zeros(len(z), dtype=bool)
+        if len(self.chain) <= 1:
+            return
+        share = {}
+        for lv in self.chain:
+            z = lv.typical.relevance(explored=self.p.focus_explored)
+            top = z.max()
+            if self.p.focus_explored and top < self.FOCUS_Z:
+                continue                     # no clear evidence yet (or just resumed): keep what it commands
+            lv.commands = (z >= self.p.focus * top) & (z > 0) if top > 0 else np.zeros(len(z), dtype=bool)
+            if top > 0:
+                share[lv.id] = z / top
+        if self.p.parallel and len(share) > 1:   # a channel wanted by several levels: the one it matters most to
+            subs = [lv for lv in self.chain if lv.id in share]
+            owner = np.argmax(np.array([share[lv.id] for lv in subs]), axis=0)
+            for i, lv in enumerate(subs):
+                lv.commands = lv.commands & (owner == i)
 
     def _extend(self, level: Level) -> bool:
         """More features kept constant among the good experiences with the plan met: a conjunct."""
@@ -370,6 +409,8 @@ class SchemaLearner(Slave):
         goals = plan.subgoals(self.p.anticipation) if self.p.sequence else [plan.subgoal(self.p.anticipation)]
         for goal in goals:
             self._sub_level(coarse, goal)
+        if self.p.focus is not None and self.p.focus_explored:
+            self._focus()
         self.goodness.restart()
 
     def _sub_level(self, coarse: Level, goal: Goal) -> Level:
@@ -378,6 +419,10 @@ class SchemaLearner(Slave):
         fine = self._actuator_level(self.next_level, goal, self.step_count, channels, coarse.fine * self.p.refine)
         self.next_level += 1
         self.chain.append(fine)
+        if self.p.focus_explored:          # what the random signal's trials did to this goal, at once
+            for percept, context, levels, random, dg in replay(fine, self._trials):
+                fine.typical.explore(self.perception.key(percept, context, channels, fine.fine), levels, dg,
+                                     random)
         self._event("level created", fine.id, None, goal=goal.describe())
         self._event("goal passed", fine.id, None, coarse=coarse.id, goal=goal.describe())
         return fine
@@ -398,6 +443,7 @@ class SchemaLearner(Slave):
         action = np.full(self.grid.shape[0], np.nan)
         noise = self._random()
         self._acted = None
+        self._explored[:] = False
         for lv in reversed(self.chain):
             open_ = np.isnan(action)
             if not open_.any():
@@ -409,7 +455,7 @@ class SchemaLearner(Slave):
             self._fill(lv, action, percept, context)
             if self.p.level_bootstrap and lv is self.actuator and len(self.chain) > 1:
                 self._bootstrap(lv, action, noise)
-        return np.where(np.isnan(action), noise, action)
+        return self._finish(action, noise)
 
     def _decide_sequence(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
         """The plan as a string of sub-goals: the first one not met is pursued by its level.
@@ -422,8 +468,13 @@ class SchemaLearner(Slave):
         action = np.full(self.grid.shape[0], np.nan)
         noise = self._random()
         self._acted = None
+        self._explored[:] = False
         pursuing = self._pursuing(percept, context)
         if pursuing is not None:
+            if self.p.parallel:             # every sub-goal at once, each on its own channels
+                for lv in self.chain:
+                    if lv.plan is None and lv.goal.features:
+                        self._act(lv, action, percept, context, noise)
             self._act(pursuing, action, percept, context, noise)
             if self.p.quiet:
                 self._quiet(pursuing, action)
@@ -442,7 +493,13 @@ class SchemaLearner(Slave):
                     break
         if pursuing is None and not self.chain[0].goal.features and self.chain[0].plan is None:
             self._fill(self.chain[0], action, percept, context)      # no plan yet: the baby schemata
-        return np.where(np.isnan(action), noise, action)
+        return self._finish(action, noise)
+
+    def _finish(self, action: np.ndarray, noise: np.ndarray) -> np.ndarray:
+        """What no level commands gets the bootstrap's random signal (noted in ``_explored``)."""
+        open_ = np.isnan(action)
+        self._explored |= open_
+        return np.where(open_, noise, action)
 
     def _fill(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray) -> None:
         """The open channels of ``action`` that ``lv`` has a typical command for (and commands)."""
@@ -471,6 +528,7 @@ class SchemaLearner(Slave):
         explores there instead of leaving its channels to the plan (which would never teach it)."""
         own = np.isnan(action) if lv.commands is None else np.isnan(action) & lv.commands
         action[own] = noise[own]
+        self._explored |= own
 
     def _quiet(self, pursuing: Level, action: np.ndarray) -> None:
         """While ``pursuing`` works on its sub-goal, the open channels take the quiet command of the
@@ -481,6 +539,8 @@ class SchemaLearner(Slave):
             if lv.plan is not None:
                 coarse = lv
         q = coarse.typical.quiet()
+        if self.p.quiet == "mid":
+            q = np.full(len(q), self.grid.shape[1] // 2)
         fill = np.isnan(action) & (q >= 0)
         action[fill] = self.grid[np.arange(len(q)), np.maximum(q, 0)][fill]
 

@@ -76,13 +76,22 @@ class LearnerParams(Params):
     max_levels: Annotated[int, Field(ge=1)] = 2
     sequence: bool = False         # a plan's sub-goals pursued one at a time, in order, each by its own level
     focus: Fraction | None = None  # a level commands the channels whose relevance is this share of the best's
+    # relevance for ``focus`` judged from the experiences whose command was the random signal only
+    focus_explored: bool = False
+    trials: PosInt = 5000          # with ``focus_explored``: recent steps a new level's relevance is judged on
+    # with ``sequence``: every sub-goal of a plan pursued at once, each by its level on the channels that
+    # matter most to it (with ``focus``: a channel wanted by several levels goes to the one it matters
+    # most to, relative to that level's most relevant channel); the plan's level acts once all are met
+    parallel: bool = False
     met_fraction: Fraction = 1.0   # a sub-goal of a sequence is met within this fraction of its band
     # with ``sequence``: a sub-goal's level keeps commanding its channels where the sub-goal is met (at its
     # own, finer resolution |f - c| is not 0 there), the plan's level fills the others
     pursue_met: bool = False
     # with ``sequence``: while a sub-goal is pursued, the channels its level does not command take the
     # command that disturbed the coarser goal least (its "quiet" command), not a random signal
-    quiet: bool = False
+    # (``mid``: the mid-range command, the rest command of ``explore: one``)
+    quiet: bool | Literal["mid"] = False
+    refine_goals: bool = False     # a passed goal's c follows its plan's refined c
     extend_plans: bool = False     # look for further conjuncts of a plan among its evidence
     evidence: PosInt = 3000        # experiences with a plan met, kept for extending it
     # Bayes-estimator pruning and promotion
@@ -103,7 +112,7 @@ class LearnerParams(Params):
             v = getattr(self.action, name)
             if isinstance(v, list) and len(v) != self.action_size:
                 raise ValueError(f"action.{name}: {len(v)} values for action_size {self.action_size}")
-        for name in ("pursue_met", "quiet"):
+        for name in ("pursue_met", "quiet", "parallel"):
             if getattr(self, name) and not self.sequence:
                 raise ValueError(f"{name} needs sequence: true (it acts on a plan's string of sub-goals)")
         if self.min_depth >= self.scales:

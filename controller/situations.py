@@ -190,6 +190,10 @@ class TypicalActions:
         self.root = _StatsNode(channels, levels)
         self.root.sq = [[0.0] * levels for _ in range(channels)]
         self.cells = 0
+        #: the experiences whose command was the bootstrap's random signal, per channel, in the cells of
+        #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (the policy's own choices
+        #: say which commands it preferred where, not what a command does)
+        self.explored: dict[tuple[int, ...], _StatsNode] = {}
         #: finest cells changed since :meth:`rows` last reported them (for the knowledge base)
         self.dirty: set[tuple[int, ...]] = set()
 
@@ -214,6 +218,18 @@ class TypicalActions:
         if node.count == count:                      # a new finest cell
             self.cells += 1
         self.dirty.add(key)
+
+    def explore(self, key: tuple[int, ...], levels, dgoodness: float, random) -> None:
+        """An experience in situation ``key`` whose channels ``random`` (a mask) had the random signal."""
+        cell = tuple(k >> (self.scales - 1) for k in key)
+        node = self.explored.get(cell)
+        if node is None:
+            node = self.explored[cell] = _StatsNode(self.channels, self.levels)
+        node.count += 1
+        for ch, lv in enumerate(levels):
+            if random[ch]:
+                node.n[ch][int(lv)] += 1
+                node.total[ch][int(lv)] += dgoodness
 
     def _descend(self, key: tuple[int, ...]):
         """The nodes of ``key``'s cells, coarsest first, made where missing."""
@@ -272,8 +288,9 @@ class TypicalActions:
             out.append(min(known)[1] if len(known) >= 2 else -1)
         return np.array(out)
 
-    def relevance(self, depth: int = 0, min_evidence: int = 3) -> np.ndarray:
-        """Per channel: how much its command explains Δgoodness, over the cells at ``depth``.
+    def relevance(self, depth: int = 0, min_evidence: int = 3, explored: bool = False) -> np.ndarray:
+        """Per channel: how much its command explains Δgoodness, over the cells at ``depth``
+        (with ``explored``: over the coarsest cells, from the random signal's experiences only).
 
         In each cell the per-level means are compared with the cell's mean: the
         weighted sum of squares, over the variance of a Δgoodness in its own units
@@ -281,9 +298,12 @@ class TypicalActions:
         cells, is χ² with one degree of freedom per compared level beyond the
         first when the command does not matter; the result is its z-score.
         """
-        nodes = [self.root]
-        for _ in range(depth + 1):
-            nodes = [c for n in nodes for c in n.children.values()]
+        if explored:
+            nodes = list(self.explored.values())
+        else:
+            nodes = [self.root]
+            for _ in range(depth + 1):
+                nodes = [c for n in nodes for c in n.children.values()]
         chi2, df = np.zeros(self.channels), np.zeros(self.channels)
         for node in nodes:
             node_n, node_total = np.array(node.n), np.array(node.total)

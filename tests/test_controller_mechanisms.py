@@ -184,6 +184,43 @@ def test_relevance_tells_the_channel_that_moves_the_goal_from_the_ones_that_do_n
     assert z[1] > 10 and abs(z[0]) < 3 and abs(z[2]) < 3
 
 
+def test_explored_relevance_reads_the_random_signal_only():
+    """A policy that commands channel 0 by the situation makes channel 0 look relevant in the plain
+    statistics; from the random signal's experiences only, the channel that moves the goal stands out."""
+    ta = TypicalActions(channels=2, levels=5, scales=2, min_depth=0, min_evidence=2)
+    rng = np.random.default_rng(8)
+    for k in range(6000):
+        key = (int(rng.integers(-4, 4)), 0)
+        sign = 1.0 if key[0] >= 0 else -1.0
+        levels = rng.integers(0, 5, size=2)
+        policy = k % 2 == 0                        # half the steps: channel 0 set by the situation
+        if policy:
+            levels[0] = 4 if key[0] >= 0 else 0
+        d = sign * (levels[1] - 2) * 0.5 + (1.5 * sign if policy else 0.0) + rng.normal(0, 1.0)
+        ta.add(key, levels, d)
+        ta.explore(key, levels, d, np.array([not policy, True]))
+    assert ta.relevance()[0] > 10                                   # confounded by the policy
+    z = ta.relevance(explored=True)
+    assert z[1] > 10 and abs(z[0]) < 3
+
+
+def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
+    """replay: the second difference of the new goal's cost, in the level's running units,
+    credited to the step before, and nothing across an episode restart."""
+    from controller.experience import Goodness, replay
+    from controller.levels import Level
+    goal = Goal((Feature("channel", (0,)),), (0.0,), (1.0,))
+    xs = [3.0, 2.0, 1.5, 1.4, 2.0, None, 5.0, 4.0, 3.5]
+    trials = [None if x is None else (np.array([x]), np.array([x]), np.array([k]), np.array([True]))
+              for k, x in enumerate(xs)]
+    out = list(replay(Level(9, goal, 0), trials))
+    assert [int(t[2][0]) for t in out] == [1, 2, 3, 7]              # the step that acted
+    raw = [(2.0 - 1.5) - (3.0 - 2.0), (1.5 - 1.4) - (2.0 - 1.5), (1.4 - 2.0) - (1.5 - 1.4),
+           (4.0 - 3.5) - (5.0 - 4.0)]
+    ref = Level(9, goal, 0)
+    assert [t[4] for t in out] == pytest.approx([Goodness.judge(ref, d) for d in raw])
+
+
 def exploring_learner(explore):
     from controller import schema_learner
     l = schema_learner("l", {"percept_size": 1, "action_size": 3, "calibration_steps": 10**9, "hold": 1,
