@@ -3,10 +3,13 @@
 # the robot reaches the beacon, a new random start and beacon; the knowledge
 # base persists across episodes.  Sensor noise on, as in the paper.
 #
-# The learner sees the sensor vector (distance, then the yaw and pitch Euler
-# angles of the beacon in body axes -- though it is not told so) and
+# The learner sees the sensor vector (distance, then the angles of the beacon
+# direction in the body's x-y and x-z planes -- though it is not told so) and
 # the goal percept (the measured distance, to be brought to 0); it drives the
 # four thrust channels [main, roll, pitch, yaw] with commands in [-1, 1].
+# Its settings are those of the plane (beacon_planar.yaml) plus what 3-D needs
+# (README, "The learner"): both angles as sub-goals pursued at once, each level
+# on the channel its random trials showed to matter, and the rest at mid-range.
 name: beacon
 description: learn to fly to a beacon from no knowledge (the paper's protocol)
 seed: 1
@@ -27,6 +30,7 @@ components:
         distance: {noise: 0.0005}  # m
         angles: {noise: 0.0005}    # rad: yaw, pitch of the beacon in body axes
         off_axis: false
+        angle_convention: planes   # the pitch in the x-z plane: each angle is small only ahead
   learner:
     type: schema-learner
     parameters:
@@ -36,6 +40,27 @@ components:
       target: 0.0
       random_moves: 0
       bayes_pruning: false
+      # as in the plane (beacon_planar.yaml)
+      hold: 1               # a random signal is held one step
+      anticipation: 6       # a passed goal is judged 6 lags ahead (damping)
+      significance: 1       # a typical command must win by one standard error
+      refine: 4             # the attitude levels' resolution: 4x the first level's
+      min_depth: 2          # answers come from the two finest of the four nested scales
+      context_change: true  # the context as the change over the lag, on its own (finer) quanta
+      typical_desired: 0    # a typical command: the best that improves at all (and wins by significance)
+      sequence: true        # the plan as sub-goals, each pursued by its own level
+      focus: 0.5            # each level commands the channels that explain its goodness
+      pursue_met: true      # the sub-goals' levels keep pursuing where the plan calls them met
+      level_bootstrap: true # a level with no rule for a situation explores there (the bootstrap)
+      # what 3-D adds
+      min_schemata: 3000    # the first generalization over 3000 baby schemata (a steadier c)
+      fuzzy: 0.7            # a feature is kept constant when its band is under 0.7 of its spread
+      simplicity: 0.5       # every angle within 0.5 of the best score becomes a sub-goal
+      parallel: true        # the sub-goals pursued at once, a channel to the level it matters most to
+      focus_explored: true  # relevance judged from the random signal's trials (replayed for a new level)
+      quiet: mid            # channels no level commands meanwhile: mid-range (no torque, no thrust)
+      met_fraction: 0.2     # the plan thrusts only within a fifth of its bands
+      refine_goals: true    # the sub-goals' c follow the plan's refined c
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

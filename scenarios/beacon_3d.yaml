@@ -1,8 +1,9 @@
 # The paper's protocol on the 3-D robot (as scenarios/beacon.yaml: random pose, random beacon,
-# noise on, 400-step episodes), with the learner settings under which its attitude level learns
-# to null the first angle it found (README, "The learner"): over 40 000 steps the mean |x1| falls
-# from 2.3 to 0.9 rad while the body's rates stay bounded.  The robot does not reach the beacon
-# more often than a random policy yet: the second angle is not nulled.
+# noise on, 400-step episodes, but the ZY Euler angles), with earlier learner settings under which
+# its attitude level learns to null the first angle it found (README, "The learner"): over 40 000
+# steps the mean |x1| falls from 2.3 to 0.9 rad while the body's rates stay bounded.  The robot
+# does not reach the beacon more often than a random policy: the second angle is not nulled.
+# scenarios/beacon.yaml is the 3-D protocol under which it does; case 3 is tested on this one.
 name: beacon_3d
 description: the paper's protocol in 3-D, with the settings under which the attitude level learns
 seed: 1

@@ -61,29 +61,32 @@ def first_finding(summary):
     return next(e for e in events if e["kind"] == "feature found")
 
 
-@pytest.mark.parametrize("seed", [1, 2, 3])
-def test_stage_1_the_first_generalization_nulls_an_angle_channel(tmp_path, seed):
-    """Sec. III: "the Euler angle between the nose of the sub and the goal are very small in
-    all the good schemata, so it creates ... make sensor_n = 0"."""
-    _, summary = run(tmp_path, f"s{seed}", "--steps", "3000", "--seed", str(seed))
-    found = first_finding(summary)
-    assert set(found["channels"]) <= ANGLE_CHANNELS
-    assert abs(found["c"]) < 0.3                   # rad: small against the channel's +-pi range
+def first_findings(summary):
+    """The features of the first generalization (one event per feature, all at its step)."""
+    events = [e for e in summary["components"]["learner"]["events"] if e["kind"] == "feature found"]
+    return [e for e in events if e["step"] == events[0]["step"]]
+
+
+def assert_stage_1(summary, perm=(0, 1, 2)):
+    """Sec. III: "the Euler angle between the nose of the sub and the goal are very small in all the
+    good schemata, so it creates ... make sensor_n = 0"; the first stage nulls "the Euler angles".
+    ``perm[j]``: the plant channel the learner's channel j is."""
+    found = first_findings(summary)
+    assert {perm[c] for f in found for c in f["channels"]} == ANGLE_CHANNELS, found
+    assert all(abs(f["c"]) < 0.3 for f in found), found     # rad: small against the channels' +-pi range
     kinds = [e["kind"] for e in summary["components"]["learner"]["events"]]
     assert {"level created", "goal passed"} <= set(kinds)
 
 
 @pytest.mark.parametrize("seed", [1, 2])
-def test_stage_1_with_channels_permuted_finds_the_permuted_angle_channel(tmp_path, seed):
+def test_stage_1_with_channels_permuted_finds_the_permuted_angle_channels(tmp_path, seed):
     text = BEACON.read_text().replace("seed: 1\n", "seed: 1\nchannel_permutation: 5\n", 1)
     scenario = tmp_path / "permuted.yaml"
     scenario.write_text(text)
-    _, summary = run(tmp_path, f"p{seed}", "--steps", "3000", "--seed", str(seed), scenario=scenario)
+    _, summary = run(tmp_path, f"p{seed}", "--steps", "7500", "--seed", str(seed), scenario=scenario)
     perm = summary["channel_permutation"]["learner.percept"]["perm"]
     assert perm != [0, 1, 2]                        # really permuted
-    found = first_finding(summary)
-    assert {perm[j] for j in found["channels"]} <= ANGLE_CHANNELS   # learner channel j = plant perm[j]
-    assert abs(found["c"]) < 0.3
+    assert_stage_1(summary, perm)                   # learner channel j = plant perm[j]
 
 
 def test_the_same_seed_gives_the_same_episodes(tmp_path):
@@ -105,7 +108,9 @@ def test_episodes_csv_has_the_paper_columns(tmp_path):
 
 
 def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path, capsys):
-    first, _ = run(tmp_path, "first", "--steps", "2000")
+    quick = tmp_path / "quick.yaml"                 # the first generalization over 600 schemata, not 3000
+    quick.write_text(BEACON.read_text().replace("min_schemata: 3000", "min_schemata: 600"))
+    first, _ = run(tmp_path, "first", "--steps", "2000", scenario=quick)
     db = sqlite3.connect(first / "kb.sqlite")
     assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
     levels = db.execute("SELECT COUNT(*) FROM levels").fetchone()[0]
@@ -114,7 +119,7 @@ def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path
     links = db.execute("SELECT COUNT(*) FROM goal_links").fetchone()[0]
     db.close()
     assert levels >= 2 and schemata > 100 and links == levels - 1 and "goal passed" in kinds
-    second, summary = run(tmp_path, "second", "--steps", "300", "--resume", str(first))
+    second, summary = run(tmp_path, "second", "--steps", "300", "--resume", str(first), scenario=quick)
     db = sqlite3.connect(second / "kb.sqlite")
     step = json.loads(dict(db.execute("SELECT key, value FROM meta"))["step"])
     assert step == 2000 + 300 and db.execute("SELECT COUNT(*) FROM levels").fetchone()[0] >= levels
@@ -220,6 +225,32 @@ def test_in_the_plane_learning_reaches_the_beacon_in_most_episodes(tmp_path, see
     random_scenario.write_text(random_text)
     random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
     assert_reaches_the_beacon(learned, random)
+
+
+def last_fifth_distance_per_step(out: Path) -> float:
+    """The paper's learning-curve value, mean over the last 20 % of the episodes."""
+    with open(out / "episodes.csv", newline="") as f:
+        dps = [float(r["distance_per_step"]) for r in csv.DictReader(f)]
+    return float(np.mean(dps[-max(1, len(dps) // 5):]))
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_in_3d_the_learning_curve_rises_to_three_times_a_random_policy(tmp_path, seed):
+    """Issue 4's acceptance on scenarios/beacon.yaml (the 3-D robot, 40 000 steps): the mean
+    ``distance_per_step`` over the last 20 % of the episodes is at least three times a random
+    policy's (the bootstrap alone); measured 0.110 / 0.098 / 0.128 against 0.031 / 0.027 / 0.026.
+    On the way: stage 1 nulls both angles, and each angle's level commands the couple that turns it
+    (the yaw couple the yaw, the pitch couple the pitch), the first level the main engine."""
+    learned, summary = run(tmp_path, "learned", "--seed", str(seed))
+    assert_stage_1(summary)
+    commands = {lv["goal"].split(" = ")[0]: lv["commands"] for lv in summary["components"]["learner"]["levels"]}
+    assert commands["make x1"] == [3] and commands["make x2"] == [2], commands
+    random_scenario = tmp_path / "random.yaml"
+    random_scenario.write_text(BEACON.read_text().replace(
+        "      random_moves: 0\n", "      random_moves: 0\n      calibration_steps: 1000000000\n"))
+    random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
+    rates = last_fifth_distance_per_step(learned), last_fifth_distance_per_step(random)
+    assert rates[0] >= 3 * rates[1], rates
 
 
 BEACON_3D = ROOT / "scenarios" / "beacon_3d.yaml"
