@@ -32,8 +32,8 @@ One step (``step(t, dt)``, with the percept and goal of time t set):
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import replace
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -334,7 +334,12 @@ class SchemaLearner(Slave):
 
     def _focus(self) -> None:
         """Once the goal is passed, each level commands the channels that matter most to its goal: those
-        whose relevance (:meth:`TypicalActions.relevance`) is at least ``focus`` of the most relevant one's."""
+        whose relevance (:meth:`TypicalActions.relevance`) is at least ``focus`` of the most relevant one's.
+
+        With ``focus_explored`` the relevance is read from the random signal's experiences only, and a
+        level's channels are set once its best z-score reaches ``FOCUS_Z``; with ``parallel`` a channel
+        wanted by several levels goes to the one for which it is most relevant relative to that
+        level's best channel (the levels act at once, so a channel can serve one of them only)."""
         if len(self.chain) <= 1:
             return
         share = {}
@@ -458,7 +463,8 @@ class SchemaLearner(Slave):
         return self._finish(action, noise)
 
     def _decide_sequence(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
-        """The plan as a string of sub-goals: the first one not met is pursued by its level.
+        """The plan as a string of sub-goals: the first one not met is pursued by its level (with
+        ``parallel``: while one is not met, every sub-goal's level acts on its own channels).
 
         Once every sub-goal of a plan is met, its level serves its own goal: its
         typical actions in the channels it commands, then the plan's action (G
@@ -475,7 +481,8 @@ class SchemaLearner(Slave):
                 for lv in self.chain:
                     if lv.plan is None and lv.goal.features:
                         self._act(lv, action, percept, context, noise)
-            self._act(pursuing, action, percept, context, noise)
+            else:
+                self._act(pursuing, action, percept, context, noise)
             if self.p.quiet:
                 self._quiet(pursuing, action)
         else:
@@ -538,9 +545,7 @@ class SchemaLearner(Slave):
         for lv in self.chain[: self.chain.index(pursuing)]:
             if lv.plan is not None:
                 coarse = lv
-        q = coarse.typical.quiet()
-        if self.p.quiet == "mid":
-            q = np.full(len(q), self.grid.shape[1] // 2)
+        q = np.full(self.grid.shape[0], self.grid.shape[1] // 2) if self.p.quiet == "mid" else coarse.typical.quiet()
         fill = np.isnan(action) & (q >= 0)
         action[fill] = self.grid[np.arange(len(q)), np.maximum(q, 0)][fill]
 

@@ -240,7 +240,10 @@ def test_in_3d_the_learning_curve_rises_to_three_times_a_random_policy(tmp_path,
     ``distance_per_step`` over the last 20 % of the episodes is at least three times a random
     policy's (the bootstrap alone); measured 0.110 / 0.098 / 0.128 against 0.031 / 0.027 / 0.026.
     On the way: stage 1 nulls both angles, and each angle's level commands the couple that turns it
-    (the yaw couple the yaw, the pitch couple the pitch), the first level the main engine."""
+    (the yaw couple the yaw, the pitch couple the pitch), the first level the main engine.  Stage 2's
+    refinement: the oscillation amplitude of the angle errors (mean over yaw and pitch) over the last
+    10 episodes is under that of the first 10 after the goal was passed (measured 0.26 -> 0.07,
+    0.74 -> 0.06, 0.09 -> 0.04 rad)."""
     learned, summary = run(tmp_path, "learned", "--seed", str(seed))
     assert_stage_1(summary)
     commands = {lv["goal"].split(" = ")[0]: lv["commands"] for lv in summary["components"]["learner"]["levels"]}
@@ -251,6 +254,33 @@ def test_in_3d_the_learning_curve_rises_to_three_times_a_random_policy(tmp_path,
     random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
     rates = last_fifth_distance_per_step(learned), last_fifth_distance_per_step(random)
     assert rates[0] >= 3 * rates[1], rates
+    first, last = stage_2_amplitudes(learned)
+    assert np.mean(last) < np.mean(first), (first, last)
+
+
+def stage_2_amplitudes(out: Path) -> tuple[list[float], list[float]]:
+    """The refinement of stage 2: per attitude axis, the angle-error oscillation amplitude (median
+    half-cycle peak, ``astrobaby analyze``'s characterisation) over the first 10 episodes that start
+    after the goal was passed, and over the last 10 episodes."""
+    from analysis.attitude import robot_plant
+    from analysis.bangbang import attitude_levels, characterise
+    from analysis.runs import load_run
+    from analysis.traces import axis_trace
+
+    run_ = load_run(out)
+    plant = robot_plant(run_)
+    levels = attitude_levels(run_.events)
+    passed = min(e["step"] for e in run_.events if e["kind"] == "goal passed")
+    with open(out / "episodes.csv", newline="") as f:
+        starts = [(int(r["episode"]), int(r["start_step"])) for r in csv.DictReader(f)]
+    after = next(k for k, step in starts if step >= passed)
+    first, last = [], []
+    for axis in plant.axes:
+        trace = axis_trace(run_, plant, axis)
+        final = int(trace.episode.max())
+        first.append(characterise(trace, levels, (trace.episode >= after) & (trace.episode < after + 10)).amplitude)
+        last.append(characterise(trace, levels, trace.episode > final - 10).amplitude)
+    return first, last
 
 
 BEACON_3D = ROOT / "scenarios" / "beacon_3d.yaml"
