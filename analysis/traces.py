@@ -28,7 +28,8 @@ class Trace:
     ``e`` angle error (rad; the beacon's angle about the axis), ``rate`` de/dt
     (rad/s, central differences within an episode, NaN across an episode reset
     or a wrap through +-pi), ``u`` the command that answered the state,
-    ``level`` the learner's acting level for it (NaN without a learner),
+    ``level`` the learner's level that commanded the axis's channel (its ``command_levels``, else
+    the step's ``acting_level``; NaN without a learner),
     ``episode`` the episode of the row (-1: none), ``step`` the step number.
     """
 
@@ -54,6 +55,14 @@ def _column(run: Run, name: str) -> np.ndarray | None:
     return None if run.signals is None else run.signals.get(name)
 
 
+def _command_level(run: Run, learner: str, channel: int) -> np.ndarray | None:
+    """The level that gave the plant's thrust ``channel`` its command, row by row, when the learner's
+    ``command_levels`` are recorded (else None).  With ``channel_permutation`` the plant's channel j
+    is the learner's ``perm[j]`` (cosim.permutation: ``out[j] = sign[j] * in[perm[j]]``)."""
+    perm = ((run.summary.get("channel_permutation") or {}).get(f"{learner}.action") or {}).get("perm")
+    return _column(run, f"{learner}.command_levels[{perm[channel] if perm else channel}]")
+
+
 def axis_trace(run: Run, plant: Plant, axis: Axis) -> Trace | None:
     """The trace of ``axis``, or None when ``signals.csv`` lacks the angle or the thrust."""
     e = _column(run, f"{plant.name}.angles[{axis.angle}]")
@@ -61,7 +70,11 @@ def axis_trace(run: Run, plant: Plant, axis: Axis) -> Trace | None:
     if e is None or u is None or len(e) < 3:
         return None
     learner = learner_name(run)
-    level = _column(run, f"{learner}.acting_level") if learner else None
+    level = None
+    if learner:
+        level = _command_level(run, learner, axis.channel)
+        if level is None:
+            level = _column(run, f"{learner}.acting_level")
     level = np.full(len(e), np.nan) if level is None else level
     episode = episode_index(run)
     episode = np.zeros(len(e), dtype=int) if episode is None else episode

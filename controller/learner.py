@@ -79,6 +79,8 @@ class SchemaLearner(Slave):
             Variable("n_killed", "output", (), description="schemata killed so far"),
             Variable("n_levels", "output", (), description="levels of resolution"),
             Variable("acting_level", "output", (), description="the level whose rule acted (-1: random)"),
+            Variable("command_levels", "output", (m,),
+                     description="per action channel, the level whose rule or plan gave its command (-1: random)"),
         ]
         self.pruning = BayesPruning(params.bayes_pruning, params.kill_threshold, params.promote,
                                     params.min_trials)
@@ -107,6 +109,7 @@ class SchemaLearner(Slave):
         self._held, self._hold_left = self.action.copy(), 0
         self._mirror: tuple[int, int] | None = None
         self._explored = np.ones(p.action_size, dtype=bool)   # the channels the random signal commanded
+        self._source = np.full(p.action_size, -1.0)           # per channel: the level that commanded it
         self._trials: deque = deque(maxlen=p.trials)          # recent steps, for a new level's relevance
         self._acted: Schema | Level | None = None
         self._last: Experience | None = None
@@ -145,6 +148,7 @@ class SchemaLearner(Slave):
             self.action = self._random()
             self._acted = None
             self._explored[:] = True
+            self._source[:] = -1.0
         self.goodness.remember(self, per.percept, context, self.action, self._acted)
         if self.p.focus_explored and context is not None:
             self._trials.append((per.percept.copy(), context.copy(), self._levels_of(self.action),
@@ -165,6 +169,8 @@ class SchemaLearner(Slave):
             elif n == "acting_level":
                 acted = self._acted
                 out.append(float(-1 if acted is None else acted.id if isinstance(acted, Level) else acted.level))
+            elif n == "command_levels":
+                out.append(self._source.copy())
             elif n == "percept":
                 out.append(self.percept.copy())
             elif n == "goal":
@@ -449,12 +455,14 @@ class SchemaLearner(Slave):
         noise = self._random()
         self._acted = None
         self._explored[:] = False
+        self._source[:] = -1.0
         for lv in reversed(self.chain):
             open_ = np.isnan(action)
             if not open_.any():
                 break
             if lv.plan is not None and lv.plan.met(percept, context):
                 action[open_] = lv.plan.action[open_]
+                self._source[open_] = lv.id
                 self._acted = self._acted or lv
                 break
             self._fill(lv, action, percept, context)
@@ -475,6 +483,7 @@ class SchemaLearner(Slave):
         noise = self._random()
         self._acted = None
         self._explored[:] = False
+        self._source[:] = -1.0
         pursuing = self._pursuing(percept, context)
         if pursuing is not None:
             if self.p.parallel:             # every sub-goal at once, each on its own channels
@@ -496,6 +505,7 @@ class SchemaLearner(Slave):
                     open_ = np.isnan(action)
                     planned = self.grid[np.arange(len(action)), self._levels_of(lv.plan.action)]
                     action[open_] = planned[open_]
+                    self._source[open_] = lv.id
                     self._acted = self._acted or lv
                     break
         if pursuing is None and not self.chain[0].goal.features and self.chain[0].plan is None:
@@ -519,6 +529,7 @@ class SchemaLearner(Slave):
             fill &= lv.commands
         if fill.any():
             action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
+            self._source[fill] = lv.id
             self._acted = self._acted or lv
 
     def _act(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray,
@@ -548,6 +559,7 @@ class SchemaLearner(Slave):
         q = np.full(self.grid.shape[0], self.grid.shape[1] // 2) if self.p.quiet == "mid" else coarse.typical.quiet()
         fill = np.isnan(action) & (q >= 0)
         action[fill] = self.grid[np.arange(len(q)), np.maximum(q, 0)][fill]
+        self._source[fill] = coarse.id
 
     def _random(self) -> np.ndarray:
         """Bootstrap: "IF <no rule for this situation> THEN <give random signal to actuators>"."""

@@ -246,8 +246,16 @@ def test_in_3d_the_learning_curve_rises_to_three_times_a_random_policy(tmp_path,
     0.74 -> 0.06, 0.09 -> 0.04 rad)."""
     learned, summary = run(tmp_path, "learned", "--seed", str(seed))
     assert_stage_1(summary)
-    commands = {lv["goal"].split(" = ")[0]: lv["commands"] for lv in summary["components"]["learner"]["levels"]}
+    levels = summary["components"]["learner"]["levels"]
+    commands = {lv["goal"].split(" = ")[0]: lv["commands"] for lv in levels}
     assert commands["make x1"] == [3] and commands["make x2"] == [2], commands
+    ids = {lv["goal"].split(" = ")[0]: lv["id"] for lv in levels}
+    with open(learned / "signals.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    late = rows[2 * len(rows) // 3:]
+    for channel, goal in ((3, "make x1"), (2, "make x2")):   # its own level's rule, or the random signal
+        source = {float(r[f"learner.command_levels[{channel}]"]) for r in late}
+        assert source == {-1.0, float(ids[goal])}, (channel, source)
     random_scenario = tmp_path / "random.yaml"
     random_scenario.write_text(BEACON.read_text().replace(
         "      random_moves: 0\n", "      random_moves: 0\n      calibration_steps: 1000000000\n"))
