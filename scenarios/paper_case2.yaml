@@ -57,7 +57,7 @@ connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]
   - robot.thrust <- learner.action
-record: [robot.distance, robot.angles, robot.thrust, learner.acting_level, learner.n_schemata]
+record: [robot.distance, robot.angles, robot.thrust, learner.acting_level, learner.command_levels, learner.n_schemata]
 record_interval: 1          # every step: analyze pairs each command with the state it answered
 episodes:
   component: robot

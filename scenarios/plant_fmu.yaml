@@ -37,7 +37,7 @@ connections:
   - learner.percept <- plant.sensors
   - learner.goal <- plant.sensors[0]
   - plant.thrust <- learner.action
-record: [plant.distance, plant.angles, plant.thrust, learner.acting_level, learner.n_schemata]
+record: [plant.distance, plant.angles, plant.thrust, learner.acting_level, learner.command_levels, learner.n_schemata]
 record_interval: 1
 episodes:
   component: plant

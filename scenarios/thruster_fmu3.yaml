@@ -38,7 +38,7 @@ connections:
   - learner.goal <- plant.sensors[0]
   - plant.thrust[0] <- learner.action[0]
   - plant.thrust[3] <- learner.action[1]
-record: [plant.distance, plant.angles, plant.thrust, learner.acting_level, learner.n_schemata]
+record: [plant.distance, plant.angles, plant.thrust, learner.acting_level, learner.command_levels, learner.n_schemata]
 record_interval: 5
 episodes:
   component: plant
