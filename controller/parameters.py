@@ -115,6 +115,8 @@ class LearnerParams(Params):
         for name in ("pursue_met", "quiet", "parallel"):
             if getattr(self, name) and not self.sequence:
                 raise ValueError(f"{name} needs sequence: true (it acts on a plan's string of sub-goals)")
+        if self.focus_explored and self.focus is None:
+            raise ValueError("focus_explored needs focus (it says how the channels a level commands are judged)")
         if self.min_depth >= self.scales:
             raise ValueError(f"min_depth must be < scales ({self.scales})")
         return self

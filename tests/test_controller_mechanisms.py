@@ -221,6 +221,17 @@ def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
     assert [t[4] for t in out] == pytest.approx([Goodness.judge(ref, d) for d in raw])
 
 
+@pytest.mark.parametrize("options, words", [({"parallel": True}, "parallel needs sequence"),
+                                            ({"quiet": "mid"}, "quiet needs sequence"),
+                                            ({"focus_explored": True}, "focus_explored needs focus")])
+def test_options_that_need_another_are_refused_in_one_line(options, words):
+    from controller.parameters import LearnerParams
+    with pytest.raises(ValueError, match=words):
+        LearnerParams(percept_size=2, action_size=2, **options)
+    with pytest.raises(ValueError, match="quiet"):
+        LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="loud")
+
+
 def exploring_learner(explore):
     from controller import schema_learner
     l = schema_learner("l", {"percept_size": 1, "action_size": 3, "calibration_steps": 10**9, "hold": 1,
