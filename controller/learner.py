@@ -236,10 +236,14 @@ class SchemaLearner(Slave):
         ... to be reached before the final goal is achieved") whose sub-goal is not met yet."""
         if not self.p.sequence:
             return self.actuator
-        for lv in self.chain:
-            if lv.plan is None and lv.goal.features and not lv.goal.met(percept, context, self.p.met_fraction):
+        for lv in self._sub_goal_levels():
+            if not lv.goal.met(percept, context, self.p.met_fraction):
                 return lv
         return None
+
+    def _sub_goal_levels(self):
+        """The levels that pursue a passed goal ("make f = c"), coarsest first."""
+        return [lv for lv in self.chain if lv.plan is None and lv.goal.features]
 
     def _learn(self, e: Experience) -> None:
         """Sec. III: refine the schema that acted, or abduce a baby schema from a random move."""
@@ -274,9 +278,9 @@ class SchemaLearner(Slave):
         """The sub-goals "make f = c" take their plan's refined c (Sec. III: "sensor_n is not exactly
         zero but a small number; this number is refined every time the same schema is encountered")."""
         where = {f: i for i, f in enumerate(plan.features)}
-        for lv in self.chain:
+        for lv in self._sub_goal_levels():
             g = lv.goal
-            if lv.plan is None and g.features and all(f in where for f in g.features):
+            if all(f in where for f in g.features):
                 lv.goal = replace(g, target=tuple(float(plan.c[where[f]]) for f in g.features))
 
     def _abduce(self, level: Level, e: Experience, dg: float, create: bool = True) -> None:
@@ -487,18 +491,16 @@ class SchemaLearner(Slave):
         pursuing = self._pursuing(percept, context)
         if pursuing is not None:
             if self.p.parallel:             # every sub-goal at once, each on its own channels
-                for lv in self.chain:
-                    if lv.plan is None and lv.goal.features:
-                        self._act(lv, action, percept, context, noise)
+                for lv in self._sub_goal_levels():
+                    self._act(lv, action, percept, context, noise)
             else:
                 self._act(pursuing, action, percept, context, noise)
             if self.p.quiet:
                 self._quiet(pursuing, action)
         else:
             if self.p.pursue_met:             # at their own resolution the sub-goals are not met yet
-                for lv in self.chain:
-                    if lv.plan is None and lv.goal.features:
-                        self._act(lv, action, percept, context, noise)
+                for lv in self._sub_goal_levels():
+                    self._act(lv, action, percept, context, noise)
             for lv in reversed(self.chain):
                 if lv.plan is not None and lv.plan.met(percept, context):
                     self._act(lv, action, percept, context, noise)

@@ -224,10 +224,15 @@ def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
 @pytest.mark.parametrize("options, words", [({"parallel": True}, "parallel needs sequence"),
                                             ({"quiet": "mid"}, "quiet needs sequence"),
                                             ({"focus_explored": True}, "focus_explored needs focus")])
-def test_options_that_need_another_are_refused_in_one_line(options, words):
+def test_options_that_need_another_are_refused(options, words):
     from controller.parameters import LearnerParams
     with pytest.raises(ValueError, match=words):
         LearnerParams(percept_size=2, action_size=2, **options)
+
+
+def test_quiet_is_a_switch_or_mid():
+    from controller.parameters import LearnerParams
+    assert LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="mid").quiet == "mid"
     with pytest.raises(ValueError, match="quiet"):
         LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="loud")
 
