@@ -1,7 +1,7 @@
 """The robot's attitude axes, linearised from the plant parameters of a scenario.
 
 The beacon's direction in body axes is measured by two angles (``robot.angles``,
-see :mod:`plant.sensors`): yaw, which a positive torque about body z reduces,
+see :mod:`astrobaby.plant.sensors`): yaw, which a positive torque about body z reduces,
 and pitch, which a positive torque about body y reduces.  About either axis,
 near the nose-on attitude, the angle error ``e`` obeys the double integrator
 
@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from cosim.params import validate
-from plant.optimal import axis_limits
-from plant.parameters import RobotParams, thruster_layout
+from astrobaby.cosim.params import validate
+from astrobaby.plant.optimal import axis_limits
+from astrobaby.plant.parameters import RobotParams, thruster_layout
 
 from .runs import Run, RunError
 

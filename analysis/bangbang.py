@@ -1,6 +1,6 @@
 """Bang-bang characterisation of an attitude axis: saturation, switching, chatter.
 
-Over a set of rows of a :class:`~analysis.traces.Trace` (late episodes, or a
+Over a set of rows of a :class:`~astrobaby.analysis.traces.Trace` (late episodes, or a
 window of steps):
 
 * ``saturated``: the fraction of the attitude level's non-zero commands that

@@ -1,7 +1,7 @@
 """The baselines run through the run's own scenario, the learner swapped out.
 
 The scenario is read again, the learner (and every connection to or from it)
-removed, a baseline of :mod:`analysis.baselines` put in its place in the
+removed, a baseline of :mod:`astrobaby.analysis.baselines` put in its place in the
 Gauss-Seidel order (so it sees the plant's outputs exactly as the learner
 did), connected to the robot's angles, angular velocity and thrust, and run
 for a small number of episodes with the run's seed -- so the episodes start
@@ -16,8 +16,8 @@ from typing import Any
 
 import yaml
 
-from cosim.run import run_scenario
-from cosim.scenario import scenario_from_text
+from astrobaby.cosim.run import run_scenario
+from astrobaby.cosim.scenario import scenario_from_text
 
 from . import baselines  # noqa: F401  (registers the baseline types even before the entry points are installed)
 from .attitude import Plant

@@ -32,9 +32,9 @@ import numpy as np
 import pydantic
 from pydantic import Field
 
-from cosim.params import Params, validate
-from cosim.registry import register
-from cosim.slave import Slave, StepStatus, Variable
+from astrobaby.cosim.params import Params, validate
+from astrobaby.cosim.registry import register
+from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
 from .attitude import double_integrator
 

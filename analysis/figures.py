@@ -125,7 +125,7 @@ def steps_vs_optimal(ep: dict[str, np.ndarray], title: str, path: Path) -> Path:
 
 def _kb_steps(run: Path) -> tuple[list[int], list[int]]:
     """Steps of the kill events and of the levels' creation, from the run's knowledge bases."""
-    from controller.knowledge import KnowledgeBase
+    from astrobaby.controller.knowledge import KnowledgeBase
 
     kills, levels = [], []
     for path in knowledge_bases(run):

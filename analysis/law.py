@@ -1,6 +1,6 @@
 """The learned attitude law, measured: switching points, switching line, command map.
 
-From the rows of a :class:`~analysis.traces.Trace` (late episodes):
+From the rows of a :class:`~astrobaby.analysis.traces.Trace` (late episodes):
 
 * switching points: the states (e, de/dt) at which the attitude command
   changes sign (between consecutive non-zero commands of an episode);

@@ -162,7 +162,7 @@ def _learned(run: Path, top: int) -> str:
     out = ["<h2>What was learned</h2>"]
     if not kbs:
         return out[0] + '<p class="note">No knowledge base in this run (no learner).</p>'
-    from controller.knowledge import KnowledgeBase
+    from astrobaby.controller.knowledge import KnowledgeBase
 
     for path in kbs:
         kb = KnowledgeBase(path, fresh=False, read_only=True)

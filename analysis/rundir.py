@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import AstrobabyError
+from astrobaby.cosim.errors import AstrobabyError
 
 __all__ = ["RunDirError", "check_run", "read_summary", "read_episodes", "knowledge_bases", "finite", "fmt"]
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from cosim.scenario import Scenario, load_scenario
+from astrobaby.cosim.scenario import Scenario, load_scenario
 
 from .rundir import RunDirError as RunError   # one error for an unreadable results folder
 

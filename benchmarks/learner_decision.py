@@ -4,9 +4,9 @@ coarse-to-fine search over nested quantization levels vs a flat scan.
 Sec. II-B(2)(a): "searching a nested multiresolutional structure reduces
 search time".  Both sides answer the same question for a percept: the best
 usable schema for the deepest known class of situations around it
-(:class:`controller.situations.NestedIndex`) or for the nearest stored
-situation (:class:`controller.situations.FlatIndex`); the typical-action
-search the learner decides with (:class:`controller.situations.TypicalActions`)
+(:class:`astrobaby.controller.situations.NestedIndex`) or for the nearest stored
+situation (:class:`astrobaby.controller.situations.FlatIndex`); the typical-action
+search the learner decides with (:class:`astrobaby.controller.situations.TypicalActions`)
 is timed too.  Situations are random 6-dimensional cells (3 channels and their
 context), as the beacon scenario's actuator level has.
 
@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from controller.situations import FlatIndex, NestedIndex, TypicalActions
+from astrobaby.controller.situations import FlatIndex, NestedIndex, TypicalActions
 
 
 class Stored:

@@ -45,9 +45,9 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-import cosim.fmu  # noqa: F401  (registers the ``fmu`` component type)
-from cosim.execution import Execution
-from cosim.scenario import scenario_from_text
+import astrobaby.cosim.fmu  # noqa: F401  (registers the ``fmu`` component type)
+from astrobaby.cosim.execution import Execution
+from astrobaby.cosim.scenario import scenario_from_text
 
 ROOT = Path(__file__).resolve().parents[1]
 A = 0.1                      # decay rate given to every instance

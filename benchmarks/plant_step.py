@@ -24,7 +24,7 @@ import numpy as np
 from exudyn.itemInterface import (LoadForceVector, LoadTorqueVector, MarkerNodeRigid,
                                   NodeRigidBodyRotVecLG, ObjectRigidBody)
 
-from plant.robot import exudyn_robot
+from astrobaby.plant.robot import exudyn_robot
 
 DT = 0.01
 

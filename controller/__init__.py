@@ -8,8 +8,8 @@ bounds.  Nothing here may name what a channel means.  The component type
 from collections.abc import Mapping
 from typing import Any
 
-from cosim.params import validate
-from cosim.registry import register
+from astrobaby.cosim.params import validate
+from astrobaby.cosim.registry import register
 
 from .learner import SchemaLearner
 from .parameters import LearnerParams

@@ -1,5 +1,5 @@
 """``astrobaby export controller --kb DIR/kb.sqlite [--frozen] -o FMU``: the schema learner,
-with the knowledge base of a run, as an FMI 2.0 co-simulation FMU (see :mod:`cosim.export`).
+with the knowledge base of a run, as an FMI 2.0 co-simulation FMU (see :mod:`astrobaby.cosim.export`).
 
 The learner's parameters come from the run that wrote the knowledge base
 (``DIR/summary.json`` names its scenario and seed; the scenario holds the
@@ -22,9 +22,9 @@ import sqlite3
 import tempfile
 from pathlib import Path
 
-from cosim.errors import ParameterError
-from cosim.export import ExportError, component_arguments, export_fmu, parse_params
-from cosim.params import validate
+from astrobaby.cosim.errors import ParameterError
+from astrobaby.cosim.export import ExportError, component_arguments, export_fmu, parse_params
+from astrobaby.cosim.params import validate
 
 from .knowledge import check_file
 from .parameters import LearnerParams
@@ -56,7 +56,7 @@ def cmd_controller(args: argparse.Namespace) -> int:
 def learner_parameters(kb: Path, scenario: Path | None, component: str | None,
                        overrides: dict) -> tuple[dict, str]:
     """The learner's parameters for ``kb`` (see the module docstring) and where they come from."""
-    from cosim.scenario import component_seed, load_scenario
+    from astrobaby.cosim.scenario import component_seed, load_scenario
 
     raw, where, seed = {}, f"{kb}", None
     summary = kb.parent / "summary.json"

@@ -20,7 +20,7 @@ import sqlite3
 from pathlib import Path
 from typing import Any
 
-from cosim.errors import ParameterError
+from astrobaby.cosim.errors import ParameterError
 
 __all__ = ["KnowledgeBase", "FORMAT", "VERSION"]
 

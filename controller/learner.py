@@ -3,17 +3,17 @@
 Inputs: ``percept`` (a vector of any length -- numbers, nothing else) and
 ``goal`` (a scalar whose difference from the parameter ``target`` is the creator's
 cost).  Output: ``action`` (a vector within per-channel bounds).  Everything
-the learner knows it found itself; see the modules of :mod:`controller` for
+the learner knows it found itself; see the modules of :mod:`astrobaby.controller` for
 the mechanisms and the paper's words they implement:
 
-* :mod:`~controller.perception` -- percepts and contexts at a resolution;
-* :mod:`~controller.experience` -- experiences and Δgoodness;
-* :mod:`~controller.schema` -- baby schemata by abduction, statistics, refinement;
-* :mod:`~controller.situations` -- coarse-to-fine situation search;
-* :mod:`~controller.generalization` -- the correlation engine, operator G;
-* :mod:`~controller.levels` -- levels, goals, goal passing;
-* :mod:`~controller.pruning` -- the Bayes estimator;
-* :mod:`~controller.knowledge` -- the semantic network in SQLite.
+* :mod:`~astrobaby.controller.perception` -- percepts and contexts at a resolution;
+* :mod:`~astrobaby.controller.experience` -- experiences and Δgoodness;
+* :mod:`~astrobaby.controller.schema` -- baby schemata by abduction, statistics, refinement;
+* :mod:`~astrobaby.controller.situations` -- coarse-to-fine situation search;
+* :mod:`~astrobaby.controller.generalization` -- the correlation engine, operator G;
+* :mod:`~astrobaby.controller.levels` -- levels, goals, goal passing;
+* :mod:`~astrobaby.controller.pruning` -- the Bayes estimator;
+* :mod:`~astrobaby.controller.knowledge` -- the semantic network in SQLite.
 
 One step (``step(t, dt)``, with the percept and goal of time t set):
 
@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from cosim.slave import Slave, StepStatus, Variable
+from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
 from .experience import Experience, Goodness, replay
 from .generalization import correlate

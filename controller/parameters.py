@@ -12,7 +12,7 @@ from typing import Annotated, Literal
 import pydantic
 from pydantic import Field
 
-from cosim.params import Params
+from astrobaby.cosim.params import Params
 
 __all__ = ["ActionParams", "LearnerParams"]
 

@@ -16,7 +16,7 @@ random moves of the bootstrap) and then frozen, ``quantum = std / bins``.
 
 Nested resolutions (Sec. II-B(2)(a), search time): coarser cells are exact
 unions of finer ones -- the cell at scale ``2^k`` is ``floor(key / 2^k)`` of
-the finest key -- so a search can go coarse to fine (:mod:`controller.situations`).
+the finest key -- so a search can go coarse to fine (:mod:`astrobaby.controller.situations`).
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from cosim.errors import ParameterError
+from astrobaby.cosim.errors import ParameterError
 
 from .generalization import Feature
 from .knowledge import KnowledgeBase

@@ -1,7 +1,7 @@
 """The co-simulation master: slaves, systems, algorithms, executions, scenarios.
 
 ``cosim`` knows nothing of the plant or the learner; component types come
-from :mod:`cosim.registry`.
+from :mod:`astrobaby.cosim.registry`.
 """
 
 from .errors import AstrobabyError, ConnectionError_, ParameterError, ScenarioError, SlaveError, StepError

@@ -2,7 +2,7 @@
 step rejection with rollback, and algebraic-loop iteration.
 
 An algorithm only decides how slaves are stepped and how values move along
-connections; the clock, hooks and errors belong to :mod:`cosim.execution`.
+connections; the clock, hooks and errors belong to :mod:`astrobaby.cosim.execution`.
 
 * ``gauss-seidel`` (default): slaves step one after another in ``order``; a
   slave's inputs are the outputs of the slaves before it at the *end* of this
@@ -16,7 +16,7 @@ connections; the clock, hooks and errors belong to :mod:`cosim.execution`.
 * Step rejection (``min_step`` set): before each step the state of every slave
   is saved; when one discards, all are rolled back and the step is retried as
   two half steps, recursively, down to ``min_step``; then a :class:`StepError`.
-* Algebraic loops (:mod:`cosim.loops`): with ``iterate_loops``, after each step
+* Algebraic loops (:mod:`astrobaby.cosim.loops`): with ``iterate_loops``, after each step
   (and at initialization) the members of each loop exchange values until the
   outputs change by less than ``loop_tolerance``.
 """
@@ -107,7 +107,7 @@ class Options:
 
 
 class FixedStepAlgorithm:
-    """Steps a :class:`~cosim.system.System` with a fixed base step.
+    """Steps a :class:`~astrobaby.cosim.system.System` with a fixed base step.
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """``astrobaby export ...``: components as FMI 2.0 co-simulation FMUs (through pythonfmu).
 
-:func:`export_fmu` writes an FMU whose model class is :class:`cosim.pyfmu.SlaveFmu`:
+:func:`export_fmu` writes an FMU whose model class is :class:`astrobaby.cosim.pyfmu.SlaveFmu`:
 the component type and its parameters go into the FMU's resources
 (``astrobaby_component.json``), together with the files the component keeps
 (a learner's knowledge base).  pythonfmu leaves ``ModelStructure/InitialUnknowns``
@@ -9,7 +9,7 @@ input; :func:`fix_model_structure` writes both from the slave's variables, so th
 ``fmpy.validation.validate_fmu`` finds no problem.
 
 The ``export`` command's kinds come from the ``astrobaby.exports`` entry points
-(``plant``: :mod:`plant.export`, ``controller``: :mod:`controller.export`), so
+(``plant``: :mod:`astrobaby.plant.export`, ``controller``: :mod:`astrobaby.controller.export`), so
 ``cosim`` knows nothing of either.
 """
 
@@ -35,11 +35,11 @@ from .pyfmu import CONFIG
 __all__ = ["add_parser", "component_arguments", "export_fmu", "fix_model_structure", "parse_params", "ExportError"]
 
 #: the FMU's entry module: pythonfmu's loader looks for the text "class X(Fmi2Slave):"
-ENTRY = '''"""Entry module of an astrobaby FMU; the model class is cosim.pyfmu.SlaveFmu."""
-import cosim.pyfmu
-from cosim.pyfmu import SlaveFmu as Fmi2Slave  # pythonfmu finds "class <name>(Fmi2Slave):" by its text
+ENTRY = '''"""Entry module of an astrobaby FMU; the model class is astrobaby.cosim.pyfmu.SlaveFmu."""
+from astrobaby.cosim import pyfmu
+from astrobaby.cosim.pyfmu import SlaveFmu as Fmi2Slave  # pythonfmu finds "class <name>(Fmi2Slave):" by its text
 
-cosim.pyfmu.hold(globals())   # pythonfmu 0.7.0 drops a reference to these globals per instance
+pyfmu.hold(globals())   # pythonfmu 0.7.0 drops a reference to these globals per instance
 
 
 class AstroBabyFmu(Fmi2Slave):

@@ -3,7 +3,7 @@ move values through prepared value-reference and value buffers.
 
 This is the only module that talks to fmpy's raw classes (``FMU2Slave``,
 ``FMU3Slave``).  Every problem with an FMU file becomes one
-:class:`~cosim.errors.FmuError` line naming the FMU and the cause; fmpy's
+:class:`~astrobaby.cosim.errors.FmuError` line naming the FMU and the cause; fmpy's
 exceptions are chained with ``from``.
 """
 

@@ -1,12 +1,12 @@
 """The ``fmu`` component type: any FMI 2.0 / 3.0 co-simulation FMU as a Slave.
 
 A model-exchange FMU (or ``interface: me``) becomes a
-:class:`~cosim.fmu_me.MeFmuSlave` instead: :func:`open_slave` (and the ``fmu``
+:class:`~astrobaby.cosim.fmu_me.MeFmuSlave` instead: :func:`open_slave` (and the ``fmu``
 factory) pick the class from the FMU.
 
 Through fmpy's low-level classes (``FMU2Slave``, ``FMU3Slave``): the model
 description is read once; value references and value buffers are prepared
-once per list of variables (:class:`~cosim.fmi.ValuePlan`), not per step.
+once per list of variables (:class:`~astrobaby.cosim.fmi.ValuePlan`), not per step.
 FMI 3 arrays are vectors (flattened row-major); structural parameters are set
 in configuration mode.  FMI 2 has no arrays: scalars named ``x[0]`` ...
 ``x[n-1]`` (of one causality and type, all indices present) are declared as
@@ -505,5 +505,5 @@ def open_slave(name: str, params: FmuParams) -> FmuSlave:
 
 @register("fmu", paths=("fmu",))
 def fmu(name: str, parameters: Mapping[str, Any]) -> FmuSlave:
-    """Factory of the ``fmu`` component type (a :class:`~cosim.fmu_me.MeFmuSlave` for model exchange)."""
+    """Factory of the ``fmu`` component type (a :class:`~astrobaby.cosim.fmu_me.MeFmuSlave` for model exchange)."""
     return open_slave(name, validate(FmuParams, parameters))

@@ -1,6 +1,6 @@
 """Model-exchange FMUs (FMI 2.0 / 3.0) as Slaves, integrated with CVode.
 
-:class:`MeFmuSlave` is an :class:`~cosim.fmu.FmuSlave` -- the same variables,
+:class:`MeFmuSlave` is an :class:`~astrobaby.cosim.fmu.FmuSlave` -- the same variables,
 start values, structural parameters, value plans, logging, FMU state and
 error messages -- whose life cycle is FMI model exchange, following fmpy's
 ``simulateME``:
@@ -17,7 +17,7 @@ error messages -- whose life cycle is FMI model exchange, following fmpy's
   solver.  A changed input re-initializes it too, since a held input jumps
   at the step boundary.  Discrete inputs and parameters are set in event mode.
 - The FMU asking to terminate, or a failing FMI call or CVode, is an
-  :class:`~cosim.errors.FmuError` naming the FMU and the time.
+  :class:`~astrobaby.cosim.errors.FmuError` naming the FMU and the time.
 
 Scenario form: as ``type: fmu``; an FMU with only model exchange is run this
 way, one that has both needs ``interface: me``.

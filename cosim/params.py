@@ -2,7 +2,7 @@
 
 Components describe their parameters as pydantic models (frozen, no extra
 fields) and call :func:`validate`; a validation failure becomes a
-:class:`~cosim.errors.ParameterError` whose ``path`` names the field, which
+:class:`~astrobaby.cosim.errors.ParameterError` whose ``path`` names the field, which
 the scenario layer turns into ``file:line: components.<name>.parameters.<path>: ...``.
 """
 

@@ -1,7 +1,7 @@
 """Any registered component type as an FMI 2.0 co-simulation FMU, through pythonfmu.
 
 :class:`SlaveFmu` is the pythonfmu model class of the FMUs that
-:func:`cosim.export.export_fmu` writes.  It reads what to be from the FMU's
+:func:`astrobaby.cosim.export.export_fmu` writes.  It reads what to be from the FMU's
 resources (``astrobaby_component.json``: the component type, its parameters,
 the start values of its parameter variables) and wraps the :class:`Slave` that
 the registry's factory makes from them:

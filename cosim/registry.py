@@ -7,10 +7,10 @@ Packages are found through the ``astrobaby.components`` entry-point group
 ``controller``), so a third-party package adds types the same way.
 
 A factory is ``factory(name, parameters) -> Slave``.  It validates the
-parameters and raises :class:`~cosim.errors.ParameterError` naming the field.
+parameters and raises :class:`~astrobaby.cosim.errors.ParameterError` naming the field.
 What a type declares when it registers (:class:`TypeInfo`) tells the scenario
 what to fill in for it: a ``seed`` derived from the scenario's seed and the
-component's name (:func:`cosim.scenario.component_seed`), file paths resolved
+component's name (:func:`astrobaby.cosim.scenario.component_seed`), file paths resolved
 against the scenario's folder, the run's results folder, and which variables
 ``channel_permutation`` permutes.
 """

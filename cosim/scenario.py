@@ -154,7 +154,7 @@ class Scenario:
         self.path = path
 
     def cleanup(self) -> None:
-        """Remove what loading made on disk (nothing for a YAML scenario; see :mod:`cosim.ssp`)."""
+        """Remove what loading made on disk (nothing for a YAML scenario; see :mod:`astrobaby.cosim.ssp`)."""
 
     def error(self, path: tuple, message: str) -> ScenarioError:
         return ScenarioError(where(self.lines, path, message))

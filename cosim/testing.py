@@ -1,4 +1,4 @@
-"""Conformance checks any :class:`~cosim.slave.Slave` must pass.
+"""Conformance checks any :class:`~astrobaby.cosim.slave.Slave` must pass.
 
 ``check_slave(make)`` is run by the tests over every slave type (schedule,
 plant, learner, FMU adapter).  ``make`` builds a fresh slave; ``inputs`` are

@@ -1,7 +1,7 @@
 """The plant: an Exudyn model of the thruster robot, its world and its sensors.
 
 Importing the package registers the component type ``exudyn-robot``
-(:func:`plant.robot.exudyn_robot`) in :mod:`cosim.registry`; the
+(:func:`astrobaby.plant.robot.exudyn_robot`) in :mod:`astrobaby.cosim.registry`; the
 ``astrobaby.components`` entry point ``plant = "plant"`` does that import.
 """
 

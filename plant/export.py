@@ -1,5 +1,5 @@
 """``astrobaby export plant [SCENARIO.yaml] [--param NAME=VALUE ...] -o FMU``: the Exudyn robot
-as an FMI 2.0 co-simulation FMU (through pythonfmu, see :mod:`cosim.export`).
+as an FMI 2.0 co-simulation FMU (through pythonfmu, see :mod:`astrobaby.cosim.export`).
 
 The robot's parameters -- from the scenario's ``exudyn-robot`` component, or the
 defaults, with ``--param`` on top -- are validated here and baked into the FMU;
@@ -17,9 +17,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from cosim.errors import ParameterError
-from cosim.export import ExportError, component_arguments, export_fmu, parse_params
-from cosim.params import validate
+from astrobaby.cosim.errors import ParameterError
+from astrobaby.cosim.export import ExportError, component_arguments, export_fmu, parse_params
+from astrobaby.cosim.params import validate
 
 from .parameters import RobotParams
 from .robot import START_NAMES
@@ -47,7 +47,7 @@ def cmd_plant(args: argparse.Namespace) -> int:
 def robot_parameters(scenario: Path | None, component: str | None,
                      overrides: dict) -> tuple[RobotParams, str]:
     """The validated robot parameters and where they come from (for messages)."""
-    from cosim.scenario import component_seed, load_scenario
+    from astrobaby.cosim.scenario import component_seed, load_scenario
 
     raw: dict = {}
     where = "defaults"

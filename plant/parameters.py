@@ -1,8 +1,8 @@
 """Parameters of the ``exudyn-robot`` component (validated pydantic models).
 
-Validate with :func:`cosim.params.validate`, e.g.
+Validate with :func:`astrobaby.cosim.params.validate`, e.g.
 ``validate(RobotParams, {"mass": -1})`` raises
-:class:`~cosim.errors.ParameterError` with ``path == ("mass",)``.
+:class:`~astrobaby.cosim.errors.ParameterError` with ``path == ("mass",)``.
 All quantities are SI: m, kg, s, N, rad.
 """
 
@@ -14,7 +14,7 @@ import numpy as np
 import pydantic
 from pydantic import Field
 
-from cosim.params import Params
+from astrobaby.cosim.params import Params
 
 from .sensors import SensorGroup
 from .thrusters import Channel, Nozzle, ThrusterLayout, omni_layout, sub_layout
@@ -139,7 +139,7 @@ class SensorParams(Params):
     #: include the off-axis angle in ``angles`` (else just the two Euler angles yaw, pitch)
     off_axis: bool = True
     #: the pitch of ``angles`` and ``obstacle_bearing``: the ZY Euler angle (``euler``), or the angle in
-    #: the body's x-z plane as the yaw is in its x-y plane (``planes``; see :mod:`plant.sensors`)
+    #: the body's x-z plane as the yaw is in its x-y plane (``planes``; see :mod:`astrobaby.plant.sensors`)
     angle_convention: Literal["euler", "planes"] = "euler"
 
 
@@ -240,7 +240,7 @@ class RobotParams(Params):
 
 
 def thruster_layout(p: RobotParams) -> ThrusterLayout:
-    """The :class:`~plant.thrusters.ThrusterLayout` described by ``p``."""
+    """The :class:`~astrobaby.plant.thrusters.ThrusterLayout` described by ``p``."""
     if p.layout == "sub":
         return sub_layout(p.max_force, p.max_torque, p.arm)
     if p.layout == "omni":
@@ -264,7 +264,7 @@ SENSOR_GROUPS = (
 
 
 def sensor_groups(p: SensorParams) -> list[SensorGroup]:
-    """The enabled :class:`~plant.sensors.SensorGroup` blocks, in vector order."""
+    """The enabled :class:`~astrobaby.plant.sensors.SensorGroup` blocks, in vector order."""
     groups = []
     for name, size, unit in SENSOR_GROUPS:
         g = getattr(p, name)

@@ -12,7 +12,7 @@ Parameters (``set()`` them; they take effect at the next ``reset()``)
     The sensor noise generator is seeded from the ``seed`` parameter at setup
     and runs on across resets, so every episode sees fresh noise.
 Outputs (values at the end of the last step)
-    ``sensors``: the sensor vector (see :class:`plant.parameters.SensorParams`),
+    ``sensors``: the sensor vector (see :class:`astrobaby.plant.parameters.SensorParams`),
     the only output with noise and dropout; noise-free geometry: ``distance``
     (m), ``angles`` (yaw, pitch, off_axis, rad), ``position`` (m, world),
     ``velocity`` (m/s, world), ``rotation`` (rotation vector, rad; Exudyn's
@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
-from cosim.errors import ParameterError, SlaveError
-from cosim.params import validate
-from cosim.registry import register
-from cosim.slave import Slave, StepStatus, Variable
+from astrobaby.cosim.errors import ParameterError, SlaveError
+from astrobaby.cosim.params import validate
+from astrobaby.cosim.registry import register
+from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
 from .model import RigidBodyModel
 from .optimal import axis_limits, t_optimal, turn_acceleration

@@ -65,7 +65,7 @@ def built_root(thruster_root) -> Path:
     """``thruster_root`` plus the Exudyn plant exported as ``fmus/build/AstroBabyPlant.fmu``
     (``astrobaby export plant scenarios/beacon_planar.yaml``), so that every shipped scenario's
     FMU path resolves."""
-    from cosim.cli import main
+    from astrobaby.cosim.cli import main
 
     out = thruster_root / "fmus" / "build" / "AstroBabyPlant.fmu"
     assert main(["export", "plant", str(thruster_root / "scenarios" / "beacon_planar.yaml"), "-o", str(out)]) == 0

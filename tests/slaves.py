@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from cosim.params import Params, validate
-from cosim.registry import register
-from cosim.slave import Slave, StepStatus, Variable
+from astrobaby.cosim.params import Params, validate
+from astrobaby.cosim.registry import register
+from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
 
 class IntegratorParams(Params):

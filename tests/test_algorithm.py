@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 
-from cosim.algorithm import FixedStepAlgorithm, topological_order
-from cosim.errors import ConnectionError_, SlaveError
-from cosim.execution import Execution
-from cosim.schedule import schedule
-from cosim.system import System
-from cosim.variables import parse_connection, parse_ref
+from astrobaby.cosim.algorithm import FixedStepAlgorithm, topological_order
+from astrobaby.cosim.errors import ConnectionError_, SlaveError
+from astrobaby.cosim.execution import Execution
+from astrobaby.cosim.schedule import schedule
+from astrobaby.cosim.system import System
+from astrobaby.cosim.variables import parse_connection, parse_ref
 from slaves import integrator
 
 DT = 0.1

@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis.baselines import lqr_baseline, time_optimal_baseline
-from analysis.runs import read_events
-from cosim.cli import main
-from cosim.errors import ParameterError
-from cosim.testing import check_slave
+from astrobaby.analysis.baselines import lqr_baseline, time_optimal_baseline
+from astrobaby.analysis.runs import read_events
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.errors import ParameterError
+from astrobaby.cosim.testing import check_slave
 
 ROOT = Path(__file__).resolve().parent.parent
 SECTIONS = ["run", "stages", "bangbang", "describing_function", "phase_plane", "baselines"]

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from cosim.compare import add_parser, band_check, cmd_compare, compare, read_signals
-from cosim.errors import ScenarioError
+from astrobaby.cosim.compare import add_parser, band_check, cmd_compare, compare, read_signals
+from astrobaby.cosim.errors import ScenarioError
 
 T = np.linspace(0.0, 10.0, 201)
 

@@ -4,12 +4,12 @@ correlation engine, Bayes pruning, goals and plans."""
 import numpy as np
 import pytest
 
-from controller.generalization import Feature, correlate, features
-from controller.levels import Goal, Plan
-from controller.perception import Perception
-from controller.pruning import BayesPruning, success_estimate
-from controller.schema import Schema
-from controller.situations import FlatIndex, NestedIndex, TypicalActions
+from astrobaby.controller.generalization import Feature, correlate, features
+from astrobaby.controller.levels import Goal, Plan
+from astrobaby.controller.perception import Perception
+from astrobaby.controller.pruning import BayesPruning, success_estimate
+from astrobaby.controller.schema import Schema
+from astrobaby.controller.situations import FlatIndex, NestedIndex, TypicalActions
 
 
 def test_quanta_are_calibrated_from_the_channels_own_spread_then_frozen():
@@ -207,8 +207,8 @@ def test_explored_relevance_reads_the_random_signal_only():
 def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
     """replay: the second difference of the new goal's cost, in the level's running units,
     credited to the step before, and nothing across an episode restart."""
-    from controller.experience import Goodness, replay
-    from controller.levels import Level
+    from astrobaby.controller.experience import Goodness, replay
+    from astrobaby.controller.levels import Level
     goal = Goal((Feature("channel", (0,)),), (0.0,), (1.0,))
     xs = [3.0, 2.0, 1.5, 1.4, 2.0, None, 5.0, 4.0, 3.5]
     trials = [None if x is None else (np.array([x]), np.array([x]), np.array([k]), np.array([True]))
@@ -225,20 +225,20 @@ def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
                                             ({"quiet": "mid"}, "quiet needs sequence"),
                                             ({"focus_explored": True}, "focus_explored needs focus")])
 def test_options_that_need_another_are_refused(options, words):
-    from controller.parameters import LearnerParams
+    from astrobaby.controller.parameters import LearnerParams
     with pytest.raises(ValueError, match=words):
         LearnerParams(percept_size=2, action_size=2, **options)
 
 
 def test_quiet_is_a_switch_or_mid():
-    from controller.parameters import LearnerParams
+    from astrobaby.controller.parameters import LearnerParams
     assert LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="mid").quiet == "mid"
     with pytest.raises(ValueError, match="quiet"):
         LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="loud")
 
 
 def exploring_learner(explore):
-    from controller import schema_learner
+    from astrobaby.controller import schema_learner
     l = schema_learner("l", {"percept_size": 1, "action_size": 3, "calibration_steps": 10**9, "hold": 1,
                              "explore": explore})
     l.setup(0.0)
@@ -283,7 +283,7 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
     """Snapshot, then restore into a frozen learner: every level's experience statistics (at every
     nested scale), its commanded channels and quiet commands come back as they were, so a frozen
     or exported learner decides as the learner did -- not from its baby schemata alone."""
-    from controller import schema_learner
+    from astrobaby.controller import schema_learner
 
     params = {"percept_size": 2, "action_size": 2, "calibration_steps": 50, "min_schemata": 60,
               "generalize_every": 50, "sequence": True, "focus": 0.5, "quiet": True, "pursue_met": True,

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 
-from analysis.describing import Loop, MeasuredLaw, gain_balance, predict, relay, simulate_loop
+from astrobaby.analysis.describing import Loop, MeasuredLaw, gain_balance, predict, relay, simulate_loop
 
 
 def simulate(alpha: float, lead: float, delay: float, width: float, h: float, t_end: float):

@@ -15,11 +15,11 @@ import yaml
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from cosim.cli import main
-from cosim.execution import Execution
-from cosim.fmu import fmu as fmu_slave
-from cosim.scenario import component_seed, scenario_from_text
-from cosim.testing import check_slave
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.execution import Execution
+from astrobaby.cosim.fmu import fmu as fmu_slave
+from astrobaby.cosim.scenario import component_seed, scenario_from_text
+from astrobaby.cosim.testing import check_slave
 
 ROOT = Path(__file__).resolve().parent.parent
 PLANAR = ROOT / "scenarios" / "beacon_planar.yaml"
@@ -148,7 +148,7 @@ def test_the_exudyn_model_is_built_at_initialization_not_at_export(plant_fmu, tm
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
 
-    from plant.model import RigidBodyModel
+    from astrobaby.plant.model import RigidBodyModel
 
     built = []
     original = RigidBodyModel.build
@@ -384,8 +384,8 @@ def test_under_libcosim_a_still_learning_controller_keeps_what_it_learned(traine
 def test_the_frozen_controller_fmu_is_the_native_frozen_learner(trained, tmp_path):
     """Same code underneath: given the same percepts, the FMU's actions are the native frozen
     learner's (the run's parameters and knowledge), bit for bit; and it is a conformant slave."""
-    from controller import schema_learner
-    from controller.export import learner_parameters
+    from astrobaby.controller import schema_learner
+    from astrobaby.controller.export import learner_parameters
 
     out = tmp_path / "Frozen.fmu"
     assert main(["export", "controller", "--kb", str(trained / "kb.sqlite"), "--frozen", "-o", str(out)]) == 0

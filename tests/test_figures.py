@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis import figures
-from analysis.figures import moving_average, write_run_figures
-from cosim.cli import main
+from astrobaby.analysis import figures
+from astrobaby.analysis.figures import moving_average, write_run_figures
+from astrobaby.cosim.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 THREE = ["figures/learning_curve.png", "figures/schemata.png", "figures/steps_vs_optimal.png"]
@@ -62,7 +62,7 @@ def test_a_failing_figure_writer_warns_on_one_line_and_keeps_the_results(tmp_pat
     out = tmp_path / "run"
     assert main(["run", str(tiny_scenario(tmp_path, steps=120)), "-o", str(out), "--no-progress"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["astrobaby: warning: results writer figures (analysis.figures:write_run_figures) failed, "
+    assert err == ["astrobaby: warning: results writer figures (astrobaby.analysis.figures:write_run_figures) failed, "
                    "its files are missing: RuntimeError: no canvas today"]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "ok" and summary["results"] == {}

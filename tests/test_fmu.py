@@ -7,11 +7,11 @@ import textwrap
 import numpy as np
 import pytest
 
-from cosim.cli import main
-from cosim.errors import FmuError, ParameterError
-from cosim.fmu import fmu as make_fmu
-from cosim.slave import StepStatus
-from cosim.testing import check_slave
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.errors import FmuError, ParameterError
+from astrobaby.cosim.fmu import fmu as make_fmu
+from astrobaby.cosim.slave import StepStatus
+from astrobaby.cosim.testing import check_slave
 
 
 def rows(path):
@@ -289,7 +289,7 @@ def test_an_unsupported_fmu_kind_is_one_line(build_fmu, tmp_path, capsys):
 def test_fmi2_scalars_from_index_0_of_one_kind_are_one_vector():
     from types import SimpleNamespace as V
 
-    from cosim.fmu import scalar_vectors
+    from astrobaby.cosim.fmu import scalar_vectors
 
     def var(name, causality="output", type_="Real"):
         return name, V(name=name, causality=causality, type=type_, variability="continuous")

@@ -14,13 +14,13 @@ import zipfile
 
 import pytest
 
-from cosim.cli import main
-from cosim.errors import FmuError
-from cosim.fmu import FmuSlave
-from cosim.fmu import fmu as make_fmu
-from cosim.fmu_me import MeFmuSlave
-from cosim.slave import StepStatus
-from cosim.testing import check_slave
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.errors import FmuError
+from astrobaby.cosim.fmu import FmuSlave
+from astrobaby.cosim.fmu import fmu as make_fmu
+from astrobaby.cosim.fmu_me import MeFmuSlave
+from astrobaby.cosim.slave import StepStatus
+from astrobaby.cosim.testing import check_slave
 
 
 def rows(path):

@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from controller import schema_learner
-from cosim.cli import main
-from cosim.testing import check_slave
+from astrobaby.controller import schema_learner
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.testing import check_slave
 
 ROOT = Path(__file__).resolve().parent.parent
 BEACON = ROOT / "scenarios" / "beacon.yaml"
@@ -132,7 +132,7 @@ def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path
     assert (tmp_path / "kb.dot").read_text().startswith("digraph knowledge {")
     # piped into a reader that stops early (`| head -1`): no traceback, exit 0.  The pipe is made one
     # page small (the child is still importing), so that the listing cannot fit in it
-    shown = subprocess.Popen([sys.executable, "-m", "cosim.cli", "kb", "show", str(second / "kb.sqlite"),
+    shown = subprocess.Popen([sys.executable, "-m", "astrobaby", "kb", "show", str(second / "kb.sqlite"),
                               "--top", "500"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
     fcntl.fcntl(shown.stdout.fileno(), fcntl.F_SETPIPE_SZ, 4096)
     assert shown.stdout.readline().startswith(b"knowledge base ")
@@ -270,10 +270,10 @@ def stage_2_amplitudes(out: Path) -> tuple[list[float], list[float]]:
     """The refinement of stage 2: per attitude axis, the angle-error oscillation amplitude (median
     half-cycle peak, ``astrobaby analyze``'s characterisation) over the first 10 episodes that start
     after the goal was passed, and over the last 10 episodes."""
-    from analysis.attitude import robot_plant
-    from analysis.bangbang import attitude_levels, characterise
-    from analysis.runs import load_run
-    from analysis.traces import axis_trace
+    from astrobaby.analysis.attitude import robot_plant
+    from astrobaby.analysis.bangbang import attitude_levels, characterise
+    from astrobaby.analysis.runs import load_run
+    from astrobaby.analysis.traces import axis_trace
 
     run_ = load_run(out)
     plant = robot_plant(run_)

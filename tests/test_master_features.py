@@ -2,12 +2,12 @@
 
 import pytest
 
-from cosim.algorithm import FixedStepAlgorithm, Options
-from cosim.errors import StepError
-from cosim.execution import Execution
-from cosim.loops import algebraic_loops
-from cosim.system import System
-from cosim.variables import parse_connection, parse_ref
+from astrobaby.cosim.algorithm import FixedStepAlgorithm, Options
+from astrobaby.cosim.errors import StepError
+from astrobaby.cosim.execution import Execution
+from astrobaby.cosim.loops import algebraic_loops
+from astrobaby.cosim.system import System
+from astrobaby.cosim.variables import parse_connection, parse_ref
 from slaves import euler, gain, integrator
 
 

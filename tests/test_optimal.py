@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from plant.optimal import t_optimal
+from astrobaby.plant.optimal import t_optimal
 
 
 def reachable(target: float, u_max: float, n: int, delta: float) -> bool:

@@ -6,9 +6,9 @@ values of outputs drawn at every episode reset, a reach criterion on a setpoint 
 import numpy as np
 import pytest
 
-from cosim.cli import main
-from cosim.fmu import FmuParams, open_slave
-from cosim.testing import check_slave
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.fmu import FmuParams, open_slave
+from astrobaby.cosim.testing import check_slave
 from test_learner import ROOT, reach_rate
 from test_third_party_fmu import damped
 

@@ -5,11 +5,11 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
-from cosim.errors import SlaveError
-from cosim.registry import factory
-from cosim.slave import StepStatus
-from cosim.testing import check_slave
-from plant.robot import ExudynRobot, exudyn_robot
+from astrobaby.cosim.errors import SlaveError
+from astrobaby.cosim.registry import factory
+from astrobaby.cosim.slave import StepStatus
+from astrobaby.cosim.testing import check_slave
+from astrobaby.plant.robot import ExudynRobot, exudyn_robot
 
 DT = 0.01
 

@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from cosim.errors import ParameterError
-from cosim.params import validate
-from plant.parameters import RobotParams, thruster_layout
-from plant.robot import exudyn_robot
-from plant.thrusters import omni_layout, sub_layout
+from astrobaby.cosim.errors import ParameterError
+from astrobaby.cosim.params import validate
+from astrobaby.plant.parameters import RobotParams, thruster_layout
+from astrobaby.plant.robot import exudyn_robot
+from astrobaby.plant.thrusters import omni_layout, sub_layout
 
 
 @pytest.mark.parametrize("parameters, path", [

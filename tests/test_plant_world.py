@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from plant.robot import exudyn_robot
-from plant.world import Beacon, Currents, Obstacles
+from astrobaby.plant.robot import exudyn_robot
+from astrobaby.plant.world import Beacon, Currents, Obstacles
 
 DT = 0.01
 

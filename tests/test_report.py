@@ -14,8 +14,8 @@ from pathlib import Path
 
 import pytest
 
-from controller.knowledge import FORMAT, VERSION
-from cosim.cli import main
+from astrobaby.controller.knowledge import FORMAT, VERSION
+from astrobaby.cosim.cli import main
 from test_figures import THREE, tiny_scenario
 
 CHROMIUM = Path("/usr/bin/chromium")

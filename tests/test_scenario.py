@@ -7,9 +7,9 @@ import textwrap
 
 import pytest
 
-from cosim.cli import main
-from cosim.errors import ScenarioError
-from cosim.scenario import component_seed, load_scenario
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.errors import ScenarioError
+from astrobaby.cosim.scenario import component_seed, load_scenario
 
 GOOD = """\
 name: t
@@ -99,7 +99,7 @@ def test_debug_shows_the_traceback(tmp_path):
 def test_console_script_exit_code_and_no_traceback(tmp_path):
     text = "name: t\nstep: 1\nstop: {steps: 1}\ncomponents:\n  a: {type: nothing}\n"
     path = write(tmp_path, text)
-    proc = subprocess.run([sys.executable, "-m", "cosim.cli", "validate", str(path)],
+    proc = subprocess.run([sys.executable, "-m", "astrobaby", "validate", str(path)],
                           capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.strip() == (f"astrobaby: error: {path}:5: components.a.type: unknown component type "

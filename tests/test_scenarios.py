@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from cosim.cli import main
+from astrobaby.cosim.cli import main
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 

@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from cosim.errors import ParameterError
-from cosim.schedule import interpolate, schedule
-from cosim.testing import check_slave
+from astrobaby.cosim.errors import ParameterError
+from astrobaby.cosim.schedule import interpolate, schedule
+from astrobaby.cosim.testing import check_slave
 
 T = np.array([0.0, 1.0, 1.0, 3.0])
 V = np.array([[0.0], [10.0], [20.0], [40.0]])

@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
-from plant.sensors import SensorGroup, SensorSuite, direction_angles, target_reading, to_body
+from astrobaby.plant.sensors import SensorGroup, SensorSuite, direction_angles, target_reading, to_body
 
 
 def reference_reading(rotvec, x, target):

@@ -6,7 +6,7 @@ import zipfile
 
 import pytest
 
-from cosim.cli import main
+from astrobaby.cosim.cli import main
 
 SSD = """<?xml version="1.0" encoding="UTF-8"?>
 <ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"

@@ -6,11 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.attitude import robot_plant
-from analysis.bangbang import attitude_levels, characterise
-from analysis.runs import load_run
-from analysis.traces import axis_trace
-from cosim.cli import main
+from astrobaby.analysis.attitude import robot_plant
+from astrobaby.analysis.bangbang import attitude_levels, characterise
+from astrobaby.analysis.runs import load_run
+from astrobaby.analysis.traces import axis_trace
+from astrobaby.cosim.cli import main
 
 PLANAR = Path(__file__).resolve().parent.parent / "scenarios" / "beacon_planar.yaml"
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from cosim.cli import main
+from astrobaby.cosim.cli import main
 
 
 @pytest.fixture(scope="module")

@@ -10,12 +10,12 @@ import pytest
 from fmpy.validation import validate_fmu
 from scipy.spatial.transform import Rotation
 
-from cosim.cli import main
-from cosim.fmu import FmuParams, open_slave
-from cosim.run import run_scenario
-from cosim.scenario import scenario_from_text
-from cosim.testing import check_slave
-from plant.robot import exudyn_robot
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.fmu import FmuParams, open_slave
+from astrobaby.cosim.run import run_scenario
+from astrobaby.cosim.scenario import scenario_from_text
+from astrobaby.cosim.testing import check_slave
+from astrobaby.plant.robot import exudyn_robot
 from test_learner import assert_reaches_the_beacon
 
 STEP, SUBSTEPS, STOP = 0.05, 5, 20.0
