@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 from .errors import ScenarioError
 
@@ -42,7 +41,6 @@ __all__ = [
     "read_signals",
     "compare",
     "cmd_compare",
-    "add_parser",
 ]
 
 
@@ -192,6 +190,8 @@ def band_check(t_res, y_res, t_ref, y_ref, rel=0.1, abs_zero=0.5, required=0.9, 
         epsilon = abs_zero if lo == 0 else abs(lo) * rel
     else:
         epsilon = (hi - lo) * rel
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d   # SciPy's import is slow: only when comparing
+
     y_min = minimum_filter1d(y_band, size=dx) - epsilon
     y_max = maximum_filter1d(y_band, size=dx) + epsilon
 
@@ -313,14 +313,3 @@ def cmd_compare(args: argparse.Namespace) -> int:
     comparison = compare(args.result, args.reference, names=args.names)
     print(comparison.table())
     return 0 if comparison.passed else 1
-
-
-def add_parser(subparsers) -> argparse.ArgumentParser:
-    """Register ``compare RESULT.csv REFERENCE.csv [--names A B ...]`` on ``subparsers``."""
-    p = subparsers.add_parser("compare", help="compare a result CSV with a reference CSV (FMI Cross-Check rule)",
-                              description=__doc__.splitlines()[0])
-    p.add_argument("result", type=Path, help="result CSV, 'time' first")
-    p.add_argument("reference", type=Path, help="reference CSV, 'time' first")
-    p.add_argument("--names", nargs="+", metavar="NAME", help="signals to compare (default: all of the reference)")
-    p.set_defaults(func=cmd_compare)
-    return p

@@ -8,9 +8,9 @@ out of the model description and declares every output as depending on every
 input; :func:`fix_model_structure` writes both from the slave's variables, so that
 ``fmpy.validation.validate_fmu`` finds no problem.
 
-The ``export`` command's kinds come from the ``astrobaby.exports`` entry points
-(``plant``: :mod:`astrobaby.plant.export`, ``controller``: :mod:`astrobaby.controller.export`), so
-``cosim`` knows nothing of either.
+The ``export`` command (:func:`astrobaby.cosim.commands.add_export`) takes its kinds
+from the ``astrobaby.exports`` entry points (``plant``: :mod:`astrobaby.plant.export`,
+``controller``: :mod:`astrobaby.controller.export`), so ``cosim`` knows nothing of either.
 """
 
 from __future__ import annotations
@@ -21,7 +21,6 @@ import sys
 import tempfile
 import zipfile
 from collections.abc import Mapping, Sequence
-from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree as ET
@@ -32,7 +31,7 @@ from . import registry
 from .errors import AstrobabyError, ParameterError, ScenarioError
 from .pyfmu import CONFIG
 
-__all__ = ["add_parser", "component_arguments", "export_fmu", "fix_model_structure", "parse_params", "ExportError"]
+__all__ = ["export_fmu", "fix_model_structure", "parse_params", "ExportError"]
 
 #: the FMU's entry module: pythonfmu's loader looks for the text "class X(Fmi2Slave):"
 ENTRY = '''"""Entry module of an astrobaby FMU; the model class is astrobaby.cosim.pyfmu.SlaveFmu."""
@@ -49,23 +48,6 @@ class AstroBabyFmu(Fmi2Slave):
 
 class ExportError(AstrobabyError, ValueError):
     """An FMU that cannot be exported from what was given."""
-
-
-def add_parser(subparsers) -> None:
-    """The ``export`` command; its kinds (``plant``, ``controller``) from ``astrobaby.exports``."""
-    export = subparsers.add_parser("export", help="export a component as an FMI 2.0 co-simulation FMU")
-    kinds = export.add_subparsers(dest="export_kind", required=True, metavar="KIND")
-    for ep in sorted(entry_points(group="astrobaby.exports"), key=lambda e: e.name):
-        ep.load()(kinds)
-
-
-def component_arguments(parser, component_type: str, default_out: Path) -> None:
-    """The options every export kind has: ``--component``, ``--param NAME=VALUE``, ``-o``."""
-    parser.add_argument("--component", help=f"which {component_type} component (when the scenario has several)")
-    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                        help="a parameter of the component, over the scenario's (value in YAML: mass=12, "
-                             "inertia=[1,2,2])")
-    parser.add_argument("-o", "--output", type=Path, default=default_out, help=f"the FMU (default {default_out})")
 
 
 def parse_params(items: Sequence[str]) -> dict[str, Any]:
@@ -97,8 +79,10 @@ def export_fmu(out: Path, model_name: str, component_type: str, parameters: Mapp
     tunable : sequence of str
         Parameter variables that take effect when set in step mode (the others are ``fixed``).
     run_files : mapping of str to Path, optional
-        Files the component reads from its folder (``{"kb.sqlite": path}``); the FMU
-        copies them into its working folder at initialization.
+        Files the component reads from its folder (``{file name: path}``, e.g. a
+        learner's knowledge base); the FMU copies them into its working folder at
+        initialization and makes the component with ``run_dir`` and ``resume`` both
+        that folder (it continues from them in place).
     can_get_state : bool
         The slave implements ``get_state`` / ``set_state``.
     """

@@ -2,9 +2,10 @@
 
 ``cosim`` imports neither ``plant`` nor ``controller``: they register their
 component types here, and scenarios name them (``type: exudyn-robot``).
-Packages are found through the ``astrobaby.components`` entry-point group
-(``pyproject.toml`` lists ours: ``cosim.schedule``, ``cosim.fmu``, ``plant``,
-``controller``), so a third-party package adds types the same way.
+Packages are found through the ``astrobaby.components`` entry-point group, one
+entry point per type, named after it (``pyproject.toml`` lists ours:
+``exudyn-robot = "astrobaby.plant.robot"``, ...), so that a scenario imports only
+the packages of the types it names; a third-party package adds types the same way.
 
 A factory is ``factory(name, parameters) -> Slave``.  It validates the
 parameters and raises :class:`~astrobaby.cosim.errors.ParameterError` naming the field.
@@ -43,8 +44,10 @@ class TypeInfo:
     paths : tuple of str
         Parameters that are file paths (relative to the scenario file).
     run_dir : bool
-        Takes ``run_dir`` (the results folder of the run, or None) and
-        ``resume`` (continue from what is in it) parameters.
+        Keeps files of its own: takes ``run_dir`` (the results folder of the
+        run, or None) and ``resume`` (an earlier run's folder to continue from,
+        or None) parameters, and takes its files from ``resume`` itself (see
+        :mod:`astrobaby.cosim.slave`, "Results folder and resuming").
     permute : tuple of str
         Vector variables whose channels ``channel_permutation`` permutes and sign-flips.
     """
@@ -67,18 +70,29 @@ class _Registry:
             raise ValueError(f"component type {type_name!r} is registered twice")
         self._types[type_name] = entry
 
-    def load(self) -> None:
-        if self._loaded:
+    def load(self, type_name: str | None = None) -> None:
+        """Import the package that provides ``type_name`` (its entry point's name), or every package."""
+        if self._loaded or (type_name is not None and type_name in self._types):
             return
-        self._loaded = True
-        for ep in entry_points(group="astrobaby.components"):
+        points = entry_points(group="astrobaby.components")
+        if type_name is not None:
+            named = [ep for ep in points if ep.name == type_name]
+            if named:
+                for ep in named:
+                    ep.load()
+                return
+        self._loaded = True            # an unknown name: every package, for the list of known ones
+        for ep in points:
             ep.load()
 
     def get(self, type_name: str) -> TypeInfo:
-        self.load()
+        self.load(type_name)
         try:
             return self._types[type_name]
         except KeyError:
+            self.load()
+            if type_name in self._types:
+                return self._types[type_name]
             known = ", ".join(sorted(self._types))
             raise ScenarioError(f"unknown component type {type_name!r} (known: {known})") from None
 

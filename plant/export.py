@@ -18,23 +18,16 @@ import argparse
 from pathlib import Path
 
 from astrobaby.cosim.errors import ParameterError
-from astrobaby.cosim.export import ExportError, component_arguments, export_fmu, parse_params
+from astrobaby.cosim.export import ExportError, export_fmu, parse_params
 from astrobaby.cosim.params import validate
 
 from .parameters import RobotParams
 from .robot import START_NAMES
 
-__all__ = ["add_parser", "export_plant", "robot_parameters"]
+__all__ = ["cmd_plant", "export_plant", "robot_parameters"]
 
 TYPE = "exudyn-robot"
 DEFAULT_OUT = Path("fmus/build/AstroBabyPlant.fmu")
-
-
-def add_parser(kinds) -> None:
-    p = kinds.add_parser("plant", help="the Exudyn robot (parameters from a scenario or --param)")
-    p.add_argument("scenario", type=Path, nargs="?", help="a scenario whose exudyn-robot component to export")
-    component_arguments(p, TYPE, DEFAULT_OUT)
-    p.set_defaults(func=cmd_plant)
 
 
 def cmd_plant(args: argparse.Namespace) -> int:

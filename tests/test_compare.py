@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
-from astrobaby.cosim.compare import add_parser, band_check, cmd_compare, compare, read_signals
+from astrobaby.cosim.commands import add_commands
+from astrobaby.cosim.compare import band_check, cmd_compare, compare, read_signals
 from astrobaby.cosim.errors import ScenarioError
 
 T = np.linspace(0.0, 10.0, 201)
@@ -300,14 +301,14 @@ def test_non_finite_reference_value(tmp_path):
 
 def parse(argv):
     parser = argparse.ArgumentParser(prog="astrobaby")
-    add_parser(parser.add_subparsers(dest="command", required=True))
+    add_commands(parser.add_subparsers(dest="command", required=True))
     return parser.parse_args(argv)
 
 
 def test_cmd_compare_returns_0_on_pass_and_prints_the_table(tmp_path, capsys):
     res, ref = pair(tmp_path, sine(T))
     args = parse(["compare", str(res), str(ref)])
-    assert args.func is cmd_compare and args.names is None
+    assert args.func.__name__ == "astrobaby.cosim.compare.cmd_compare" and args.names is None
     assert args.func(args) == 0
     out = capsys.readouterr().out
     assert out.splitlines()[0].startswith("signal") and "PASS: 1 of 1" in out

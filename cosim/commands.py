@@ -1,0 +1,152 @@
+"""The master's commands: ``run``, ``simulate``, ``validate``, ``compare``, ``export``.
+
+This module only declares arguments; it imports nothing heavy.  A command's
+implementation is imported when that command runs (:func:`lazy`), so that
+``astrobaby --help`` and ``astrobaby validate`` start at once.  Other rooms
+declare their commands the same way (``astrobaby.commands`` entry points naming
+an ``add_*`` function of their own ``commands`` module).
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from importlib import import_module
+from importlib.metadata import entry_points
+from pathlib import Path
+
+from .errors import ScenarioError
+
+__all__ = ["lazy", "add_commands", "add_export", "component_arguments", "outcome"]
+
+
+def lazy(module: str, function: str) -> Callable[[argparse.Namespace], int]:
+    """A command function that imports ``module`` only when it is called, then calls ``module.function``."""
+
+    def command(args: argparse.Namespace) -> int:
+        return getattr(import_module(module), function)(args)
+
+    command.__qualname__ = command.__name__ = f"{module}.{function}"
+    return command
+
+
+def add_commands(sub) -> None:
+    """The master's own commands on the ``astrobaby`` subparsers ``sub``."""
+    run = sub.add_parser("run", help="run a scenario and write its results")
+    run.add_argument("scenario", type=Path, help="scenario YAML file, or an SSP (.ssp) system")
+    run.add_argument("-o", "--output", type=Path, help="results folder (default: runs/<scenario name>/)")
+    run.add_argument("--seed", type=int, help="override the scenario's seed")
+    run.add_argument("--steps", type=int, help="override the number of steps")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    run.add_argument("--resume", type=Path, metavar="DIR",
+                     help="continue from what the components of the run in DIR wrote (the learner's knowledge)")
+    run.add_argument("--stop-time", type=float, help="SSP only: stop time (default: DefaultExperiment)")
+    run.add_argument("--step-size", type=float, help="SSP only: communication step (default: stop time / 500)")
+    run.set_defaults(func=cmd_run)
+
+    sim = sub.add_parser("simulate", help="run one FMU through the master (fmi-cross-check CSV out)")
+    sim.add_argument("fmu", type=Path, help="the FMU (FMI 2.0 or 3.0)")
+    sim.add_argument("--input", type=Path, help="input CSV (first column time, then FMU input names)")
+    sim.add_argument("--start-time", type=float)
+    sim.add_argument("--stop-time", type=float)
+    sim.add_argument("--step-size", type=float, help="communication step (default: DefaultExperiment)")
+    sim.add_argument("--output-interval", type=float, help="interval between result rows (s)")
+    sim.add_argument("--output", help="comma-separated variables to record (default: every output)")
+    sim.add_argument("--start", nargs="*", default=[], metavar="NAME=VALUE", help="start values")
+    sim.add_argument("-o", "--out", type=Path, required=True, help="result CSV")
+    sim.add_argument("--no-progress", action="store_true")
+    sim.set_defaults(func=cmd_simulate)
+
+    val = sub.add_parser("validate", help="check a scenario without running it")
+    val.add_argument("scenario", type=Path)
+    val.set_defaults(func=cmd_validate)
+
+    cmp = sub.add_parser("compare", help="compare a result CSV with a reference CSV (FMI Cross-Check rule)",
+                         description="Compare a result CSV with a reference CSV by the FMI Cross-Check rule.")
+    cmp.add_argument("result", type=Path, help="result CSV, 'time' first")
+    cmp.add_argument("reference", type=Path, help="reference CSV, 'time' first")
+    cmp.add_argument("--names", nargs="+", metavar="NAME", help="signals to compare (default: all of the reference)")
+    cmp.set_defaults(func=lazy("astrobaby.cosim.compare", "cmd_compare"))
+
+
+def add_export(sub) -> None:
+    """The ``export`` command; its kinds (``plant``, ``controller``) from the ``astrobaby.exports`` entry points."""
+    export = sub.add_parser("export", help="export a component as an FMI 2.0 co-simulation FMU")
+    kinds = export.add_subparsers(dest="export_kind", required=True, metavar="KIND")
+    for ep in sorted(entry_points(group="astrobaby.exports"), key=lambda e: e.name):
+        ep.load()(kinds)
+
+
+def component_arguments(parser, component_type: str, default_out: Path) -> None:
+    """The options every export kind has: ``--component``, ``--param NAME=VALUE``, ``-o``."""
+    parser.add_argument("--component", help=f"which {component_type} component (when the scenario has several)")
+    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                        help="a parameter of the component, over the scenario's (value in YAML: mass=12, "
+                             "inertia=[1,2,2])")
+    parser.add_argument("-o", "--output", type=Path, default=default_out, help=f"the FMU (default {default_out})")
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from .loops import describe_loop
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    built = scenario.build()
+    print(f"{args.scenario}: ok ({len(built.system.slaves)} components, "
+          f"{len(built.system.connections)} connections, {built.steps} steps)")
+    iterate = built.algorithm.options.iterate_loops
+    for loop in built.algorithm.loops:
+        what = "iterated to a fixed point" if iterate else "not iterated: set algebraic_loops.iterate"
+        print(f"{args.scenario}: algebraic loop {describe_loop(built.system, loop)} ({what})")
+    return 0
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from .simulate import parse_start, simulate_fmu
+
+    outputs = [n.strip() for n in args.output.split(",") if n.strip()] if args.output else None
+    result = simulate_fmu(args.fmu, args.out, args.input, args.start_time, args.stop_time, args.step_size,
+                          args.output_interval, outputs, parse_start(args.start), not args.no_progress)
+    print(f"{result['steps']} steps of {result['step_size']:g} s to t={result['stop_time']:g} s -> {args.out}")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from .run import run_scenario
+    from .scenario import load_scenario
+
+    if args.scenario.suffix.lower() == ".ssp":
+        from .ssp import load_ssp
+
+        scenario = load_ssp(args.scenario, args.stop_time, args.step_size)
+    else:
+        if args.stop_time is not None or args.step_size is not None:
+            raise ScenarioError(f"{args.scenario}: --stop-time and --step-size are for .ssp files; "
+                                "a scenario sets step and stop itself")
+        scenario = load_scenario(args.scenario)
+    out = args.output or Path("runs") / scenario.spec.name
+    try:
+        result = run_scenario(scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress,
+                              resume=args.resume)
+    finally:
+        scenario.cleanup()
+    print(f"{result['steps']} steps in {result['wall_time_s']:.2f} s{outcome(result)} -> {out}/")
+    return 0
+
+
+def outcome(summary: dict) -> str:
+    """What a finished run achieved, for its last line: `` (120 episodes, 98 % reached in the last fifth, 5321 schemata)``.
+
+    Empty for a run without episodes.  ``schemata``: the sum of what the components report under that
+    key in their summaries (the learner does).
+    """
+    if not summary.get("episodes"):
+        return ""
+    parts = [f"{summary['episodes']} episodes"]
+    reached = summary.get("reached_last_fifth")
+    if reached is not None:
+        parts.append(f"{100 * reached:.0f} % reached in the last fifth")
+    counts = [c["schemata"] for c in (summary.get("components") or {}).values() if "schemata" in c]
+    if counts:
+        parts.append(f"{sum(counts):.0f} schemata")
+    return f" ({', '.join(parts)})"
