@@ -11,9 +11,10 @@ this package).  For a run with episodes it writes into ``DIR/figures/``:
 
 * ``learning_curve.png`` -- ``distance_per_step`` per episode (reached
   episodes filled, time-outs hollow) and its trailing moving average;
-* ``schemata.png`` -- schemata created, alive and killed at each episode's end
-  against steps, with the kills of the knowledge base marked at their steps and
-  the levels' creation as vertical lines (needs the ``n_schemata`` log column);
+* ``schemata.png`` -- schemata created (dashed, over alive: the two coincide
+  until a schema is killed), alive and killed at each episode's end against
+  steps, with the kills of the knowledge base marked at their steps and the
+  levels' creation as vertical lines (needs the ``n_schemata`` log column);
 * ``steps_vs_optimal.png`` -- steps / ``t_optimal`` per episode, 1 being
   time-optimal (needs the ``t_optimal`` log column, in steps).
 
@@ -36,8 +37,8 @@ __all__ = ["write_run_figures", "moving_average", "learning_curve", "schemata", 
 FIGURES = {
     "learning_curve.png": "Learning curve: start distance / steps per episode (the paper's Fig. 10a-12a); "
                           "higher is better. Filled: beacon reached; hollow: time-out. Line: moving average.",
-    "schemata.png": "Schemata vs steps (the paper's Fig. 10b-12b): created, alive and killed at each "
-                    "episode's end; ticks: kills; dotted lines: levels created.",
+    "schemata.png": "Schemata vs steps (the paper's Fig. 10b-12b): created (dashed; on alive while none is "
+                    "killed), alive and killed at each episode's end; ticks: kills; dotted lines: levels created.",
     "steps_vs_optimal.png": "Steps per episode / time-optimal steps; 1 is time-optimal. Hollow: time-out "
                             "(a lower bound of the ratio).",
 }
@@ -92,8 +93,9 @@ def schemata(ep: dict[str, np.ndarray], kills: list[int], levels: list[int], tit
     end = ep["start_step"] + ep["steps"]
     alive = ep["n_schemata"]
     killed = ep["n_killed"] if "n_killed" in ep else np.zeros_like(alive)
-    ax.plot(end, alive + killed, "-", color="tab:blue", label="created")
-    ax.plot(end, alive, "-", lw=2, color="tab:green", label="alive")
+    # created = alive until a schema is killed: dashed and above alive, so both show where they coincide
+    ax.plot(end, alive + killed, "--", lw=1.5, color="tab:blue", label="created", zorder=2.2)
+    ax.plot(end, alive, "-", lw=2.5, color="tab:green", label="alive", zorder=2.1)
     ax.plot(end, killed, "-", color="tab:red", label="killed")
     if kills:
         ax.plot(kills, np.zeros(len(kills)), "|", ms=10, color="tab:red", alpha=0.4,

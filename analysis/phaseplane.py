@@ -28,10 +28,24 @@ def switching_curve(rate: np.ndarray, alpha_max: float) -> np.ndarray:
     return -rate * np.abs(rate) / (2 * alpha_max)
 
 
+def _legend(fig, ax) -> None:
+    """The legend under the axes, off the data (the states fill the plane); the states' dots enlarged
+    to a legible size and made opaque, the switching points' triangles at their plotted size."""
+    legend = fig.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=3, fontsize=7)
+    for handle in legend.legend_handles:
+        if handle.get_marker() == ".":
+            handle.set_markersize(_LEGEND_DOT)
+            handle.set_alpha(1.0)
+
+
+#: marker size of the states' dots in the legend (points; they are plotted at 1.5)
+_LEGEND_DOT = 4.0
+
+
 def plot_phase_plane(trace: Trace, rows: np.ndarray, law: Law | None, path: Path, title: str) -> dict:
     """Draw the phase plane of ``trace`` over ``rows`` into ``path``; returns counts for the table."""
     ok = rows & np.isfinite(trace.rate) & np.isfinite(trace.u)
-    fig, ax = plt.subplots(figsize=(7, 5.5))
+    fig, ax = plt.subplots(figsize=(7, 6.3), layout="constrained")
     for sign, colour, label in ((1, "tab:red", "command > 0"), (-1, "tab:blue", "command < 0"),
                                 (0, "0.6", "command 0")):
         sel = ok & (np.sign(np.round(trace.u, 9)) == sign)
@@ -55,8 +69,7 @@ def plot_phase_plane(trace: Trace, rows: np.ndarray, law: Law | None, path: Path
     ax.set_xlabel(f"{trace.axis.name} angle error e (rad)")
     ax.set_ylabel("rate de/dt (rad/s)")
     ax.set_title(title)
-    ax.legend(loc="upper right", fontsize=7, markerscale=2)
-    fig.tight_layout()
+    _legend(fig, ax)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return {"states": int(np.count_nonzero(ok)), "switching points": int(at.size)}

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from drawn import capture_saved, drawn_over, hides, line_labelled
 
 from astrobaby.analysis import figures
 from astrobaby.analysis.figures import moving_average, write_run_figures
@@ -92,3 +93,33 @@ def test_the_moving_average_is_the_trailing_mean():
         np.testing.assert_allclose(moving_average(x, w), expected, rtol=1e-12)
     with pytest.raises(ValueError, match="window"):
         moving_average(x, 0)
+
+
+def schemata_episodes(killed: list[int] | None) -> dict[str, np.ndarray]:
+    """Ten episodes of 40 steps, the schemata growing; ``killed``: the n_killed column (None: not logged)."""
+    ep = {"episode": np.arange(10), "start_step": np.arange(10) * 40, "steps": np.full(10, 40),
+          "n_schemata": np.array([5, 20, 40, 55, 70, 80, 88, 95, 99, 100])}
+    if killed is not None:
+        ep["n_killed"] = np.array(killed)
+    return ep
+
+
+@pytest.mark.parametrize("killed", [[0] * 10, None], ids=["nothing killed", "no n_killed column"])
+def test_created_shows_over_alive_when_nothing_was_killed(tmp_path, monkeypatch, killed):
+    saved = capture_saved(monkeypatch)
+    figures.schemata(schemata_episodes(killed), [], [200], "t", tmp_path / "schemata.png")
+    (fig,) = saved
+    (ax,) = fig.axes
+    created, alive = line_labelled(ax, "created"), line_labelled(ax, "alive")
+    np.testing.assert_array_equal(created.get_xydata(), alive.get_xydata())     # they coincide
+    top, below = drawn_over(ax, created, alive)
+    assert not hides(top, below), f"{top.get_label()!r} hides {below.get_label()!r}"
+    assert [t.get_text() for t in ax.get_legend().get_texts()][:3] == ["created", "alive", "killed"]
+
+
+def test_created_and_alive_part_once_schemata_are_killed(tmp_path, monkeypatch):
+    saved = capture_saved(monkeypatch)
+    figures.schemata(schemata_episodes([0, 0, 2, 5, 5, 9, 9, 9, 12, 15]), [90, 130], [], "t", tmp_path / "s.png")
+    (ax,) = saved[0].axes
+    created, alive = line_labelled(ax, "created"), line_labelled(ax, "alive")
+    assert (created.get_ydata() - alive.get_ydata()).tolist() == [0, 0, 2, 5, 5, 9, 9, 9, 12, 15]
