@@ -50,7 +50,7 @@ from astrobaby.cosim.execution import Execution
 from astrobaby.cosim.scenario import scenario_from_text
 
 ROOT = Path(__file__).resolve().parents[1]
-A = 0.1                      # decay rate given to every instance
+A = 0.1  # decay rate given to every instance
 VR = {"a": 2, "u": 4, "x": 5, "y": 7}
 
 
@@ -72,8 +72,12 @@ class RawFmpy:
         md = read_model_description(str(fmu))
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.unzipdir = extract(str(fmu))
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName="raw")
+        self.fmu = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=self.unzipdir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName="raw",
+        )
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.setReal([self.vr["a"]], [A])
@@ -97,6 +101,7 @@ class RawFmpy:
         self.fmu.terminate()
         self.fmu.freeInstance()
         import shutil
+
         shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
@@ -106,11 +111,15 @@ class RawFmpy:
 def scenario_text(fmu: Path, two: bool, algorithm: str, h: float) -> str:
     comp = f"{{type: fmu, parameters: {{fmu: '{fmu}', start: {{a: {A}}}}}}}"
     if not two:
-        return (f"name: bench_one\nstep: {h!r}\nstop: {{steps: 1}}\nalgorithm: {algorithm}\n"
-                f"components:\n  one: {comp}\nrecord: [one.x]\n")
-    return (f"name: bench_two\nstep: {h!r}\nstop: {{steps: 1}}\nalgorithm: {algorithm}\n"
-            f"components:\n  one: {comp}\n  two: {comp}\n"
-            f"connections:\n  - two.u <- one.y\nrecord: [two.x]\n")
+        return (
+            f"name: bench_one\nstep: {h!r}\nstop: {{steps: 1}}\nalgorithm: {algorithm}\n"
+            f"components:\n  one: {comp}\nrecord: [one.x]\n"
+        )
+    return (
+        f"name: bench_two\nstep: {h!r}\nstop: {{steps: 1}}\nalgorithm: {algorithm}\n"
+        f"components:\n  one: {comp}\n  two: {comp}\n"
+        f"connections:\n  - two.u <- one.y\nrecord: [two.x]\n"
+    )
 
 
 class Master:
@@ -206,7 +215,7 @@ class Libcosim:
         self.n = 0
 
     def run(self, steps: int) -> float:
-        if self.n == 0:      # first step: libcosim initializes the FMUs (and logs)
+        if self.n == 0:  # first step: libcosim initializes the FMUs (and logs)
             with _CaptureNative() as cap:
                 ok = self.ex.step(step_count=steps)
             Libcosim.setup_log = Libcosim.setup_log + cap.lines
@@ -270,11 +279,13 @@ def profile(name: str, make, steps: int, top: int) -> None:
     side.close()
     st = pstats.Stats(pr)
     total = sum(v[2] for v in st.stats.values())
-    print(f"\n--- cProfile of {name}: {steps} steps, {total / steps * 1e6:.2f} us/step under the profiler "
-          "(profiler overhead inflates small Python functions) ---")
+    print(
+        f"\n--- cProfile of {name}: {steps} steps, {total / steps * 1e6:.2f} us/step under the profiler "
+        "(profiler overhead inflates small Python functions) ---"
+    )
     print(f"{'tottime us/step':>16} {'cumtime us/step':>16} {'calls/step':>10}  function")
     rows = sorted(st.stats.items(), key=lambda kv: -kv[1][2])[:top]
-    for (file, line, fn), (cc, nc, tt, ct, _) in rows:
+    for (file, line, fn), (_cc, nc, tt, ct, _) in rows:
         where = f"{Path(file).name}:{line}({fn})" if line else fn
         print(f"{tt / steps * 1e6:16.2f} {ct / steps * 1e6:16.2f} {nc / steps:10.2f}  {where}")
 
@@ -286,7 +297,7 @@ class _Clock:
         self.n = n
 
 
-def _per_call(fn, calls: int, repeat: int, h: float, clock: "_Clock | None", ex=None) -> float:
+def _per_call(fn, calls: int, repeat: int, h: float, clock: _Clock | None, ex=None) -> float:
     """Best-of-``repeat`` µs per call of ``fn(t)`` over ``calls`` calls, ``t`` following ``clock``."""
     best = math.inf
     for _ in range(repeat):
@@ -338,25 +349,39 @@ def breakdown(fmu: Path, h: float, calls: int, repeat: int) -> None:
             ("FixedStepAlgorithm.due(n)", lambda t: alg.due(0), None, None),
             ("FixedStepAlgorithm.iterate_loops(t) (off)", lambda t: alg.iterate_loops(t), None, None),
             ("Execution.done() (no manipulators)", lambda t: one.ex.done(), None, None),
-            ("FixedStepAlgorithm._try_step({'one': (t, h)})", lambda t: alg._try_step({"one": (t, h)}), c1, None),
+            ("FixedStepAlgorithm._try_step(one, t, h)", lambda t: alg._try_step(alg._ordered, t, h), c1, None),
             ("FixedStepAlgorithm.do_step(t, h, 0)", lambda t: alg.do_step(t, h, 0), c1, None),
             ("(b) Execution.step()", lambda t: one.ex.step(), c1, one.ex),
             ("2 FMUs: ValuePlan.set([u])  [two.u]", lambda t: uplan.set([0.5]), None, None),
             ("2 FMUs: FmuSlave.set({'u': v})", lambda t: s2.set({"u": 0.5}), None, None),
             ("2 FMUs: FixedStepAlgorithm.set_inputs('two')", lambda t: alg2.set_inputs("two"), None, None),
-            ("2 FMUs: FixedStepAlgorithm.read_outputs('one', t)  [one.y]",
-             lambda t: alg2.read_outputs("one", t), None, None),
-            ("2 FMUs: FixedStepAlgorithm.read_outputs('two', t)  [two.x]",
-             lambda t: alg2.read_outputs("two", t), None, None),
-            ("2 FMUs: FixedStepAlgorithm._try_step({one, two})",
-             lambda t: alg2._try_step({"one": (t, h), "two": (t, h)}), c2, None),
+            (
+                "2 FMUs: FixedStepAlgorithm.read_outputs('one', t)  [one.y]",
+                lambda t: alg2.read_outputs("one", t),
+                None,
+                None,
+            ),
+            (
+                "2 FMUs: FixedStepAlgorithm.read_outputs('two', t)  [two.x]",
+                lambda t: alg2.read_outputs("two", t),
+                None,
+                None,
+            ),
+            (
+                "2 FMUs: FixedStepAlgorithm._try_step(one, two, t, h)",
+                lambda t: alg2._try_step(alg2._ordered, t, h),
+                c2,
+                None,
+            ),
             ("2 FMUs: FixedStepAlgorithm.do_step(t, h, 0)", lambda t: alg2.do_step(t, h, 0), c2, None),
             ("(c) 2 FMUs: Execution.step()", lambda t: two.ex.step(), c2, two.ex),
         ]
         c1.n = one.ex.n
         c2.n = two.ex.n
-        print(f"\n--- hot-path breakdown: best of {repeat} x {calls} calls, us per call "
-              "(includes ~the loop overhead of row 1) ---")
+        print(
+            f"\n--- hot-path breakdown: best of {repeat} x {calls} calls, us per call "
+            "(includes ~the loop overhead of row 1) ---"
+        )
         for what, fn, clock, ex in rows:
             print(f"{_per_call(fn, calls, repeat, h, clock, ex):8.3f}  {what}")
     finally:
@@ -371,8 +396,11 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--profile", action="store_true", help="also profile (b) and (c) with cProfile")
     ap.add_argument("--top", type=int, default=25, help="rows of each profile")
-    ap.add_argument("--breakdown", action="store_true",
-                    help="also time each layer of the hot path (bare ctypes .. Execution.step) in tight loops")
+    ap.add_argument(
+        "--breakdown",
+        action="store_true",
+        help="also time each layer of the hot path (bare ctypes .. Execution.step) in tight loops",
+    )
     args = ap.parse_args()
     n, h = args.steps, args.h
 
@@ -392,7 +420,7 @@ def main() -> None:
         except Exception as exc:
             missing = f"libcosim cannot run the FMU: {type(exc).__name__}: {exc}"
 
-    for make in sides.values():          # warm up (imports, caches, first-call costs)
+    for make in sides.values():  # warm up (imports, caches, first-call costs)
         one_run(make, min(n, 500))
     us = {k: [] for k in sides}
     xs = {}
@@ -403,9 +431,11 @@ def main() -> None:
     best = {k: min(v) for k, v in us.items()}
 
     t_end = (n + 1) * h
-    x1 = math.exp(-A * t_end)                              # one.x (u = 0), exact
-    print(f"ode-fmi2 FMU, a={A}, h={h:g} s, steps={n} (+1 untimed), repeat={args.repeat}, "
-          f"end time {t_end:g} s; best-of-{args.repeat} us per step")
+    x1 = math.exp(-A * t_end)  # one.x (u = 0), exact
+    print(
+        f"ode-fmi2 FMU, a={A}, h={h:g} s, steps={n} (+1 untimed), repeat={args.repeat}, "
+        f"end time {t_end:g} s; best-of-{args.repeat} us per step"
+    )
     print(f"(a)  raw fmpy loop (doStep + getReal)             : {best['a']:8.2f} us/step   x = {xs['a']:.15g}")
     print(f"(b)  master, 1 FMU                                : {best['b']:8.2f} us/step   x = {xs['b']:.15g}")
     print(f"(c)  master, 2 FMUs, gauss-seidel                 : {best['c']:8.2f} us/step   two.x = {xs['c']:.15g}")
@@ -414,8 +444,10 @@ def main() -> None:
         print(f"(d)  libcosim, 2 FMUs (fixed-step, last-value obs.): {best['d']:8.2f} us/step   two.x = {xs['d']:.15g}")
         if Libcosim.setup_log:
             first = Libcosim.setup_log[0].split("] ", 2)[-1]
-            print(f"     (libcosim logged {len(Libcosim.setup_log)} line(s) while loading/initializing "
-                  f"the 2 FMUs, e.g. {first!r})")
+            print(
+                f"     (libcosim logged {len(Libcosim.setup_log)} line(s) while loading/initializing "
+                f"the 2 FMUs, e.g. {first!r})"
+            )
     else:
         print(f"(d)  libcosim, 2 FMUs: MISSING -- {missing}")
     print()
@@ -432,10 +464,16 @@ def main() -> None:
     ]
     if "d" in best:
         checks += [
-            ("(d) == (c') to 1e-9 rel (both Jacobi)", abs(xs["d"] - xs["cj"]) <= 1e-9 * abs(xs["cj"]),
-             f"diff {xs['d'] - xs['cj']:.3g}"),
-            ("(d) ~ (c) to 1e-2 rel (Jacobi vs Gauss-Seidel, O(h))",
-             abs(xs["d"] - xs["c"]) <= 1e-2 * abs(xs["c"]), f"diff {xs['d'] - xs['c']:.3g}"),
+            (
+                "(d) == (c') to 1e-9 rel (both Jacobi)",
+                abs(xs["d"] - xs["cj"]) <= 1e-9 * abs(xs["cj"]),
+                f"diff {xs['d'] - xs['cj']:.3g}",
+            ),
+            (
+                "(d) ~ (c) to 1e-2 rel (Jacobi vs Gauss-Seidel, O(h))",
+                abs(xs["d"] - xs["c"]) <= 1e-2 * abs(xs["c"]),
+                f"diff {xs['d'] - xs['c']:.3g}",
+            ),
         ]
     for what, ok, detail in checks:
         print(f"check {what}: {'ok' if ok else 'FAILED'} ({detail})")

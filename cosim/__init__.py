@@ -4,8 +4,8 @@
 from :mod:`astrobaby.cosim.registry`.
 """
 
-from .errors import AstrobabyError, ConnectionError_, ParameterError, ScenarioError, SlaveError, StepError
+from .errors import AstrobabyError, ConnectionSpecError, ParameterError, ScenarioError, SlaveError, StepError
 from .slave import Slave, StepStatus, Variable
 
-__all__ = ["AstrobabyError", "ConnectionError_", "ParameterError", "ScenarioError", "SlaveError",
+__all__ = ["AstrobabyError", "ConnectionSpecError", "ParameterError", "ScenarioError", "SlaveError",
            "StepError", "Slave", "StepStatus", "Variable"]

@@ -16,6 +16,10 @@ connections; the clock, hooks and errors belong to :mod:`astrobaby.cosim.executi
 * Step rejection (``min_step`` set): before each step the state of every slave
   is saved; when one discards, all are rolled back and the step is retried as
   two half steps, recursively, down to ``min_step``; then a :class:`StepError`.
+* Step failures: every due slave steps even when one before it fails; the
+  failures of all of them (a discard, an exception) are collected and raised
+  once, as one :class:`StepError` naming each slave (libcosim's
+  ``fixed_step_algorithm::do_step``).
 * Algebraic loops (:mod:`astrobaby.cosim.loops`): with ``iterate_loops``, after each step
   (and at initialization) the members of each loop exchange values until the
   outputs change by less than ``loop_tolerance``.
@@ -26,9 +30,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Any, Literal
-
 from math import isfinite
+from typing import Any, Literal
 
 import numpy as np
 
@@ -76,9 +79,36 @@ def topological_order(names: Sequence[str], edges: Iterable[tuple[str, str]]) ->
     return order
 
 
-def _no_rollback(t: float, dt: float, failed: list[str]) -> StepError:
-    return StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {'; '.join(failed)}"
-                     " (set step_rejection.min_step to retry with smaller steps)")
+class _Failures:
+    """The failures of one step attempt, each naming its slave (libcosim's ``do_step``).
+
+    ``messages`` are ``"x returned discard"`` or ``"x: what went wrong"``;
+    ``cause`` is the first exception (None when every slave only discarded).
+    """
+
+    __slots__ = ("messages", "cause")
+
+    def __init__(self) -> None:
+        self.messages: list[str] = []
+        self.cause: Exception | None = None
+
+    def error(self, t: float, dt: float) -> StepError:
+        """One :class:`StepError` naming every failed slave; a hint when all only discarded."""
+        hint = "" if self.cause is not None else " (set step_rejection.min_step to retry with smaller steps)"
+        return StepError(f"step at t={t:.6g} with dt={dt:.6g} failed: {'; '.join(self.messages)}{hint}")
+
+
+def _note(failed: _Failures | None, name: str, what: StepStatus | Exception) -> _Failures:
+    """``failed`` (a new one when None) plus slave ``name``'s status other than OK, or its exception."""
+    failed = failed if failed is not None else _Failures()
+    if isinstance(what, StepStatus):
+        failed.messages.append(f"{name} returned {what.value}")
+        return failed
+    text = str(what) if isinstance(what, AstrobabyError) else f"{type(what).__name__}: {what}"
+    failed.messages.append(f"{name}: {text}")
+    if failed.cause is None:
+        failed.cause = what
+    return failed
 
 
 @dataclass(frozen=True)
@@ -120,9 +150,14 @@ class FixedStepAlgorithm:
     options : Options
     """
 
-    def __init__(self, system: System, kind: AlgorithmName = "gauss-seidel",
-                 order: Sequence[str] | None = None, read: Iterable[VarRef] = (),
-                 options: Options = Options()):
+    def __init__(
+        self,
+        system: System,
+        kind: AlgorithmName = "gauss-seidel",
+        order: Sequence[str] | None = None,
+        read: Iterable[VarRef] = (),
+        options: Options = Options(),
+    ):
         if kind not in ("gauss-seidel", "jacobi"):
             raise ValueError(f"unknown algorithm {kind!r} (known: gauss-seidel, jacobi)")
         self.system = system
@@ -139,8 +174,11 @@ class FixedStepAlgorithm:
         self.values: dict[tuple[str, str], Any] = {}
         self.rejected = 0
         # the common case -- one rate, no rollback, no loop iteration -- takes a short path
-        self._simple = (options.min_step is None and not options.iterate_loops
-                        and all(m == 1 for m in self.multiples.values()))
+        self._simple = (
+            options.min_step is None and not options.iterate_loops and all(m == 1 for m in self.multiples.values())
+        )
+        self._jacobi = kind == "jacobi"
+        # (name, slave, has inputs) in order: what a step walks, prepared once
         self._ordered = [(n, system.slaves[n], bool(self._plans[n])) for n in self.order]
         if options.min_step is not None:
             for n, s in system.slaves.items():
@@ -215,93 +253,98 @@ class FixedStepAlgorithm:
     def do_step(self, t: float, dt: float, n: int = 0) -> None:
         """Advance the slaves due at base step ``n`` from ``t``, each over its multiple of ``dt``.
 
-        :class:`StepError` names the slaves that failed.
+        Every due slave steps; the failures -- a discard, an exception -- of all
+        of them are collected and raised once, as a :class:`StepError` naming
+        each slave (chained from the first exception).  With ``min_step`` set,
+        a step that only discarded is rolled back and retried in halves.
         """
         if self._simple:
-            return self._simple_step(t, dt)
-        windows = {s: (t, self.multiples[s] * dt) for s in self.due(n)}
+            failed = self._try_step(self._ordered, t, dt)
+            if failed is not None:
+                raise failed.error(t, dt) from failed.cause
+            return
+        multiples = self.multiples
+        due = [e for e in self._ordered if n % multiples[e[0]] == 0]
+        windows = {e[0]: (t, multiples[e[0]] * dt) for e in due}
         if self.options.min_step is None:
-            failed = self._try_step(windows)
-            if failed:
-                raise _no_rollback(t, dt, failed)
+            failed = self._try_step(due, t, dt, windows)
+            if failed is not None:
+                raise failed.error(t, dt) from failed.cause
         else:
-            self._step_with_rollback(windows)
+            self._step_with_rollback(due, windows)
         self.iterate_loops(t + dt)
 
-    def _simple_step(self, t: float, dt: float) -> None:
-        """:meth:`do_step` for one rate, no rollback and no loop iteration."""
-        name = ""
-        try:
-            if self.kind == "jacobi":
-                for name, _, inputs in self._ordered:
-                    if inputs:
+    def _step_with_rollback(self, due: Sequence[tuple], windows: dict[str, tuple[float, float]]) -> None:
+        """Try ``windows``; on a discard restore every slave and retry as two halves."""
+        states = {name: slave.get_state() for name, slave, _ in due}
+        values = dict(self.values)
+        t, h = min(windows.values(), key=lambda w: w[1])
+        failed = self._try_step(due, t, h, windows)
+        if failed is None:
+            return
+        if failed.cause is not None:  # a broken slave: nothing to retry
+            raise failed.error(t, h) from failed.cause
+        self.rejected += 1
+        for name, slave, _ in due:
+            slave.set_state(states[name])
+        self.values = values
+        if h / 2 < self.options.min_step * (1 - 1e-12):
+            raise StepError(
+                f"step at t={t:.6g} rejected even at dt={h:.6g} "
+                f"(min_step {self.options.min_step:g}): {'; '.join(failed.messages)}"
+            )
+        self._step_with_rollback(due, {s: (t0, h0 / 2) for s, (t0, h0) in windows.items()})
+        self._step_with_rollback(due, {s: (t0 + h0 / 2, h0 / 2) for s, (t0, h0) in windows.items()})
+
+    def _try_step(
+        self, due: Sequence[tuple], t: float, dt: float, windows: Mapping[str, tuple[float, float]] | None = None
+    ) -> _Failures | None:
+        """One attempt: every slave of ``due`` (``(name, slave, has inputs)``, in order) steps.
+
+        Each steps over ``(t, dt)``, or over its ``windows`` entry when given.  A
+        slave that fails -- discards, or raises while its inputs are set, it steps
+        or its outputs are read -- does not stop the others.  Returns the
+        failures, None on success; nothing is allocated unless a slave fails.
+        """
+        failed: _Failures | None = None
+        if self._jacobi:  # all inputs first, then all steps, then all outputs
+            for name, _, inputs in due:
+                if inputs:
+                    try:
                         self.set_inputs(name)
-                for name, slave, _ in self._ordered:
-                    if slave.step(t, dt) is not OK:
-                        raise _no_rollback(t, dt, [f"{name} returned discard"])
-                for name, _, _ in self._ordered:
-                    self.read_outputs(name, t + dt)
-                return
-            for name, slave, inputs in self._ordered:
+                    except Exception as exc:
+                        failed = _note(failed, name, exc)
+            for name, slave, _ in due:
+                if windows is not None:
+                    t, dt = windows[name]
+                try:
+                    status = slave.step(t, dt)
+                    if status is not OK:
+                        failed = _note(failed, name, status)
+                except Exception as exc:
+                    failed = _note(failed, name, exc)
+            if failed is None:
+                for name, _, _ in due:
+                    if windows is not None:
+                        t, dt = windows[name]
+                    try:
+                        self.read_outputs(name, t + dt)
+                    except Exception as exc:
+                        failed = _note(failed, name, exc)
+            return failed
+        for name, slave, inputs in due:  # Gauss-Seidel: each slave's inputs, step, outputs
+            if windows is not None:
+                t, dt = windows[name]
+            try:
                 if inputs:
                     self.set_inputs(name)
-                if slave.step(t, dt) is not OK:
-                    raise _no_rollback(t, dt, [f"{name} returned discard"])
-                self.read_outputs(name, t + dt)
-        except AstrobabyError:
-            raise
-        except Exception as exc:
-            raise SlaveError(f"{name}: step: {type(exc).__name__}: {exc}") from exc
-
-    def _step_with_rollback(self, windows: dict[str, tuple[float, float]]) -> None:
-        """Try ``windows``; on a discard restore every slave and retry as two halves."""
-        slaves = self.system.slaves
-        states = {s: slaves[s].get_state() for s in windows}
-        values = dict(self.values)
-        failed = self._try_step(windows)
-        if not failed:
-            return
-        self.rejected += 1
-        for s, state in states.items():
-            slaves[s].set_state(state)
-        self.values = values
-        t, h = min(windows.values(), key=lambda w: w[1])
-        if h / 2 < self.options.min_step * (1 - 1e-12):
-            raise StepError(f"step at t={t:.6g} rejected even at dt={h:.6g} "
-                            f"(min_step {self.options.min_step:g}): {'; '.join(failed)}")
-        self._step_with_rollback({s: (t0, h0 / 2) for s, (t0, h0) in windows.items()})
-        self._step_with_rollback({s: (t0 + h0 / 2, h0 / 2) for s, (t0, h0) in windows.items()})
-
-    def _try_step(self, windows: Mapping[str, tuple[float, float]]) -> list[str]:
-        """One attempt: each slave steps over its ``(start, dt)`` window, in order.
-
-        Returns the failures (``"x returned discard"``), empty on success.
-        """
-        jacobi = self.kind == "jacobi"
-        slaves = self.system.slaves
-        name = ""
-        failed: list[str] = []
-        try:
-            if jacobi:
-                for name in windows:
-                    self.set_inputs(name)
-            for name, (t, h) in windows.items():
-                if not jacobi:
-                    self.set_inputs(name)
-                status = slaves[name].step(t, h)
-                if status is not StepStatus.OK:
-                    failed.append(f"{name} returned {status.value}")
-                    if not jacobi:
-                        break
-                elif not jacobi:
-                    self.read_outputs(name, t + h)
-            if jacobi and not failed:
-                for name, (t, h) in windows.items():
-                    self.read_outputs(name, t + h)
-        except AstrobabyError:
-            raise
-        except Exception as exc:
-            raise SlaveError(f"{name}: step: {type(exc).__name__}: {exc}") from exc
+                status = slave.step(t, dt)
+                if status is not OK:
+                    failed = _note(failed, name, status)
+                else:
+                    self.read_outputs(name, t + dt)
+            except Exception as exc:
+                failed = _note(failed, name, exc)
         return failed
 
     def iterate_loops(self, t: float) -> None:
@@ -315,10 +358,17 @@ class FixedStepAlgorithm:
                     with blame(name, "set"):
                         self.set_inputs(name)
                         self.read_outputs(name, t)
-                change = max((float(np.max(np.abs(np.asarray(self.values[k], dtype=float) - b)))
-                              for k, b in zip(outputs, before)), default=0.0)
+                change = max(
+                    (
+                        float(np.max(np.abs(np.asarray(self.values[k], dtype=float) - b)))
+                        for k, b in zip(outputs, before)
+                    ),
+                    default=0.0,
+                )
                 if change <= self.options.loop_tolerance:
                     break
             else:
-                raise StepError(f"algebraic loop {', '.join(loop)} did not converge in "
-                                f"{self.options.loop_iterations} iterations at t={t:.6g} (last change {change:.3g})")
+                raise StepError(
+                    f"algebraic loop {', '.join(loop)} did not converge in "
+                    f"{self.options.loop_iterations} iterations at t={t:.6g} (last change {change:.3g})"
+                )

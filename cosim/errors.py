@@ -12,7 +12,7 @@ __all__ = [
     "AstrobabyError",
     "ScenarioError",
     "ParameterError",
-    "ConnectionError_",
+    "ConnectionSpecError",
     "SlaveError",
     "StepError",
     "FmuError",
@@ -41,8 +41,11 @@ class ParameterError(AstrobabyError, ValueError):
         self.path = tuple(path)
 
 
-class ConnectionError_(AstrobabyError, ValueError):
-    """A connection between variables that cannot be established."""
+class ConnectionSpecError(AstrobabyError, ValueError):
+    """A connection between variables that cannot be established (or a component name taken twice).
+
+    The message names both variables: ``Cannot connect robot.thrust <- sched.u: shapes (4,) and (3,) differ``.
+    """
 
 
 class SlaveError(AstrobabyError, RuntimeError):

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConnectionError_
+from .errors import ConnectionSpecError
 from .slave import Slave, Variable
 from .variables import VarRef
 
@@ -58,7 +58,7 @@ class System:
 
     def add_slave(self, slave: Slave) -> None:
         if slave.name in self.slaves:
-            raise ConnectionError_(f"a component called {slave.name!r} exists already")
+            raise ConnectionSpecError(f"a component called {slave.name!r} exists already")
         self.slaves[slave.name] = slave
         self._vars[slave.name] = {v.name: v for v in slave.variables()}
 
@@ -92,22 +92,22 @@ class System:
             dvar, dest = self.resolve(dest)
             svar, source = self.resolve(source)
         except KeyError as exc:
-            raise ConnectionError_(f"{what}: {exc.args[0]}") from None
+            raise ConnectionSpecError(f"{what}: {exc.args[0]}") from None
         if dvar.causality != "input":
-            raise ConnectionError_(f"{what}: {dest.component}.{dvar.name} is an {dvar.causality}, not an input")
+            raise ConnectionSpecError(f"{what}: {dest.component}.{dvar.name} is an {dvar.causality}, not an input")
         if svar.causality != "output":
-            raise ConnectionError_(f"{what}: {source.component}.{svar.name} is an {svar.causality}, not an output")
+            raise ConnectionSpecError(f"{what}: {source.component}.{svar.name} is an {svar.causality}, not an output")
         dshape = () if dest.index is not None else dvar.shape
         sshape = () if source.index is not None else svar.shape
         if dshape != sshape:
-            raise ConnectionError_(f"{what}: shapes {dshape} and {sshape} differ")
+            raise ConnectionSpecError(f"{what}: shapes {dshape} and {sshape} differ")
         if dvar.type != svar.type and "string" in (dvar.type, svar.type):
-            raise ConnectionError_(f"{what}: types {dvar.type} and {svar.type} differ")
+            raise ConnectionSpecError(f"{what}: types {dvar.type} and {svar.type} differ")
         keys = {(dest.component, dest.variable, dest.index), (dest.component, dest.variable, None)}
         if dest.index is None:
             keys |= {(dest.component, dest.variable, k) for k in range(dvar.size)}
         if keys & self._filled:
-            raise ConnectionError_(f"{what}: {dest} is connected already")
+            raise ConnectionSpecError(f"{what}: {dest} is connected already")
         self._filled.add((dest.component, dest.variable, dest.index))
         conn = Connection(dest, source)
         self.connections.append(conn)

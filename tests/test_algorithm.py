@@ -1,13 +1,13 @@
 import numpy as np
 import pytest
+from slaves import euler, integrator
 
 from astrobaby.cosim.algorithm import FixedStepAlgorithm, topological_order
-from astrobaby.cosim.errors import ConnectionError_, SlaveError
+from astrobaby.cosim.errors import ConnectionSpecError, SlaveError, StepError
 from astrobaby.cosim.execution import Execution
 from astrobaby.cosim.schedule import schedule
 from astrobaby.cosim.system import System
 from astrobaby.cosim.variables import parse_connection, parse_ref
-from slaves import integrator
 
 DT = 0.1
 
@@ -68,18 +68,21 @@ def test_element_connections_fill_vectors():
     np.testing.assert_array_equal(alg.value(parse_ref("v.x")), [10.0, 0.0, 2.0])
 
 
-@pytest.mark.parametrize("text, match", [
-    ("v.u <- src.a", r"shapes \(3,\) and \(\) differ"),
-    ("v.x <- src.a", "is an output, not an input"),
-    ("v.u[5] <- src.a", "out of range"),
-    ("v.w <- src.a", "has no variable 'w'"),
-    ("q.u <- src.a", "no component called 'q'"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("v.u <- src.a", r"shapes \(3,\) and \(\) differ"),
+        ("v.x <- src.a", "is an output, not an input"),
+        ("v.u[5] <- src.a", "out of range"),
+        ("v.w <- src.a", "has no variable 'w'"),
+        ("q.u <- src.a", "no component called 'q'"),
+    ],
+)
 def test_bad_connections_name_both_variables(text, match):
     s = System()
     s.add_slave(schedule("src", {"time": [0], "signals": {"a": [1.0]}}))
     s.add_slave(integrator("v", {"size": 3}))
-    with pytest.raises(ConnectionError_, match=match) as info:
+    with pytest.raises(ConnectionSpecError, match=match) as info:
         s.connect(*parse_connection(text))
     assert text.split(" <- ")[1] in str(info.value)
 
@@ -89,9 +92,9 @@ def test_a_destination_is_connected_once():
     s.add_slave(schedule("src", {"time": [0], "signals": {"a": [[1.0, 2.0, 3.0]]}}))
     s.add_slave(integrator("v", {"size": 3}))
     s.connect(*parse_connection("v.u[1] <- src.a[0]"))
-    with pytest.raises(ConnectionError_, match="connected already"):
+    with pytest.raises(ConnectionSpecError, match="connected already"):
         s.connect(*parse_connection("v.u <- src.a"))
-    with pytest.raises(ConnectionError_, match="connected already"):
+    with pytest.raises(ConnectionSpecError, match="connected already"):
         s.connect(*parse_connection("v.u[1] <- src.a[2]"))
 
 
@@ -103,3 +106,25 @@ def test_nan_from_a_slave_is_an_error_naming_it_and_slaves_are_terminated():
     with pytest.raises(SlaveError, match=r"bad\.x is not finite at t=0\.3"):
         ex.run(10)
     assert ex.n == 2
+
+
+@pytest.mark.parametrize("kind", ["gauss-seidel", "jacobi"])
+def test_every_slave_failing_in_a_step_is_named_in_one_error(kind):
+    s = System()
+    s.add_slave(euler("e", {"h_max": DT / 10}))  # discards the step
+    s.add_slave(integrator("i", {}))
+    s.add_slave(integrator("late", {}))  # steps after both failures
+    s.connect(*parse_connection("i.u <- e.x"))
+    boom = RuntimeError("boom")
+
+    def broken(t, dt):
+        raise boom
+
+    s.slaves["i"].step = broken
+    alg = FixedStepAlgorithm(s, kind, read=[parse_ref("late.x")])
+    ex = Execution(alg, DT)
+    with pytest.raises(StepError) as info:
+        ex.run(10)
+    assert str(info.value) == "step at t=0 with dt=0.1 failed: e returned discard; i: RuntimeError: boom"
+    assert info.value.__cause__ is boom
+    assert ex.n == 0 and s.slaves["late"].t == pytest.approx(DT)

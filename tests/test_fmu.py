@@ -22,10 +22,11 @@ def rows(path):
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_ode_through_simulate_matches_the_analytic_solution(build_fmu, tmp_path, fmi):
     out = tmp_path / "out.csv"
-    assert main(["simulate", str(build_fmu("ode", fmi)), "-o", str(out), "--no-progress",
-                 "--start", "a=2.0", "x0=3"]) == 0
+    assert (
+        main(["simulate", str(build_fmu("ode", fmi)), "-o", str(out), "--no-progress", "--start", "a=2.0", "x0=3"]) == 0
+    )
     r = rows(out)
-    assert list(r[0]) == ["time", "x", "y"]                   # exact names, DefaultExperiment 0..3 s
+    assert list(r[0]) == ["time", "x", "y"]  # exact names, DefaultExperiment 0..3 s
     assert float(r[-1]["time"]) == pytest.approx(3.0)
     for row in r:
         t = float(row["time"])
@@ -42,11 +43,29 @@ def test_input_csv_drives_the_fmu(build_fmu, tmp_path, fmi):
     inp = tmp_path / "in.csv"
     inp.write_text("time,u\n0,1.0\n3,1.0\n")
     out = tmp_path / "out.csv"
-    assert main(["simulate", str(build_fmu("ode", fmi)), "--input", str(inp), "-o", str(out),
-                 "--no-progress", "--start", "x0=0", "--stop-time", "2", "--step-size", "0.5"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                str(build_fmu("ode", fmi)),
+                "--input",
+                str(inp),
+                "-o",
+                str(out),
+                "--no-progress",
+                "--start",
+                "x0=0",
+                "--stop-time",
+                "2",
+                "--step-size",
+                "0.5",
+            ]
+        )
+        == 0
+    )
     last = rows(out)[-1]
     assert float(last["time"]) == 2.0
-    assert float(last["x"]) == pytest.approx(1 - math.exp(-2.0), rel=1e-9)   # x' = -x + 1
+    assert float(last["x"]) == pytest.approx(1 - math.exp(-2.0), rel=1e-9)  # x' = -x + 1
 
 
 def test_fmi2_feedthrough_every_type(build_fmu):
@@ -69,12 +88,11 @@ def test_fmi3_arrays_and_a_structural_parameter(build_fmu):
     s.setup(0.0)
     try:
         vec = np.array([1.0, -2.0, 3.0, 4.5, 5.0])
-        s.set({"vec_in": vec, "real_in": 2.0, "int64_in": 2**40, "uint8_in": 200, "float32_in": 0.5,
-               "bool_in": True})
+        s.set({"vec_in": vec, "real_in": 2.0, "int64_in": 2**40, "uint8_in": 200, "float32_in": 0.5, "bool_in": True})
         s.step(0.0, 0.1)
         out = s.get(["vec_out", "mat_out", "int64_out", "uint8_out", "float32_out", "bool_out"])
         np.testing.assert_array_equal(out[0], vec)
-        np.testing.assert_array_equal(out[1], [2.0, 3.0, 4.0, 4.0, 5.0, 6.0])   # real_in*(i+1)+j, row major
+        np.testing.assert_array_equal(out[1], [2.0, 3.0, 4.0, 4.0, 5.0, 6.0])  # real_in*(i+1)+j, row major
         assert out[2:] == [2**40, 200, 0.5, True]
     finally:
         s.terminate()
@@ -149,7 +167,7 @@ def test_an_fmu_algebraic_loop_is_iterated(build_fmu, tmp_path, fmi, capsys):
     assert "algebraic loop" in capsys.readouterr().out
     assert main(["run", str(path), "-o", str(tmp_path / "o"), "--no-progress"]) == 0
     last = rows(tmp_path / "o" / "signals.csv")[-1]
-    assert float(last["a.y"]) == pytest.approx(2.0, abs=1e-10)      # c / (1 - g)
+    assert float(last["a.y"]) == pytest.approx(2.0, abs=1e-10)  # c / (1 - g)
 
 
 @pytest.mark.parametrize("kind", ["gauss-seidel", "jacobi"])
@@ -233,8 +251,10 @@ def test_relative_fmu_paths_resolve_against_the_scenario(build_fmu, tmp_path):
     (tmp_path / "sub").mkdir()
     target = tmp_path / "sub" / "model.fmu"
     target.write_bytes(fmu.read_bytes())
-    path = scenario(tmp_path, "name: rel\nstep: 0.1\nstop: {steps: 2}\ncomponents:\n"
-                              "  m: {type: fmu, parameters: {fmu: sub/model.fmu}}\n")
+    path = scenario(
+        tmp_path,
+        "name: rel\nstep: 0.1\nstop: {steps: 2}\ncomponents:\n  m: {type: fmu, parameters: {fmu: sub/model.fmu}}\n",
+    )
     assert main(["validate", str(path)]) == 0
 
 
@@ -258,8 +278,22 @@ def test_simulate_and_compare_against_analytic_references(build_fmu, tmp_path, f
     good.write_text("time,x\n" + "".join(f"{float(a)!r},{math.exp(-a)!r}\n" for a in t))
     bad.write_text("time,x\n" + "".join(f"{float(a)!r},{math.exp(-0.7 * a)!r}\n" for a in t))
     out = tmp_path / "out.csv"
-    assert main(["simulate", str(build_fmu("ode", fmi)), "-o", str(out), "--no-progress",
-                 "--output", "x", "--output-interval", "0.2"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                str(build_fmu("ode", fmi)),
+                "-o",
+                str(out),
+                "--no-progress",
+                "--output",
+                "x",
+                "--output-interval",
+                "0.2",
+            ]
+        )
+        == 0
+    )
     assert len(rows(out)) == 16
     assert main(["compare", str(out), str(good)]) == 0
     assert main(["compare", str(out), str(bad)]) == 1
@@ -294,12 +328,23 @@ def test_fmi2_scalars_from_index_0_of_one_kind_are_one_vector():
     def var(name, causality="output", type_="Real"):
         return name, V(name=name, causality=causality, type=type_, variability="continuous")
 
-    variables = dict([var("x[0]"), var("x[1]"), var("x[2]"),           # a vector x of 3
-                      var("y[1]"), var("y[2]"),                         # 1-based (Modelica): scalars
-                      var("z[0]"), var("z[2]"),                         # a gap: scalars
-                      var("u[0]", "input"), var("u[1]"),                # mixed causality: scalars
-                      var("w"), var("w[0]"),                            # w itself exists: scalars
-                      var("der(x[0])"), var("A[0,1]")])
+    variables = dict(
+        [
+            var("x[0]"),
+            var("x[1]"),
+            var("x[2]"),  # a vector x of 3
+            var("y[1]"),
+            var("y[2]"),  # 1-based (Modelica): scalars
+            var("z[0]"),
+            var("z[2]"),  # a gap: scalars
+            var("u[0]", "input"),
+            var("u[1]"),  # mixed causality: scalars
+            var("w"),
+            var("w[0]"),  # w itself exists: scalars
+            var("der(x[0])"),
+            var("A[0,1]"),
+        ]
+    )
     found = scalar_vectors(variables)
     assert list(found) == ["x"] and [v.name for v in found["x"]] == ["x[0]", "x[1]", "x[2]"]
 

@@ -1,4 +1,4 @@
-"""Model-exchange FMUs (cosim.fmu_me): CVode against the analytic solution and against the CS FMU.
+"""Model-exchange FMUs (cosim.fmu.me): CVode against the analytic solution and against the CS FMU.
 
 The ``ode`` model is x' = -a x + b u (a = b = x0 = 1).  Its ME-only variant
 has DefaultExperiment tolerance 1e-10; CVode's global relative error over
@@ -16,9 +16,8 @@ import pytest
 
 from astrobaby.cosim.cli import main
 from astrobaby.cosim.errors import FmuError
-from astrobaby.cosim.fmu import FmuSlave
+from astrobaby.cosim.fmu import FmuSlave, MeFmuSlave
 from astrobaby.cosim.fmu import fmu as make_fmu
-from astrobaby.cosim.fmu_me import MeFmuSlave
 from astrobaby.cosim.slave import StepStatus
 from astrobaby.cosim.testing import check_slave
 
@@ -74,7 +73,7 @@ def test_simulate_an_me_only_fmu_matches_the_analytic_solution(me_fmu, tmp_path)
     r = rows(out)
     assert list(r[0]) == ["time", "x", "y"]
     assert float(r[-1]["time"]) == pytest.approx(3.0) and len(r) == 31
-    for row in r:   # DefaultExperiment tolerance 1e-10
+    for row in r:  # DefaultExperiment tolerance 1e-10
         t = float(row["time"])
         assert float(row["x"]) == pytest.approx(3.0 * math.exp(-2.0 * t), rel=1e-7)
 
@@ -96,11 +95,29 @@ def test_an_input_csv_drives_the_me_fmu(me_fmu, tmp_path):
     inp = tmp_path / "in.csv"
     inp.write_text("time,u\n0,1.0\n3,1.0\n")
     out = tmp_path / "out.csv"
-    assert main(["simulate", str(me_fmu), "--input", str(inp), "-o", str(out), "--no-progress",
-                 "--start", "x0=0.25", "--stop-time", "2", "--step-size", "0.5"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                str(me_fmu),
+                "--input",
+                str(inp),
+                "-o",
+                str(out),
+                "--no-progress",
+                "--start",
+                "x0=0.25",
+                "--stop-time",
+                "2",
+                "--step-size",
+                "0.5",
+            ]
+        )
+        == 0
+    )
     r = rows(out)
     assert float(r[-1]["time"]) == 2.0
-    for row in r:   # x' = -x + 1
+    for row in r:  # x' = -x + 1
         t = float(row["time"])
         assert float(row["x"]) == pytest.approx(1 - (1 - 0.25) * math.exp(-t), rel=1e-7)
 
@@ -117,7 +134,7 @@ def test_an_fmu_with_both_interfaces_uses_cs_unless_me_is_asked_for(both_fmu, tm
         finally:
             s.terminate()
     assert results[1] == pytest.approx(results[0], rel=1e-6)
-    assert results[0][-1] == pytest.approx(1.0, rel=1e-12)        # x0 = 1, u = 1: at rest
+    assert results[0][-1] == pytest.approx(1.0, rel=1e-12)  # x0 = 1, u = 1: at rest
     # in a scenario
     text = f"""\
         name: forced
@@ -161,7 +178,7 @@ def test_a_parameter_set_mid_run_goes_through_event_mode(me_fmu):
         x2 = run_steps(s, 10, 0.1, t0=1.0)[-1]
         assert x1 == pytest.approx(math.exp(-1.0), rel=1e-7)
         assert x2 == pytest.approx(math.exp(-1.0) * math.exp(-2.0), rel=1e-7)
-        s.reset(0.0)                      # parameters set since take effect
+        s.reset(0.0)  # parameters set since take effect
         assert run_steps(s, 10, 0.1)[-1] == pytest.approx(math.exp(-2.0), rel=1e-7)
     finally:
         s.terminate()
@@ -204,6 +221,7 @@ def test_an_me_fmu_in_a_scenario_equals_the_cs_fmu(build_fmu, me_fmu, tmp_path):
             connections: [plant.u <- src.u, follower.u <- plant.y]
             record: [plant.x, follower.x]
             """
+
     me = scenario(tmp_path, text(me_fmu, ", tolerance: 1e-10"), "me.yaml")
     cs = scenario(tmp_path, text(build_fmu("ode", 2)), "cs.yaml")
     assert main(["run", str(me), "-o", str(tmp_path / "me"), "--no-progress"]) == 0
@@ -276,7 +294,7 @@ def test_time_and_state_events_inside_steps(me_fmu):
     s, real = with_model(me_fmu, model)
     try:
         xs = []
-        for k in range(17):                    # 0.15 s steps to 2.55 s: every event inside a step
+        for k in range(17):  # 0.15 s steps to 2.55 s: every event inside a step
             assert s.step(k * 0.15, 0.15) is StepStatus.OK
             xs.append(model.x)
     finally:
@@ -284,8 +302,8 @@ def test_time_and_state_events_inside_steps(me_fmu):
         s.terminate()
     kinds = [e[0] for e in model.events]
     assert kinds == ["time", "state", "state"]
-    assert model.events[0][1] == pytest.approx(0.55, abs=1e-12)     # integrated to the time event exactly
-    assert [t for _, t in model.events[1:]] == pytest.approx([1.0, 2.0], abs=1e-7)   # roots found by CVode
+    assert model.events[0][1] == pytest.approx(0.55, abs=1e-12)  # integrated to the time event exactly
+    assert [t for _, t in model.events[1:]] == pytest.approx([1.0, 2.0], abs=1e-7)  # roots found by CVode
     for k, x in enumerate(xs):
         t = (k + 1) * 0.15
         assert x == pytest.approx(1 - (t - math.floor(t)), abs=1e-6), t

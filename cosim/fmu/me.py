@@ -1,9 +1,9 @@
 """Model-exchange FMUs (FMI 2.0 / 3.0) as Slaves, integrated with CVode.
 
-:class:`MeFmuSlave` is an :class:`~astrobaby.cosim.fmu.FmuSlave` -- the same variables,
-start values, structural parameters, value plans, logging, FMU state and
-error messages -- whose life cycle is FMI model exchange, following fmpy's
-``simulateME``:
+:class:`MeFmuSlave` is the sibling of :class:`~astrobaby.cosim.fmu.cs.FmuSlave` over
+:class:`~astrobaby.cosim.fmu.base.FmuBase` -- the same variables, start values,
+structural parameters, value plans, logging, FMU state and error messages --
+whose life cycle is FMI model exchange, following fmpy's ``simulateME``:
 
 - ``setup``: instantiate (``FMU2Model`` / ``FMU3Model``), start values,
   initialization, the initial event iteration, continuous-time mode and a
@@ -39,10 +39,11 @@ from fmpy.sundials.cvode import CVodeSetMaxStep
 from fmpy.sundials.libraries import sundials_cvode
 from fmpy.sundials.sundials_types import sunrealtype
 
-from .errors import FmuError
-from .fmi import OpenedFmu
-from .fmu import FmuParams, FmuSlave, _State
-from .slave import StepStatus
+from ..errors import FmuError
+from ..fmi import OpenedFmu
+from ..slave import StepStatus
+from .base import FmuBase, FmuState
+from .params import FmuParams
 
 __all__ = ["MeFmuSlave"]
 
@@ -65,7 +66,7 @@ class _HeldInputs:
 class _MeState:
     """FMU state plus what the slave knows beside it (clock, next time event, held inputs)."""
 
-    fmu: _State
+    fmu: FmuState
     time: float
     next_event: float | None
     held: dict
@@ -77,7 +78,7 @@ def _same(a: Any, b: Any) -> bool:
     return a == b
 
 
-class MeFmuSlave(FmuSlave):
+class MeFmuSlave(FmuBase):
     """A model-exchange FMU as a Slave.  See the module docstring."""
 
     interface = "me"
@@ -85,30 +86,40 @@ class MeFmuSlave(FmuSlave):
     def __init__(self, name: str, params: FmuParams, opened: OpenedFmu | None = None):
         super().__init__(name, params, opened)
         md = self.opened.md
-        self._continuous = {n for n, v in self._md_vars.items()
-                            if v.causality == "input" and v.variability == "continuous"}
+        self._continuous = {
+            n for n, v in self._md_vars.items() if v.causality == "input" and v.variability == "continuous"
+        }
         ex = md.defaultExperiment
         #: CVode's relative tolerance (the absolute one is it times each state's nominal value)
-        self.rtol = params.tolerance if params.tolerance is not None else (
-            float(ex.tolerance) if ex is not None and ex.tolerance else DEFAULT_TOLERANCE)
+        self.rtol = (
+            params.tolerance
+            if params.tolerance is not None
+            else (float(ex.tolerance) if ex is not None and ex.tolerance else DEFAULT_TOLERANCE)
+        )
         self._solver = None
-        self._in_ct = False          # in continuous-time mode
+        self._in_ct = False  # in continuous-time mode
         self._time = 0.0
         self._next_event: float | None = None
         self._held: dict[str, Any] = {}
-        self._restart = False        # re-initialize the solver before the next step
+        self._restart = False  # re-initialize the solver before the next step
         self._dt = None
-        self._error: Exception | None = None   # raised inside a solver callback
+        self._error: Exception | None = None  # raised inside a solver callback
 
     # -- life cycle -------------------------------------------------------------
 
     def _fmu_class(self) -> type:
         return FMU2Model if self.opened.version == 2 else FMU3Model
 
+    def _interface(self) -> Any:
+        return self.opened.md.modelExchange
+
     def _initialize(self, start_time: float) -> None:
-        """FmuSlave's initialization, then the initial event iteration and a new solver."""
+        """FmuBase's initialization, which ends in :meth:`_enter_step_mode`."""
         self._solver, self._in_ct = None, False
-        super()._initialize(start_time)     # leaves the FMU in event mode
+        super()._initialize(start_time)
+
+    def _enter_step_mode(self, start_time: float) -> None:
+        """The initial event iteration (the FMU is in event mode), continuous-time mode, a new solver."""
         fmu = self._fmu
         try:
             self._update_discrete(start_time)
@@ -127,11 +138,19 @@ class MeFmuSlave(FmuSlave):
         else:
             nx, nz = fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators()
         g = self._guard
-        return CVodeSolver(nx=nx, nz=nz, get_x=g(fmu.getContinuousStates), set_x=g(fmu.setContinuousStates),
-                           get_dx=g(fmu.getDerivatives if v2 else fmu.getContinuousStateDerivatives),
-                           get_z=g(fmu.getEventIndicators), get_nominals=g(fmu.getNominalsOfContinuousStates),
-                           set_time=g(fmu.setTime), input=_HeldInputs(), startTime=start_time,
-                           relativeTolerance=self.rtol)
+        return CVodeSolver(
+            nx=nx,
+            nz=nz,
+            get_x=g(fmu.getContinuousStates),
+            set_x=g(fmu.setContinuousStates),
+            get_dx=g(fmu.getDerivatives if v2 else fmu.getContinuousStateDerivatives),
+            get_z=g(fmu.getEventIndicators),
+            get_nominals=g(fmu.getNominalsOfContinuousStates),
+            set_time=g(fmu.setTime),
+            input=_HeldInputs(),
+            startTime=start_time,
+            relativeTolerance=self.rtol,
+        )
 
     def _guard(self, fn):
         """``fn`` for a solver callback: an exception there would be lost in ctypes, so keep it."""
@@ -153,7 +172,7 @@ class MeFmuSlave(FmuSlave):
 
     def terminate(self) -> None:
         try:
-            self._solver, self._in_ct = None, False     # CVodeFree in its __del__
+            self._solver, self._in_ct = None, False  # CVodeFree in its __del__
         finally:
             super().terminate()
 
@@ -169,8 +188,9 @@ class MeFmuSlave(FmuSlave):
             if not need:
                 self._next_event = next_time if defined and next_time > t else None
                 return
-        raise FmuError(f"{self.where}: event iteration at t={t:.6g} did not converge "
-                       f"in {MAX_EVENT_ITERATIONS} iterations")
+        raise FmuError(
+            f"{self.where}: event iteration at t={t:.6g} did not converge in {MAX_EVENT_ITERATIONS} iterations"
+        )
 
     def _event(self, t: float) -> None:
         fmu = self._fmu
@@ -191,7 +211,7 @@ class MeFmuSlave(FmuSlave):
                     self._held[k] = v.copy() if isinstance(v, np.ndarray) else v
                     self._restart = True
             return
-        try:   # discrete inputs and parameters change in event mode
+        try:  # discrete inputs and parameters change in event mode
             self._fmu.enterEventMode()
             self._in_ct = False
             super().set(values)
@@ -199,8 +219,9 @@ class MeFmuSlave(FmuSlave):
             self._fmu.enterContinuousTimeMode()
             self._in_ct = True
         except FMICallException as exc:
-            raise FmuError(f"{self.where}: setting {', '.join(values)} at t={self._time:.6g} failed: "
-                           f"{exc}{self._last_message()}") from exc
+            raise FmuError(
+                f"{self.where}: setting {', '.join(values)} at t={self._time:.6g} failed: {exc}{self._last_message()}"
+            ) from exc
         self._held.update({k: v.copy() if isinstance(v, np.ndarray) else v for k, v in values.items()})
         self._restart = True
 
@@ -220,28 +241,30 @@ class MeFmuSlave(FmuSlave):
                 time_event = ne is not None and ne <= end + eps
                 target = max(self._time, min(end, ne)) if time_event else end
                 if target - self._time > eps:
-                    self._integrate(target)          # may stop early at a state event
+                    self._integrate(target)  # may stop early at a state event
                 if time_event and target - self._time <= eps:
                     self._time = target
                     self._event(target)
         except FMICallException as exc:
-            raise FmuError(f"{self.where}: step at t={self._time:.6g} failed with status "
-                           f"{exc.status}{self._last_message()}") from exc
+            raise FmuError(
+                f"{self.where}: step at t={self._time:.6g} failed with status {exc.status}{self._last_message()}"
+            ) from exc
         self._time = end
         return StepStatus.OK
 
     def _integrate(self, target: float) -> None:
         """One CVode call towards ``target``; stops early at a state event, then runs the event."""
         solver, fmu = self._solver, self._fmu
-        flag = _CVodeSetStopTime(solver.cvode_mem, target)    # never integrate past the step
+        flag = _CVodeSetStopTime(solver.cvode_mem, target)  # never integrate past the step
         if flag < 0:
             raise FmuError(f"{self.where}: CVodeSetStopTime({target:.6g}) failed with flag {flag}")
         try:
             _, roots, t = solver.step(self._time, target)
         except Exception as exc:
             cause, self._error = self._error or exc, None
-            raise FmuError(f"{self.where}: CVode failed between t={self._time:.6g} and {target:.6g}: "
-                           f"{cause}{self._last_message()}") from cause
+            raise FmuError(
+                f"{self.where}: CVode failed between t={self._time:.6g} and {target:.6g}: {cause}{self._last_message()}"
+            ) from cause
         self._check_callbacks(f"integrating from t={self._time:.6g} to {target:.6g}")
         if abs(t - target) <= 1e-12 * max(1.0, abs(target)):
             t = target
@@ -257,14 +280,14 @@ class MeFmuSlave(FmuSlave):
 
     # -- state --------------------------------------------------------------------
 
-    @property
-    def can_get_state(self) -> bool:
-        return bool(self.opened.md.modelExchange.canGetAndSetFMUstate)
-
     def get_state(self) -> _MeState:
-        state = _MeState(super().get_state(), self._time, self._next_event,
-                         {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in self._held.items()})
-        self._restart = True   # continue from here exactly as after set_state
+        state = _MeState(
+            super().get_state(),
+            self._time,
+            self._next_event,
+            {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in self._held.items()},
+        )
+        self._restart = True  # continue from here exactly as after set_state
         return state
 
     def set_state(self, state: _MeState) -> None:
@@ -274,6 +297,5 @@ class MeFmuSlave(FmuSlave):
         self._restart = True
 
 
-_CVodeSetStopTime = sundials_cvode.CVodeSetStopTime      # not wrapped by fmpy
+_CVodeSetStopTime = sundials_cvode.CVodeSetStopTime  # not wrapped by fmpy
 _CVodeSetStopTime.argtypes, _CVodeSetStopTime.restype = [ctypes.c_void_p, sunrealtype], ctypes.c_int
-
