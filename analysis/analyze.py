@@ -24,7 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .attitude import Plant, robot_plant
+from astrobaby.cosim.params import validate
+from astrobaby.cosim.variables import parse_connection
+from astrobaby.plant.parameters import RobotParams, sensor_groups
+
+from .attitude import Axis, Plant, robot_plant
 from .bangbang import attitude_levels, characterise
 from .describing import Loop
 from .law import fit_law
@@ -34,20 +38,7 @@ from .sections import (AxisResult, baselines_section, bangbang_section, describi
 from .stages import detect, windows
 from .traces import axis_trace, learner_name
 
-__all__ = ["add_parser", "analyze", "Options"]
-
-
-def add_parser(subparsers) -> None:
-    p = subparsers.add_parser("analyze", help="control-theoretic analysis of a run (analysis.json, figures)")
-    p.add_argument("dir", type=Path, help="a results folder of astrobaby run")
-    p.add_argument("--episodes", type=int, default=20, help="episodes per baseline run (default 20)")
-    p.add_argument("--no-baselines", action="store_true", help="do not run the baselines")
-    p.add_argument("--late", type=float, default=1 / 3, help="fraction of episodes counted as late (default 1/3)")
-    p.add_argument("--window", type=int, default=1000, help="steps per window of stage detection (default 1000)")
-    p.add_argument("--chatter-threshold", type=float, default=0.05,
-                   help="chatter amplitude (rad) below which the motion counts as oscillation-free (default 0.05)")
-    p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    p.set_defaults(func=cmd_analyze)
+__all__ = ["analyze", "Options"]
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
@@ -110,9 +101,37 @@ def _late_rows(trace, run: Run, late: float) -> tuple[np.ndarray, int]:
     return np.arange(len(trace.e)) >= int(len(trace.e) * (1 - late)), 0
 
 
+def _angle_channel(run: Run, plant: Plant, learner: str | None, axis: Axis) -> int | None:
+    """The learner's percept channel that carries ``axis``'s angle (``robot.angles[k]``, connected
+    itself or within ``robot.sensors``; through the run's ``channel_permutation``), or None."""
+    if learner is None:
+        return None
+    params = validate(RobotParams, run.scenario.spec.components[plant.name].parameters)
+    sensors = [f"{g.name}[{k}]" for g in sensor_groups(params.sensors) for k in range(g.size)]
+    angle = f"angles[{axis.angle}]"
+    perm = ((run.summary.get("channel_permutation") or {}).get(f"{learner}.percept") or {}).get("perm")
+    for text in run.scenario.spec.connections:
+        dest, src = parse_connection(text)
+        if (dest.component, dest.variable, src.component) != (learner, "percept", plant.name):
+            continue
+        if src.variable == "angles":
+            k = axis.angle
+        elif src.variable == "sensors" and angle in sensors:
+            k = sensors.index(angle)
+        else:
+            continue
+        if src.index is not None or dest.index is not None:      # one element: percept[j] <- robot.x[k]
+            if src.index == k and dest.index is not None:
+                return dest.index
+            continue
+        return perm.index(k) if perm else k     # permuted: percept[j] = sign[j] * source[perm[j]]
+    return None
+
+
 def _axis_results(run: Run, plant: Plant, opts: Options) -> tuple[list[AxisResult], list[str], int]:
     results, missing, first = [], [], 0
     levels = attitude_levels(run.events)
+    learner = learner_name(run)
     for axis in plant.axes:
         trace = axis_trace(run, plant, axis)
         if trace is None:
@@ -121,7 +140,8 @@ def _axis_results(run: Run, plant: Plant, opts: Options) -> tuple[list[AxisResul
         late, first = _late_rows(trace, run, opts.late)
         series = windows(trace, run.events, opts.window)
         results.append(AxisResult(trace, late, characterise(trace, levels, late), series,
-                                  detect(run.events, series, threshold=opts.chatter_threshold),
+                                  detect(run.events, series, threshold=opts.chatter_threshold,
+                                         channel=_angle_channel(run, plant, learner, axis)),
                                   fit_law(trace, levels, late)))
     return results, missing, first
 

@@ -29,7 +29,7 @@ import numpy as np
 from .figures import FIGURES
 from .rundir import RunDirError, check_run, finite, fmt, knowledge_bases, read_episodes, read_summary
 
-__all__ = ["add_parser", "write_report", "render", "read_analysis"]
+__all__ = ["write_report", "render", "read_analysis"]
 
 _IMAGES = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg",
            ".gif": "image/gif"}
@@ -46,21 +46,6 @@ figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; 
 figcaption { font-size: .9em; color: #555; } .note { color: #666; font-size: .9em; }
 .error { color: #a00; font-weight: bold; } .wide { overflow-x: auto; }
 """
-
-
-def add_parser(subparsers) -> None:
-    r = subparsers.add_parser("report", help="one self-contained HTML page about a run (DIR/report.html)")
-    r.add_argument("run", type=Path, metavar="DIR", help="a results folder of `astrobaby run`")
-    r.add_argument("-o", "--output", type=Path, help="the HTML file (default: DIR/report.html)")
-    r.add_argument("--top", type=_count, default=5, help="schemata shown per level")
-    r.set_defaults(func=cmd_report)
-
-
-def _count(text: str) -> int:
-    n = int(text)
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {n}")
-    return n
 
 
 def cmd_report(args: argparse.Namespace) -> int:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from astrobaby.controller.knowledge import connect_read_only
 from astrobaby.cosim.scenario import Scenario, load_scenario
 
 from .rundir import RunDirError as RunError   # one error for an unreadable results folder
@@ -86,7 +87,7 @@ def read_csv(path: Path) -> dict[str, np.ndarray]:
 def read_events(kb: Path) -> list[dict]:
     """The events of a knowledge base (``controller/knowledge.py`` schema), oldest first."""
     try:
-        db = sqlite3.connect(f"file:{kb}?mode=ro", uri=True)
+        db = connect_read_only(kb)
         try:
             rows = db.execute("SELECT step, kind, level, schema, detail FROM events ORDER BY id").fetchall()
         finally:

@@ -23,6 +23,7 @@ from .bangbang import Characterisation  # noqa: E402
 from .describing import Loop, MeasuredLaw, gain_balance, predict, relay, simulate_loop  # noqa: E402
 from .traces import half_cycles  # noqa: E402
 from .law import Law  # noqa: E402
+from .stagemarks import mark_stages  # noqa: E402
 from .stages import Stages, Window, series_arrays  # noqa: E402
 from .traces import Trace  # noqa: E402
 
@@ -58,7 +59,8 @@ def stages_section(results: list[AxisResult], has_learner: bool, step: float, th
     rows, figs, parts = [], [], []
     for r in results:
         st = r.stages
-        for stage, at, how in (("1 null-angle goal", st.null_angle, f"first feature found: {st.null_angle_feature}"),
+        found = "first feature found" + (" on its angle" if st.channel is not None else "")
+        for stage, at, how in (("1 null-angle goal", st.null_angle, f"{found}: {st.null_angle_feature}"),
                                ("2 bang-bang", st.bang_bang, "first window with >= 90 % of the attitude "
                                 "level's non-zero commands at the bound"),
                                ("3 oscillation-free", st.oscillation_free, f"by {st.oscillation_free_by}"
@@ -71,8 +73,9 @@ def stages_section(results: list[AxisResult], has_learner: bool, step: float, th
         name = f"stages_{r.trace.axis.name}.png"
         _plot_series(r, threshold, figures / name)
         figs.append(f"figures/{name}")
-    text = ("The step at which each of the paper's three stages first appears: the learner nulls an angle "
-            "(its first generalization, from the knowledge base's events), its attitude commands become "
+    text = ("The step at which each of the paper's three stages first appears on each axis: the learner nulls "
+            "its angle (the first generalization that found a feature on the angle's percept channel, from the "
+            "knowledge base's events), its attitude commands become "
             "bang-bang, and the angle error stops oscillating; None means not reached. " + "; ".join(parts) + ".")
     return section("stages", "The paper's stages", text, rows, figs)
 
@@ -88,10 +91,7 @@ def _plot_series(r: AxisResult, threshold: float, path: Path) -> None:
     b.set_ylabel("chatter amplitude (rad)")
     b.set_xlabel("step (window start)")
     for ax in (a, b):
-        for at, label, colour in ((r.stages.null_angle, "stage 1", "g"), (r.stages.bang_bang, "stage 2", "r"),
-                                  (r.stages.oscillation_free, "stage 3", "b")):
-            if at is not None:
-                ax.axvline(at, color=colour, lw=1, label=label)
+        mark_stages(ax, r.stages)                   # coinciding stages: interleaved dashes
     if a.get_legend_handles_labels()[0]:           # no stage reached yet: nothing to label
         a.legend(fontsize=7)
     a.set_title(f"{r.trace.axis.name}: attitude commands and chatter per window")

@@ -1,15 +1,16 @@
 """The paper's three stages, read off a run (Sec. III, "Astro-baby").
 
-1. *null-angle goal*: the learner's first "feature found" or "goal passed"
-   event in its knowledge base ("make f = c": a generalization found a
-   feature to keep constant);
+1. *null-angle goal*: the learner's first "feature found" event on the axis's
+   angle -- a feature made of the percept channel that carries it ("make f =
+   c": a generalization found the angle to keep constant); when the channel is
+   not known, the first "feature found" or "goal passed" event on any;
 2. *bang-bang*: the first window of steps, after stage 1, in which at least
    ``saturation`` (90 %) of the attitude level's non-zero commands sit at the
    channel's bound;
 3. *oscillation-free*: the first window, after stage 2, in which the
    angle-error chatter amplitude falls below ``threshold`` -- or the first
-   feature on a channel's delta the learner found (the paper's third stage
-   uses deltas), whichever comes first.
+   feature on the delta of the axis's channel the learner found (the paper's
+   third stage uses deltas), whichever comes first.
 
 A stage not reached is ``None``.
 """
@@ -40,6 +41,7 @@ class Stages:
     oscillation_free: int | None
     oscillation_free_by: str | None     # "chatter" | "delta feature" | None
     delta_feature: int | None
+    channel: int | None = None          # the learner's percept channel of the axis's angle (None: any)
 
 
 def windows(trace: Trace, events: list[dict] | None, size: int) -> list[Window]:
@@ -53,21 +55,30 @@ def windows(trace: Trace, events: list[dict] | None, size: int) -> list[Window]:
     return out
 
 
-def _first_event(events: list[dict] | None, kinds: tuple[str, ...], feature_kind: str | None = None):
+def _first_event(events: list[dict] | None, kinds: tuple[str, ...], feature_kind: str | None = None,
+                 channel: int | None = None):
+    """The first event of ``kinds`` (of ``feature_kind``; on percept ``channel``), or None."""
     for e in events or ():
-        if e["kind"] in kinds and (feature_kind is None or e.get("feature_kind") == feature_kind):
+        if (e["kind"] in kinds and (feature_kind is None or e.get("feature_kind") == feature_kind)
+                and (channel is None or channel in (e.get("channels") or ()))):
             return e
     return None
 
 
 def detect(events: list[dict] | None, series: list[Window], saturation: float = 0.9,
-           threshold: float = 0.05, min_commands: int = 20, min_half_cycles: int = 3) -> Stages:
-    """The steps at which the stages appear (see the module docstring)."""
-    first = _first_event(events, ("feature found", "goal passed"))
+           threshold: float = 0.05, min_commands: int = 20, min_half_cycles: int = 3,
+           channel: int | None = None) -> Stages:
+    """The steps at which the stages appear on one axis (see the module docstring).
+
+    ``channel``: the learner's percept channel that carries the axis's angle; the
+    features of stages 1 and 3 are those on it (None: on any channel).
+    """
+    kinds = ("feature found",) if channel is not None else ("feature found", "goal passed")
+    first = _first_event(events, kinds, channel=channel)
     null_angle = None if first is None else int(first["step"])
     feature = None
     if first is not None:
-        found = _first_event(events, ("feature found",))
+        found = _first_event(events, ("feature found",), channel=channel)
         feature = None if found is None else f"{found.get('feature')} = {found.get('c', float('nan')):.4g}"
     bang = None
     if null_angle is not None:
@@ -85,11 +96,11 @@ def detect(events: list[dict] | None, series: list[Window], saturation: float = 
                     and s.amplitude < threshold):
                 chatter = w.start
                 break
-    delta = _first_event(events, ("feature found",), "delta")
+    delta = _first_event(events, ("feature found",), "delta", channel)
     delta_step = None if delta is None else int(delta["step"])
     candidates = [(s, by) for s, by in ((chatter, "chatter"), (delta_step, "delta feature")) if s is not None]
     free, by = min(candidates) if candidates else (None, None)
-    return Stages(null_angle, feature, bang, free, by, delta_step)
+    return Stages(null_angle, feature, bang, free, by, delta_step, channel)
 
 
 def series_arrays(series: list[Window]) -> dict[str, np.ndarray]:

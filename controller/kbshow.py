@@ -1,28 +1,21 @@
 """``astrobaby kb show KB.sqlite [--dot FILE]``: what a learner knows.
 
-Prints the levels with their goals and plans (coarsest first), the goal links,
-the top schemata of each level, and the events with the step at which they
-happened; ``--dot`` writes the semantic network for Graphviz.
+Prints the levels with their goals and plans (coarsest first; numbered from 1,
+as the events and their details number them), the goal links (the level that
+passed each goal -> the level pursuing it), the top schemata of each level, and
+the events with the step at which they happened; ``--dot`` writes the semantic
+network for Graphviz.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 from .knowledge import KnowledgeBase, check_file
 
-__all__ = ["add_parser", "show", "dot"]
-
-
-def add_parser(subparsers) -> None:
-    kb = subparsers.add_parser("kb", help="inspect a learner's knowledge base")
-    sub = kb.add_subparsers(dest="kb_command", required=True, metavar="KB_COMMAND")
-    s = sub.add_parser("show", help="levels, goals, top schemata and events of a kb.sqlite")
-    s.add_argument("kb", type=Path)
-    s.add_argument("--top", type=int, default=5, help="schemata shown per level")
-    s.add_argument("--dot", type=Path, help="also write the semantic network as Graphviz dot")
-    s.set_defaults(func=cmd_show)
+__all__ = ["show", "dot"]
 
 
 def cmd_show(args: argparse.Namespace) -> int:
@@ -61,11 +54,19 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
     for r in kb.rows("events"):
         if r["kind"] in ("schema promoted", "schema killed"):
             continue
-        lines.append(f"  step {r['step']:>7}: {r['kind']} (level {r['level']}) {r['detail']}")
+        lines.append(f"  step {r['step']:>7}: {r['kind']} (level {r['level']}) {_detail(r['detail'])}")
     for kind, n in kb.event_counts().items():
         if kind.startswith("schema "):
             lines.append(f"  {n} x {kind}")
     return "\n".join(lines)
+
+
+def _detail(text: str) -> str:
+    """An event's detail (JSON) as a reader reads it: ``±`` as itself, not ``\\u00b1``."""
+    try:
+        return json.dumps(json.loads(text), ensure_ascii=False)
+    except (TypeError, json.JSONDecodeError):
+        return str(text)
 
 
 def dot(kb: KnowledgeBase) -> str:

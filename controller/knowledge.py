@@ -10,7 +10,12 @@ each with the step at which it happened.
 
 WAL journal mode; the learner commits at least once per episode and when it
 terminates, so a run that stops on an error keeps what it had learned up to
-its last episode.
+its last episode.  Closing checkpoints the WAL into the file, and a reader of
+a closed knowledge base leaves no ``-wal`` or ``-shm`` file beside it: a
+finished run's knowledge base is one file.
+
+Levels are numbered from 1 (level 1 pursues the creator's goal), in the
+tables, in the events and in their details (``coarse``).
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ from typing import Any
 
 from astrobaby.cosim.errors import ParameterError
 
-__all__ = ["KnowledgeBase", "FORMAT", "VERSION"]
+__all__ = ["KnowledgeBase", "FORMAT", "VERSION", "check_file", "connect_read_only"]
 
 FORMAT = "astrobaby-kb"
 VERSION = 2
@@ -69,11 +74,12 @@ class KnowledgeBase:
 
     def __init__(self, path: str | Path, fresh: bool, read_only: bool = False):
         self.path = Path(path)
+        self.read_only = read_only
         #: the chain of levels (their ids) whose schemata were last written whole
         self.chain_saved: tuple[int, ...] | None = None
         if read_only:
             check_file(self.path)
-            self.db = sqlite3.connect(self.path.resolve().as_uri() + "?mode=ro", uri=True)
+            self.db = connect_read_only(self.path)
             return
         if fresh and self.path.exists():
             for suffix in ("", "-wal", "-shm"):
@@ -94,7 +100,7 @@ class KnowledgeBase:
     def event(self, step: int, kind: str, level: int | None, schema: int | None, **detail) -> None:
         assert kind in EVENT_KINDS, kind
         self.db.execute("INSERT INTO events (step, kind, level, schema, detail) VALUES (?, ?, ?, ?, ?)",
-                        (step, kind, level, schema, json.dumps(detail, default=float)))
+                        (step, kind, level, schema, json.dumps(detail, default=float, ensure_ascii=False)))
 
     def set_meta(self, **values: Any) -> None:
         self.db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
@@ -120,7 +126,10 @@ class KnowledgeBase:
         self.db.commit()
 
     def close(self) -> None:
-        self.db.commit()
+        """Commit, checkpoint the WAL into the file (a writer), and close."""
+        if not self.read_only:
+            self.db.commit()
+            self.db.execute("PRAGMA wal_checkpoint(TRUNCATE)")
         self.db.close()
 
     # -- reading ------------------------------------------------------------------
@@ -165,12 +174,26 @@ class KnowledgeBase:
         return [s for (s,) in self.db.execute("SELECT step FROM events WHERE kind=? ORDER BY id", (kind,))]
 
 
+def connect_read_only(path: Path) -> sqlite3.Connection:
+    """A connection that only reads ``path`` and leaves no file beside it.
+
+    A read-only connection to a WAL database creates ``-wal`` and ``-shm`` files
+    it cannot remove.  Without a ``-wal`` file no writer has the database open
+    (SQLite removes it when the last one closes), so the file is opened as
+    immutable (no locks, no side files); with one -- a run going on, or one that
+    was killed -- it is read through the WAL, as SQLite must.
+    """
+    path = Path(path)
+    mode = "mode=ro" if Path(f"{path}-wal").exists() else "immutable=1"
+    return sqlite3.connect(f"{path.resolve().as_uri()}?{mode}", uri=True)
+
+
 def check_file(path: Path) -> None:
     """A ParameterError (one line) unless ``path`` is an astrobaby KB of this version."""
     if not path.is_file():
         raise ParameterError(f"knowledge base {path}: no such file", ("knowledge_base",))
     try:
-        db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+        db = connect_read_only(path)
         try:
             meta = dict(db.execute("SELECT key, value FROM meta"))
         finally:

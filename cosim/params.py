@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import difflib
 import re
+import types
+import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
@@ -17,7 +19,7 @@ import pydantic
 
 from .errors import ParameterError
 
-__all__ = ["Params", "validate", "first_error", "field_names"]
+__all__ = ["Params", "validate", "first_error", "field_names", "fields_at"]
 
 M = TypeVar("M", bound=pydantic.BaseModel)
 
@@ -44,6 +46,63 @@ def field_names(model: type[pydantic.BaseModel], seen: set | None = None) -> set
                 names |= field_names(t, seen)
             stack.extend(getattr(t, "__args__", ()))
     return names
+
+
+def _alternatives(t) -> list:
+    """``t`` with ``Annotated``, ``Optional`` and unions unwrapped: the types a value may take."""
+    origin = typing.get_origin(t)
+    if origin is typing.Annotated:
+        return _alternatives(typing.get_args(t)[0])
+    if origin in (typing.Union, types.UnionType):
+        return [a for arg in typing.get_args(t) for a in _alternatives(arg)]
+    return [t]
+
+
+def _is_model(t) -> bool:
+    return isinstance(t, type) and issubclass(t, pydantic.BaseModel)
+
+
+def _inside(t, part) -> list:
+    """The types found at ``part`` (a field name, a union tag, a key or an index) of a value of type ``t``."""
+    out = []
+    for a in _alternatives(t):
+        origin, args = typing.get_origin(a), typing.get_args(a)
+        if _is_model(a):
+            if part in a.model_fields:
+                out.append(a.model_fields[part].annotation)
+            elif part == a.__name__:                 # the union member pydantic tried
+                out.append(a)
+        elif isinstance(part, str) and _UNION_TAG.match(part):
+            out.append(a)                            # a non-model union member (``list[float]``, ...)
+        elif isinstance(origin, type) and issubclass(origin, Mapping) and len(args) == 2:
+            out.append(args[1])
+        elif origin is tuple and isinstance(part, int) and args:
+            out.append(args[0] if args[-1] is Ellipsis else args[min(part, len(args) - 1)])
+        elif origin in (list, set, frozenset) and isinstance(part, int) and args:
+            out.append(args[0])
+    return out
+
+
+def fields_at(model: type[pydantic.BaseModel], loc: tuple) -> set[str]:
+    """The field names valid where the last element of ``loc`` (a pydantic error location, union
+    tags included) sits: those of the model(s) that hold it -- not of any other model."""
+    place = [model]
+    for part in loc[:-1]:
+        place = [inner for t in place for inner in _inside(t, part)]
+    return {name for t in place for a in _alternatives(t) if _is_model(a) for name in a.model_fields}
+
+
+def _with_input(msg: str, got: Any) -> str:
+    """``msg`` naming the input once: "<msg>, got <input>".  A message with a "got" of its own
+    (pydantic's "..., got a number with a fractional part", a validator's "..., got 3 values")
+    becomes "..., got <input> (<what>)", unless what it got is already the input."""
+    shown = repr(got)
+    head, sep, what = msg.rpartition(", got ")
+    if not sep:
+        return msg if re.search(r"\bgot\b", msg) else f"{msg}, got {shown}"
+    if re.match(re.escape(shown) + r"(?!\w)", what):
+        return msg
+    return f"{head}, got {shown} ({what})"
 
 
 _UNION_TAG = re.compile(r"^(float|int|str|bool|none|list\[.*\]|dict\[.*\]|tuple\[.*\]|function-.*)$")
@@ -84,7 +143,8 @@ def first_error(exc: pydantic.ValidationError, model: type[pydantic.BaseModel] |
     if kind == "extra_forbidden":
         hint = ""
         if model is not None and path:
-            close = difflib.get_close_matches(str(path[-1]), sorted(field_names(model)), n=2)
+            known = sorted(fields_at(model, tuple(err.get("loc", ()))))
+            close = difflib.get_close_matches(str(path[-1]), known, n=2)
             hint = f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
         return f"unknown field{hint}", path
     msg = err.get("msg", "invalid value")
@@ -92,7 +152,7 @@ def first_error(exc: pydantic.ValidationError, model: type[pydantic.BaseModel] |
     if "input" in err and kind not in ("missing",):
         got = err["input"]
         if not isinstance(got, (dict, list)) or len(repr(got)) < 60:
-            msg = f"{msg}, got {got!r}"
+            msg = _with_input(msg, got)
     return msg, path
 
 

@@ -39,9 +39,9 @@ class NozzleParams(Params):
     """One nozzle: ``position`` (body frame, m, from the centre of mass),
     ``direction`` (unit vector, body frame, the force on the robot), ``max`` (N)."""
 
-    position: Vec3 = ZERO3
-    direction: Vec3
-    max: Positive
+    position: Vec3 = Field(ZERO3, description="Position in the body frame, from the centre of mass, m.")
+    direction: Vec3 = Field(description="Unit vector in the body frame: the direction of the force on the robot.")
+    max: Positive = Field(description="Thrust at command 1, N.")
 
     @pydantic.field_validator("direction")
     @classmethod
@@ -55,9 +55,11 @@ class NozzleParams(Params):
 class ChannelParams(Params):
     """A command channel: ``name``, command ``range`` [lo, hi] and ``nozzles``."""
 
-    name: Annotated[str, Field(min_length=1)]
-    range: Pair = (-1.0, 1.0)
-    nozzles: Annotated[list[NozzleParams], Field(min_length=1)]
+    name: Annotated[str, Field(min_length=1)] = Field(description="The channel's name, unique within the layout.")
+    range: Pair = Field((-1.0, 1.0), description="Command range [lo, hi]; commands are clipped to it.")
+    nozzles: Annotated[list[NozzleParams], Field(min_length=1)] = Field(
+        description="The nozzles the channel's command drives (each at command × its ``max``)."
+    )
 
     @pydantic.field_validator("range")
     @classmethod
@@ -72,9 +74,20 @@ class BeaconParams(Params):
     or along ``path`` (rows [t, x, y, z], t from the episode start, linearly
     interpolated, held at the ends; ``position`` is then unused)."""
 
-    position: Vec3 = (10.0, 0.0, 0.0)
-    velocity: Vec3 | None = None
-    path: Annotated[list[Row4], Field(min_length=1)] | None = None
+    position: Vec3 = Field(
+        (10.0, 0.0, 0.0),
+        description="Position at the episode start (static or constant-velocity beacon), world frame, m.",
+    )
+    velocity: Vec3 | None = Field(
+        None,
+        description="Constant velocity, world frame, m/s: p(t) = position + velocity (t - t0), t0 the episode "
+        "start (None: static).",
+    )
+    path: Annotated[list[Row4], Field(min_length=1)] | None = Field(
+        None,
+        description="Way points, rows [t, x, y, z] (s from the episode start, m; t strictly increasing), linearly "
+        "interpolated and held at the ends; ``position`` is then unused. Not with ``velocity``.",
+    )
 
     @pydantic.field_validator("path")
     @classmethod
@@ -93,26 +106,34 @@ class CurrentsParams(Params):
     """Disturbance field ``F(x, t) = force + amplitude sin(2 pi t / period + wavenumber . x)``
     (N, N, s, rad/m; world frame)."""
 
-    force: Vec3 = ZERO3
-    amplitude: Vec3 = ZERO3
-    period: Positive = 10.0
-    wavenumber: Vec3 = ZERO3
+    force: Vec3 = Field(ZERO3, description="F0, the steady part of the force, world frame, N.")
+    amplitude: Vec3 = Field(
+        ZERO3, description="A, the amplitude of the oscillating part, world frame, N (zero: a steady field)."
+    )
+    period: Positive = Field(10.0, description="T, the period of the oscillation in time, s.")
+    wavenumber: Vec3 = Field(
+        ZERO3, description="k, the wave vector of the oscillation in space, rad/m (zero: uniform in space)."
+    )
 
 
 class ObstacleParams(Params):
     """A spherical obstacle: ``center`` (m, world) and ``radius`` (m)."""
 
-    center: Vec3
-    radius: Positive
+    center: Vec3 = Field(description="Centre, world frame, m.")
+    radius: Positive = Field(description="Radius, m (the robot collides when its own ``radius`` touches it).")
 
 
 class SensorGroupParams(Params):
     """A sensor group: ``enabled``, Gaussian ``noise`` sigma (in the group's unit)
     and ``dropout`` probability per reading (the group then holds its last value)."""
 
-    enabled: bool = True
-    noise: NonNegative = 0.0
-    dropout: Probability = 0.0
+    enabled: bool = Field(True, description="Whether the group is part of the sensor vector.")
+    noise: NonNegative = Field(
+        0.0, description="Standard deviation of the Gaussian noise added to each reading, in the group's unit."
+    )
+    dropout: Probability = Field(
+        0.0, description="Probability, per step, that the group repeats its last reading instead of a new one."
+    )
 
 
 def _off() -> SensorGroupParams:
@@ -129,74 +150,90 @@ class SensorParams(Params):
     ``obstacle_bearing`` (2: yaw, pitch of its centre, rad; zero beyond range).
     """
 
-    distance: SensorGroupParams = SensorGroupParams()
-    angles: SensorGroupParams = SensorGroupParams()
-    rates: SensorGroupParams = Field(default_factory=_off)
-    velocity: SensorGroupParams = Field(default_factory=_off)
-    obstacle_range: SensorGroupParams = Field(default_factory=_off)
-    obstacle_bearing: SensorGroupParams = Field(default_factory=_off)
-    obstacle_max_range: Positive = 100.0
-    #: include the off-axis angle in ``angles`` (else just the two Euler angles yaw, pitch)
-    off_axis: bool = True
-    #: the pitch of ``angles`` and ``obstacle_bearing``: the ZY Euler angle (``euler``), or the angle in
-    #: the body's x-z plane as the yaw is in its x-y plane (``planes``; see :mod:`astrobaby.plant.sensors`)
-    angle_convention: Literal["euler", "planes"] = "euler"
+    distance: SensorGroupParams = Field(
+        SensorGroupParams(), description="Distance to the beacon (1 channel, m); on by default."
+    )
+    angles: SensorGroupParams = Field(
+        SensorGroupParams(),
+        description="Yaw, pitch and, with ``off_axis``, the off-axis angle of the beacon direction in body axes "
+        "(3 or 2 channels, rad); on by default.",
+    )
+    rates: SensorGroupParams = Field(
+        default_factory=_off, description="Body angular velocity (3 channels, rad/s); off by default."
+    )
+    velocity: SensorGroupParams = Field(
+        default_factory=_off, description="Velocity in body axes (3 channels, m/s); off by default."
+    )
+    obstacle_range: SensorGroupParams = Field(
+        default_factory=_off,
+        description="Surface distance of the nearest obstacle (1 channel, m), at most ``obstacle_max_range``; off "
+        "by default.",
+    )
+    obstacle_bearing: SensorGroupParams = Field(
+        default_factory=_off,
+        description="Yaw and pitch of the nearest obstacle's centre in body axes (2 channels, rad; zero beyond "
+        "range); off by default.",
+    )
+    obstacle_max_range: Positive = Field(100.0, description="Range of the obstacle sensors, m.")
+    off_axis: bool = Field(
+        True,
+        description="Include the off-axis angle (between the nose and the beacon, rad) in ``angles``; else yaw "
+        "and pitch only.",
+    )
+    angle_convention: Literal["euler", "planes"] = Field(
+        "euler",
+        description="The pitch of ``angles`` and ``obstacle_bearing``: the ZY Euler angle (``euler``), or the "
+        "angle in the body's x-z plane as the yaw is in its x-y plane (``planes``: each angle is "
+        "small only when the beacon is ahead; see :mod:`astrobaby.plant.sensors`).",
+    )
 
 
 class RobotParams(Params):
     """Parameters of the ``exudyn-robot`` component.
 
-    Attributes
-    ----------
-    mass : float
-        kg, > 0.  Default 10.
-    inertia : list
-        Principal moments ``[Ixx, Iyy, Izz]`` or a full symmetric positive
-        definite 3x3 tensor, kg m^2, body frame about the centre of mass.
-        Default ``[1, 2, 2.5]``.
-    radius : float
-        Robot radius for collisions, m.  Default 0.5.
-    layout : {"sub", "omni", "custom"}
-        Built-in thruster layout, or ``custom`` with ``channels``.  Default "sub".
-    channels : list of ChannelParams, optional
-        The custom layout (required for, and only allowed with, ``custom``).
-    max_force : float
-        Built-in layouts: thrust of the main engine (sub) or of each force
-        channel (omni), N.  Default 2.
-    max_torque : float
-        Built-in layouts: torque of each couple, N m.  Default 0.2.
-    arm : float
-        Built-in layouts: nozzle distance from the centre of mass, m.  Default 0.5.
-    substeps : int
-        RK44 steps per control step.  Default 10.
-    seed : int
-        Seed of the sensor-noise generator.  Default 0.
-    start_position, start_rotation, start_velocity, start_angular_velocity
-        Initial world position (m), rotation vector (rad), world velocity
-        (m/s) and body angular velocity (rad/s).  Default zero.
-    beacon, currents, obstacles, sensors
-        See :class:`BeaconParams`, :class:`CurrentsParams`,
-        :class:`ObstacleParams`, :class:`SensorParams`.
+    Each field's ``description`` says what it is, with its unit; docs/plant.md lists them all with
+    their types and defaults (generated by docs/options.py).
     """
 
-    mass: Positive = 10.0
-    inertia: list[Finite] | list[list[Finite]] = [1.0, 2.0, 2.5]
-    radius: NonNegative = 0.5
-    layout: Literal["sub", "omni", "custom"] = "sub"
-    channels: Annotated[list[ChannelParams], Field(min_length=1)] | None = None
-    max_force: Positive = 2.0
-    max_torque: Positive = 0.2
-    arm: Positive = 0.5
-    substeps: Annotated[int, Field(ge=1)] = 10
-    seed: Annotated[int, Field(ge=0)] = 0
-    start_position: Vec3 = ZERO3
-    start_rotation: Vec3 = ZERO3
-    start_velocity: Vec3 = ZERO3
-    start_angular_velocity: Vec3 = ZERO3
-    beacon: BeaconParams = BeaconParams()
-    currents: CurrentsParams = CurrentsParams()
-    obstacles: list[ObstacleParams] = []
-    sensors: SensorParams = SensorParams()
+    mass: Positive = Field(10.0, description="Mass, kg.")
+    inertia: list[Finite] | list[list[Finite]] = Field(
+        [1.0, 2.0, 2.5],
+        description="Principal moments [Ixx, Iyy, Izz], or a full symmetric positive definite 3x3 tensor, body "
+        "frame about the centre of mass, kg m^2.",
+    )
+    radius: NonNegative = Field(0.5, description="The robot's radius for obstacle collisions, m.")
+    layout: Literal["sub", "omni", "custom"] = Field(
+        "sub",
+        description="Thruster layout: ``sub`` (the paper's robot: a one-way main engine along the nose +x, range "
+        "[0, 1], and roll, pitch, yaw couples, range [-1, 1]), ``omni`` (forces along and couples "
+        "about x, y, z, range [-1, 1]), or ``custom`` with ``channels``.",
+    )
+    channels: Annotated[list[ChannelParams], Field(min_length=1)] | None = Field(
+        None, description="The custom layout's channels (required for, and only allowed with, ``layout: custom``)."
+    )
+    max_force: Positive = Field(
+        2.0,
+        description="Built-in layouts: thrust of the main engine (sub) or of each force channel (omni) at command "
+        "1, N.",
+    )
+    max_torque: Positive = Field(0.2, description="Built-in layouts: torque of each couple at command 1, N m.")
+    arm: Positive = Field(0.5, description="Built-in layouts: distance of the nozzles from the centre of mass, m.")
+    substeps: Annotated[int, Field(ge=1)] = Field(10, description="RK44 integration steps per control step.")
+    seed: Annotated[int, Field(ge=0)] = Field(
+        0,
+        description="Seed of the sensor-noise generator; the master derives it from the scenario's seed and the "
+        "component's name unless it is given.",
+    )
+    start_position: Vec3 = Field(ZERO3, description="Initial position, world frame, m.")
+    start_rotation: Vec3 = Field(ZERO3, description="Initial attitude as a rotation vector (body to world), rad.")
+    start_velocity: Vec3 = Field(ZERO3, description="Initial velocity, world frame, m/s.")
+    start_angular_velocity: Vec3 = Field(ZERO3, description="Initial angular velocity, body frame, rad/s.")
+    beacon: BeaconParams = Field(BeaconParams(), description="The beacon.")
+    currents: CurrentsParams = Field(CurrentsParams(), description="The disturbance force field.")
+    obstacles: list[ObstacleParams] = Field(
+        [], description="Spherical obstacles; each entry into one is counted in the output ``collisions``."
+    )
+    sensors: SensorParams = Field(SensorParams(), description="The sensor vector, group by group.")
 
     @pydantic.field_validator("inertia")
     @classmethod

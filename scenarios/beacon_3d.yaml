@@ -1,9 +1,12 @@
 # The paper's protocol on the 3-D robot (as scenarios/beacon.yaml: random pose, random beacon,
 # noise on, 400-step episodes, but the ZY Euler angles), with earlier learner settings under which
-# its attitude level learns to null the first angle it found (README, "The learner"): over 40 000
-# steps the mean |x1| falls from 2.3 to 0.9 rad while the body's rates stay bounded.  The robot
-# does not reach the beacon more often than a random policy: the second angle is not nulled.
-# scenarios/beacon.yaml is the 3-D protocol under which it does; case 3 is tested on this one.
+# its attitude level learns to null the first angle it found (docs/experiments.md): over 40 000
+# steps the mean |x1| (the yaw) falls from 2.0 rad in the first fifth to 0.9 rad in the last,
+# against 2.5 for a random policy (seed 1, measured 2026-12-15), while the body's rates stay
+# bounded.  The robot does not reach the beacon more often than a random policy: the second
+# angle is not nulled.
+# scenarios/beacon.yaml is the 3-D protocol under which it does.  The test of Bayes pruning with
+# re-encounters and coarser baby schemata (the schema count levels off) runs on this one.
 name: beacon_3d
 description: the paper's protocol in 3-D, with the settings under which the attitude level learns
 seed: 1
@@ -33,7 +36,7 @@ components:
       target: 0.0
       random_moves: 0
       bayes_pruning: false
-      # what makes the 3-D attitude level learn (README, "The learner"): the random signal as
+      # what makes the 3-D attitude level learn (docs/notebook.md, 2026-12-13): the random signal as
       # doublets to one channel at a time (no lasting spin), the context as the reading 4 steps
       # ago, a passed goal judged 3 lags ahead, each level commanding only the channels that
       # matter to its goal, and a plan pursued as a string of sub-goals

@@ -1,6 +1,7 @@
 # The paper's protocol in the plane: the same robot with a main engine and one
-# couple about its vertical axis, beacon and starts in the horizontal plane.  This is
-# where the learner flies to the beacon today (see README, "The learner"): over the
+# couple about its vertical axis, beacon and starts in the horizontal plane -- the
+# planar counterpart of beacon.yaml (3-D), and the robot and learner of the paper's
+# cases and the dynamic worlds.  Measured 2026-12-13 (docs/experiments.md): over the
 # last two thirds of a 30 000-step run the beacon is reached in 64-93 % of the episodes
 # (seeds 1-5), against 4-8 % for a random policy.
 name: beacon_planar

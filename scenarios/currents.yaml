@@ -8,7 +8,7 @@
 # the bearing).  How to read it: DIR/figures/learning_curve.png and
 # steps_vs_optimal.png against runs/beacon_planar's (t_optimal ignores the current);
 # episodes.csv's reached column for the success rate.
-# Measured (seed 1): reached in 56 % of the last two thirds of the episodes.
+# Measured 2026-12-13 (seed 1): reached in 56 % of the last two thirds of the episodes.
 name: currents
 description: beacon_planar with a steady and an oscillating current
 seed: 1

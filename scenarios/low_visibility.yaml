@@ -8,7 +8,7 @@
 # DIR/figures/learning_curve.png and steps_vs_optimal.png against
 # runs/beacon_planar's; signals.csv's robot.sensors (measured) next to
 # robot.distance and robot.angles (true).
-# Measured (seed 1): reached in 8 % of the last two thirds of the episodes -- near
+# Measured 2026-12-13 (seed 1): reached in 8 % of the last two thirds of the episodes -- near
 # a random policy's 4-8 %.
 name: low_visibility
 description: beacon_planar with noisy sensors that drop out

@@ -1,5 +1,5 @@
-# A dynamic world: beacon_planar.yaml (the planar robot and learner, see README
-# "The learner") with a moving beacon -- each episode it starts at a random point and
+# A dynamic world: beacon_planar.yaml (the planar robot and learner, see
+# docs/learner.md) with a moving beacon -- each episode it starts at a random point and
 # drifts at a constant 0.11 m/s (0.1 m/s along +x, 0.05 m/s along -y; the main engine
 # accelerates the robot by 0.4 m/s^2).  The learner is not told; its goal is still the
 # measured distance.
@@ -11,7 +11,7 @@
 # makes episodes longer or shorter depending on its direction), steps_vs_optimal.png
 # (t_optimal is computed for the beacon where it is at the episode start, so it is a
 # rough yardstick here), signals.csv's robot.beacon columns for the beacon's path.
-# Measured (seed 1): reached in 58 % of the last two thirds of the episodes.
+# Measured 2026-12-13 (seed 1): reached in 58 % of the last two thirds of the episodes.
 name: moving_beacon
 description: beacon_planar with a beacon drifting at 0.1 m/s
 seed: 1

@@ -11,7 +11,7 @@
 # How to read it: DIR/figures/learning_curve.png against runs/beacon_planar's;
 # episodes.csv's collisions column (entries per episode); `astrobaby kb show` for
 # the feature found (a beacon-bearing channel is x1, the obstacle channels x3-x5).
-# Measured (seed 1): reached in 43 % of the last two thirds of the episodes; 25
+# Measured 2026-12-13 (seed 1): reached in 43 % of the last two thirds of the episodes; 25
 # obstacle entries in 90 episodes.
 name: obstacles
 description: beacon_planar with four spherical obstacles and the obstacle sensors

@@ -1,7 +1,7 @@
 # The paper's "LEARNING CURVES", case 1: no initial random moves -- generalization
 # (the correlation engine, operator G) may start from the first schemata.  The
 # robot and learner are beacon_planar.yaml's (a main engine and one couple, in the
-# plane: where the learner learns today), so the three cases differ only in
+# plane), so the three cases differ only in
 # random_moves and bayes_pruning -- except min_schemata, 100 in all three cases
 # instead of beacon_planar's 600: 600 baby schemata take about 1200 steps to
 # collect, which would hold generalization back longer than case 2's 1000 random
@@ -13,7 +13,7 @@
 # (schemata alive and killed vs steps; no kills here), steps_vs_optimal.png
 # (steps / t_optimal; 1 is time-optimal).  The paper: case 1 rises but is noisier
 # than case 2.
-# Measured (seeds 1-3, README "The paper's experiments"): beacon reached in 4, 43, 20 %
+# Measured 2026-12-13 (seeds 1-3, docs/experiments.md): beacon reached in 4, 43, 20 %
 # of the last two thirds of the episodes (case 2: 93, 84, 63 %): its stage 1 found biased
 # headings, and on seed 1 a spurious conjunct.
 name: paper_case1

@@ -7,7 +7,7 @@
 # How to read it: DIR/figures/learning_curve.png (distance_per_step per episode and
 # its moving average, like Fig. 11a), schemata.png, steps_vs_optimal.png.  The
 # paper: steadier than case 1.
-# Measured (seeds 1-3): reached in 93, 84, 63 % of the last two thirds of the episodes.
+# Measured 2026-12-13 (seeds 1-3): reached in 93, 84, 63 % of the last two thirds of the episodes.
 name: paper_case2
 description: the paper's learning-curve case 2 in the plane (random_moves 1000, bayes_pruning false)
 seed: 1

@@ -9,7 +9,7 @@
 # How to read it: DIR/figures/schemata.png (alive and killed vs steps, like Fig.
 # 12b: the paper's count stays flat while kills grow), learning_curve.png (like
 # Fig. 12a), steps_vs_optimal.png.  The paper: case 3 ends best with a flat count.
-# Measured (seeds 1-3): exactly case 2's episodes; 35, 5, 10 schemata killed, and the
+# Measured 2026-12-13 (seeds 1-3): exactly case 2's episodes; 35, 5, 10 schemata killed, and the
 # count grows like case 2's (kills do not change the typical actions the learner uses).
 name: paper_case3
 description: the paper's learning-curve case 3 in the plane (random_moves 1000, bayes_pruning true)

@@ -133,17 +133,63 @@ def test_baselines_turn_towards_the_beacon_and_thrust_only_when_aligned(factory)
     assert b.get(["main"])[0] == 1.0
 
 
-def test_analyze_works_in_3d_on_both_attitude_axes(tmp_path):
-    """beacon.yaml (3-D, layout sub, every 5th step recorded): yaw and pitch are analysed each."""
-    out = tmp_path / "beacon"
-    assert main(["run", str(ROOT / "scenarios" / "beacon.yaml"), "-o", str(out), "--steps", "1800",
-                 "--no-progress"]) == 0
+@pytest.fixture(scope="session")
+def analysed_3d(tmp_path_factory) -> tuple[Path, dict]:
+    """beacon.yaml with its first generalization over 600 schemata (not 3000), 1800 steps: at step 1200
+    the learner finds both angles (x1 yaw, x2 pitch) and passes each to a level of its own."""
+    tmp = tmp_path_factory.mktemp("beacon3d")
+    scenario = tmp / "beacon.yaml"
+    scenario.write_text((ROOT / "scenarios" / "beacon.yaml").read_text().replace("min_schemata: 3000",
+                                                                                 "min_schemata: 600"))
+    out = tmp / "run"
+    assert main(["run", str(scenario), "-o", str(out), "--steps", "1800", "--no-progress"]) == 0
     assert main(["analyze", str(out), "--no-baselines", "--no-progress"]) == 0
-    doc = json.loads((out / "analysis.json").read_text())
+    return out, json.loads((out / "analysis.json").read_text())
+
+
+def test_analyze_works_in_3d_on_both_attitude_axes(analysed_3d):
+    """beacon.yaml (3-D, layout sub, every 5th step recorded): yaw and pitch are analysed each."""
+    out, doc = analysed_3d
     assert [r["axis"] for r in _section(doc, "bangbang")["table"]] == ["yaw", "pitch"]
     assert _section(doc, "phase_plane")["figures"] == ["figures/phase_plane_yaw.png", "figures/phase_plane_pitch.png"]
     assert "every 5 steps" in _section(doc, "bangbang")["text"]
     assert "--no-baselines" in _section(doc, "baselines")["text"]
+
+
+def test_each_axis_stage_1_cites_the_feature_of_its_own_angle(analysed_3d):
+    """The yaw row cites the feature found on the yaw angle (percept channel 1, x1), the pitch row the
+    one on the pitch angle (channel 2, x2) -- each at the step of its own "feature found" event."""
+    out, doc = analysed_3d
+    found = {tuple(e["channels"]): e for e in read_events(out / "kb.sqlite") if e["kind"] == "feature found"}
+    assert {(1,), (2,)} <= set(found)
+    rows = {r["axis"]: r for r in _section(doc, "stages")["table"] if r["stage"].startswith("1")}
+    for axis, channel in (("yaw", 1), ("pitch", 2)):
+        e = found[(channel,)]
+        assert rows[axis]["criterion"].endswith(f": {e['feature']} = {e['c']:.4g}"), axis
+        assert rows[axis]["step"] == e["step"]
+    for axis, channel in (("yaw", 1), ("pitch", 2)):
+        e = found[(channel,)]
+        assert rows[axis]["criterion"] == f"first feature found on its angle: {e['feature']} = {e['c']:.4g}"
+
+
+@pytest.mark.parametrize("connection, permutation, channels", [
+    ("learner.percept <- robot.sensors", None, {"yaw": 1, "pitch": 2}),
+    ("learner.percept <- robot.sensors", [2, 0, 1], {"yaw": 2, "pitch": 0}),     # percept[j] = sensors[perm[j]]
+    ("learner.percept <- robot.angles", None, {"yaw": 0, "pitch": 1}),
+    ("learner.percept[0] <- robot.sensors[2]", None, {"yaw": None, "pitch": 0}),
+])
+def test_the_percept_channel_of_each_angle(connection, permutation, channels):
+    from astrobaby.analysis.analyze import _angle_channel
+    from astrobaby.analysis.attitude import robot_plant
+    from astrobaby.analysis.runs import Run
+    from astrobaby.cosim.scenario import scenario_from_text
+
+    text = (ROOT / "scenarios" / "beacon.yaml").read_text().replace("  - learner.percept <- robot.sensors\n",
+                                                                    f"  - {connection}\n")
+    summary = {"channel_permutation": {"learner.percept": {"perm": permutation}}} if permutation else {}
+    run = Run(ROOT, summary, scenario_from_text(text), None, None, None)
+    plant = robot_plant(run)
+    assert {a.name: _angle_channel(run, plant, "learner", a) for a in plant.axes} == channels
 
 
 def test_the_same_run_gives_the_same_analysis(planar_run, tmp_path):

@@ -69,6 +69,20 @@ def test_the_report_says_what_ran_and_what_was_learned(tiny_run, capsys):
     assert re.search(r"<td>episodes 1-\d+</td>", page) and "<td>all</td>" in page
 
 
+def test_the_report_numbers_levels_as_the_knowledge_base_does(tiny_run, capsys):
+    """One numbering, from 1: the levels table, the goal links (the goals passed: both sub-goals of the
+    tiny run come from level 1's plan) and the level of each event."""
+    page = report(tiny_run, capsys)
+    num = r'<td class="num">(\d+)</td>'
+    levels = {int(i) for i in re.findall(rf"<tr>{num}<td>(?:minimize|make) ", page)}
+    assert min(levels) == 1 and levels == set(range(1, len(levels) + 1))
+    links = {(int(a), int(b)) for a, b in re.findall(rf"<tr>{num}{num}<td>make ", page)}
+    assert links == {(1, 2), (1, 3)}
+    found = {int(i) for i in re.findall(rf"<td>feature found</td>{num}", page)}
+    passed = {int(i) for i in re.findall(rf"<td>goal passed</td>{num}", page)}
+    assert found == {1} and passed == {2, 3}
+
+
 def test_analysis_sections_are_rendered_and_escaped(tiny_run, capsys):
     page = report(tiny_run, capsys)
     assert '<h3 id="stages">Stages &lt;found&gt;</h3>' in page

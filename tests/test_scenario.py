@@ -85,6 +85,25 @@ def test_bad_input_is_one_line_with_file_line_and_field_and_exit_code_2(tmp_path
     assert message in err
 
 
+def test_a_top_level_typo_is_answered_with_top_level_fields(tmp_path):
+    """`stpe:` -- `step` is among the suggestions, `type` (a component's field) is not."""
+    path = write(tmp_path, GOOD.replace("step: 0.1", "stpe: 0.1"))
+    with pytest.raises(ScenarioError, match=r":3: stpe: unknown field \(did you mean '(stop' or 'step|step' or 'stop)'\?\)$"):
+        load_scenario(path)
+    path = write(tmp_path, GOOD.replace("type: test-integrator", "tpye: test-integrator"))
+    with pytest.raises(ScenarioError, match=r":12: components.integ.tpye: unknown field \(did you mean 'type'\?\)$"):
+        load_scenario(path)
+
+
+def test_a_wrong_value_names_what_it_got_once(tmp_path):
+    path = write(tmp_path, GOOD.replace("seed: 3", "seed: 5.5"))
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(path)
+    assert str(exc.value).endswith(":2: seed: Input should be a valid integer, got 5.5 (a number with a "
+                                   "fractional part)")
+    assert str(exc.value).count("got") == 1
+
+
 def test_the_scenario_file_itself_missing(tmp_path, capsys):
     assert main(["validate", str(tmp_path / "nope.yaml")]) == 2
     assert "nope.yaml: cannot read" in capsys.readouterr().err
