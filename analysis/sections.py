@@ -251,7 +251,10 @@ def baselines_section(learner_episodes: dict | None, baselines: dict, late_first
     title = "Baselines: time to goal"
     if reason is not None:
         return section("baselines", title, f"No baseline comparison: {reason}.", [])
-    n = min(len(b["episodes"]["steps"]) for b in baselines.values())
+    counts = [len(b["episodes"]["steps"]) for b in baselines.values()]
+    if learner_episodes is not None:
+        counts.append(len(learner_episodes["steps"]))
+    n = min(counts)                    # the episodes every controller finished, from the same starts
     rows = []
     if learner_episodes is not None and "t_optimal" in learner_episodes:
         le = learner_episodes

@@ -200,3 +200,23 @@ def test_the_same_run_gives_the_same_analysis(planar_run, tmp_path):
         assert main(["analyze", str(copy), "--no-baselines", "--no-progress"]) == 0
         texts.append((copy / "analysis.json").read_text())
     assert texts[0] == texts[1]
+
+
+def test_baselines_of_more_episodes_than_the_learner_finished_compare_the_common_ones(tmp_path):
+    """A short run: the learner finished 2 episodes, each baseline ran 3; the table and the figure
+    compare the first 2 (this raised an IndexError in the figure)."""
+    from astrobaby.analysis.sections import baselines_section
+
+    def episodes(steps, reached):
+        return {"steps": np.array(steps, float), "reached": np.array(reached, float),
+                "t_optimal": np.array([50.0] * len(steps))}
+
+    learner = episodes([400, 120], [0, 1])
+    baselines = {law: {"episodes": episodes([90, 80, 70], [1, 1, 1])} for law in ("time-optimal", "lqr")}
+    (tmp_path / "figures").mkdir()
+    doc = baselines_section(learner, baselines, 1, tmp_path / "figures", None)
+    same = [r for r in doc["table"] if r["controller"] == "learner, the same episodes"][0]
+    assert same["episodes"] == 2 and same["reached"] == 1
+    assert all(r["episodes"] == 2 for r in doc["table"] if r["controller"].endswith("baseline"))
+    assert "first 2 episodes" in doc["text"]
+    assert (tmp_path / "figures" / "baselines.png").stat().st_size > 0
