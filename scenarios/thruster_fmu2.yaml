@@ -4,7 +4,7 @@
 # and the yaw couple (roll and pitch stay at 0), starts and beacons in the horizontal plane.
 # The FMU's sensors are noise-free (beacon_planar adds sigma 0.0005).  Build the FMU first:
 #   python fmus/thruster/build.py        # -> fmus/build/AstroBabyThruster-fmi2.fmu
-name: thruster_fmu3
+name: thruster_fmu2
 description: learn to fly to a beacon in the plane, against the C plant FMU (FMI 2.0)
 seed: 1
 step: 0.2
