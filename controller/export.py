@@ -20,29 +20,20 @@ import argparse
 import json
 import sqlite3
 import tempfile
+from contextlib import closing
 from pathlib import Path
 
 from astrobaby.cosim.errors import ParameterError
-from astrobaby.cosim.export import ExportError, component_arguments, export_fmu, parse_params
+from astrobaby.cosim.export import ExportError, export_fmu, parse_params
 from astrobaby.cosim.params import validate
 
-from .knowledge import check_file
+from .knowledge import check_file, connect_read_only
 from .parameters import LearnerParams
 
-__all__ = ["add_parser", "export_controller", "learner_parameters"]
+__all__ = ["cmd_controller", "export_controller", "learner_parameters"]
 
 TYPE = "schema-learner"
 DEFAULT_OUT = Path("fmus/build/AstroBabyController.fmu")
-
-
-def add_parser(kinds) -> None:
-    p = kinds.add_parser("controller", help="the schema learner with the knowledge base of a run")
-    p.add_argument("--kb", type=Path, required=True, metavar="DIR/kb.sqlite", help="the run's knowledge base")
-    p.add_argument("--frozen", action="store_true", help="act on what it knows, learn nothing")
-    p.add_argument("--scenario", type=Path, help="take the learner's parameters from this scenario "
-                   "(default: the one DIR/summary.json names)")
-    component_arguments(p, TYPE, DEFAULT_OUT)
-    p.set_defaults(func=cmd_controller)
 
 
 def cmd_controller(args: argparse.Namespace) -> int:
@@ -106,7 +97,7 @@ def learner_parameters(kb: Path, scenario: Path | None, component: str | None,
 
 def _meta(kb: Path) -> dict:
     """The knowledge base's meta table, read only."""
-    with sqlite3.connect(f"file:{kb}?mode=ro", uri=True) as db:
+    with closing(connect_read_only(kb)) as db:
         rows = db.execute("SELECT key, value FROM meta").fetchall()
     out = {}
     for key, value in rows:
@@ -124,7 +115,7 @@ def export_controller(kb: Path, parameters: dict, out: Path, frozen: bool, where
     name = parameters.get("knowledge_base", "kb.sqlite")
     with tempfile.TemporaryDirectory(prefix="astrobaby-kb-") as tmp:
         copy = Path(tmp) / name
-        with sqlite3.connect(f"file:{kb}?mode=ro", uri=True) as src, sqlite3.connect(copy) as dst:
+        with closing(connect_read_only(kb)) as src, closing(sqlite3.connect(copy)) as dst:
             src.backup(dst)                          # a consistent copy, a live WAL included
         return export_fmu(out, "AstroBabyController", TYPE, parameters, where=where or str(kb),
                           description=("Astro-baby schema learner, " + ("frozen" if frozen else "still learning")

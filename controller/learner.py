@@ -12,6 +12,7 @@ the mechanisms and the paper's words they implement:
 * :mod:`~astrobaby.controller.situations` -- coarse-to-fine situation search;
 * :mod:`~astrobaby.controller.generalization` -- the correlation engine, operator G;
 * :mod:`~astrobaby.controller.levels` -- levels, goals, goal passing;
+* :mod:`~astrobaby.controller.decision` -- the decision step (task decomposition) and the bootstrap;
 * :mod:`~astrobaby.controller.pruning` -- the Bayes estimator;
 * :mod:`~astrobaby.controller.knowledge` -- the semantic network in SQLite.
 
@@ -25,8 +26,9 @@ One step (``step(t, dt)``, with the percept and goal of time t set):
 3. every ``generalize_every`` steps after ``random_moves``: the correlation
    engine looks for a feature; a finding creates a lower-resolution level and
    passes the goal (:meth:`SchemaLearner._pass_goal`);
-4. decide, descending the chain of levels (task decomposition); with no rule
-   for the situation, the bootstrap: a random signal to the actuators.
+4. decide (:class:`~astrobaby.controller.decision.Decision`), descending the
+   chain of levels (task decomposition); with no rule for the situation, the
+   bootstrap: a random signal to the actuators.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ import numpy as np
 
 from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
+from .decision import Decision, RandomSignal, command_levels, pursuing, sub_goal_levels
 from .experience import Experience, Goodness, replay
 from .generalization import correlate
 from .knowledge import KnowledgeBase
@@ -50,7 +53,7 @@ from .perception import Perception
 from .pruning import BayesPruning
 from .schema import Schema
 from .situations import NestedIndex, TypicalActions
-from .store import restore, snapshot
+from .store import restore, snapshot, take_knowledge
 
 __all__ = ["SchemaLearner"]
 
@@ -85,7 +88,9 @@ class SchemaLearner(Slave):
         self.pruning = BayesPruning(params.bayes_pruning, params.kill_threshold, params.promote,
                                     params.min_trials)
         self.kb: KnowledgeBase | None = None
-        self._typical = params.desired if params.typical_desired is None else params.typical_desired
+        if params.resume is not None:      # the earlier run's knowledge, into this run's folder
+            take_knowledge(Path(params.resume), None if params.run_dir is None else Path(params.run_dir),
+                           params.knowledge_base)
 
     # -- Slave ------------------------------------------------------------------------
 
@@ -94,27 +99,22 @@ class SchemaLearner(Slave):
 
     def setup(self, start_time: float) -> None:
         p = self.p
-        self.rng = np.random.default_rng(p.seed)
         self.perception = Perception(p.percept_size, p.bins, p.lag, p.calibration_steps, p.context_change)
+        signal = RandomSignal(self.grid, np.random.default_rng(p.seed), p.explore, p.hold)
+        self.decision = Decision(self.grid, p, self.perception, signal)
         self.step_count = 0
         self.killed = 0
         self.created = 0
         self.next_id = 1
-        self.next_level = 1
-        self.chain: list[Level] = [self._actuator_level(0, Goal((), p.target, anticipation=p.goal_anticipation), 0)]
+        self.next_level = 2                   # levels count from 1: level 1 pursues the creator's goal
+        self.chain: list[Level] = [self._actuator_level(1, Goal((), p.target, anticipation=p.goal_anticipation), 0)]
         self.goodness = Goodness()
         self.percept = np.zeros(p.percept_size)
         self.goal_value = 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
-        self._held, self._hold_left = self.action.copy(), 0
-        self._mirror: tuple[int, int] | None = None
-        self._explored = np.ones(p.action_size, dtype=bool)   # the channels the random signal commanded
-        self._source = np.full(p.action_size, -1.0)           # per channel: the level that commanded it
         self._trials: deque = deque(maxlen=p.trials)          # recent steps, for a new level's relevance
-        self._acted: Schema | Level | None = None
-        self._last: Experience | None = None
         self.kb = self._open_kb()
-        if self.kb is not None and (p.resume or p.frozen):
+        if self.kb is not None and (p.resume is not None or p.frozen):
             restore(self, self.kb)
         if self.kb is not None and p.frozen:       # frozen: it reads its knowledge, never writes it
             self.kb.close()
@@ -143,16 +143,13 @@ class SchemaLearner(Slave):
                     self._learn(experience)
                 if self._may_generalize():
                     self._generalize()
-            self.action = self._decide(per.percept, context)
+            self.action = self.decision.decide(self.chain, per.percept, context)
         else:
-            self.action = self._random()
-            self._acted = None
-            self._explored[:] = True
-            self._source[:] = -1.0
-        self.goodness.remember(self, per.percept, context, self.action, self._acted)
+            self.action = self.decision.random()
+        self.goodness.remember(self, per.percept, context, self.action, self.decision.acted)
         if self.p.focus_explored and context is not None:
-            self._trials.append((per.percept.copy(), context.copy(), self._levels_of(self.action),
-                                 self._explored.copy()))
+            self._trials.append((per.percept.copy(), context.copy(), command_levels(self.grid, self.action),
+                                 self.decision.explored.copy()))
         return StepStatus.OK
 
     def get(self, names: Sequence[str]) -> list[Any]:
@@ -167,10 +164,10 @@ class SchemaLearner(Slave):
             elif n == "n_levels":
                 out.append(float(len(self.chain)))
             elif n == "acting_level":
-                acted = self._acted
+                acted = self.decision.acted
                 out.append(float(-1 if acted is None else acted.id if isinstance(acted, Level) else acted.level))
             elif n == "command_levels":
-                out.append(self._source.copy())
+                out.append(self.decision.source.copy())
             elif n == "percept":
                 out.append(self.percept.copy())
             elif n == "goal":
@@ -205,9 +202,7 @@ class SchemaLearner(Slave):
         """No experience spans an episode reset; the knowledge base is committed."""
         self.perception.restart()
         self.goodness.restart()
-        self._acted = None
-        self._hold_left = 0
-        self._mirror = None
+        self.decision.restart()
         self._trials.append(None)
         if self.kb is not None and self.step_count:
             snapshot(self, self.kb)
@@ -221,41 +216,21 @@ class SchemaLearner(Slave):
                      typical=TypicalActions(p.action_size, self.grid.shape[1], p.scales, p.min_depth,
                                             p.min_evidence, p.significance))
 
-    def _levels_of(self, action: np.ndarray) -> np.ndarray:
-        """Command level index of each channel."""
-        g = self.grid
-        return np.abs(g - action[:, None]).argmin(axis=1)
-
     @property
     def actuator(self) -> Level:
         return self.chain[-1]
 
-    def _pursuing(self, percept: np.ndarray, context: np.ndarray) -> Level | None:
-        """The level whose goal is being pursued: the actuator level, or -- with ``sequence`` --
-        the first level of the string of sub-goals (Sec. II-B(1): "action is a string of subgoals
-        ... to be reached before the final goal is achieved") whose sub-goal is not met yet."""
-        if not self.p.sequence:
-            return self.actuator
-        for lv in self._sub_goal_levels():
-            if not lv.goal.met(percept, context, self.p.met_fraction):
-                return lv
-        return None
-
-    def _sub_goal_levels(self):
-        """The levels that pursue a passed goal ("make f = c"), coarsest first."""
-        return [lv for lv in self.chain if lv.plan is None and lv.goal.features]
-
     def _learn(self, e: Experience) -> None:
         """Sec. III: refine the schema that acted, or abduce a baby schema from a random move."""
-        level = self._pursuing(e.percept, e.context) or self.actuator
+        level = pursuing(self.chain, e.percept, e.context, self.p.sequence, self.p.met_fraction) or self.actuator
         dg = e.dgoodness[self.chain.index(level)]
         acted = e.acted
-        levels = self._levels_of(e.action)
+        levels = command_levels(self.grid, e.action)
         for lv, d in zip(self.chain, e.dgoodness):
             key = self.perception.key(e.percept, e.context, lv.channels, lv.fine)
             lv.typical.add(key, levels, d)
             if self.p.focus_explored:
-                lv.typical.explore(key, levels, d, self._explored)
+                lv.typical.explore(key, levels, d, self.decision.explored)
         if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
             acted.refine(e.percept, e.context, dg)
             self._judge(acted, level)
@@ -278,7 +253,7 @@ class SchemaLearner(Slave):
         """The sub-goals "make f = c" take their plan's refined c (Sec. III: "sensor_n is not exactly
         zero but a small number; this number is refined every time the same schema is encountered")."""
         where = {f: i for i, f in enumerate(plan.features)}
-        for lv in self._sub_goal_levels():
+        for lv in sub_goal_levels(self.chain):
             g = lv.goal
             if all(f in where for f in g.features):
                 lv.goal = replace(g, target=tuple(float(plan.c[where[f]]) for f in g.features))
@@ -412,15 +387,13 @@ class SchemaLearner(Slave):
         pool = [s.action for s, ok in zip(alive, good) if ok] or [s.action for s in alive]
         plan = Plan(finding.features, np.array(finding.c), np.array(finding.band),
                     np.mean(pool, axis=0), len(pool))              # G: equal-weight averaging
-        old = self.actuator
-        coarse = Level(self.next_level, old.goal, self.step_count, plan=plan, channels=old.channels,
+        old = self.actuator          # it keeps its number, goal and evidence, and now holds the plan
+        coarse = Level(old.id, old.goal, old.created, plan=plan, channels=old.channels,
                        typical=old.typical, fine=old.fine)
         coarse.schemata = old.schemata                     # the evidence stays with the goal it served
         coarse.scale, coarse.seen = old.scale, old.seen
-        self.next_level += 1
         self.chain[-1:] = [coarse]
-        self._found(old.id, finding)
-        self._event("level created", coarse.id, None, goal=coarse.goal.describe(), plan=coarse.plan.describe())
+        self._found(coarse.id, finding)
         goals = plan.subgoals(self.p.anticipation) if self.p.sequence else [plan.subgoal(self.p.anticipation)]
         for goal in goals:
             self._sub_level(coarse, goal)
@@ -442,149 +415,6 @@ class SchemaLearner(Slave):
         self._event("goal passed", fine.id, None, coarse=coarse.id, goal=goal.describe())
         return fine
 
-    # -- deciding ---------------------------------------------------------------------
-
-    def _decide(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
-        """Task decomposition, finest level first: each level commands the channels it knows.
-
-        The actuator level pursues its sub-goal ("make f = c") with the typical
-        actions of the situation; every coarser level then fills the channels
-        still open -- with its plan's action while its sub-goal is met, else with
-        its own typical actions; what no level knows gets the bootstrap's random
-        signal.
-        """
-        if self.p.sequence:
-            return self._decide_sequence(percept, context)
-        action = np.full(self.grid.shape[0], np.nan)
-        noise = self._random()
-        self._acted = None
-        self._explored[:] = False
-        self._source[:] = -1.0
-        for lv in reversed(self.chain):
-            open_ = np.isnan(action)
-            if not open_.any():
-                break
-            if lv.plan is not None and lv.plan.met(percept, context):
-                action[open_] = lv.plan.action[open_]
-                self._source[open_] = lv.id
-                self._acted = self._acted or lv
-                break
-            self._fill(lv, action, percept, context)
-            if self.p.level_bootstrap and lv is self.actuator and len(self.chain) > 1:
-                self._bootstrap(lv, action, noise)
-        return self._finish(action, noise)
-
-    def _decide_sequence(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
-        """The plan as a string of sub-goals: the first one not met is pursued by its level (with
-        ``parallel``: while one is not met, every sub-goal's level acts on its own channels).
-
-        Once every sub-goal of a plan is met, its level serves its own goal: its
-        typical actions in the channels it commands, then the plan's action (G
-        of the good schemata, on the levels of the action set) in the others.
-        What no level commands gets the bootstrap's random signal.
-        """
-        action = np.full(self.grid.shape[0], np.nan)
-        noise = self._random()
-        self._acted = None
-        self._explored[:] = False
-        self._source[:] = -1.0
-        pursuing = self._pursuing(percept, context)
-        if pursuing is not None:
-            if self.p.parallel:             # every sub-goal at once, each on its own channels
-                for lv in self._sub_goal_levels():
-                    self._act(lv, action, percept, context, noise)
-            else:
-                self._act(pursuing, action, percept, context, noise)
-            if self.p.quiet:
-                self._quiet(pursuing, action)
-        else:
-            if self.p.pursue_met:             # at their own resolution the sub-goals are not met yet
-                for lv in self._sub_goal_levels():
-                    self._act(lv, action, percept, context, noise)
-            for lv in reversed(self.chain):
-                if lv.plan is not None and lv.plan.met(percept, context):
-                    self._act(lv, action, percept, context, noise)
-                    open_ = np.isnan(action)
-                    planned = self.grid[np.arange(len(action)), self._levels_of(lv.plan.action)]
-                    action[open_] = planned[open_]
-                    self._source[open_] = lv.id
-                    self._acted = self._acted or lv
-                    break
-        if pursuing is None and not self.chain[0].goal.features and self.chain[0].plan is None:
-            self._fill(self.chain[0], action, percept, context)      # no plan yet: the baby schemata
-        return self._finish(action, noise)
-
-    def _finish(self, action: np.ndarray, noise: np.ndarray) -> np.ndarray:
-        """What no level commands gets the bootstrap's random signal (noted in ``_explored``)."""
-        open_ = np.isnan(action)
-        self._explored |= open_
-        return np.where(open_, noise, action)
-
-    def _fill(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray) -> None:
-        """The open channels of ``action`` that ``lv`` has a typical command for (and commands)."""
-        open_ = np.isnan(action)
-        if not open_.any():
-            return
-        best, _ = lv.typical.search(self.perception.key(percept, context, lv.channels, lv.fine), self._typical)
-        fill = open_ & (best >= 0)
-        if lv.commands is not None:
-            fill &= lv.commands
-        if fill.any():
-            action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
-            self._source[fill] = lv.id
-            self._acted = self._acted or lv
-
-    def _act(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray,
-             noise: np.ndarray) -> None:
-        """``lv``'s typical commands in the open channels; with ``level_bootstrap``, the bootstrap's
-        random signal in those of its channels it has no rule for."""
-        self._fill(lv, action, percept, context)
-        if self.p.level_bootstrap:
-            self._bootstrap(lv, action, noise)
-
-    def _bootstrap(self, lv: Level, action: np.ndarray, noise: np.ndarray) -> None:
-        """The bootstrap at one level: "IF <no rule for this situation> THEN <random signal>" to the
-        open channels ``lv`` commands -- so that a level with no rule where a coarser plan is met
-        explores there instead of leaving its channels to the plan (which would never teach it)."""
-        own = np.isnan(action) if lv.commands is None else np.isnan(action) & lv.commands
-        action[own] = noise[own]
-        self._explored |= own
-
-    def _quiet(self, pursuing: Level, action: np.ndarray) -> None:
-        """While ``pursuing`` works on its sub-goal, the open channels take the quiet command of the
-        goal the sub-goal serves (:meth:`TypicalActions.quiet`: the command that changed its goodness
-        least) -- the plan is "first make f = c", so the coarser goal is left undisturbed meanwhile."""
-        coarse = self.chain[0]
-        for lv in self.chain[: self.chain.index(pursuing)]:
-            if lv.plan is not None:
-                coarse = lv
-        q = np.full(self.grid.shape[0], self.grid.shape[1] // 2) if self.p.quiet == "mid" else coarse.typical.quiet()
-        fill = np.isnan(action) & (q >= 0)
-        action[fill] = self.grid[np.arange(len(q)), np.maximum(q, 0)][fill]
-        self._source[fill] = coarse.id
-
-    def _random(self) -> np.ndarray:
-        """Bootstrap: "IF <no rule for this situation> THEN <give random signal to actuators>"."""
-        if self._hold_left <= 0:
-            m, levels = self.grid.shape
-            if self._mirror is not None:     # the second half of a doublet: the mirrored command
-                ch, col = self._mirror
-                self._held = self.grid[:, levels // 2].copy()
-                self._held[ch] = self.grid[ch, levels - 1 - col]
-                self._mirror = None
-            elif self.p.explore in ("one", "doublet"):   # one channel at a time, the others at mid-range
-                self._held = self.grid[:, levels // 2].copy()
-                ch, col = int(self.rng.integers(0, m)), int(self.rng.integers(0, levels))
-                self._held[ch] = self.grid[ch, col]
-                if self.p.explore == "doublet":
-                    self._mirror = (ch, col)
-            else:
-                cols = self.rng.integers(0, levels, size=m)
-                self._held = self.grid[np.arange(m), cols]
-            self._hold_left = self.p.hold
-        self._hold_left -= 1
-        return self._held.copy()
-
     # -- knowledge base ---------------------------------------------------------------
 
     def _open_kb(self) -> KnowledgeBase | None:
@@ -592,7 +422,7 @@ class SchemaLearner(Slave):
         self.events: list[dict] = []
         if p.run_dir is None:
             return None
-        return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=not (p.resume or p.frozen))
+        return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=p.resume is None and not p.frozen)
 
     def _found(self, level: int, finding) -> None:
         """One "feature found" event per feature of a finding."""

@@ -1,19 +1,28 @@
-"""Saving a learner into its knowledge base and restoring it (``--resume``)."""
+"""Saving a learner into its knowledge base, taking it from an earlier run, restoring it.
+
+Sec. II-B(1): the knowledge is stored in a semantic network
+(:mod:`~astrobaby.controller.knowledge`); a run that resumes an earlier one
+(``resume``: the earlier run's folder) copies its knowledge base into its own
+folder first (:func:`take_knowledge`) and continues from it (:func:`restore`).
+"""
 
 from __future__ import annotations
 
 import json
+import sqlite3
+from pathlib import Path
 
 import numpy as np
 
 from astrobaby.cosim.errors import ParameterError
 
+from .decision import command_levels
 from .generalization import Feature
 from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
 from .schema import Schema, Statistics
 
-__all__ = ["snapshot", "restore", "feature_text", "parse_feature"]
+__all__ = ["snapshot", "restore", "take_knowledge", "feature_text", "parse_feature"]
 
 
 def feature_text(features) -> str:
@@ -31,6 +40,47 @@ def parse_feature(text: str) -> tuple[Feature, ...]:
 
 def _vec(a) -> str:
     return json.dumps([float(x) for x in np.asarray(a).ravel()])
+
+
+def take_knowledge(earlier: Path, run_dir: Path | None, name: str) -> None:
+    """Copy the knowledge base ``earlier/name`` into ``run_dir`` (a SQLite backup, so that a live
+    WAL is included); nothing to copy when ``run_dir`` is ``earlier`` itself.
+
+    Raises :class:`ParameterError` (path ``("resume",)``) when there is no such file, when it
+    is not SQLite, or when there is no ``run_dir`` to continue in.
+    """
+    src = earlier / name
+    if not src.is_file():
+        raise ParameterError(f"no {name} there", ("resume",))
+    if run_dir is None:
+        raise ParameterError(f"a learner with no run_dir cannot continue from {src}", ("resume",))
+    if earlier.resolve() == run_dir.resolve():
+        return                                   # resumed into its own folder: it continues in place
+    dest = run_dir / name
+    run_dir.mkdir(parents=True, exist_ok=True)
+    a, b = sqlite3.connect(src), sqlite3.connect(dest)
+    try:
+        a.backup(b)
+    except sqlite3.DatabaseError as exc:
+        b.close()
+        dest.unlink(missing_ok=True)
+        raise ParameterError(f"{src} is not an astrobaby knowledge base ({exc})", ("resume",)) from None
+    finally:
+        a.close()
+        b.close()
+
+
+def _passed_by(chain, pos: int):
+    """The level that passed ``chain[pos]`` its goal ("make f = c"): the nearest coarser level whose
+    plan holds every feature of that goal (with ``sequence`` each sub-goal of a plan has a level of
+    its own, all of them linked to the plan's level); None for the creator's goal."""
+    wanted = {f.name for f in chain[pos].goal.features}
+    if not wanted:
+        return None
+    for lv in reversed(chain[:pos]):
+        if lv.plan is not None and wanted <= {f.name for f in lv.plan.features}:
+            return lv
+    return chain[pos - 1] if pos else None
 
 
 def snapshot(learner, kb: KnowledgeBase) -> None:
@@ -52,8 +102,9 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
                        _vec(plan.c) if plan else None, _vec(plan.band) if plan else None,
                        _vec(plan.action) if plan else None, plan.n if plan else None,
                        json.dumps(list(lv.channels)) if lv.channels is not None else None))
-        if pos + 1 < len(chain):
-            links.append((lv.id, chain[pos + 1].id, chain[pos + 1].goal.describe()))
+        coarse = _passed_by(chain, pos)
+        if coarse is not None:
+            links.append((coarse.id, lv.id, g.describe()))
         for s in lv.schemata:
             if s.saved and not whole:
                 continue
@@ -135,7 +186,7 @@ def restore(learner, kb: KnowledgeBase) -> None:
         if lv.index is not None:
             lv.index.add(s)
         if lv.id not in counted:         # no experience statistics saved: rebuilt from the schemata's
-            lv.typical.add(s.key, learner._levels_of(s.action), s.stats.mean, s.stats.n)
+            lv.typical.add(s.key, command_levels(learner.grid, s.action), s.stats.mean, s.stats.n)
     learner.chain = chain
     learner.created = sum(len(lv.schemata) for lv in chain)
     if meta.get("quanta") is not None:
@@ -145,4 +196,4 @@ def restore(learner, kb: KnowledgeBase) -> None:
     learner.step_count = int(meta.get("step", 0))
     learner.killed = int(meta.get("killed", 0))
     learner.next_id = int(meta.get("next_id", 1))
-    learner.next_level = int(meta.get("next_level", len(chain)))
+    learner.next_level = int(meta.get("next_level", max(lv.id for lv in chain) + 1))

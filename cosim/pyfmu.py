@@ -224,7 +224,8 @@ class SlaveFmu(Fmi2Slave):
         parameters = dict(c["parameters"])
         parameters.update(self._settings)
         if c.get("run_files") is not None and not probe:
-            parameters["run_dir"], parameters["resume"] = str(self._working_folder()), bool(c["run_files"])
+            work = str(self._working_folder())          # holds the run files: the component resumes from it
+            parameters["run_dir"], parameters["resume"] = work, work if c["run_files"] else None
         return registry.factory(c["type"])(self.instance_name, parameters)
 
     def _working_folder(self) -> Path:

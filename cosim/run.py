@@ -15,41 +15,20 @@ from .scenario import Scenario
 __all__ = ["run_scenario"]
 
 
-def _take_knowledge(src: Path, out: Path) -> None:
-    """Copy ``src/kb.sqlite`` into ``out`` (a SQLite backup, so a live WAL is included)."""
-    import sqlite3
-
-    from .errors import ScenarioError
-
-    kb = src / "kb.sqlite"
-    if not kb.is_file():
-        raise ScenarioError(f"--resume {src}: no kb.sqlite there")
-    if src.resolve() == out.resolve():
-        return
-    out.mkdir(parents=True, exist_ok=True)
-    try:
-        with sqlite3.connect(kb) as a, sqlite3.connect(out / "kb.sqlite") as b:
-            a.backup(b)
-    except sqlite3.DatabaseError as exc:
-        (out / "kb.sqlite").unlink(missing_ok=True)
-        raise ScenarioError(f"--resume {src}: {kb} is not an astrobaby knowledge base ({exc})") from None
-
-
 def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: int | None = None,
                  progress: bool = True, resume: Path | None = None) -> dict[str, Any]:
     """Build, run and record ``scenario`` into ``out``; returns the summary.
 
-    ``resume``: a previous run's folder whose knowledge (``kb.sqlite``) the
-    components continue from (copied into ``out`` first when it is another folder).
+    ``resume``: a previous run's folder that the components continue from: each
+    component type that keeps files (``run_dir=True``) takes its own from there
+    into ``out`` (see :mod:`astrobaby.cosim.slave`); ``out`` may be that folder.
     The summary is written whatever happens; on an error it says so
     (``status: error``) and the error propagates.
     """
     spec = scenario.spec
     seed = spec.seed if seed is None else seed
     out = Path(out)
-    if resume is not None:
-        _take_knowledge(Path(resume), out)
-    built = scenario.build(seed=seed, steps=steps, run_dir=out, resume=resume is not None)
+    built = scenario.build(seed=seed, steps=steps, run_dir=out, resume=None if resume is None else Path(resume))
     out.mkdir(parents=True, exist_ok=True)
     observers = [Recorder(out / "signals.csv", built.record, spec.record_interval),
                  Progress(built.steps, spec.name, enabled=progress)]

@@ -39,7 +39,7 @@ import pydantic
 
 from . import registry
 from .algorithm import FixedStepAlgorithm, Options, topological_order
-from .errors import AstrobabyError, ConnectionError_, ParameterError, ScenarioError, StepError
+from .errors import AstrobabyError, ConnectionSpecError, ParameterError, ScenarioError, StepError
 from .manipulators import Episodes, ResetRange
 from .params import Params, first_error
 from .permutation import Permutation, draw
@@ -173,17 +173,23 @@ class Scenario:
         return n
 
     def build(self, seed: int | None = None, steps: int | None = None, run_dir: Path | None = None,
-              resume: bool = False) -> Built:
+              resume: Path | None = None) -> Built:
         """Construct every component and connection (no slave is set up yet).
 
-        ``run_dir``: the results folder, given to the component types that ask
-        for it (the learner's knowledge base); ``resume``: continue from what is there.
+        ``run_dir`` (the results folder) and ``resume`` (an earlier run's folder
+        to continue from, or None) go to the component types that registered
+        with ``run_dir=True``; each takes what it needs from ``resume`` itself
+        (see :mod:`astrobaby.cosim.slave`, "Results folder and resuming").
         """
         spec = self.spec
         seed = spec.seed if seed is None else seed
+        if resume is not None and not Path(resume).is_dir():
+            raise ScenarioError(f"--resume {resume}: no such folder")
         system = System()
         for name, comp in spec.components.items():
             system.add_slave(self._make(name, comp, seed, run_dir, resume))
+        if resume is not None and not any(registry.info(c.type).run_dir for c in spec.components.values()):
+            raise ScenarioError(f"--resume {resume}: no component of {spec.name} continues from an earlier run")
         connections = []
         for i, text in enumerate(spec.connections):
             try:
@@ -198,7 +204,7 @@ class Scenario:
         for i, (dest, source) in enumerate(connections):
             try:
                 system.connect(dest, source)
-            except ConnectionError_ as exc:
+            except ConnectionSpecError as exc:
                 raise self.error(("connections", min(i, len(spec.connections) - 1)), str(exc)) from None
         record = self._record(system)
         episodes = self._episodes(system, seed)
@@ -248,7 +254,7 @@ class Scenario:
             loop_iterations=loops.max_iterations if loops else 100,
         )
 
-    def _make(self, name: str, comp: ComponentSpec, seed: int, run_dir: Path | None, resume: bool):
+    def _make(self, name: str, comp: ComponentSpec, seed: int, run_dir: Path | None, resume: Path | None):
         where_ = ("components", name)
         try:
             kind = registry.info(comp.type)
@@ -260,7 +266,7 @@ class Scenario:
             params["seed"] = component_seed(seed, name)
         if kind.run_dir:
             params["run_dir"] = str(run_dir) if run_dir is not None else None
-            params["resume"] = resume
+            params["resume"] = str(resume) if resume is not None else None
         base = self.path.parent if self.path is not None else Path.cwd()
         for key in registry.path_parameters(comp.type):
             if isinstance(params.get(key), str):
@@ -268,6 +274,8 @@ class Scenario:
         try:
             slave = make(name, params)
         except ParameterError as exc:
+            if kind.run_dir and resume is not None and exc.path == ("resume",):
+                raise ScenarioError(f"--resume {resume}: {exc.message}") from None   # not in the file
             raise self.error(where_ + ("parameters",) + exc.path, exc.message) from None
         except AstrobabyError as exc:
             raise self.error(where_, str(exc)) from None

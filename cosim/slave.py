@@ -28,6 +28,25 @@ A variable has a ``shape``: ``()`` for a scalar (a Python ``float``/``int``/
 with the same list every step, so a slave may cache per-list lookups.
 Element ``k`` of a vector ``v`` is addressed ``v[k]`` by connections and
 records; a slave only ever sees whole variable names.
+
+Results folder and resuming
+---------------------------
+A component type that keeps files of its own (the learner's knowledge base)
+registers with ``run_dir=True`` (:class:`~astrobaby.cosim.registry.TypeInfo`)
+and is then made with two more parameters:
+
+* ``run_dir`` -- the run's results folder (a path string), where it keeps its
+  files; None when there is none (``validate``, a Gymnasium environment);
+* ``resume`` -- the folder of an earlier run to continue from (``astrobaby run
+  --resume DIR``; a path string), or None for a fresh start.
+
+The component alone knows which of its files it needs: when it is made, it
+takes them from ``resume`` into ``run_dir`` itself, and leaves them in place
+when the two are the same folder (``--resume runs/x -o runs/x`` continues in
+place and must not destroy them).  What it cannot resume from it reports as a
+:class:`~astrobaby.cosim.errors.ParameterError` with path ``("resume",)``; the
+scenario turns that into ``--resume DIR: <message>``.  The master never reads,
+copies or names a component's files.
 """
 
 from __future__ import annotations

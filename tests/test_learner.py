@@ -148,8 +148,61 @@ def test_a_knowledge_base_that_is_not_ours_is_one_line(tmp_path, capsys):
     assert main(["run", str(BEACON), "-o", str(tmp_path / "x"), "--steps", "10", "--resume", str(bad),
                  "--no-progress"]) == 2
     err = capsys.readouterr().err
-    assert "not an astrobaby knowledge base" in err and err.count("\n") == 1
+    assert f"--resume {bad}: {bad / 'kb.sqlite'} is not an astrobaby knowledge base (" in err
+    assert err.count("\n") == 1 and not (tmp_path / "x" / "kb.sqlite").exists()
     assert main(["kb", "show", str(bad / "kb.sqlite")]) == 2
+
+
+@pytest.mark.parametrize("what, message", [("empty", "no kb.sqlite there"), ("missing", "no such folder")])
+def test_resuming_from_a_folder_with_no_knowledge_is_one_line(tmp_path, capsys, what, message):
+    earlier = tmp_path / what
+    if what == "empty":
+        earlier.mkdir()
+    assert main(["run", str(BEACON), "-o", str(tmp_path / "x"), "--steps", "10", "--resume", str(earlier),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err == f"astrobaby: error: --resume {earlier}: {message}\n"
+
+
+def test_resuming_a_scenario_with_nothing_to_resume_is_one_line(tmp_path, capsys):
+    assert main(["run", str(ROOT / "scenarios" / "open_loop_slew.yaml"), "-o", str(tmp_path / "x"), "--steps", "5",
+                 "--resume", str(tmp_path), "--no-progress"]) == 2
+    assert capsys.readouterr().err == (f"astrobaby: error: --resume {tmp_path}: no component of open_loop_slew "
+                                       "continues from an earlier run\n")
+
+
+def test_a_run_resumed_into_its_own_folder_continues_its_knowledge_in_place(tmp_path):
+    def network(folder):
+        db = sqlite3.connect(folder / "kb.sqlite")
+        try:
+            step = json.loads(dict(db.execute("SELECT key, value FROM meta"))["step"])
+            return step, db.execute("SELECT COUNT(*) FROM schemata").fetchone()[0]
+        finally:
+            db.close()
+
+    first, _ = run(tmp_path, "x", "--steps", "600")
+    step, schemata = network(first)
+    assert step == 600 and schemata > 0
+    again, summary = run(tmp_path, "x", "--steps", "200", "--resume", str(first))
+    assert again == first and summary["resumed_from"] == str(first)
+    step_after, schemata_after = network(first)
+    assert step_after == 600 + 200 and schemata_after >= schemata
+
+
+def test_a_learner_resumes_only_into_a_folder_of_its_own(tmp_path):
+    from astrobaby.cosim.errors import ParameterError
+
+    (tmp_path / "kb.sqlite").write_bytes(b"")
+    with pytest.raises(ParameterError, match="no run_dir cannot continue from") as info:
+        schema_learner("l", {"percept_size": 1, "action_size": 1, "resume": str(tmp_path)})
+    assert info.value.path == ("resume",)
+
+
+def test_the_master_names_no_file_of_a_component():
+    """cosim passes ``run_dir`` and ``resume``; the learner takes its knowledge base itself."""
+    hits = [f"{p.name}:{i}" for p in (ROOT / "cosim").rglob("*.py")
+            for i, line in enumerate(p.read_text().splitlines(), 1) if "kb.sqlite" in line]
+    assert hits == []
 
 
 DI = """\

@@ -1,0 +1,262 @@
+"""The decision step: task decomposition over the chain of levels, and the bootstrap.
+
+Sec. II-B(2)(c), *Task decomposition*: "actions of a lower resolution level can
+be decomposed into sub-tasks that are goals for higher levels of resolution" --
+deciding descends the chain of levels (:mod:`~astrobaby.controller.levels`),
+each level commanding the actuator channels it knows a rule for.  With
+``sequence``, a plan is "a string of subgoals ... to be reached before the final
+goal is achieved" (Sec. II-B(1)), pursued one at a time.
+
+Sec. III, the bootstrap: "IF <no rule for this situation> THEN <give random
+signal to actuators>" (:class:`RandomSignal`) -- what no level commands gets it.
+
+The policy (:meth:`Decision.decide`) is chosen once, when the
+:class:`Decision` is made.  It sees numbers only: commands are columns of the
+action set's grid (per channel, the values a command can take).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .levels import Level
+
+__all__ = ["Decision", "RandomSignal", "command_levels", "sub_goal_levels", "pursuing"]
+
+
+def command_levels(grid: np.ndarray, action: np.ndarray) -> np.ndarray:
+    """The column of ``grid`` (``(channels, levels)``) nearest each channel's command in ``action``."""
+    return np.abs(grid - action[:, None]).argmin(axis=1)
+
+
+def sub_goal_levels(chain: list[Level]) -> list[Level]:
+    """The levels that pursue a passed goal ("make f = c"), coarsest first."""
+    return [lv for lv in chain if lv.plan is None and lv.goal.features]
+
+
+def pursuing(chain: list[Level], percept: np.ndarray, context: np.ndarray, sequence: bool,
+             met_fraction: float) -> Level | None:
+    """The level whose goal is being pursued: the actuator level (the chain's last), or -- with
+    ``sequence`` -- the first level of the string of sub-goals (Sec. II-B(1): "action is a string
+    of subgoals ... to be reached before the final goal is achieved") whose sub-goal is not met
+    (within ``met_fraction`` of its band) yet; None when every one is met."""
+    if not sequence:
+        return chain[-1]
+    for lv in sub_goal_levels(chain):
+        if not lv.goal.met(percept, context, met_fraction):
+            return lv
+    return None
+
+
+class RandomSignal:
+    """The bootstrap's random signal (Sec. III): a random command to the actuators, held for
+    ``hold`` steps.
+
+    Parameters
+    ----------
+    grid : ndarray, shape (channels, levels)
+        The values each actuator channel's command can take.
+    rng : numpy.random.Generator
+        The learner's own generator.
+    explore : {"all", "one", "doublet"}
+        Every channel a random column; one channel at a time, the others at mid-range; or one
+        at a time as a doublet -- a random command, then its mirror about mid-range.
+    hold : int
+        Steps a drawn command is held.
+    """
+
+    def __init__(self, grid: np.ndarray, rng: np.random.Generator, explore: str, hold: int):
+        self.grid, self.rng, self.explore, self.hold = grid, rng, explore, hold
+        self._held = grid[:, grid.shape[1] // 2].copy()
+        self.restart()
+
+    def restart(self) -> None:
+        """A new episode: the next call draws a new command (no doublet is completed)."""
+        self._hold_left = 0
+        self._mirror: tuple[int, int] | None = None
+
+    def __call__(self) -> np.ndarray:
+        """"IF <no rule for this situation> THEN <give random signal to actuators>"."""
+        if self._hold_left <= 0:
+            m, levels = self.grid.shape
+            if self._mirror is not None:     # the second half of a doublet: the mirrored command
+                ch, col = self._mirror
+                self._held = self.grid[:, levels // 2].copy()
+                self._held[ch] = self.grid[ch, levels - 1 - col]
+                self._mirror = None
+            elif self.explore in ("one", "doublet"):   # one channel at a time, the others at mid-range
+                self._held = self.grid[:, levels // 2].copy()
+                ch, col = int(self.rng.integers(0, m)), int(self.rng.integers(0, levels))
+                self._held[ch] = self.grid[ch, col]
+                if self.explore == "doublet":
+                    self._mirror = (ch, col)
+            else:
+                cols = self.rng.integers(0, levels, size=m)
+                self._held = self.grid[np.arange(m), cols]
+            self._hold_left = self.hold
+        self._hold_left -= 1
+        return self._held.copy()
+
+
+class Decision:
+    """One decision per step, descending the chain of levels (task decomposition).
+
+    After each decision, ``acted`` is the level whose rule or plan acted first
+    (None: the random signal only), ``explored`` marks the channels that got the
+    bootstrap's random signal and ``source`` holds, per channel, the id of the
+    level that commanded it (-1: random).
+
+    Parameters
+    ----------
+    grid : ndarray, shape (channels, levels)
+        The action set.
+    params : LearnerParams
+        ``sequence`` chooses the policy; ``parallel``, ``pursue_met``, ``quiet``,
+        ``met_fraction``, ``level_bootstrap``, ``desired`` / ``typical_desired`` tune it.
+    perception : Perception
+        The situation keys of the levels' typical actions.
+    signal : RandomSignal
+        The bootstrap.
+    """
+
+    def __init__(self, grid: np.ndarray, params, perception, signal: RandomSignal):
+        self.grid, self.p, self.perception, self.signal = grid, params, perception, signal
+        self._typical = params.desired if params.typical_desired is None else params.typical_desired
+        m = grid.shape[0]
+        self.acted: Level | None = None
+        self.explored = np.ones(m, dtype=bool)
+        self.source = np.full(m, -1.0)
+        #: ``decide(chain, percept, context) -> action``, the policy chosen once
+        self.decide = self._sequence if params.sequence else self._decomposition
+
+    def random(self) -> np.ndarray:
+        """The bootstrap alone (no situation yet): the random signal to every channel."""
+        action = self.signal()
+        self.acted = None
+        self.explored[:] = True
+        self.source[:] = -1.0
+        return action
+
+    def restart(self) -> None:
+        """A new episode: nothing acted, the random signal draws anew."""
+        self.acted = None
+        self.signal.restart()
+
+    def _begin(self) -> tuple[np.ndarray, np.ndarray]:
+        action = np.full(self.grid.shape[0], np.nan)
+        noise = self.signal()
+        self.acted = None
+        self.explored[:] = False
+        self.source[:] = -1.0
+        return action, noise
+
+    def _decomposition(self, chain: list[Level], percept: np.ndarray, context: np.ndarray) -> np.ndarray:
+        """Task decomposition, finest level first: each level commands the channels it knows.
+
+        The actuator level pursues its sub-goal ("make f = c") with the typical
+        actions of the situation; every coarser level then fills the channels
+        still open -- with its plan's action while its sub-goal is met, else with
+        its own typical actions; what no level knows gets the bootstrap's random
+        signal.
+        """
+        action, noise = self._begin()
+        actuator = chain[-1]
+        for lv in reversed(chain):
+            open_ = np.isnan(action)
+            if not open_.any():
+                break
+            if lv.plan is not None and lv.plan.met(percept, context):
+                action[open_] = lv.plan.action[open_]
+                self.source[open_] = lv.id
+                self.acted = self.acted or lv
+                break
+            self._fill(lv, action, percept, context)
+            if self.p.level_bootstrap and lv is actuator and len(chain) > 1:
+                self._bootstrap(lv, action, noise)
+        return self._finish(action, noise)
+
+    def _sequence(self, chain: list[Level], percept: np.ndarray, context: np.ndarray) -> np.ndarray:
+        """The plan as a string of sub-goals: the first one not met is pursued by its level (with
+        ``parallel``: while one is not met, every sub-goal's level acts on its own channels).
+
+        Once every sub-goal of a plan is met, its level serves its own goal: its
+        typical actions in the channels it commands, then the plan's action (G
+        of the good schemata, on the levels of the action set) in the others.
+        What no level commands gets the bootstrap's random signal.
+        """
+        action, noise = self._begin()
+        p = self.p
+        target = pursuing(chain, percept, context, p.sequence, p.met_fraction)
+        if target is not None:
+            if p.parallel:             # every sub-goal at once, each on its own channels
+                for lv in sub_goal_levels(chain):
+                    self._act(lv, action, percept, context, noise)
+            else:
+                self._act(target, action, percept, context, noise)
+            if p.quiet:
+                self._quiet(chain, target, action)
+        else:
+            if p.pursue_met:             # at their own resolution the sub-goals are not met yet
+                for lv in sub_goal_levels(chain):
+                    self._act(lv, action, percept, context, noise)
+            for lv in reversed(chain):
+                if lv.plan is not None and lv.plan.met(percept, context):
+                    self._act(lv, action, percept, context, noise)
+                    open_ = np.isnan(action)
+                    planned = self.grid[np.arange(len(action)), command_levels(self.grid, lv.plan.action)]
+                    action[open_] = planned[open_]
+                    self.source[open_] = lv.id
+                    self.acted = self.acted or lv
+                    break
+        if target is None and not chain[0].goal.features and chain[0].plan is None:
+            self._fill(chain[0], action, percept, context)      # no plan yet: the baby schemata
+        return self._finish(action, noise)
+
+    def _finish(self, action: np.ndarray, noise: np.ndarray) -> np.ndarray:
+        """What no level commands gets the bootstrap's random signal (noted in ``explored``)."""
+        open_ = np.isnan(action)
+        self.explored |= open_
+        return np.where(open_, noise, action)
+
+    def _fill(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray) -> None:
+        """The open channels of ``action`` that ``lv`` has a typical command for (and commands)."""
+        open_ = np.isnan(action)
+        if not open_.any():
+            return
+        best, _ = lv.typical.search(self.perception.key(percept, context, lv.channels, lv.fine), self._typical)
+        fill = open_ & (best >= 0)
+        if lv.commands is not None:
+            fill &= lv.commands
+        if fill.any():
+            action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
+            self.source[fill] = lv.id
+            self.acted = self.acted or lv
+
+    def _act(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray,
+             noise: np.ndarray) -> None:
+        """``lv``'s typical commands in the open channels; with ``level_bootstrap``, the bootstrap's
+        random signal in those of its channels it has no rule for."""
+        self._fill(lv, action, percept, context)
+        if self.p.level_bootstrap:
+            self._bootstrap(lv, action, noise)
+
+    def _bootstrap(self, lv: Level, action: np.ndarray, noise: np.ndarray) -> None:
+        """The bootstrap at one level: "IF <no rule for this situation> THEN <random signal>" to the
+        open channels ``lv`` commands -- so that a level with no rule where a coarser plan is met
+        explores there instead of leaving its channels to the plan (which would never teach it)."""
+        own = np.isnan(action) if lv.commands is None else np.isnan(action) & lv.commands
+        action[own] = noise[own]
+        self.explored |= own
+
+    def _quiet(self, chain: list[Level], target: Level, action: np.ndarray) -> None:
+        """While ``target`` works on its sub-goal, the open channels take the quiet command of the
+        goal the sub-goal serves (:meth:`TypicalActions.quiet`: the command that changed its goodness
+        least) -- the plan is "first make f = c", so the coarser goal is left undisturbed meanwhile."""
+        coarse = chain[0]
+        for lv in chain[: chain.index(target)]:
+            if lv.plan is not None:
+                coarse = lv
+        q = np.full(self.grid.shape[0], self.grid.shape[1] // 2) if self.p.quiet == "mid" else coarse.typical.quiet()
+        fill = np.isnan(action) & (q >= 0)
+        action[fill] = self.grid[np.arange(len(q)), np.maximum(q, 0)][fill]
+        self.source[fill] = coarse.id
