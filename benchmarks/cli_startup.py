@@ -2,7 +2,9 @@
 
 Each round runs every command once, in turn (so that a busy machine slows them alike); the figure
 of a command is its best wall time over the rounds.  Target: each astrobaby command <= 2x the bare
-``python -c "import fmpy"``.
+``python -c "import fmpy"``.  The commands run as a user's Python does, caching bytecode
+(``PYTHONDONTWRITEBYTECODE`` is removed from their environment: with it, an editable install's
+sources are compiled anew at every start, while fmpy's, installed by pip, are not).
 
     python benchmarks/cli_startup.py [--rounds 15]
 """
@@ -10,6 +12,7 @@ of a command is its best wall time over the rounds.  Target: each astrobaby comm
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import subprocess
 import sys
@@ -31,11 +34,12 @@ def commands() -> dict[str, list[str]]:
 
 
 def best_times(cmds: dict[str, list[str]], rounds: int) -> dict[str, float]:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     best = dict.fromkeys(cmds, float("inf"))
     for _ in range(rounds):
         for name, argv in cmds.items():
             t0 = time.perf_counter()
-            subprocess.run(argv, check=True, stdout=subprocess.DEVNULL, cwd=ROOT)
+            subprocess.run(argv, check=True, stdout=subprocess.DEVNULL, cwd=ROOT, env=env)
             best[name] = min(best[name], time.perf_counter() - t0)
     return best
 

@@ -2,22 +2,23 @@
 
 It sees numbers only: a percept vector, a goal value, an action vector with
 bounds.  Nothing here may name what a channel means.  The component type
-``schema-learner`` is registered on import.
+``schema-learner`` is registered when :mod:`astrobaby.controller.component` is
+imported.  The package itself imports nothing (the learner is loaded when a
+name below is first used), so that the command line starts at once.
 """
 
-from collections.abc import Mapping
-from typing import Any
-
-from astrobaby.cosim.params import validate
-from astrobaby.cosim.registry import register
-
-from .learner import SchemaLearner
-from .parameters import LearnerParams
+from importlib import import_module
 
 __all__ = ["SchemaLearner", "LearnerParams", "schema_learner"]
 
+_HOME = {"SchemaLearner": "learner", "LearnerParams": "parameters", "schema_learner": "component"}
 
-@register("schema-learner", seeded=True, run_dir=True, permute=("percept", "action"))
-def schema_learner(name: str, parameters: Mapping[str, Any]) -> SchemaLearner:
-    """Factory of the ``schema-learner`` component type."""
-    return SchemaLearner(name, validate(LearnerParams, parameters))
+
+def __getattr__(name: str):
+    if name in _HOME:
+        return getattr(import_module(f".{_HOME[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -4,15 +4,17 @@ then the post-run writers (figures) of the ``astrobaby.results`` entry points.""
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from .execution import Execution
+from .manipulators import EpisodeRecord
 from .observers import Progress, Recorder
 from .results import EpisodeLog, package_versions, write_results, write_summary
 from .scenario import Scenario
 
-__all__ = ["run_scenario"]
+__all__ = ["run_scenario", "reached_last_fifth"]
 
 
 def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: int | None = None,
@@ -64,6 +66,7 @@ def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: 
             "end_time": execution.time,
             "wall_time_s": time.perf_counter() - t0,
             "episodes": len(built.episodes.finished) if built.episodes else None,
+            "reached_last_fifth": reached_last_fifth(built.episodes.finished) if built.episodes else None,
             "files": sorted(p.name for p in out.iterdir() if p.is_file()) + ["summary.json"],
             "versions": package_versions(),
             "components": {n: s.summary() for n, s in built.system.slaves.items() if hasattr(s, "summary")},
@@ -74,3 +77,11 @@ def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: 
             summary["results"] = write_results(out, summary)
             write_summary(out / "summary.json", summary)
     return summary
+
+
+def reached_last_fifth(finished: Sequence[EpisodeRecord]) -> float | None:
+    """The fraction of the last fifth of the finished episodes (at least one) that were reached; None if none."""
+    if not finished:
+        return None
+    tail = finished[-max(1, len(finished) // 5):]
+    return sum(e.reached for e in tail) / len(tail)

@@ -30,7 +30,7 @@ import copy
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -39,11 +39,13 @@ from astrobaby.cosim.params import validate
 from astrobaby.cosim.registry import register
 from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
-from .model import RigidBodyModel
 from .optimal import axis_limits, t_optimal, turn_acceleration
 from .parameters import RobotParams, sensor_groups, thruster_layout
 from .sensors import SensorSuite, target_reading, to_body
 from .world import Beacon, Currents, Obstacles
+
+if TYPE_CHECKING:
+    from .model import RigidBodyModel
 
 __all__ = ["ExudynRobot", "RobotState", "exudyn_robot"]
 
@@ -146,6 +148,8 @@ class ExudynRobot(Slave):
     def setup(self, start_time: float) -> None:
         p = self.params
         self._start_time = float(start_time)
+        from .model import RigidBodyModel   # Exudyn is loaded when a robot is first set up, not to validate one
+
         self._model = RigidBodyModel(p.mass, p.inertia_tensor(), p.substeps)
         q0, v0 = self._start_coordinates()
         self._model.build(self._start_time, q0, v0)

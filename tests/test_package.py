@@ -79,8 +79,8 @@ def test_python_m_astrobaby_is_the_command_line(tmp_path):
 
 
 def test_the_command_line_imports_a_command_s_module_only_when_it_runs(tmp_path):
-    """``--help`` and ``validate`` load neither python-control, SciPy, Matplotlib nor pythonfmu;
-    ``--help`` not even Exudyn or NumPy."""
+    """``validate`` loads none of python-control, SciPy, Matplotlib, pythonfmu and Exudyn (the plant is
+    checked, not built); ``--help`` and a command's ``--help`` not even NumPy."""
     probe = ("import sys\nfrom astrobaby.cosim.cli import main\n"
              "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
              "heavy = ('control', 'scipy', 'matplotlib', 'pythonfmu', 'exudyn', 'numpy')\n"
@@ -95,7 +95,7 @@ def test_the_command_line_imports_a_command_s_module_only_when_it_runs(tmp_path)
         assert proc.stdout.splitlines()[-1] == "", (argv, proc.stdout)
     validated = run("validate", str(ROOT / "scenarios" / "beacon.yaml"))
     assert "ok (2 components" in validated.stdout, validated.stderr
-    assert validated.stdout.splitlines()[-1] == "exudyn numpy"
+    assert validated.stdout.splitlines()[-1] == "numpy"
 
 
 def test_the_wheel_holds_one_top_level_package(tmp_path):

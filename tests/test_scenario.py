@@ -1,6 +1,7 @@
 """Scenario validation: every bad input gives one line naming file, line and field."""
 
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -260,3 +261,28 @@ def test_step_rejection_needs_states(tmp_path, capsys):
     path = write(tmp_path, LOOP + "step_rejection: {min_step: 0.01}\n")
     assert main(["validate", str(path)]) == 2
     assert "step_rejection: step rejection needs every slave to save its state; a cannot" in capsys.readouterr().err
+
+
+def test_a_run_s_last_line_says_what_it_achieved(tmp_path, capsys):
+    """With episodes: their number, the fraction reached in the last fifth and the schemata, as the run's
+    files say; without, the steps alone."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    out = tmp_path / "planar"
+    assert main(["run", str(root / "scenarios" / "beacon_planar.yaml"), "-o", str(out), "--steps", "1500",
+                 "--no-progress"]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    rows = (out / "episodes.csv").read_text().splitlines()[1:]
+    reached = [r.split(",")[3] in ("1", "True", "true") for r in rows]
+    tail = reached[-max(1, len(reached) // 5):]
+    summary = json.loads((out / "summary.json").read_text())
+    schemata = summary["components"]["learner"]["schemata"]
+    assert f"({len(rows)} episodes, {100 * sum(tail) / len(tail):.0f} % reached in the last fifth, " \
+           f"{schemata:.0f} schemata) -> {out}/" in line, line
+    assert summary["reached_last_fifth"] == sum(tail) / len(tail)
+
+    assert main(["run", str(root / "scenarios" / "open_loop_slew.yaml"), "-o", str(tmp_path / "slew"),
+                 "--no-progress"]) == 0
+    slew = capsys.readouterr().out.strip().splitlines()[-1]
+    assert re.fullmatch(rf"200 steps in [0-9.]+ s -> {re.escape(str(tmp_path / 'slew'))}/", slew), slew
