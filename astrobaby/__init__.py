@@ -15,7 +15,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 try:
     __version__ = version("astrobaby")
-except PackageNotFoundError:       # run from a checkout that was not installed
+except PackageNotFoundError:  # run from a checkout that was not installed
     __version__ = "0+unknown"
 
 __all__ = ["__version__"]

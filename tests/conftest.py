@@ -14,12 +14,29 @@ def root() -> Path:
     return ROOT
 
 
+@pytest.fixture(scope="session")
+def quick_3d_run(tmp_path_factory) -> Path:
+    """A results folder of beacon.yaml with its first generalization over 600 schemata (not 3000), 1800
+    steps: at step 1200 the learner finds both angles (x1 yaw, x2 pitch) and passes each to a finer level
+    of its own (``sequence``, ``parallel``).  Read it, do not write into it (copy it first)."""
+    from astrobaby.cosim.cli import main
+
+    tmp = tmp_path_factory.mktemp("quick3d")
+    scenario = tmp / "beacon.yaml"
+    scenario.write_text(
+        (ROOT / "scenarios" / "beacon.yaml").read_text().replace("min_schemata: 3000", "min_schemata: 600")
+    )
+    out = tmp / "run"
+    assert main(["run", str(scenario), "-o", str(out), "--steps", "1800", "--no-progress"]) == 0
+    return out
+
+
 def _load_builder():
     import importlib.util
 
     spec = importlib.util.spec_from_file_location("testfmu_build", ROOT / "tests" / "fmus" / "build.py")
     module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module          # dataclasses look their module up
+    sys.modules[spec.name] = module  # dataclasses look their module up
     spec.loader.exec_module(module)
     return module
 

@@ -22,8 +22,12 @@ SECTIONS = ["run", "stages", "bangbang", "describing_function", "phase_plane", "
 def planar_run(tmp_path_factory) -> Path:
     """A short beacon_planar run (the learner passes its first goal at step 1200)."""
     out = tmp_path_factory.mktemp("planar") / "run"
-    assert main(["run", str(ROOT / "scenarios" / "beacon_planar.yaml"), "-o", str(out), "--steps", "2500",
-                 "--no-progress"]) == 0
+    assert (
+        main(
+            ["run", str(ROOT / "scenarios" / "beacon_planar.yaml"), "-o", str(out), "--steps", "2500", "--no-progress"]
+        )
+        == 0
+    )
     return out
 
 
@@ -43,8 +47,13 @@ def test_analyze_writes_every_section_and_every_figure(planar_run, analysed):
         for f in s["figures"]:
             assert f.startswith("figures/") and (planar_run / f).stat().st_size > 1000, f
     figures = {f for s in analysed["sections"] for f in s["figures"]}
-    assert figures == {"figures/stages_yaw.png", "figures/chatter_yaw.png", "figures/describing_function_yaw.png",
-                       "figures/phase_plane_yaw.png", "figures/baselines.png"}
+    assert figures == {
+        "figures/stages_yaw.png",
+        "figures/chatter_yaw.png",
+        "figures/describing_function_yaw.png",
+        "figures/phase_plane_yaw.png",
+        "figures/baselines.png",
+    }
 
 
 def _section(doc, id_):
@@ -127,22 +136,18 @@ def test_baselines_turn_towards_the_beacon_and_thrust_only_when_aligned(factory)
     b.set({"error": np.array([1.0]), "angular_velocity": np.array([0.0])})
     b.step(0.0, 0.2)
     torque, main_ = b.get(["torque", "main"])
-    assert torque[0] > 0.5 and main_ == 0.0      # a positive command reduces a positive error
+    assert torque[0] > 0.5 and main_ == 0.0  # a positive command reduces a positive error
     b.set({"error": np.array([0.01]), "angular_velocity": np.array([0.0])})
     b.step(0.2, 0.2)
     assert b.get(["main"])[0] == 1.0
 
 
 @pytest.fixture(scope="session")
-def analysed_3d(tmp_path_factory) -> tuple[Path, dict]:
-    """beacon.yaml with its first generalization over 600 schemata (not 3000), 1800 steps: at step 1200
-    the learner finds both angles (x1 yaw, x2 pitch) and passes each to a level of its own."""
-    tmp = tmp_path_factory.mktemp("beacon3d")
-    scenario = tmp / "beacon.yaml"
-    scenario.write_text((ROOT / "scenarios" / "beacon.yaml").read_text().replace("min_schemata: 3000",
-                                                                                 "min_schemata: 600"))
-    out = tmp / "run"
-    assert main(["run", str(scenario), "-o", str(out), "--steps", "1800", "--no-progress"]) == 0
+def analysed_3d(quick_3d_run, tmp_path_factory) -> tuple[Path, dict]:
+    """The analysis of a copy of ``quick_3d_run`` (conftest.py): at step 1200 the learner finds both
+    angles (x1 yaw, x2 pitch) and passes each to a level of its own."""
+    out = tmp_path_factory.mktemp("beacon3d") / "run"
+    shutil.copytree(quick_3d_run, out)
     assert main(["analyze", str(out), "--no-baselines", "--no-progress"]) == 0
     return out, json.loads((out / "analysis.json").read_text())
 
@@ -172,20 +177,26 @@ def test_each_axis_stage_1_cites_the_feature_of_its_own_angle(analysed_3d):
         assert rows[axis]["criterion"] == f"first feature found on its angle: {e['feature']} = {e['c']:.4g}"
 
 
-@pytest.mark.parametrize("connection, permutation, channels", [
-    ("learner.percept <- robot.sensors", None, {"yaw": 1, "pitch": 2}),
-    ("learner.percept <- robot.sensors", [2, 0, 1], {"yaw": 2, "pitch": 0}),     # percept[j] = sensors[perm[j]]
-    ("learner.percept <- robot.angles", None, {"yaw": 0, "pitch": 1}),
-    ("learner.percept[0] <- robot.sensors[2]", None, {"yaw": None, "pitch": 0}),
-])
+@pytest.mark.parametrize(
+    "connection, permutation, channels",
+    [
+        ("learner.percept <- robot.sensors", None, {"yaw": 1, "pitch": 2}),
+        ("learner.percept <- robot.sensors", [2, 0, 1], {"yaw": 2, "pitch": 0}),  # percept[j] = sensors[perm[j]]
+        ("learner.percept <- robot.angles", None, {"yaw": 0, "pitch": 1}),
+        ("learner.percept[0] <- robot.sensors[2]", None, {"yaw": None, "pitch": 0}),
+    ],
+)
 def test_the_percept_channel_of_each_angle(connection, permutation, channels):
     from astrobaby.analysis.analyze import _angle_channel
     from astrobaby.analysis.attitude import robot_plant
     from astrobaby.analysis.runs import Run
     from astrobaby.cosim.scenario import scenario_from_text
 
-    text = (ROOT / "scenarios" / "beacon.yaml").read_text().replace("  - learner.percept <- robot.sensors\n",
-                                                                    f"  - {connection}\n")
+    text = (
+        (ROOT / "scenarios" / "beacon.yaml")
+        .read_text()
+        .replace("  - learner.percept <- robot.sensors\n", f"  - {connection}\n")
+    )
     summary = {"channel_permutation": {"learner.percept": {"perm": permutation}}} if permutation else {}
     run = Run(ROOT, summary, scenario_from_text(text), None, None, None)
     plant = robot_plant(run)
@@ -208,8 +219,11 @@ def test_baselines_of_more_episodes_than_the_learner_finished_compare_the_common
     from astrobaby.analysis.sections import baselines_section
 
     def episodes(steps, reached):
-        return {"steps": np.array(steps, float), "reached": np.array(reached, float),
-                "t_optimal": np.array([50.0] * len(steps))}
+        return {
+            "steps": np.array(steps, float),
+            "reached": np.array(reached, float),
+            "t_optimal": np.array([50.0] * len(steps)),
+        }
 
     learner = episodes([400, 120], [0, 1])
     baselines = {law: {"episodes": episodes([90, 80, 70], [1, 1, 1])} for law in ("time-optimal", "lqr")}

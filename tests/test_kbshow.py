@@ -18,16 +18,8 @@ SIDE_FILES = ("kb.sqlite-wal", "kb.sqlite-shm", "kb.sqlite-journal")
 
 
 @pytest.fixture(scope="module")
-def run_3d(tmp_path_factory) -> Path:
-    """beacon.yaml with its first generalization over 600 schemata (not 3000), 1800 steps: at step 1200
-    it finds both angles and passes each to a finer level of its own (``sequence``, ``parallel``)."""
-    tmp = tmp_path_factory.mktemp("kb3d")
-    scenario = tmp / "beacon.yaml"
-    scenario.write_text((ROOT / "scenarios" / "beacon.yaml").read_text().replace("min_schemata: 3000",
-                                                                                 "min_schemata: 600"))
-    out = tmp / "run"
-    assert main(["run", str(scenario), "-o", str(out), "--steps", "1800", "--no-progress"]) == 0
-    return out
+def run_3d(quick_3d_run) -> Path:
+    return quick_3d_run
 
 
 def rows(path: Path, sql: str) -> list[tuple]:
@@ -39,8 +31,10 @@ def rows(path: Path, sql: str) -> list[tuple]:
 
 
 def events(kb: Path) -> list[dict]:
-    return [{"step": s, "kind": k, "level": lv, **json.loads(d)}
-            for s, k, lv, d in rows(kb, "SELECT step, kind, level, detail FROM events ORDER BY id")]
+    return [
+        {"step": s, "kind": k, "level": lv, **json.loads(d)}
+        for s, k, lv, d in rows(kb, "SELECT step, kind, level, detail FROM events ORDER BY id")
+    ]
 
 
 def test_the_goal_links_are_the_goals_passed(run_3d):
@@ -63,7 +57,7 @@ def test_levels_count_from_1_in_the_knowledge_base_its_events_and_the_outputs(ru
     ids = {i for (i,) in rows(kb, "SELECT id FROM levels")}
     assert ids == {1, 2, 3}
     found = [e for e in events(kb) if e["kind"] == "feature found"]
-    assert found and {e["level"] for e in found} == {1}           # level 1 generalized and holds the plan
+    assert found and {e["level"] for e in found} == {1}  # level 1 generalized and holds the plan
     for e in events(kb):
         assert e["level"] in ids, e
         assert e.get("coarse", 1) in ids, e
@@ -89,8 +83,10 @@ def test_an_events_detail_is_shown_with_its_own_characters(tmp_path):
     """Written now, or escaped by an earlier astrobaby (JSON's \\u00b1): shown as ``±``."""
     kb = KnowledgeBase(tmp_path / "kb.sqlite", fresh=True)
     kb.event(5, "level created", 2, None, goal="make x1 = 0 (±0.5)")
-    kb.db.execute("INSERT INTO events (step, kind, level, schema, detail) VALUES (6, 'goal passed', 2, NULL, ?)",
-                  ('{"coarse": 1, "goal": "make x1 = 0 (\\u00b10.5)"}',))
+    kb.db.execute(
+        "INSERT INTO events (step, kind, level, schema, detail) VALUES (6, 'goal passed', 2, NULL, ?)",
+        ('{"coarse": 1, "goal": "make x1 = 0 (\\u00b10.5)"}',),
+    )
     kb.close()
     assert '"make x1 = 0 (±0.5)"' in rows(tmp_path / "kb.sqlite", "SELECT detail FROM events WHERE step=5")[0][0]
     kb = KnowledgeBase(tmp_path / "kb.sqlite", fresh=False, read_only=True)
@@ -108,7 +104,7 @@ def test_a_finished_run_is_one_file_and_kb_show_leaves_it_so(run_3d, capsys):
     assert main(["kb", "show", str(run_3d / "kb.sqlite"), "--top", "1"]) == 0
     capsys.readouterr()
     assert not [f for f in SIDE_FILES if (run_3d / f).exists()]
-    assert (run_3d / "kb.sqlite").read_bytes()[18:20] == b"\x02\x02"    # still a WAL database (file format 2)
+    assert (run_3d / "kb.sqlite").read_bytes()[18:20] == b"\x02\x02"  # still a WAL database (file format 2)
 
 
 FAILING = """\
@@ -143,7 +139,7 @@ def test_a_run_that_fails_mid_run_leaves_its_knowledge_base_one_file(tmp_path, c
     out = tmp_path / "run"
     assert main(["run", str(scenario), "-o", str(out), "--no-progress"]) == 2
     assert "integ.x is not finite" in capsys.readouterr().err
-    assert (out / "figures" / "schemata.png").is_file()    # drawn from the knowledge base's events
+    assert (out / "figures" / "schemata.png").is_file()  # drawn from the knowledge base's events
     assert not [f for f in SIDE_FILES if (out / f).exists()]
     step = json.loads(dict(rows(out / "kb.sqlite", "SELECT key, value FROM meta"))["step"])
-    assert step >= json.loads((out / "summary.json").read_text())["steps"] > 120     # saved when it failed
+    assert step >= json.loads((out / "summary.json").read_text())["steps"] > 120  # saved when it failed

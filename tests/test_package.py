@@ -15,7 +15,7 @@ ROOMS = ("cosim", "plant", "controller", "analysis")
 
 def modules() -> dict[str, Path]:
     """``astrobaby.<room>.<module>`` -> its file, for every module of the package."""
-    out = {"astrobaby": ROOT / "astrobaby" / "__init__.py", "astrobaby.__main__": ROOT / "astrobaby" / "__main__.py"}
+    out = {"astrobaby" if f.stem == "__init__" else f"astrobaby.{f.stem}": f for f in (ROOT / "astrobaby").glob("*.py")}
     for room in ROOMS:
         for f in sorted((ROOT / room).rglob("*.py")):
             parts = list(f.relative_to(ROOT).with_suffix("").parts)
@@ -52,8 +52,9 @@ def test_no_two_modules_import_each_other():
 
 
 def test_no_module_over_500_lines():
-    long = {name: n for name, path in modules().items()
-            if (n := len(path.read_text(encoding="utf-8").splitlines())) > 500}
+    long = {
+        name: n for name, path in modules().items() if (n := len(path.read_text(encoding="utf-8").splitlines())) > 500
+    }
     assert long == {}, f"modules over 500 lines: {long}"
 
 
@@ -71,8 +72,9 @@ def test_only_astrobaby_is_importable_outside_the_checkout(tmp_path):
 
 
 def test_python_m_astrobaby_is_the_command_line(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "astrobaby", "--help"], cwd=tmp_path, capture_output=True,
-                          text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "astrobaby", "--help"], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 0, proc.stderr
     for command in ("run", "validate", "simulate", "compare", "kb", "export", "analyze", "report"):
         assert command in proc.stdout
@@ -81,12 +83,18 @@ def test_python_m_astrobaby_is_the_command_line(tmp_path):
 def test_the_command_line_imports_a_command_s_module_only_when_it_runs(tmp_path):
     """``validate`` loads none of python-control, SciPy, Matplotlib, pythonfmu and Exudyn (the plant is
     checked, not built); ``--help`` and a command's ``--help`` not even NumPy."""
-    probe = ("import sys\nfrom astrobaby.cosim.cli import main\n"
-             "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
-             "heavy = ('control', 'scipy', 'matplotlib', 'pythonfmu', 'exudyn', 'numpy')\n"
-             "print(' '.join(sorted(m for m in heavy if m in sys.modules)))\n")
-    run = lambda *argv: subprocess.run([sys.executable, "-c", probe, *argv], cwd=tmp_path, capture_output=True,
-                                       text=True, timeout=120)
+    probe = (
+        "import sys\nfrom astrobaby.cosim.cli import main\n"
+        "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+        "heavy = ('control', 'scipy', 'matplotlib', 'pythonfmu', 'exudyn', 'numpy')\n"
+        "print(' '.join(sorted(m for m in heavy if m in sys.modules)))\n"
+    )
+
+    def run(*argv):
+        return subprocess.run(
+            [sys.executable, "-c", probe, *argv], cwd=tmp_path, capture_output=True, text=True, timeout=120
+        )
+
     helped = run("--help")
     assert helped.returncode == 0, helped.stderr
     assert helped.stdout.splitlines()[-1] == ""
@@ -99,8 +107,23 @@ def test_the_command_line_imports_a_command_s_module_only_when_it_runs(tmp_path)
 
 
 def test_the_wheel_holds_one_top_level_package(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-                           "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-q",
+            "-w",
+            str(tmp_path),
+            str(ROOT),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr
     (wheel,) = tmp_path.glob("astrobaby-*.whl")
     with zipfile.ZipFile(wheel) as z:
@@ -116,12 +139,20 @@ def test_the_wheel_holds_one_top_level_package(tmp_path):
 def test_an_exported_fmu_imports_only_astrobaby_names(tmp_path):
     """The FMU's Python runs in someone else's interpreter: its entry module imports ``astrobaby.*`` alone."""
     fmu = tmp_path / "Plant.fmu"
-    proc = subprocess.run([sys.executable, "-m", "astrobaby", "export", "plant", "-o", str(fmu)], cwd=tmp_path,
-                          capture_output=True, text=True, timeout=300)
+    proc = subprocess.run(
+        [sys.executable, "-m", "astrobaby", "export", "plant", "-o", str(fmu)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert proc.returncode == 0, proc.stderr
     with zipfile.ZipFile(fmu) as z:
-        ours = [n for n in z.namelist() if n.startswith("resources/") and n.endswith(".py")
-                and not n.startswith("resources/pythonfmu/")]
+        ours = [
+            n
+            for n in z.namelist()
+            if n.startswith("resources/") and n.endswith(".py") and not n.startswith("resources/pythonfmu/")
+        ]
         assert ours == ["resources/astrobaby_fmu.py"]
         tree = ast.parse(z.read(ours[0]).decode())
     roots = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
