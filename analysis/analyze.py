@@ -33,8 +33,15 @@ from .bangbang import attitude_levels, characterise
 from .describing import Loop
 from .law import fit_law
 from .runs import Run, RunError, load_run
-from .sections import (AxisResult, baselines_section, bangbang_section, describing_section,
-                       phase_plane_section, section, stages_section)
+from .sections import (
+    AxisResult,
+    bangbang_section,
+    baselines_section,
+    describing_section,
+    phase_plane_section,
+    section,
+    stages_section,
+)
 from .stages import detect, windows
 from .traces import axis_trace, learner_name
 
@@ -42,8 +49,9 @@ __all__ = ["analyze", "Options"]
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    opts = Options(args.episodes, not args.no_baselines, args.late, args.window, args.chatter_threshold,
-                   not args.no_progress)
+    opts = Options(
+        args.episodes, not args.no_baselines, args.late, args.window, args.chatter_threshold, not args.no_progress
+    )
     out = analyze(args.dir, opts)
     print(f"analysis of {args.dir}: {len(out['sections'])} sections -> {args.dir / 'analysis.json'}")
     return 0
@@ -52,8 +60,15 @@ def cmd_analyze(args: argparse.Namespace) -> int:
 class Options:
     """What ``analyze`` may be told (checked: each bad value is a one-line error)."""
 
-    def __init__(self, episodes: int = 20, baselines: bool = True, late: float = 1 / 3, window: int = 1000,
-                 chatter_threshold: float = 0.05, progress: bool = True):
+    def __init__(
+        self,
+        episodes: int = 20,
+        baselines: bool = True,
+        late: float = 1 / 3,
+        window: int = 1000,
+        chatter_threshold: float = 0.05,
+        progress: bool = True,
+    ):
         if episodes < 1:
             raise RunError(f"--episodes must be >= 1, got {episodes}")
         if not 0 < late <= 1:
@@ -86,8 +101,13 @@ def _json(x):
 def _delay_steps(run: Run, plant: Plant, controller: str | None) -> int:
     """Whole steps the controller sees the plant late: 0 when it steps before the plant (Gauss-Seidel)."""
     order = run.summary.get("order") or []
-    if (controller and run.summary.get("algorithm", "gauss-seidel") == "gauss-seidel"
-            and controller in order and plant.name in order and order.index(controller) < order.index(plant.name)):
+    if (
+        controller
+        and run.summary.get("algorithm", "gauss-seidel") == "gauss-seidel"
+        and controller in order
+        and plant.name in order
+        and order.index(controller) < order.index(plant.name)
+    ):
         return 0
     return 1
 
@@ -120,11 +140,11 @@ def _angle_channel(run: Run, plant: Plant, learner: str | None, axis: Axis) -> i
             k = sensors.index(angle)
         else:
             continue
-        if src.index is not None or dest.index is not None:      # one element: percept[j] <- robot.x[k]
+        if src.index is not None or dest.index is not None:  # one element: percept[j] <- robot.x[k]
             if src.index == k and dest.index is not None:
                 return dest.index
             continue
-        return perm.index(k) if perm else k     # permuted: percept[j] = sign[j] * source[perm[j]]
+        return perm.index(k) if perm else k  # permuted: percept[j] = sign[j] * source[perm[j]]
     return None
 
 
@@ -139,10 +159,21 @@ def _axis_results(run: Run, plant: Plant, opts: Options) -> tuple[list[AxisResul
             continue
         late, first = _late_rows(trace, run, opts.late)
         series = windows(trace, run.events, opts.window)
-        results.append(AxisResult(trace, late, characterise(trace, levels, late), series,
-                                  detect(run.events, series, threshold=opts.chatter_threshold,
-                                         channel=_angle_channel(run, plant, learner, axis)),
-                                  fit_law(trace, levels, late)))
+        results.append(
+            AxisResult(
+                trace,
+                late,
+                characterise(trace, levels, late),
+                series,
+                detect(
+                    run.events,
+                    series,
+                    threshold=opts.chatter_threshold,
+                    channel=_angle_channel(run, plant, learner, axis),
+                ),
+                fit_law(trace, levels, late),
+            )
+        )
     return results, missing, first
 
 
@@ -157,33 +188,51 @@ def analyze(path: Path, opts: Options | None = None) -> dict:
     figures.mkdir(exist_ok=True)
     results, missing, late_first = _axis_results(run, plant, opts)
     d = _delay_steps(run, plant, learner)
-    loops = {a.name: Loop(a.alpha_max, (d + 0.5) * run.step, r.law.lead if r.law else 0.0, math.pi / run.step)
-             for a in plant.axes for r in results if r.trace.axis == a}
+    loops = {
+        a.name: Loop(a.alpha_max, (d + 0.5) * run.step, r.law.lead if r.law else 0.0, math.pi / run.step)
+        for a in plant.axes
+        for r in results
+        if r.trace.axis == a
+    }
     note = ""
     if missing:
         note += f"signals.csv does not record {', '.join(missing)}, so that axis is not analysed. "
     if run.signals is not None and not run.record_interval == 1:
-        note += (f"The run records every {run.record_interval} steps: commands are paired with the state of the "
-                 "same row and the switching rate only counts the recorded changes. ")
+        note += (
+            f"The run records every {run.record_interval} steps: commands are paired with the state of the "
+            "same row and the switching rate only counts the recorded changes. "
+        )
     if run.episodes is None:
         note += "The run has no episodes: the late rows are the last part of the run. "
-    overview = {"scenario": run.summary.get("scenario"), "scenario file": str(run.scenario.path),
-                "seed": run.summary.get("seed"), "steps": run.summary.get("steps"), "control step (s)": run.step,
-                "episodes": None if run.episodes is None else len(run.episodes.get("episode", [])),
-                "learner": learner, "robot": plant.name,
-                "axes": ", ".join(f"{a.name} (thrust[{a.channel}], alpha_max {a.alpha_max:.4g} rad/s^2)"
-                                  for a in plant.axes),
-                "delay model": f"zero-order hold + {d} step(s): {(d + 0.5) * run.step:.3g} s",
-                "late episodes from": late_first}
-    sections = [section("run", "What was analysed", "The run, its robot's attitude axes linearised from the "
-                        "plant parameters of the scenario (e'' = -alpha_max u), and the delay the control step "
-                        "adds; the late episodes are the ones the bang-bang, describing-function and phase-plane "
-                        "sections look at.", overview),
-                stages_section(results, learner is not None, run.step, opts.chatter_threshold, figures),
-                bangbang_section(results, note, figures),
-                describing_section(results, loops, note, figures, run.step, d),
-                phase_plane_section(results, figures, note),
-                _baselines(run, plant, learner, late_first, opts, figures)]
+    overview = {
+        "scenario": run.summary.get("scenario"),
+        "scenario file": str(run.scenario.path),
+        "seed": run.summary.get("seed"),
+        "steps": run.summary.get("steps"),
+        "control step (s)": run.step,
+        "episodes": None if run.episodes is None else len(run.episodes.get("episode", [])),
+        "learner": learner,
+        "robot": plant.name,
+        "axes": ", ".join(f"{a.name} (thrust[{a.channel}], alpha_max {a.alpha_max:.4g} rad/s^2)" for a in plant.axes),
+        "delay model": f"zero-order hold + {d} step(s): {(d + 0.5) * run.step:.3g} s",
+        "late episodes from": late_first,
+    }
+    sections = [
+        section(
+            "run",
+            "What was analysed",
+            "The run, its robot's attitude axes linearised from the "
+            "plant parameters of the scenario (e'' = -alpha_max u), and the delay the control step "
+            "adds; the late episodes are the ones the bang-bang, describing-function and phase-plane "
+            "sections look at.",
+            overview,
+        ),
+        stages_section(results, learner is not None, run.step, opts.chatter_threshold, figures),
+        bangbang_section(results, note, figures),
+        describing_section(results, loops, note, figures, run.step, d),
+        phase_plane_section(results, figures, note),
+        _baselines(run, plant, learner, late_first, opts, figures),
+    ]
     doc = _json({"run": str(path), "sections": sections})
     (path / "analysis.json").write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
     return doc

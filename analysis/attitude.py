@@ -65,9 +65,9 @@ class Plant:
 
     name: str
     axes: tuple[Axis, ...]
-    main: int | None            # index of the forward (main engine) channel in robot.thrust
-    a_max: float                # largest forward acceleration, m/s^2
-    channels: int               # length of robot.thrust
+    main: int | None  # index of the forward (main engine) channel in robot.thrust
+    a_max: float  # largest forward acceleration, m/s^2
+    channels: int  # length of robot.thrust
 
 
 def double_integrator(alpha: float) -> control.StateSpace:
@@ -92,8 +92,16 @@ def robot_plant(run: Run) -> Plant:
         if torque[body] <= 1e-12 or angle >= n_angles:
             continue
         channel = int(np.argmax(np.abs(layout.B_T[body]) * reach))
-        axes.append(Axis(axis_name, angle, body, channel, float(reach[channel]),
-                         float(abs(layout.B_T[body, channel]) * reach[channel] / moments[body])))
+        axes.append(
+            Axis(
+                axis_name,
+                angle,
+                body,
+                channel,
+                float(reach[channel]),
+                float(abs(layout.B_T[body, channel]) * reach[channel] / moments[body]),
+            )
+        )
     main = None
     if forward > 0:
         main = int(np.argmax(np.maximum(layout.B_F[0] * layout.hi, layout.B_F[0] * layout.lo)))

@@ -26,24 +26,30 @@ __all__ = ["Characterisation", "characterise", "attitude_levels", "attitude_comm
 @dataclass(frozen=True)
 class Characterisation:
     rows: int
-    commands: int               # non-zero commands of the attitude level
+    commands: int  # non-zero commands of the attitude level
     saturated: float | None
     saturated_all: float | None
-    switching_rate: float | None   # 1/s
+    switching_rate: float | None  # 1/s
     half_cycles: int
-    amplitude: float | None        # rad
-    omega: float | None            # rad/s
+    amplitude: float | None  # rad
+    omega: float | None  # rad/s
 
     @property
     def period(self) -> float | None:
         return None if self.omega is None else 2 * np.pi / self.omega
 
     def table(self) -> dict:
-        return {"rows": self.rows, "attitude commands (non-zero)": self.commands,
-                "saturated fraction": self.saturated, "saturated fraction, all commands": self.saturated_all,
-                "switching rate (1/s)": self.switching_rate, "half-cycles": self.half_cycles,
-                "chatter amplitude (rad)": self.amplitude, "chatter frequency (rad/s)": self.omega,
-                "chatter period (s)": self.period}
+        return {
+            "rows": self.rows,
+            "attitude commands (non-zero)": self.commands,
+            "saturated fraction": self.saturated,
+            "saturated fraction, all commands": self.saturated_all,
+            "switching rate (1/s)": self.switching_rate,
+            "half-cycles": self.half_cycles,
+            "chatter amplitude (rad)": self.amplitude,
+            "chatter frequency (rad/s)": self.omega,
+            "chatter period (s)": self.period,
+        }
 
 
 def attitude_levels(events: list[dict] | None) -> set[int]:
@@ -80,10 +86,12 @@ def characterise(trace: Trace, levels: set[int], rows: np.ndarray) -> Characteri
         duration += np.count_nonzero(rows & (trace.episode == k)) * trace.dt
     peaks, durations, _ = half_cycles(trace.e[rows], trace.episode[rows], trace.dt)
     return Characterisation(
-        rows=int(np.count_nonzero(rows)), commands=int(np.count_nonzero(att)),
+        rows=int(np.count_nonzero(rows)),
+        commands=int(np.count_nonzero(att)),
         saturated=_fraction(np.abs(trace.u[att]) >= bound),
         saturated_all=_fraction(np.abs(trace.u[every]) >= bound),
         switching_rate=switches / duration if duration > 0 else None,
         half_cycles=int(peaks.size),
         amplitude=float(np.median(peaks)) if peaks.size else None,
-        omega=float(np.pi / np.mean(durations)) if durations.size else None)
+        omega=float(np.pi / np.mean(durations)) if durations.size else None,
+    )

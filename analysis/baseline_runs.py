@@ -38,20 +38,35 @@ def baseline_scenario_data(run: Run, plant: Plant, law: str, episodes: int, lear
     data = yaml.safe_load(Path(run.scenario.path).read_text(encoding="utf-8"))
     name = "baseline"
     comps = {k: v for k, v in data["components"].items() if k != learner}
-    comps[name] = {"type": LAWS[law], "parameters": {
-        "alpha_max": [a.alpha_max for a in plant.axes], "bound": [a.bound for a in plant.axes],
-        "step": run.step}}
-    connections = [c for c in data.get("connections", [])
-                   if not (learner and _mentions(c, learner)) and not c.strip().startswith(f"{plant.name}.thrust")]
+    comps[name] = {
+        "type": LAWS[law],
+        "parameters": {
+            "alpha_max": [a.alpha_max for a in plant.axes],
+            "bound": [a.bound for a in plant.axes],
+            "step": run.step,
+        },
+    }
+    connections = [
+        c
+        for c in data.get("connections", [])
+        if not (learner and _mentions(c, learner)) and not c.strip().startswith(f"{plant.name}.thrust")
+    ]
     r = plant.name
     for i, a in enumerate(plant.axes):
-        connections += [f"{name}.error[{i}] <- {r}.angles[{a.angle}]",
-                        f"{name}.angular_velocity[{i}] <- {r}.angular_velocity[{a.body_axis}]",
-                        f"{r}.thrust[{a.channel}] <- {name}.torque[{i}]"]
+        connections += [
+            f"{name}.error[{i}] <- {r}.angles[{a.angle}]",
+            f"{name}.angular_velocity[{i}] <- {r}.angular_velocity[{a.body_axis}]",
+            f"{r}.thrust[{a.channel}] <- {name}.torque[{i}]",
+        ]
     if plant.main is not None:
         connections.append(f"{r}.thrust[{plant.main}] <- {name}.main")
-    data.update(name=f"{data['name']}-{law}", components=comps, connections=connections,
-                record=[f"{r}.distance", f"{r}.angles", f"{r}.thrust"], record_interval=1)
+    data.update(
+        name=f"{data['name']}-{law}",
+        components=comps,
+        connections=connections,
+        record=[f"{r}.distance", f"{r}.angles", f"{r}.thrust"],
+        record_interval=1,
+    )
     data.pop("channel_permutation", None)
     if data.get("order"):
         data["order"] = [name if c == learner else c for c in data["order"] if c in comps or c == learner]
@@ -59,16 +74,20 @@ def baseline_scenario_data(run: Run, plant: Plant, law: str, episodes: int, lear
             data["order"].insert(0, name)
     ep = dict(data["episodes"])
     ep["notify"] = [n for n in ep.get("notify", []) if n in comps]
-    ep["log"] = {k: v for k, v in ep.get("log", {}).items()
-                 if not (learner and _mentions(v["signal"] if isinstance(v, dict) else v, learner))}
+    ep["log"] = {
+        k: v
+        for k, v in ep.get("log", {}).items()
+        if not (learner and _mentions(v["signal"] if isinstance(v, dict) else v, learner))
+    }
     ep["count"] = episodes
     data["episodes"] = ep
     data["stop"] = {"steps": episodes * int(ep["max_steps"]) + 1}
     return data
 
 
-def run_baselines(run: Run, plant: Plant, episodes: int, learner: str | None,
-                  progress: bool = True) -> dict[str, dict[str, Any]]:
+def run_baselines(
+    run: Run, plant: Plant, episodes: int, learner: str | None, progress: bool = True
+) -> dict[str, dict[str, Any]]:
     """Run every law of :data:`LAWS`; per law its ``episodes.csv`` columns and its folder."""
     out = {}
     for law in LAWS:

@@ -38,8 +38,7 @@ from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
 from .attitude import double_integrator
 
-__all__ = ["BaselineParams", "Baseline", "time_optimal_law", "lqr_gain", "time_optimal_baseline",
-           "lqr_baseline"]
+__all__ = ["BaselineParams", "Baseline", "time_optimal_law", "lqr_gain", "time_optimal_baseline", "lqr_baseline"]
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 
@@ -73,14 +72,15 @@ class BaselineParams(Params):
     rate_scale: Positive = 0.3
 
     @pydantic.model_validator(mode="after")
-    def _same_length(self) -> "BaselineParams":
+    def _same_length(self) -> BaselineParams:
         if len(self.bound) != len(self.alpha_max):
             raise ValueError(f"bound: {len(self.bound)} values for {len(self.alpha_max)} axes")
         return self
 
 
-def time_optimal_law(e: np.ndarray, rate: np.ndarray, alpha: np.ndarray, bound: np.ndarray,
-                     band: np.ndarray) -> np.ndarray:
+def time_optimal_law(
+    e: np.ndarray, rate: np.ndarray, alpha: np.ndarray, bound: np.ndarray, band: np.ndarray
+) -> np.ndarray:
     """``bound sat(sigma / band)``, ``sigma = e + rate |rate| / (2 alpha)`` (the switching curve)."""
     sigma = e + rate * np.abs(rate) / (2 * alpha)
     return bound * np.clip(sigma / band, -1.0, 1.0)
@@ -104,8 +104,12 @@ class Baseline(Slave):
         self.bound = np.array(params.bound)
         self.band = self.alpha * params.step**2 if params.band is None else np.full(n, params.band)
         if law == "lqr":
-            self.K = np.vstack([lqr_gain(a, b, params.step, params.error_scale, params.rate_scale)
-                                for a, b in zip(self.alpha, self.bound)])
+            self.K = np.vstack(
+                [
+                    lqr_gain(a, b, params.step, params.error_scale, params.rate_scale)
+                    for a, b in zip(self.alpha, self.bound)
+                ]
+            )
         self._vars = [
             Variable("error", "input", (n,), unit="rad", description="angle error per axis"),
             Variable("angular_velocity", "input", (n,), unit="rad/s", description="body rate per axis"),

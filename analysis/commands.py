@@ -22,8 +22,12 @@ def add_analyze(sub) -> None:
     p.add_argument("--no-baselines", action="store_true", help="do not run the baselines")
     p.add_argument("--late", type=float, default=1 / 3, help="fraction of episodes counted as late (default 1/3)")
     p.add_argument("--window", type=int, default=1000, help="steps per window of stage detection (default 1000)")
-    p.add_argument("--chatter-threshold", type=float, default=0.05,
-                   help="chatter amplitude (rad) below which the motion counts as oscillation-free (default 0.05)")
+    p.add_argument(
+        "--chatter-threshold",
+        type=float,
+        default=0.05,
+        help="chatter amplitude (rad) below which the motion counts as oscillation-free (default 0.05)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=lazy("astrobaby.analysis.analyze", "cmd_analyze"))
 

@@ -94,8 +94,8 @@ class Prediction:
     """A predicted limit cycle (None fields: the describing function predicts none)."""
 
     sigma_amplitude: float | None
-    amplitude: float | None        # of the angle error, rad
-    omega: float | None            # rad/s
+    amplitude: float | None  # of the angle error, rad
+    omega: float | None  # rad/s
     intersections: list
     response: control.DescribingFunctionResponse
 
@@ -113,13 +113,13 @@ def predict(loop: Loop, F, amplitudes: np.ndarray) -> Prediction:
     H = linear_part(loop)
     A = np.asarray(amplitudes, dtype=float)
     N = control.describing_function(F, A)
-    A = A[np.isfinite(N) & (np.abs(N) > 0)]      # e.g. below a hysteresis width: no first harmonic
+    A = A[np.isfinite(N) & (np.abs(N) > 0)]  # e.g. below a hysteresis width: no first harmonic
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        resp = control.describing_function_response(H, F, A,
-                                                    omega=_omega(loop), warn_nyquist=False)
-    found = sorted((float(w), float(a)) for a, w in resp.intersections
-                   if 0 < w <= loop.omega_max * (1 + 1e-9) and a > 0)
+        resp = control.describing_function_response(H, F, A, omega=_omega(loop), warn_nyquist=False)
+    found = sorted(
+        (float(w), float(a)) for a, w in resp.intersections if 0 < w <= loop.omega_max * (1 + 1e-9) and a > 0
+    )
     if not found:
         return Prediction(None, None, None, [], resp)
     w, a = found[0]
@@ -153,8 +153,9 @@ def gain_balance(loop: Loop, F, amplitude: float) -> float | None:
         return None
 
 
-def simulate_loop(alpha: float, lead: float, delay_steps: int, F, h: float, t_end: float,
-                  e0: float) -> tuple[np.ndarray, np.ndarray]:
+def simulate_loop(
+    alpha: float, lead: float, delay_steps: int, F, h: float, t_end: float, e0: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The sampled loop itself, simulated with python-control: time (s) and angle error (rad).
 
     A discrete-time :func:`control.nlsys` at the step ``h``: the exact
@@ -167,7 +168,7 @@ def simulate_loop(alpha: float, lead: float, delay_steps: int, F, h: float, t_en
     plant = control.c2d(control.ss([[0, 1], [0, 0]], [[0], [-alpha]], [[1, 0]], [[0]]), h, "zoh")
     Ad, Bd = np.asarray(plant.A), np.asarray(plant.B).ravel()
 
-    def update(t, x, u, params):          # x = [e, de/dt, the last n commands, newest first]
+    def update(t, x, u, params):  # x = [e, de/dt, the last n commands, newest first]
         command = float(F(x[0] + lead * x[1]))
         if n == 0:
             return Ad @ x[:2] + Bd * command

@@ -30,17 +30,16 @@ import numpy as np
 
 from .rundir import knowledge_bases, read_episodes
 
-__all__ = ["write_run_figures", "moving_average", "learning_curve", "schemata", "steps_vs_optimal",
-           "FIGURES"]
+__all__ = ["write_run_figures", "moving_average", "learning_curve", "schemata", "steps_vs_optimal", "FIGURES"]
 
 #: file name -> one line saying what it shows (the report prints it under the figure)
 FIGURES = {
     "learning_curve.png": "Learning curve: start distance / steps per episode (the paper's Fig. 10a-12a); "
-                          "higher is better. Filled: beacon reached; hollow: time-out. Line: moving average.",
+    "higher is better. Filled: beacon reached; hollow: time-out. Line: moving average.",
     "schemata.png": "Schemata vs steps (the paper's Fig. 10b-12b): created (dashed; on alive while none is "
-                    "killed), alive and killed at each episode's end; ticks: kills; dotted lines: levels created.",
+    "killed), alive and killed at each episode's end; ticks: kills; dotted lines: levels created.",
     "steps_vs_optimal.png": "Steps per episode / time-optimal steps; 1 is time-optimal. Hollow: time-out "
-                            "(a lower bound of the ratio).",
+    "(a lower bound of the ratio).",
 }
 
 
@@ -63,7 +62,7 @@ def _figure():
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(7.0, 4.0), dpi=100, layout="constrained")
-    FigureCanvasAgg(fig)          # the Agg backend, without pyplot's global state
+    FigureCanvasAgg(fig)  # the Agg backend, without pyplot's global state
     return fig, fig.add_subplot()
 
 
@@ -98,8 +97,9 @@ def schemata(ep: dict[str, np.ndarray], kills: list[int], levels: list[int], tit
     ax.plot(end, alive, "-", lw=2.5, color="tab:green", label="alive", zorder=2.1)
     ax.plot(end, killed, "-", color="tab:red", label="killed")
     if kills:
-        ax.plot(kills, np.zeros(len(kills)), "|", ms=10, color="tab:red", alpha=0.4,
-                label=f"kill events ({len(kills)})")
+        ax.plot(
+            kills, np.zeros(len(kills)), "|", ms=10, color="tab:red", alpha=0.4, label=f"kill events ({len(kills)})"
+        )
     for i, s in enumerate(levels):
         ax.axvline(s, ls=":", color="k", lw=1, label="level created" if i == 0 else None)
     ax.set(xlabel="step", ylabel="schemata", title=f"{title}: number of schemata")

@@ -27,12 +27,12 @@ __all__ = ["Law", "fit_law", "switching_points"]
 
 @dataclass(frozen=True)
 class Law:
-    lead: float                 # s
-    agreement: float            # fraction of saturated commands whose sign sigma gives
-    hysteresis: float           # rad (of sigma)
-    bound: float                # mean |command| of the saturated attitude commands
-    map_x: np.ndarray           # sigma bin centres, rad
-    map_y: np.ndarray           # mean command in each bin
+    lead: float  # s
+    agreement: float  # fraction of saturated commands whose sign sigma gives
+    hysteresis: float  # rad (of sigma)
+    bound: float  # mean |command| of the saturated attitude commands
+    map_x: np.ndarray  # sigma bin centres, rad
+    map_y: np.ndarray  # mean command in each bin
     switches: int
 
 
@@ -47,8 +47,9 @@ def switching_points(trace: Trace, rows: np.ndarray) -> tuple[np.ndarray, np.nda
     return at, s[1:][change], trace.rate[at]
 
 
-def fit_law(trace: Trace, levels: set[int], rows: np.ndarray, leads: np.ndarray | None = None,
-            bins: int = 41) -> Law | None:
+def fit_law(
+    trace: Trace, levels: set[int], rows: np.ndarray, leads: np.ndarray | None = None, bins: int = 41
+) -> Law | None:
     """Fit the switching line, the hysteresis and the command map (None: too few commands)."""
     leads = np.linspace(0.0, 5.0, 101) if leads is None else leads
     att = attitude_commands(trace, levels, rows) & np.isfinite(trace.rate)
@@ -72,5 +73,12 @@ def fit_law(trace: Trace, levels: set[int], rows: np.ndarray, leads: np.ndarray 
         if np.count_nonzero(inside) >= 5:
             xs.append(float(np.mean(sigma[inside])))
             ys.append(float(np.mean(trace.u[use][inside])))
-    return Law(lead, float(agree[k]), hysteresis, float(np.mean(np.abs(trace.u[sat]))),
-               np.array(xs), np.array(ys), int(at.size))
+    return Law(
+        lead,
+        float(agree[k]),
+        hysteresis,
+        float(np.mean(np.abs(trace.u[sat]))),
+        np.array(xs),
+        np.array(ys),
+        int(at.size),
+    )

@@ -46,8 +46,11 @@ def plot_phase_plane(trace: Trace, rows: np.ndarray, law: Law | None, path: Path
     """Draw the phase plane of ``trace`` over ``rows`` into ``path``; returns counts for the table."""
     ok = rows & np.isfinite(trace.rate) & np.isfinite(trace.u)
     fig, ax = plt.subplots(figsize=(7, 6.3), layout="constrained")
-    for sign, colour, label in ((1, "tab:red", "command > 0"), (-1, "tab:blue", "command < 0"),
-                                (0, "0.6", "command 0")):
+    for sign, colour, label in (
+        (1, "tab:red", "command > 0"),
+        (-1, "tab:blue", "command < 0"),
+        (0, "0.6", "command 0"),
+    ):
         sel = ok & (np.sign(np.round(trace.u, 9)) == sign)
         ax.plot(trace.e[sel], trace.rate[sel], ".", ms=1.5, color=colour, alpha=0.35, label=label)
     at, sign, rate = switching_points(trace, ok)
@@ -57,8 +60,13 @@ def plot_phase_plane(trace: Trace, rows: np.ndarray, law: Law | None, path: Path
     finite = trace.rate[ok]
     wmax = float(np.nanmax(np.abs(finite))) if finite.size else 1.0
     w = np.linspace(-wmax, wmax, 200)
-    ax.plot(switching_curve(w, trace.axis.alpha_max), w, "g-", lw=2,
-            label=f"time-optimal curve (alpha_max = {trace.axis.alpha_max:.3g} rad/s²)")
+    ax.plot(
+        switching_curve(w, trace.axis.alpha_max),
+        w,
+        "g-",
+        lw=2,
+        label=f"time-optimal curve (alpha_max = {trace.axis.alpha_max:.3g} rad/s²)",
+    )
     if law is not None:
         ax.plot(-law.lead * w, w, "m--", lw=1.5, label=f"fitted switching line, T = {law.lead:.2f} s")
     emax = float(np.nanmax(np.abs(trace.e[ok]))) if ok.any() else np.pi

@@ -31,10 +31,15 @@ from .rundir import RunDirError, check_run, finite, fmt, knowledge_bases, read_e
 
 __all__ = ["write_report", "render", "read_analysis"]
 
-_IMAGES = {".png": "image/png", ".svg": "image/svg+xml", ".jpg": "image/jpeg", ".jpeg": "image/jpeg",
-           ".gif": "image/gif"}
+_IMAGES = {
+    ".png": "image/png",
+    ".svg": "image/svg+xml",
+    ".jpg": "image/jpeg",
+    ".jpeg": "image/jpeg",
+    ".gif": "image/gif",
+}
 _SECTION_KEYS = {"id", "title", "text", "table", "figures"}
-_CUMULATIVE = ("n_schemata", "n_killed")     # episodes.csv columns shown at the end of a part, not averaged
+_CUMULATIVE = ("n_schemata", "n_killed")  # episodes.csv columns shown at the end of a part, not averaged
 _CSS = """
 body { font-family: system-ui, sans-serif; max-width: 1000px; margin: 2em auto; padding: 0 1em; color: #222; }
 h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2em; }
@@ -75,16 +80,24 @@ def render(run: Path, top: int = 5) -> str:
     analysis = read_analysis(run)
     referenced = {os.path.normpath(f) for s in analysis for f in s.get("figures", [])}
     title = f"astrobaby run: {summary.get('scenario') or run.name}"
-    body = [f"<h1>{_e(title)}</h1>",
-            f'<p class="note">Results folder <code>{_e(run)}</code>. Sections: what ran; what was learned '
-            "(the knowledge base: levels of resolution, their goals and plans, the best schemata, the events "
-            "by which the network grew); the episodes; the figures; the analysis, when "
-            "<code>astrobaby analyze</code> was run.</p>",
-            _what_ran(summary), _learned(run, top), _episodes(read_episodes(run)),
-            _figures(run, referenced), _analysis(run, analysis)]
-    return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-            f"<title>{_e(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
-            + "\n".join(body) + "\n</body>\n</html>\n")
+    body = [
+        f"<h1>{_e(title)}</h1>",
+        f'<p class="note">Results folder <code>{_e(run)}</code>. Sections: what ran; what was learned '
+        "(the knowledge base: levels of resolution, their goals and plans, the best schemata, the events "
+        "by which the network grew); the episodes; the figures; the analysis, when "
+        "<code>astrobaby analyze</code> was run.</p>",
+        _what_ran(summary),
+        _learned(run, top),
+        _episodes(read_episodes(run)),
+        _figures(run, referenced),
+        _analysis(run, analysis),
+    ]
+    return (
+        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
+        f"<title>{_e(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
+        + "\n".join(body)
+        + "\n</body>\n</html>\n"
+    )
 
 
 # -- small HTML helpers -------------------------------------------------------------
@@ -107,8 +120,11 @@ def _table(header: list[str], rows: list[list[Any]]) -> str:
 
 
 def _pairs(items: dict[str, Any]) -> str:
-    return "<table><tbody>" + "".join(f"<tr><th>{_e(k)}</th>{_cell(v)}</tr>" for k, v in items.items()) \
+    return (
+        "<table><tbody>"
+        + "".join(f"<tr><th>{_e(k)}</th>{_cell(v)}</tr>" for k, v in items.items())
         + "</tbody></table>"
+    )
 
 
 def _text(text: str) -> str:
@@ -120,19 +136,34 @@ def _image(run: Path, rel: str, caption: str) -> str:
     path = run / rel
     data = base64.b64encode(path.read_bytes()).decode("ascii")
     mime = _IMAGES[path.suffix.lower()]
-    return (f'<figure><img src="data:{mime};base64,{data}" alt="{_e(rel)}">'
-            f"<figcaption><code>{_e(rel)}</code> {_e(caption)}</figcaption></figure>")
+    return (
+        f'<figure><img src="data:{mime};base64,{data}" alt="{_e(rel)}">'
+        f"<figcaption><code>{_e(rel)}</code> {_e(caption)}</figcaption></figure>"
+    )
 
 
 # -- sections -----------------------------------------------------------------------
 
 
 def _what_ran(s: dict[str, Any]) -> str:
-    keys = [("scenario", "scenario"), ("scenario_file", "scenario file"), ("status", "status"),
-            ("error", "error"), ("seed", "seed"), ("steps", "steps"), ("step_size", "step (s)"),
-            ("end_time", "end time (s)"), ("wall_time_s", "wall time (s)"), ("episodes", "episodes"),
-            ("algorithm", "algorithm"), ("order", "order"), ("channel_permutation", "channel permutation"),
-            ("resumed_from", "resumed from"), ("files", "files"), ("results", "written after the run")]
+    keys = [
+        ("scenario", "scenario"),
+        ("scenario_file", "scenario file"),
+        ("status", "status"),
+        ("error", "error"),
+        ("seed", "seed"),
+        ("steps", "steps"),
+        ("step_size", "step (s)"),
+        ("end_time", "end time (s)"),
+        ("wall_time_s", "wall time (s)"),
+        ("episodes", "episodes"),
+        ("algorithm", "algorithm"),
+        ("order", "order"),
+        ("channel_permutation", "channel permutation"),
+        ("resumed_from", "resumed from"),
+        ("files", "files"),
+        ("results", "written after the run"),
+    ]
     items = {label: s[k] for k, label in keys if k in s}
     out = ["<h2>What ran</h2>", _pairs(items)]
     if s.get("status") not in (None, "ok"):
@@ -162,10 +193,12 @@ def _learned(run: Path, top: int) -> str:
 
 def _knowledge(kb, name: str, top: int) -> str:
     meta = kb.meta()
-    out = [f"<h3>Knowledge base <code>{_e(name)}</code></h3>",
-           f'<p class="note">At step {_e(meta.get("step", 0))}; {_e(meta.get("killed", 0))} schemata killed. '
-           "Levels coarsest first: each pursues its goal; its plan (found by generalization) is the goal it "
-           "passes to the next finer level.</p>"]
+    out = [
+        f"<h3>Knowledge base <code>{_e(name)}</code></h3>",
+        f'<p class="note">At step {_e(meta.get("step", 0))}; {_e(meta.get("killed", 0))} schemata killed. '
+        "Levels coarsest first: each pursues its goal; its plan (found by generalization) is the goal it "
+        "passes to the next finer level.</p>",
+    ]
     levels = kb.rows("levels", "position")
     rows = []
     for r in levels:
@@ -174,28 +207,45 @@ def _knowledge(kb, name: str, top: int) -> str:
     out.append(_table(["level", "goal", "plan", "plan uses", "schemata", "killed"], rows))
     links = kb.rows("goal_links", "coarse")
     if links:
-        out += ["<h4>Goal links</h4>", _table(["coarse level", "finer level", "goal passed"],
-                                              [[r["coarse"], r["fine"], r["goal"]] for r in links])]
+        out += [
+            "<h4>Goal links</h4>",
+            _table(
+                ["coarse level", "finer level", "goal passed"], [[r["coarse"], r["fine"], r["goal"]] for r in links]
+            ),
+        ]
     for r in levels:
         best = kb.top_schemata(r["id"], top)
         if best:
             out.append(f"<h4>Top schemata of level {_e(r['id'])}</h4>")
-            out.append(_table(["#", "kind", "IF situation", "THEN action", "uses", "mean Δgoodness"],
-                              [[sid, "schema" if promoted else "baby", key, action, n, mean]
-                               for sid, key, action, n, mean, promoted in best]))
+            out.append(
+                _table(
+                    ["#", "kind", "IF situation", "THEN action", "uses", "mean Δgoodness"],
+                    [
+                        [sid, "schema" if promoted else "baby", key, action, n, mean]
+                        for sid, key, action, n, mean, promoted in best
+                    ],
+                )
+            )
     return "\n".join(out) + _events(kb)
 
 
 def _events(kb, limit: int = 200) -> str:
-    rows = [[r["step"], r["kind"], r["level"], _detail(r["detail"])] for r in kb.rows("events")
-            if not r["kind"].startswith("schema ")]
+    rows = [
+        [r["step"], r["kind"], r["level"], _detail(r["detail"])]
+        for r in kb.rows("events")
+        if not r["kind"].startswith("schema ")
+    ]
     counts = {k: n for k, n in kb.event_counts().items() if k.startswith("schema ")}
     out = ["<h4>Events</h4>"]
-    out.append(_table(["step", "event", "level", "detail"], rows[:limit]) if rows
-               else '<p class="note">No level created, feature found or goal passed.</p>')
+    out.append(
+        _table(["step", "event", "level", "detail"], rows[:limit])
+        if rows
+        else '<p class="note">No level created, feature found or goal passed.</p>'
+    )
     if len(rows) > limit:
-        out.append(f'<p class="note">First {limit} of {len(rows)} events shown (<code>astrobaby kb show</code> '
-                   "lists all).</p>")
+        out.append(
+            f'<p class="note">First {limit} of {len(rows)} events shown (<code>astrobaby kb show</code> lists all).</p>'
+        )
     if counts:
         out.append(_pairs({kind: n for kind, n in counts.items()}))
     return "\n".join(out)
@@ -218,8 +268,9 @@ def _episodes(ep: dict[str, np.ndarray] | None) -> str:
     n = len(ep["episode"])
     cols = [c for c in ep if c not in ("episode", "start_step")]
     parts = [(f"episodes {a + 1}-{b}", slice(a, b)) for a, b in _thirds(n)] + [("all", slice(0, n))]
-    header = ["part", "episodes"] + [c if c in _CUMULATIVE else "reached (fraction)" if c == "reached"
-                                     else f"mean {c}" for c in cols]
+    header = ["part", "episodes"] + [
+        c if c in _CUMULATIVE else "reached (fraction)" if c == "reached" else f"mean {c}" for c in cols
+    ]
     if "t_optimal" in ep:
         header.append("median steps / t_optimal (reached)")
     rows = []
@@ -230,9 +281,11 @@ def _episodes(ep: dict[str, np.ndarray] | None) -> str:
             ratio = ep["steps"][sl][ok] / ep["t_optimal"][sl][ok]
             row.append(float(np.median(ratio)) if ratio.size else None)
         rows.append(row)
-    out.append(f'<p class="note">{n} episodes, in thirds. <code>reached</code> is the fraction of episodes '
-               "that reached the goal; <code>distance_per_step</code> is the paper's learning-curve value "
-               "(start distance / steps, higher is better); schema counts are at the end of each part.</p>")
+    out.append(
+        f'<p class="note">{n} episodes, in thirds. <code>reached</code> is the fraction of episodes '
+        "that reached the goal; <code>distance_per_step</code> is the paper's learning-curve value "
+        "(start distance / steps, higher is better); schema counts are at the end of each part.</p>"
+    )
     out.append(_table(header, rows))
     return "\n".join(out)
 
@@ -250,8 +303,11 @@ def _part_value(ep: dict[str, np.ndarray], column: str, sl: slice) -> float | No
 
 
 def _figures(run: Path, referenced: set[str]) -> str:
-    found = sorted(p for p in (run / "figures").glob("*") if p.suffix.lower() in _IMAGES) \
-        if (run / "figures").is_dir() else []
+    found = (
+        sorted(p for p in (run / "figures").glob("*") if p.suffix.lower() in _IMAGES)
+        if (run / "figures").is_dir()
+        else []
+    )
     rels = [os.path.normpath(p.relative_to(run)) for p in found]
     shown = [r for r in rels if r not in referenced]
     out = ["<h2>Figures</h2>"]
@@ -267,8 +323,10 @@ def _figures(run: Path, referenced: set[str]) -> str:
 
 def _analysis(run: Path, sections: list[dict[str, Any]]) -> str:
     if not sections:
-        return ('<h2>Analysis</h2><p class="note">No <code>analysis.json</code> (run '
-                f"<code>astrobaby analyze {_e(run)}</code> for it).</p>")
+        return (
+            '<h2>Analysis</h2><p class="note">No <code>analysis.json</code> (run '
+            f"<code>astrobaby analyze {_e(run)}</code> for it).</p>"
+        )
     out = ["<h2>Analysis</h2>"]
     for s in sections:
         out.append(f'<h3 id="{_e(s["id"])}">{_e(s["title"])}</h3>')
@@ -317,8 +375,9 @@ def _check_section(run: Path, path: Path, where: str, s: Any) -> None:
     if "text" in s and not isinstance(s["text"], str):
         raise bad(".text: must be a string")
     table = s.get("table")
-    if table is not None and not (isinstance(table, dict)
-                                  or (isinstance(table, list) and all(isinstance(r, dict) for r in table))):
+    if table is not None and not (
+        isinstance(table, dict) or (isinstance(table, list) and all(isinstance(r, dict) for r in table))
+    ):
         raise bad(".table: must be an object or a list of objects")
     figures = s.get("figures", [])
     if not isinstance(figures, list) or not all(isinstance(f, str) for f in figures):

@@ -31,8 +31,9 @@ def check_run(path: Path) -> Path:
     if not path.is_dir():
         raise RunDirError(f"{path}: no such results folder")
     if not (path / "summary.json").is_file():
-        raise RunDirError(f"{path}: not an astrobaby results folder (no summary.json; "
-                          "make one with `astrobaby run SCENARIO -o DIR`)")
+        raise RunDirError(
+            f"{path}: not an astrobaby results folder (no summary.json; make one with `astrobaby run SCENARIO -o DIR`)"
+        )
     return path
 
 
@@ -107,6 +108,7 @@ def fmt(value: Any) -> str:
     if isinstance(value, (list, tuple)):
         return ", ".join(fmt(v) for v in value)
     if isinstance(value, dict):
-        return "; ".join(f"{k}: {json.dumps(v, default=str) if isinstance(v, dict) else fmt(v)}"
-                         for k, v in value.items())
+        return "; ".join(
+            f"{k}: {json.dumps(v, default=str) if isinstance(v, dict) else fmt(v)}" for k, v in value.items()
+        )
     return str(value)

@@ -22,7 +22,7 @@ import numpy as np
 from astrobaby.controller.knowledge import connect_read_only
 from astrobaby.cosim.scenario import Scenario, load_scenario
 
-from .rundir import RunDirError as RunError   # one error for an unreadable results folder
+from .rundir import RunDirError as RunError  # one error for an unreadable results folder
 
 __all__ = ["RunError", "Run", "load_run", "read_csv", "read_events", "episode_index"]
 
@@ -99,14 +99,14 @@ def read_events(kb: Path) -> list[dict]:
 
 def _scenario_path(run_dir: Path, named: str | None) -> Path:
     if not named:
-        raise RunError(f"{run_dir}/summary.json: names no scenario file (an SSP run?); "
-                       "analyze needs the scenario")
+        raise RunError(f"{run_dir}/summary.json: names no scenario file (an SSP run?); analyze needs the scenario")
     p = Path(named)
     for candidate in (p, run_dir / p, run_dir / p.name):
         if candidate.is_file():
             return candidate
-    raise RunError(f"{run_dir}/summary.json: scenario file {named} not found "
-                   "(run analyze from the folder the run was made in)")
+    raise RunError(
+        f"{run_dir}/summary.json: scenario file {named} not found (run analyze from the folder the run was made in)"
+    )
 
 
 def load_run(path: str | Path) -> Run:

@@ -29,7 +29,7 @@ __all__ = ["Stages", "Window", "windows", "detect", "series_arrays"]
 
 @dataclass(frozen=True)
 class Window:
-    start: int                  # first step of the window
+    start: int  # first step of the window
     stats: Characterisation
 
 
@@ -39,9 +39,9 @@ class Stages:
     null_angle_feature: str | None
     bang_bang: int | None
     oscillation_free: int | None
-    oscillation_free_by: str | None     # "chatter" | "delta feature" | None
+    oscillation_free_by: str | None  # "chatter" | "delta feature" | None
     delta_feature: int | None
-    channel: int | None = None          # the learner's percept channel of the axis's angle (None: any)
+    channel: int | None = None  # the learner's percept channel of the axis's angle (None: any)
 
 
 def windows(trace: Trace, events: list[dict] | None, size: int) -> list[Window]:
@@ -55,19 +55,29 @@ def windows(trace: Trace, events: list[dict] | None, size: int) -> list[Window]:
     return out
 
 
-def _first_event(events: list[dict] | None, kinds: tuple[str, ...], feature_kind: str | None = None,
-                 channel: int | None = None):
+def _first_event(
+    events: list[dict] | None, kinds: tuple[str, ...], feature_kind: str | None = None, channel: int | None = None
+):
     """The first event of ``kinds`` (of ``feature_kind``; on percept ``channel``), or None."""
     for e in events or ():
-        if (e["kind"] in kinds and (feature_kind is None or e.get("feature_kind") == feature_kind)
-                and (channel is None or channel in (e.get("channels") or ()))):
+        if (
+            e["kind"] in kinds
+            and (feature_kind is None or e.get("feature_kind") == feature_kind)
+            and (channel is None or channel in (e.get("channels") or ()))
+        ):
             return e
     return None
 
 
-def detect(events: list[dict] | None, series: list[Window], saturation: float = 0.9,
-           threshold: float = 0.05, min_commands: int = 20, min_half_cycles: int = 3,
-           channel: int | None = None) -> Stages:
+def detect(
+    events: list[dict] | None,
+    series: list[Window],
+    saturation: float = 0.9,
+    threshold: float = 0.05,
+    min_commands: int = 20,
+    min_half_cycles: int = 3,
+    channel: int | None = None,
+) -> Stages:
     """The steps at which the stages appear on one axis (see the module docstring).
 
     ``channel``: the learner's percept channel that carries the axis's angle; the
@@ -84,16 +94,24 @@ def detect(events: list[dict] | None, series: list[Window], saturation: float = 
     if null_angle is not None:
         for w in series:
             s = w.stats
-            if (w.start >= null_angle and s.commands >= min_commands and s.saturated is not None
-                    and s.saturated >= saturation):
+            if (
+                w.start >= null_angle
+                and s.commands >= min_commands
+                and s.saturated is not None
+                and s.saturated >= saturation
+            ):
                 bang = w.start
                 break
     chatter = None
     if bang is not None:
         for w in series:
             s = w.stats
-            if (w.start >= bang and s.half_cycles >= min_half_cycles and s.amplitude is not None
-                    and s.amplitude < threshold):
+            if (
+                w.start >= bang
+                and s.half_cycles >= min_half_cycles
+                and s.amplitude is not None
+                and s.amplitude < threshold
+            ):
                 chatter = w.start
                 break
     delta = _first_event(events, ("feature found",), "delta", channel)
@@ -105,8 +123,12 @@ def detect(events: list[dict] | None, series: list[Window], saturation: float = 
 
 def series_arrays(series: list[Window]) -> dict[str, np.ndarray]:
     """Window starts, saturated fractions and chatter amplitudes as arrays (NaN where undefined)."""
+
     def arr(values):
         return np.array([np.nan if v is None else v for v in values], dtype=float)
-    return {"start": np.array([w.start for w in series]),
-            "saturated": arr(w.stats.saturated for w in series),
-            "amplitude": arr(w.stats.amplitude for w in series)}
+
+    return {
+        "start": np.array([w.start for w in series]),
+        "saturated": arr(w.stats.saturated for w in series),
+        "amplitude": arr(w.stats.amplitude for w in series),
+    }

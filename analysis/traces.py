@@ -79,7 +79,7 @@ def axis_trace(run: Run, plant: Plant, axis: Axis) -> Trace | None:
     episode = episode_index(run)
     episode = np.zeros(len(e), dtype=int) if episode is None else episode
     exact = run.record_interval == 1
-    if exact:        # the command recorded at k+1 answered the state of row k
+    if exact:  # the command recorded at k+1 answered the state of row k
         u = np.r_[u[1:], np.nan]
         level = np.r_[level[1:], np.nan]
     dt = run.step * run.record_interval

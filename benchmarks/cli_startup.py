@@ -49,11 +49,11 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=15, help="rounds (default 15)")
     args = ap.parse_args()
     cmds = commands()
-    best_times(cmds, 1)                              # warm the file cache and the .pyc files
+    best_times(cmds, 1)  # warm the file cache and the .pyc files
     best = best_times(cmds, args.rounds)
     base = best['python -c "import fmpy"']
     print(f"best of {args.rounds} rounds, wall time")
-    print(f"| command | s | x import fmpy |\n| --- | --- | --- |")
+    print("| command | s | x import fmpy |\n| --- | --- | --- |")
     for name, t in best.items():
         print(f"| `{name}` | {t:.3f} | {t / base:.2f} |")
 

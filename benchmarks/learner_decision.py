@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from functools import partial
 
 import numpy as np
 
@@ -61,7 +62,7 @@ def main() -> None:
         keys, nested, flat, typical = build(n, rng, spread=40)
         queries = [keys[i] for i in rng.integers(0, n, size=args.queries)]
         t_nested = per_query(nested.search, queries)
-        t_typical = per_query(lambda q: typical.search(q, 0.0), queries)
+        t_typical = per_query(partial(typical.search, desired=0.0), queries)
         t_flat = per_query(flat.search, queries[: args.flat_queries])
         first = first or t_nested
         print(f"{n:>8}  {t_nested:>10.2f}  {t_typical:>10.2f}  {t_flat:>10.1f}  {t_flat / t_nested:>11.0f}")

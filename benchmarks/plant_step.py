@@ -21,8 +21,13 @@ import time
 
 import exudyn as exu
 import numpy as np
-from exudyn.itemInterface import (LoadForceVector, LoadTorqueVector, MarkerNodeRigid,
-                                  NodeRigidBodyRotVecLG, ObjectRigidBody)
+from exudyn.itemInterface import (
+    LoadForceVector,
+    LoadTorqueVector,
+    MarkerNodeRigid,
+    NodeRigidBodyRotVecLG,
+    ObjectRigidBody,
+)
 
 from astrobaby.plant.robot import exudyn_robot
 

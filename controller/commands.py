@@ -26,7 +26,10 @@ def add_export(kinds) -> None:
     p = kinds.add_parser("controller", help="the schema learner with the knowledge base of a run")
     p.add_argument("--kb", type=Path, required=True, metavar="DIR/kb.sqlite", help="the run's knowledge base")
     p.add_argument("--frozen", action="store_true", help="act on what it knows, learn nothing")
-    p.add_argument("--scenario", type=Path, help="take the learner's parameters from this scenario "
-                   "(default: the one DIR/summary.json names)")
+    p.add_argument(
+        "--scenario",
+        type=Path,
+        help="take the learner's parameters from this scenario (default: the one DIR/summary.json names)",
+    )
     component_arguments(p, "schema-learner", Path("fmus/build/AstroBabyController.fmu"))
     p.set_defaults(func=lazy("astrobaby.controller.export", "cmd_controller"))

@@ -34,8 +34,9 @@ def sub_goal_levels(chain: list[Level]) -> list[Level]:
     return [lv for lv in chain if lv.plan is None and lv.goal.features]
 
 
-def pursuing(chain: list[Level], percept: np.ndarray, context: np.ndarray, sequence: bool,
-             met_fraction: float) -> Level | None:
+def pursuing(
+    chain: list[Level], percept: np.ndarray, context: np.ndarray, sequence: bool, met_fraction: float
+) -> Level | None:
     """The level whose goal is being pursued: the actuator level (the chain's last), or -- with
     ``sequence`` -- the first level of the string of sub-goals (Sec. II-B(1): "action is a string
     of subgoals ... to be reached before the final goal is achieved") whose sub-goal is not met
@@ -76,15 +77,15 @@ class RandomSignal:
         self._mirror: tuple[int, int] | None = None
 
     def __call__(self) -> np.ndarray:
-        """"IF <no rule for this situation> THEN <give random signal to actuators>"."""
+        """ "IF <no rule for this situation> THEN <give random signal to actuators>"."""
         if self._hold_left <= 0:
             m, levels = self.grid.shape
-            if self._mirror is not None:     # the second half of a doublet: the mirrored command
+            if self._mirror is not None:  # the second half of a doublet: the mirrored command
                 ch, col = self._mirror
                 self._held = self.grid[:, levels // 2].copy()
                 self._held[ch] = self.grid[ch, levels - 1 - col]
                 self._mirror = None
-            elif self.explore in ("one", "doublet"):   # one channel at a time, the others at mid-range
+            elif self.explore in ("one", "doublet"):  # one channel at a time, the others at mid-range
                 self._held = self.grid[:, levels // 2].copy()
                 ch, col = int(self.rng.integers(0, m)), int(self.rng.integers(0, levels))
                 self._held[ch] = self.grid[ch, col]
@@ -188,7 +189,7 @@ class Decision:
         p = self.p
         target = pursuing(chain, percept, context, p.sequence, p.met_fraction)
         if target is not None:
-            if p.parallel:             # every sub-goal at once, each on its own channels
+            if p.parallel:  # every sub-goal at once, each on its own channels
                 for lv in sub_goal_levels(chain):
                     self._act(lv, action, percept, context, noise)
             else:
@@ -196,7 +197,7 @@ class Decision:
             if p.quiet:
                 self._quiet(chain, target, action)
         else:
-            if p.pursue_met:             # at their own resolution the sub-goals are not met yet
+            if p.pursue_met:  # at their own resolution the sub-goals are not met yet
                 for lv in sub_goal_levels(chain):
                     self._act(lv, action, percept, context, noise)
             for lv in reversed(chain):
@@ -209,7 +210,7 @@ class Decision:
                     self.acted = self.acted or lv
                     break
         if target is None and not chain[0].goal.features and chain[0].plan is None:
-            self._fill(chain[0], action, percept, context)      # no plan yet: the baby schemata
+            self._fill(chain[0], action, percept, context)  # no plan yet: the baby schemata
         return self._finish(action, noise)
 
     def _finish(self, action: np.ndarray, noise: np.ndarray) -> np.ndarray:
@@ -232,8 +233,7 @@ class Decision:
             self.source[fill] = lv.id
             self.acted = self.acted or lv
 
-    def _act(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray,
-             noise: np.ndarray) -> None:
+    def _act(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray, noise: np.ndarray) -> None:
         """``lv``'s typical commands in the open channels; with ``level_bootstrap``, the bootstrap's
         random signal in those of its channels it has no rule for."""
         self._fill(lv, action, percept, context)

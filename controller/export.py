@@ -44,8 +44,7 @@ def cmd_controller(args: argparse.Namespace) -> int:
     return 0
 
 
-def learner_parameters(kb: Path, scenario: Path | None, component: str | None,
-                       overrides: dict) -> tuple[dict, str]:
+def learner_parameters(kb: Path, scenario: Path | None, component: str | None, overrides: dict) -> tuple[dict, str]:
     """The learner's parameters for ``kb`` (see the module docstring) and where they come from."""
     from astrobaby.cosim.scenario import component_seed, load_scenario
 
@@ -57,8 +56,10 @@ def learner_parameters(kb: Path, scenario: Path | None, component: str | None,
         except json.JSONDecodeError as exc:
             raise ExportError(f"{summary}: not JSON ({exc.msg}, line {exc.lineno})") from None
         if info.get("channel_permutation"):
-            raise ExportError(f"{summary}: the run permuted the learner's channels (channel_permutation); "
-                              "an exported controller would see them unpermuted")
+            raise ExportError(
+                f"{summary}: the run permuted the learner's channels (channel_permutation); "
+                "an exported controller would see them unpermuted"
+            )
         if info.get("scenario_file"):
             scenario, seed = Path(info["scenario_file"]), info.get("seed")
             if not scenario.is_file():
@@ -76,8 +77,10 @@ def learner_parameters(kb: Path, scenario: Path | None, component: str | None,
         meta = _meta(kb)
         raw = {"percept_size": meta.get("percept_size"), "action_size": meta.get("action_size")}
         if None in raw.values():
-            raise ExportError(f"knowledge base {kb}: it does not say its channel counts and there is no "
-                              "scenario to take them from; give --scenario")
+            raise ExportError(
+                f"knowledge base {kb}: it does not say its channel counts and there is no "
+                "scenario to take them from; give --scenario"
+            )
     raw.update(overrides)
     for key in ("run_dir", "resume", "frozen"):
         raw.pop(key, None)
@@ -87,11 +90,15 @@ def learner_parameters(kb: Path, scenario: Path | None, component: str | None,
         field = ".".join(map(str, exc.path))
         raise ExportError(f"{where}: parameters.{field}: {exc.message}") from None
     meta = _meta(kb)
-    if (meta.get("percept_size"), meta.get("action_size")) not in ((None, None),
-                                                                   (params.percept_size, params.action_size)):
-        raise ExportError(f"knowledge base {kb}: made for {meta.get('percept_size')} percept and "
-                          f"{meta.get('action_size')} action channels, the learner of {where} has "
-                          f"{params.percept_size} and {params.action_size}")
+    if (meta.get("percept_size"), meta.get("action_size")) not in (
+        (None, None),
+        (params.percept_size, params.action_size),
+    ):
+        raise ExportError(
+            f"knowledge base {kb}: made for {meta.get('percept_size')} percept and "
+            f"{meta.get('action_size')} action channels, the learner of {where} has "
+            f"{params.percept_size} and {params.action_size}"
+        )
     return raw, where
 
 
@@ -116,8 +123,16 @@ def export_controller(kb: Path, parameters: dict, out: Path, frozen: bool, where
     with tempfile.TemporaryDirectory(prefix="astrobaby-kb-") as tmp:
         copy = Path(tmp) / name
         with closing(connect_read_only(kb)) as src, closing(sqlite3.connect(copy)) as dst:
-            src.backup(dst)                          # a consistent copy, a live WAL included
-        return export_fmu(out, "AstroBabyController", TYPE, parameters, where=where or str(kb),
-                          description=("Astro-baby schema learner, " + ("frozen" if frozen else "still learning")
-                                       + f", knowledge from {kb}"),
-                          tunable=("episode",), run_files={name: copy})
+            src.backup(dst)  # a consistent copy, a live WAL included
+        return export_fmu(
+            out,
+            "AstroBabyController",
+            TYPE,
+            parameters,
+            where=where or str(kb),
+            description=(
+                "Astro-baby schema learner, " + ("frozen" if frozen else "still learning") + f", knowledge from {kb}"
+            ),
+            tunable=("episode",),
+            run_files={name: copy},
+        )

@@ -34,7 +34,7 @@ __all__ = ["Feature", "Finding", "features", "correlate"]
 class Feature:
     """A number computed from a percept and its context."""
 
-    kind: str                 # channel | sum | difference | product | ratio | delta
+    kind: str  # channel | sum | difference | product | ratio | delta
     channels: tuple[int, ...]
 
     @property
@@ -80,8 +80,13 @@ def features(n: int) -> list[Feature]:
     out = [Feature("channel", (i,)) for i in range(n)]
     out += [Feature("delta", (i,)) for i in range(n)]
     for i, j in combinations(range(n), 2):
-        out += [Feature("sum", (i, j)), Feature("difference", (i, j)), Feature("product", (i, j)),
-                Feature("ratio", (i, j)), Feature("ratio", (j, i))]
+        out += [
+            Feature("sum", (i, j)),
+            Feature("difference", (i, j)),
+            Feature("product", (i, j)),
+            Feature("ratio", (i, j)),
+            Feature("ratio", (j, i)),
+        ]
     return out
 
 
@@ -115,9 +120,18 @@ class _Candidate:
         return self.good_inside - self.bad_inside
 
 
-def correlate(x: np.ndarray, k: np.ndarray, goodness: np.ndarray, *, fuzzy: float, share: float,
-              cover: float, max_bad_inside: float, simplicity: float,
-              exclude: tuple[Feature, ...] = ()) -> Finding | None:
+def correlate(
+    x: np.ndarray,
+    k: np.ndarray,
+    goodness: np.ndarray,
+    *,
+    fuzzy: float,
+    share: float,
+    cover: float,
+    max_bad_inside: float,
+    simplicity: float,
+    exclude: tuple[Feature, ...] = (),
+) -> Finding | None:
     """Look for features kept constant in the good schemata and not in the bad ones.
 
     For each feature: ``c`` is the mean over the good schemata (G); the fuzzy
@@ -154,7 +168,7 @@ def correlate(x: np.ndarray, k: np.ndarray, goodness: np.ndarray, *, fuzzy: floa
         spread = float(np.std(v))
         if spread <= 1e-12:
             continue
-        c = float(np.mean(v[good]))                       # G: equal-weight averaging
+        c = float(np.mean(v[good]))  # G: equal-weight averaging
         band = float(np.quantile(np.abs(v[good] - c), cover))
         if band > fuzzy * spread:
             continue
@@ -172,5 +186,12 @@ def correlate(x: np.ndarray, k: np.ndarray, goodness: np.ndarray, *, fuzzy: floa
         chosen = [compound]
     else:
         chosen = [q for q in channels if q.score >= best_channel - simplicity]
-    return Finding(tuple(q.feature for q in chosen), tuple(q.c for q in chosen), tuple(q.band for q in chosen),
-                   tuple(q.good_inside for q in chosen), tuple(q.bad_inside for q in chosen), len(good), len(bad))
+    return Finding(
+        tuple(q.feature for q in chosen),
+        tuple(q.c for q in chosen),
+        tuple(q.band for q in chosen),
+        tuple(q.good_inside for q in chosen),
+        tuple(q.bad_inside for q in chosen),
+        len(good),
+        len(bad),
+    )

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
 from .knowledge import KnowledgeBase, check_file
 
@@ -33,15 +32,22 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 def show(kb: KnowledgeBase, top: int = 5) -> str:
     meta = kb.meta()
-    lines = [f"knowledge base {kb.path} (format {meta.get('format')} v{meta.get('version')}, "
-             f"step {meta.get('step', 0)}, killed {meta.get('killed', 0)})", "", "levels (coarsest first):"]
+    lines = [
+        f"knowledge base {kb.path} (format {meta.get('format')} v{meta.get('version')}, "
+        f"step {meta.get('step', 0)}, killed {meta.get('killed', 0)})",
+        "",
+        "levels (coarsest first):",
+    ]
     for r in kb.rows("levels", "position"):
-        lines.append(f"  level {r['id']}: goal {r['goal']}" + (f"\n      plan {r['plan']} [n={r['plan_n']}]"
-                                                              if r["plan"] else ""))
+        lines.append(
+            f"  level {r['id']}: goal {r['goal']}"
+            + (f"\n      plan {r['plan']} [n={r['plan_n']}]" if r["plan"] else "")
+        )
         commands = (meta.get("commands") or {}).get(str(r["id"]))
-        lines.append(f"      experience statistics in {kb.typical_cells(r['id'])} situation cells; commands "
-                     + ("every channel it knows" if commands is None else
-                        f"channels {[i for i, c in enumerate(commands) if c]}"))
+        lines.append(
+            f"      experience statistics in {kb.typical_cells(r['id'])} situation cells; commands "
+            + ("every channel it knows" if commands is None else f"channels {[i for i, c in enumerate(commands) if c]}")
+        )
         count, killed = kb.schema_count(r["id"])
         lines.append(f"      {count} schemata ({killed} killed); top:")
         for sid, key, action, n, mean, promoted in kb.top_schemata(r["id"], top):

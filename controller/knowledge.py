@@ -91,20 +91,22 @@ class KnowledgeBase:
         self.db = sqlite3.connect(self.path, check_same_thread=False)
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.executescript(_SCHEMA)
-        self.db.executemany("INSERT OR IGNORE INTO meta VALUES (?, ?)",
-                            [("format", FORMAT), ("version", str(VERSION))])
+        self.db.executemany("INSERT OR IGNORE INTO meta VALUES (?, ?)", [("format", FORMAT), ("version", str(VERSION))])
         self.db.commit()
 
     # -- writing ------------------------------------------------------------------
 
     def event(self, step: int, kind: str, level: int | None, schema: int | None, **detail) -> None:
         assert kind in EVENT_KINDS, kind
-        self.db.execute("INSERT INTO events (step, kind, level, schema, detail) VALUES (?, ?, ?, ?, ?)",
-                        (step, kind, level, schema, json.dumps(detail, default=float, ensure_ascii=False)))
+        self.db.execute(
+            "INSERT INTO events (step, kind, level, schema, detail) VALUES (?, ?, ?, ?, ?)",
+            (step, kind, level, schema, json.dumps(detail, default=float, ensure_ascii=False)),
+        )
 
     def set_meta(self, **values: Any) -> None:
-        self.db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
-                            [(k, json.dumps(v)) for k, v in values.items()])
+        self.db.executemany(
+            "INSERT OR REPLACE INTO meta VALUES (?, ?)", [(k, json.dumps(v)) for k, v in values.items()]
+        )
 
     def save_levels(self, rows: list[tuple], links: list[tuple]) -> None:
         self.db.execute("DELETE FROM levels")
@@ -153,8 +155,11 @@ class KnowledgeBase:
     def top_schemata(self, level: int, top: int) -> list[tuple]:
         """The ``top`` living schemata of ``level`` by n x mean Δgoodness:
         ``(id, key, action, n, mean, promoted)`` rows."""
-        return self.db.execute("SELECT id, key, action, n, mean, promoted FROM schemata WHERE level=? "
-                               "AND killed=0 ORDER BY mean * n DESC LIMIT ?", (level, top)).fetchall()
+        return self.db.execute(
+            "SELECT id, key, action, n, mean, promoted FROM schemata WHERE level=? "
+            "AND killed=0 ORDER BY mean * n DESC LIMIT ?",
+            (level, top),
+        ).fetchall()
 
     def schema_count(self, level: int) -> tuple[int, int]:
         """``(schemata, killed)`` of ``level``."""
@@ -199,10 +204,14 @@ def check_file(path: Path) -> None:
         finally:
             db.close()
     except sqlite3.DatabaseError:
-        raise ParameterError(f"knowledge base {path}: not an astrobaby knowledge base (not SQLite "
-                             "or no meta table)", ("knowledge_base",)) from None
+        raise ParameterError(
+            f"knowledge base {path}: not an astrobaby knowledge base (not SQLite or no meta table)", ("knowledge_base",)
+        ) from None
     if meta.get("format") != FORMAT:
         raise ParameterError(f"knowledge base {path}: not an astrobaby knowledge base", ("knowledge_base",))
     if meta.get("version") != str(VERSION):
-        raise ParameterError(f"knowledge base {path}: version {meta.get('version')} is not supported "
-                             f"(this astrobaby reads version {VERSION})", ("knowledge_base",))
+        raise ParameterError(
+            f"knowledge base {path}: version {meta.get('version')} is not supported "
+            f"(this astrobaby reads version {VERSION})",
+            ("knowledge_base",),
+        )

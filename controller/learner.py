@@ -72,7 +72,7 @@ class SchemaLearner(Slave):
         low = np.broadcast_to(np.asarray(a.low, dtype=float), (m,))
         high = np.broadcast_to(np.asarray(a.high, dtype=float), (m,))
         #: the values each actuator channel can take
-        self.grid = np.linspace(low, high, a.levels).T          # (m, levels)
+        self.grid = np.linspace(low, high, a.levels).T  # (m, levels)
         self._vars = [
             Variable("percept", "input", (n,), description="sensor channels (meaning unknown)"),
             Variable("goal", "input", (), description="the goal percept; cost |goal - target|"),
@@ -82,15 +82,19 @@ class SchemaLearner(Slave):
             Variable("n_killed", "output", (), description="schemata killed so far"),
             Variable("n_levels", "output", (), description="levels of resolution"),
             Variable("acting_level", "output", (), description="the level whose rule acted (-1: random)"),
-            Variable("command_levels", "output", (m,),
-                     description="per action channel, the level whose rule or plan gave its command (-1: random)"),
+            Variable(
+                "command_levels",
+                "output",
+                (m,),
+                description="per action channel, the level whose rule or plan gave its command (-1: random)",
+            ),
         ]
-        self.pruning = BayesPruning(params.bayes_pruning, params.kill_threshold, params.promote,
-                                    params.min_trials)
+        self.pruning = BayesPruning(params.bayes_pruning, params.kill_threshold, params.promote, params.min_trials)
         self.kb: KnowledgeBase | None = None
-        if params.resume is not None:      # the earlier run's knowledge, into this run's folder
-            take_knowledge(Path(params.resume), None if params.run_dir is None else Path(params.run_dir),
-                           params.knowledge_base)
+        if params.resume is not None:  # the earlier run's knowledge, into this run's folder
+            take_knowledge(
+                Path(params.resume), None if params.run_dir is None else Path(params.run_dir), params.knowledge_base
+            )
 
     # -- Slave ------------------------------------------------------------------------
 
@@ -106,17 +110,17 @@ class SchemaLearner(Slave):
         self.killed = 0
         self.created = 0
         self.next_id = 1
-        self.next_level = 2                   # levels count from 1: level 1 pursues the creator's goal
+        self.next_level = 2  # levels count from 1: level 1 pursues the creator's goal
         self.chain: list[Level] = [self._actuator_level(1, Goal((), p.target, anticipation=p.goal_anticipation), 0)]
         self.goodness = Goodness()
         self.percept = np.zeros(p.percept_size)
         self.goal_value = 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
-        self._trials: deque = deque(maxlen=p.trials)          # recent steps, for a new level's relevance
+        self._trials: deque = deque(maxlen=p.trials)  # recent steps, for a new level's relevance
         self.kb = self._open_kb()
         if self.kb is not None and (p.resume is not None or p.frozen):
             restore(self, self.kb)
-        if self.kb is not None and p.frozen:       # frozen: it reads its knowledge, never writes it
+        if self.kb is not None and p.frozen:  # frozen: it reads its knowledge, never writes it
             self.kb.close()
             self.kb = None
 
@@ -148,8 +152,14 @@ class SchemaLearner(Slave):
             self.action = self.decision.random()
         self.goodness.remember(self, per.percept, context, self.action, self.decision.acted)
         if self.p.focus_explored and context is not None:
-            self._trials.append((per.percept.copy(), context.copy(), command_levels(self.grid, self.action),
-                                 self.decision.explored.copy()))
+            self._trials.append(
+                (
+                    per.percept.copy(),
+                    context.copy(),
+                    command_levels(self.grid, self.action),
+                    self.decision.explored.copy(),
+                )
+            )
         return StepStatus.OK
 
     def get(self, names: Sequence[str]) -> list[Any]:
@@ -189,12 +199,20 @@ class SchemaLearner(Slave):
 
     def summary(self) -> dict[str, Any]:
         """Levels and events for the run's summary.json."""
-        return {"levels": [{"id": lv.id, "goal": lv.goal.describe(),
-                            "plan": lv.plan.describe() if lv.plan else None,
-                            "commands": None if lv.commands is None else np.flatnonzero(lv.commands).tolist()}
-                           for lv in self.chain],
-                "schemata": float(self.created - self.killed),
-                "killed": self.killed, "events": list(self.events)}
+        return {
+            "levels": [
+                {
+                    "id": lv.id,
+                    "goal": lv.goal.describe(),
+                    "plan": lv.plan.describe() if lv.plan else None,
+                    "commands": None if lv.commands is None else np.flatnonzero(lv.commands).tolist(),
+                }
+                for lv in self.chain
+            ],
+            "schemata": float(self.created - self.killed),
+            "killed": self.killed,
+            "events": list(self.events),
+        }
 
     # -- episodes ---------------------------------------------------------------------
 
@@ -209,12 +227,21 @@ class SchemaLearner(Slave):
 
     # -- learning ---------------------------------------------------------------------
 
-    def _actuator_level(self, id_: int, goal: Goal, step: int, channels: tuple[int, ...] | None = None,
-                        fine: float = 1.0) -> Level:
+    def _actuator_level(
+        self, id_: int, goal: Goal, step: int, channels: tuple[int, ...] | None = None, fine: float = 1.0
+    ) -> Level:
         p = self.p
-        return Level(id_, goal, step, index=NestedIndex(p.scales, p.min_depth), channels=channels, fine=fine,
-                     typical=TypicalActions(p.action_size, self.grid.shape[1], p.scales, p.min_depth,
-                                            p.min_evidence, p.significance))
+        return Level(
+            id_,
+            goal,
+            step,
+            index=NestedIndex(p.scales, p.min_depth),
+            channels=channels,
+            fine=fine,
+            typical=TypicalActions(
+                p.action_size, self.grid.shape[1], p.scales, p.min_depth, p.min_evidence, p.significance
+            ),
+        )
 
     @property
     def actuator(self) -> Level:
@@ -273,8 +300,16 @@ class SchemaLearner(Slave):
                 return
         if not create:
             return
-        s = Schema(self.next_id, level.id, key, e.action.copy(), e.percept.copy(), e.context.copy(),
-                   self.step_count, desired=self.p.desired)
+        s = Schema(
+            self.next_id,
+            level.id,
+            key,
+            e.action.copy(),
+            e.percept.copy(),
+            e.context.copy(),
+            self.step_count,
+            desired=self.p.desired,
+        )
         self.next_id += 1
         self.created += 1
         s.stats.add(dg, self.p.desired)
@@ -312,8 +347,16 @@ class SchemaLearner(Slave):
         k = np.array([s.context for s in alive])
         g = np.array([s.stats.mean for s in alive])
         p = self.p
-        finding = correlate(x, k, g, fuzzy=p.fuzzy, share=p.share, cover=p.cover,
-                            max_bad_inside=p.max_bad_inside, simplicity=p.simplicity)
+        finding = correlate(
+            x,
+            k,
+            g,
+            fuzzy=p.fuzzy,
+            share=p.share,
+            cover=p.cover,
+            max_bad_inside=p.max_bad_inside,
+            simplicity=p.simplicity,
+        )
         if finding is not None:
             self._pass_goal(finding, alive, x, k, g)
 
@@ -332,11 +375,11 @@ class SchemaLearner(Slave):
             z = lv.typical.relevance(explored=self.p.focus_explored)
             top = z.max()
             if self.p.focus_explored and top < self.FOCUS_Z:
-                continue                     # no clear evidence yet (or just resumed): keep what it commands
+                continue  # no clear evidence yet (or just resumed): keep what it commands
             lv.commands = (z >= self.p.focus * top) & (z > 0) if top > 0 else np.zeros(len(z), dtype=bool)
             if top > 0:
                 share[lv.id] = z / top
-        if self.p.parallel and len(share) > 1:   # a channel wanted by several levels: the one it matters most to
+        if self.p.parallel and len(share) > 1:  # a channel wanted by several levels: the one it matters most to
             subs = [lv for lv in self.chain if lv.id in share]
             owner = np.argmax(np.array([share[lv.id] for lv in subs]), axis=0)
             for i, lv in enumerate(subs):
@@ -350,16 +393,24 @@ class SchemaLearner(Slave):
         x = np.array([e[0] for e in level.evidence])
         k = np.array([e[1] for e in level.evidence])
         g = np.array([e[2] for e in level.evidence])
-        finding = correlate(x, k, g, fuzzy=p.fuzzy, share=p.share, cover=p.cover,
-                            max_bad_inside=p.max_bad_inside, simplicity=p.simplicity,
-                            exclude=level.plan.features)
+        finding = correlate(
+            x,
+            k,
+            g,
+            fuzzy=p.fuzzy,
+            share=p.share,
+            cover=p.cover,
+            max_bad_inside=p.max_bad_inside,
+            simplicity=p.simplicity,
+            exclude=level.plan.features,
+        )
         if finding is None:
             return False
         start = len(level.plan.features)
         level.plan.extend(finding.features, np.array(finding.c), np.array(finding.band))
         level.evidence.clear()
         self._found(level.id, finding)
-        if self.p.sequence:                  # the string of sub-goals grows: one more level per conjunct
+        if self.p.sequence:  # the string of sub-goals grows: one more level per conjunct
             for goal in level.plan.subgoals(self.p.anticipation, start):
                 self._sub_level(level, goal)
             self.goodness.restart()
@@ -385,12 +436,14 @@ class SchemaLearner(Slave):
             inside &= np.abs(f.values(x, k) - c) <= b
         good = (g > self.p.desired) & inside
         pool = [s.action for s, ok in zip(alive, good) if ok] or [s.action for s in alive]
-        plan = Plan(finding.features, np.array(finding.c), np.array(finding.band),
-                    np.mean(pool, axis=0), len(pool))              # G: equal-weight averaging
-        old = self.actuator          # it keeps its number, goal and evidence, and now holds the plan
-        coarse = Level(old.id, old.goal, old.created, plan=plan, channels=old.channels,
-                       typical=old.typical, fine=old.fine)
-        coarse.schemata = old.schemata                     # the evidence stays with the goal it served
+        plan = Plan(
+            finding.features, np.array(finding.c), np.array(finding.band), np.mean(pool, axis=0), len(pool)
+        )  # G: equal-weight averaging
+        old = self.actuator  # it keeps its number, goal and evidence, and now holds the plan
+        coarse = Level(
+            old.id, old.goal, old.created, plan=plan, channels=old.channels, typical=old.typical, fine=old.fine
+        )
+        coarse.schemata = old.schemata  # the evidence stays with the goal it served
         coarse.scale, coarse.seen = old.scale, old.seen
         self.chain[-1:] = [coarse]
         self._found(coarse.id, finding)
@@ -407,10 +460,9 @@ class SchemaLearner(Slave):
         fine = self._actuator_level(self.next_level, goal, self.step_count, channels, coarse.fine * self.p.refine)
         self.next_level += 1
         self.chain.append(fine)
-        if self.p.focus_explored:          # what the random signal's trials did to this goal, at once
+        if self.p.focus_explored:  # what the random signal's trials did to this goal, at once
             for percept, context, levels, random, dg in replay(fine, self._trials):
-                fine.typical.explore(self.perception.key(percept, context, channels, fine.fine), levels, dg,
-                                     random)
+                fine.typical.explore(self.perception.key(percept, context, channels, fine.fine), levels, dg, random)
         self._event("level created", fine.id, None, goal=goal.describe())
         self._event("goal passed", fine.id, None, coarse=coarse.id, goal=goal.describe())
         return fine
@@ -426,10 +478,19 @@ class SchemaLearner(Slave):
 
     def _found(self, level: int, finding) -> None:
         """One "feature found" event per feature of a finding."""
-        for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside,
-                                   finding.bad_inside):
-            self._event("feature found", level, None, feature=f.name, feature_kind=f.kind,
-                        channels=list(f.channels), c=c, band=b, good_inside=gi, bad_inside=bi)
+        for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside, finding.bad_inside):
+            self._event(
+                "feature found",
+                level,
+                None,
+                feature=f.name,
+                feature_kind=f.kind,
+                channels=list(f.channels),
+                c=c,
+                band=b,
+                good_inside=gi,
+                bad_inside=bi,
+            )
 
     def _event(self, kind: str, level: int | None, schema: int | None, **detail) -> None:
         self.events.append({"step": self.step_count, "kind": kind, "level": level, "schema": schema, **detail})

@@ -62,8 +62,9 @@ class Goal:
         """Every |f − c| within ``fraction`` of its band (never, for the creator's goal)."""
         if not self.features:
             return False
-        return all(abs(f.value(percept, context) - c) <= fraction * b
-                   for f, c, b in zip(self.features, self.target, self.band))
+        return all(
+            abs(f.value(percept, context) - c) <= fraction * b for f, c, b in zip(self.features, self.target, self.band)
+        )
 
     def describe(self) -> str:
         if not self.features:
@@ -73,7 +74,7 @@ class Goal:
 
 @dataclass
 class Plan:
-    """"IF <empty> ∧ goal THEN make f = c" with the action that serves the goal once f ≈ c.
+    """ "IF <empty> ∧ goal THEN make f = c" with the action that serves the goal once f ≈ c.
 
     ``c`` and ``action`` are refined by averaging every time a good experience
     is met with every f inside its band (Sec. III: "this number is refined
@@ -109,13 +110,14 @@ class Plan:
 
     def subgoal(self, anticipation: float = 0.0) -> Goal:
         """The goal this plan passes to the next finer level: "make f = c"."""
-        return Goal(self.features, tuple(float(c) for c in self.c), tuple(float(b) for b in self.band),
-                    anticipation)
+        return Goal(self.features, tuple(float(c) for c in self.c), tuple(float(b) for b in self.band), anticipation)
 
     def subgoals(self, anticipation: float = 0.0, start: int = 0) -> list[Goal]:
         """The plan as a string of sub-goals, one per feature from ``start`` on: "make f_i = c_i"."""
-        return [Goal((f,), (float(c),), (float(b),), anticipation)
-                for f, c, b in list(zip(self.features, self.c, self.band))[start:]]
+        return [
+            Goal((f,), (float(c),), (float(b),), anticipation)
+            for f, c, b in list(zip(self.features, self.c, self.band))[start:]
+        ]
 
     def describe(self) -> str:
         parts = [f"{f.name} = {c:.4g} (±{b:.3g})" for f, c, b in zip(self.features, self.c, self.band)]

@@ -111,7 +111,7 @@ class LearnerParams(Params):
     )
     anticipation: Annotated[float, Field(ge=0)] = Field(
         0.0,
-        description="Lags ahead a passed goal's value (\"make f = c\") is judged, extrapolated from its change "
+        description='Lags ahead a passed goal\'s value ("make f = c") is judged, extrapolated from its change '
         "over the lag: v + h (v - v_lag); damps the commands.",
     )
     goal_anticipation: Annotated[float, Field(ge=0)] = Field(
@@ -119,8 +119,7 @@ class LearnerParams(Params):
     )
     refine: Annotated[float, Field(ge=1)] = Field(
         8.0,
-        description="A new finer level's spatial resolution relative to its parent's (its quanta are divided by "
-        "this).",
+        description="A new finer level's spatial resolution relative to its parent's (its quanta are divided by this).",
     )
     min_evidence: PosInt = Field(
         2,
@@ -138,8 +137,8 @@ class LearnerParams(Params):
     level_bootstrap: bool = Field(
         False,
         description="Each acting level gives the bootstrap's random signal to its own channels where it has no "
-        "rule, also where a coarser plan is met (the finer level \"starts again to give random "
-        "commands\", Sec. III).",
+        'rule, also where a coarser plan is met (the finer level "starts again to give random '
+        'commands", Sec. III).',
     )
     # generalization
     random_moves: Annotated[int, Field(ge=0)] = Field(
@@ -189,7 +188,7 @@ class LearnerParams(Params):
     sequence: bool = Field(
         False,
         description="A plan's sub-goals (one per feature) are pursued as a string, one at a time in order, each "
-        "by its own level, instead of as one goal \"make f = c\" of the next finer level.",
+        'by its own level, instead of as one goal "make f = c" of the next finer level.',
     )
     focus: Fraction | None = Field(
         None,
@@ -205,8 +204,7 @@ class LearnerParams(Params):
     )
     trials: PosInt = Field(
         5000,
-        description="With ``focus_explored``: the recent steps kept, and replayed to judge a new level's "
-        "relevance.",
+        description="With ``focus_explored``: the recent steps kept, and replayed to judge a new level's relevance.",
     )
     parallel: bool = Field(
         False,
@@ -229,7 +227,7 @@ class LearnerParams(Params):
     quiet: bool | Literal["mid"] = Field(
         False,
         description="With ``sequence``: while a sub-goal is pursued, the channels its level does not command take "
-        "the command that disturbed the coarser goal least (its \"quiet\" command), not a random "
+        'the command that disturbed the coarser goal least (its "quiet" command), not a random '
         "signal (``mid``: the mid-range command, the rest command of ``explore: one``).",
     )
     refine_goals: bool = Field(
@@ -244,8 +242,7 @@ class LearnerParams(Params):
     )
     evidence: PosInt = Field(
         3000,
-        description="With ``extend_plans``: the recent experiences with a plan met that are kept for extending "
-        "it.",
+        description="With ``extend_plans``: the recent experiences with a plan met that are kept for extending it.",
     )
     # Bayes-estimator pruning and promotion
     bayes_pruning: bool = Field(
@@ -289,7 +286,7 @@ class LearnerParams(Params):
     )
 
     @pydantic.model_validator(mode="after")
-    def _bounds(self) -> "LearnerParams":
+    def _bounds(self) -> LearnerParams:
         for name in ("low", "high"):
             v = getattr(self.action, name)
             if isinstance(v, list) and len(v) != self.action_size:

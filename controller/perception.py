@@ -108,8 +108,9 @@ class Perception:
         """The percept ``lag`` steps ago, None until there is one."""
         return self.history[0] if len(self.history) > self.lag else None
 
-    def key(self, percept: np.ndarray, context: np.ndarray, channels: tuple[int, ...] | None = None,
-            fine: float = 1.0) -> tuple[int, ...]:
+    def key(
+        self, percept: np.ndarray, context: np.ndarray, channels: tuple[int, ...] | None = None, fine: float = 1.0
+    ) -> tuple[int, ...]:
         """The finest situation cell: quantized percept followed by quantized context.
 
         ``channels``: the channels a level attends to (all when None) -- a level

@@ -32,9 +32,9 @@ class _Node:
 
     def __init__(self) -> None:
         self.children: dict[tuple[int, ...], _Node] = {}
-        self.leaf: list = []       # schemata of exactly this cell (finest scale only)
-        self.best = None           # best usable schema in this cell (cached)
-        self.dirty = False         # the cached best may have got worse
+        self.leaf: list = []  # schemata of exactly this cell (finest scale only)
+        self.best = None  # best usable schema in this cell (cached)
+        self.dirty = False  # the cached best may have got worse
 
 
 def _better(a, b) -> bool:
@@ -164,9 +164,9 @@ class _StatsNode:
     def __init__(self, channels: int, levels: int) -> None:
         self.children: dict[tuple[int, ...], _StatsNode] = {}
         # plain lists, not arrays: a handful of numbers per cell, updated every step
-        self.n = [[0.0] * levels for _ in range(channels)]        # experiences per channel and level
-        self.total = [[0.0] * levels for _ in range(channels)]    # their summed Δgoodness
-        self.sq: list | None = None      # summed squares, kept at the root only (TypicalActions.quiet)
+        self.n = [[0.0] * levels for _ in range(channels)]  # experiences per channel and level
+        self.total = [[0.0] * levels for _ in range(channels)]  # their summed Δgoodness
+        self.sq: list | None = None  # summed squares, kept at the root only (TypicalActions.quiet)
         self.count = 0
 
 
@@ -182,8 +182,9 @@ class TypicalActions:
     :class:`NestedIndex`, its cost independent of how many situations are stored.
     """
 
-    def __init__(self, channels: int, levels: int, scales: int, min_depth: int, min_evidence: int,
-                 significance: float = 0.0):
+    def __init__(
+        self, channels: int, levels: int, scales: int, min_depth: int, min_evidence: int, significance: float = 0.0
+    ):
         self.channels, self.levels = channels, levels
         self.significance = significance
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
@@ -215,7 +216,7 @@ class TypicalActions:
             for ch, lv in enumerate(levels):
                 node.n[ch][lv] += count
                 node.total[ch][lv] += gain
-        if node.count == count:                      # a new finest cell
+        if node.count == count:  # a new finest cell
             self.cells += 1
         self.dirty.add(key)
 

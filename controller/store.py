@@ -55,7 +55,7 @@ def take_knowledge(earlier: Path, run_dir: Path | None, name: str) -> None:
     if run_dir is None:
         raise ParameterError(f"a learner with no run_dir cannot continue from {src}", ("resume",))
     if earlier.resolve() == run_dir.resolve():
-        return                                   # resumed into its own folder: it continues in place
+        return  # resumed into its own folder: it continues in place
     dest = run_dir / name
     run_dir.mkdir(parents=True, exist_ok=True)
     a, b = sqlite3.connect(src), sqlite3.connect(dest)
@@ -96,12 +96,24 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
     for pos, lv in enumerate(chain):
         plan = lv.plan
         g = lv.goal
-        levels.append((lv.id, pos, lv.created, g.describe(), feature_text(g.features),
-                       json.dumps(g.target if g.features else [g.target]), json.dumps(list(g.band)),
-                       plan.describe() if plan else None, feature_text(plan.features) if plan else None,
-                       _vec(plan.c) if plan else None, _vec(plan.band) if plan else None,
-                       _vec(plan.action) if plan else None, plan.n if plan else None,
-                       json.dumps(list(lv.channels)) if lv.channels is not None else None))
+        levels.append(
+            (
+                lv.id,
+                pos,
+                lv.created,
+                g.describe(),
+                feature_text(g.features),
+                json.dumps(g.target if g.features else [g.target]),
+                json.dumps(list(g.band)),
+                plan.describe() if plan else None,
+                feature_text(plan.features) if plan else None,
+                _vec(plan.c) if plan else None,
+                _vec(plan.band) if plan else None,
+                _vec(plan.action) if plan else None,
+                plan.n if plan else None,
+                json.dumps(list(lv.channels)) if lv.channels is not None else None,
+            )
+        )
         coarse = _passed_by(chain, pos)
         if coarse is not None:
             links.append((coarse.id, lv.id, g.describe()))
@@ -109,26 +121,51 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
             if s.saved and not whole:
                 continue
             s.saved = True
-            schemata.append((s.id, lv.id, json.dumps(list(s.key)), _vec(s.action), _vec(s.percept),
-                             _vec(s.context), s.stats.n, s.stats.mean, s.stats.successes, int(s.promoted),
-                             int(s.killed), s.created, int(lv is chain[-1])))
+            schemata.append(
+                (
+                    s.id,
+                    lv.id,
+                    json.dumps(list(s.key)),
+                    _vec(s.action),
+                    _vec(s.percept),
+                    _vec(s.context),
+                    s.stats.n,
+                    s.stats.mean,
+                    s.stats.successes,
+                    int(s.promoted),
+                    int(s.killed),
+                    s.created,
+                    int(lv is chain[-1]),
+                )
+            )
     kb.save_levels(levels, links)
-    kb.save_typical([(lv.id, json.dumps(list(key)), json.dumps(n), json.dumps(total))
-                     for lv in chain for key, n, total in lv.typical.rows(everything=whole)], whole)
+    kb.save_typical(
+        [
+            (lv.id, json.dumps(list(key)), json.dumps(n), json.dumps(total))
+            for lv in chain
+            for key, n, total in lv.typical.rows(everything=whole)
+        ],
+        whole,
+    )
     if whole:
         kb.db.execute("DELETE FROM schemata")
         kb.chain_saved = shape
     kb.save_schemata(schemata)
     per = learner.perception
-    kb.set_meta(percept_size=learner.p.percept_size, action_size=learner.p.action_size,
-                quanta=None if per.quanta is None else [float(q) for q in per.quanta],
-                change_quanta=None if per.change_quanta is None else [float(q) for q in per.change_quanta],
-                step=learner.step_count, killed=learner.killed, next_id=learner.next_id,
-                next_level=learner.next_level,
-                scales={str(lv.id): lv.scale for lv in chain}, fine={str(lv.id): lv.fine for lv in chain},
-                commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands]
-                          for lv in chain},
-                quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain})
+    kb.set_meta(
+        percept_size=learner.p.percept_size,
+        action_size=learner.p.action_size,
+        quanta=None if per.quanta is None else [float(q) for q in per.quanta],
+        change_quanta=None if per.change_quanta is None else [float(q) for q in per.change_quanta],
+        step=learner.step_count,
+        killed=learner.killed,
+        next_id=learner.next_id,
+        next_level=learner.next_level,
+        scales={str(lv.id): lv.scale for lv in chain},
+        fine={str(lv.id): lv.fine for lv in chain},
+        commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands] for lv in chain},
+        quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain},
+    )
     kb.commit()
 
 
@@ -137,9 +174,12 @@ def restore(learner, kb: KnowledgeBase) -> None:
     meta = kb.meta()
     p = learner.p
     if meta.get("percept_size") not in (None, p.percept_size) or meta.get("action_size") not in (None, p.action_size):
-        raise ParameterError(f"knowledge base {kb.path}: made for {meta.get('percept_size')} percept and "
-                             f"{meta.get('action_size')} action channels, this learner has "
-                             f"{p.percept_size} and {p.action_size}", ("knowledge_base",))
+        raise ParameterError(
+            f"knowledge base {kb.path}: made for {meta.get('percept_size')} percept and "
+            f"{meta.get('action_size')} action channels, this learner has "
+            f"{p.percept_size} and {p.action_size}",
+            ("knowledge_base",),
+        )
     rows = kb.rows("levels", "position")
     if not rows:
         return
@@ -148,11 +188,19 @@ def restore(learner, kb: KnowledgeBase) -> None:
     for r in rows:
         plan = None
         if r["plan_features"] is not None:
-            plan = Plan(parse_feature(r["plan_features"]), np.array(json.loads(r["plan_c"])),
-                        np.array(json.loads(r["plan_band"])), np.array(json.loads(r["plan_action"])), r["plan_n"])
+            plan = Plan(
+                parse_feature(r["plan_features"]),
+                np.array(json.loads(r["plan_c"])),
+                np.array(json.loads(r["plan_band"])),
+                np.array(json.loads(r["plan_action"])),
+                r["plan_n"],
+            )
         features, target = parse_feature(r["goal_features"]), json.loads(r["goal_target"])
-        goal = (Goal(features, tuple(target), tuple(json.loads(r["goal_band"])), p.anticipation) if features
-                else Goal((), target[0], anticipation=p.goal_anticipation))
+        goal = (
+            Goal(features, tuple(target), tuple(json.loads(r["goal_band"])), p.anticipation)
+            if features
+            else Goal((), target[0], anticipation=p.goal_anticipation)
+        )
         lv = Level(r["id"], goal, r["created"], plan=plan)
         lv.scale = float(scales.get(str(r["id"]), 0.0))
         lv.channels = tuple(json.loads(r["channels"])) if r["channels"] is not None else None
@@ -169,7 +217,7 @@ def restore(learner, kb: KnowledgeBase) -> None:
         chain.append(lv)
     by_id = {lv.id: lv for lv in chain}
     counted = set()
-    for r in kb.rows("typical", "level, key"):       # the experience statistics, exactly
+    for r in kb.rows("typical", "level, key"):  # the experience statistics, exactly
         lv = by_id.get(r["level"])
         if lv is not None:
             lv.typical.load(tuple(json.loads(r["key"])), json.loads(r["n"]), json.loads(r["total"]))
@@ -178,14 +226,23 @@ def restore(learner, kb: KnowledgeBase) -> None:
         lv = by_id.get(r["level"])
         if lv is None:
             continue
-        s = Schema(r["id"], r["level"], tuple(json.loads(r["key"])), np.array(json.loads(r["action"])),
-                   np.array(json.loads(r["percept"])), np.array(json.loads(r["context"])), r["created"],
-                   Statistics(r["n"], r["mean"], r["successes"]), bool(r["promoted"]), bool(r["killed"]),
-                   desired=p.desired)
+        s = Schema(
+            r["id"],
+            r["level"],
+            tuple(json.loads(r["key"])),
+            np.array(json.loads(r["action"])),
+            np.array(json.loads(r["percept"])),
+            np.array(json.loads(r["context"])),
+            r["created"],
+            Statistics(r["n"], r["mean"], r["successes"]),
+            bool(r["promoted"]),
+            bool(r["killed"]),
+            desired=p.desired,
+        )
         lv.schemata.append(s)
         if lv.index is not None:
             lv.index.add(s)
-        if lv.id not in counted:         # no experience statistics saved: rebuilt from the schemata's
+        if lv.id not in counted:  # no experience statistics saved: rebuilt from the schemata's
             lv.typical.add(s.key, command_levels(learner.grid, s.action), s.stats.mean, s.stats.n)
     learner.chain = chain
     learner.created = sum(len(lv.schemata) for lv in chain)

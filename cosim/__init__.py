@@ -7,5 +7,14 @@ from :mod:`astrobaby.cosim.registry`.
 from .errors import AstrobabyError, ConnectionSpecError, ParameterError, ScenarioError, SlaveError, StepError
 from .slave import Slave, StepStatus, Variable
 
-__all__ = ["AstrobabyError", "ConnectionSpecError", "ParameterError", "ScenarioError", "SlaveError",
-           "StepError", "Slave", "StepStatus", "Variable"]
+__all__ = [
+    "AstrobabyError",
+    "ConnectionSpecError",
+    "ParameterError",
+    "ScenarioError",
+    "SlaveError",
+    "StepError",
+    "Slave",
+    "StepStatus",
+    "Variable",
+]

@@ -26,13 +26,16 @@ __all__ = ["main"]
 
 def _parser() -> argparse.ArgumentParser:
     """The whole command line; each command's module is imported only when that command runs."""
-    p = argparse.ArgumentParser(prog="astrobaby", description="Astro-baby: a robot that learns its own rules, "
-                                "and an FMI co-simulation master to couple it to any plant.")
+    p = argparse.ArgumentParser(
+        prog="astrobaby",
+        description="Astro-baby: a robot that learns its own rules, "
+        "and an FMI co-simulation master to couple it to any plant.",
+    )
     p.add_argument("--version", action="version", version=f"astrobaby {version('astrobaby')}")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     add_commands(sub)
-    for ep in sorted(entry_points(group="astrobaby.commands"), key=lambda e: e.name):   # kb, export, analyze, ...
+    for ep in sorted(entry_points(group="astrobaby.commands"), key=lambda e: e.name):  # kb, export, analyze, ...
         ep.load()(sub)
     return p
 
@@ -49,9 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("astrobaby: interrupted; results written so far are kept", file=sys.stderr)
         return 130
-    except BrokenPipeError:            # output piped into a reader that stopped early (| head)
+    except BrokenPipeError:  # output piped into a reader that stopped early (| head)
         devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())     # so that Python's own flush at exit is quiet too
+        os.dup2(devnull, sys.stdout.fileno())  # so that Python's own flush at exit is quiet too
         return 0
 
 

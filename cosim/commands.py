@@ -38,8 +38,12 @@ def add_commands(sub) -> None:
     run.add_argument("--seed", type=int, help="override the scenario's seed")
     run.add_argument("--steps", type=int, help="override the number of steps")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
-    run.add_argument("--resume", type=Path, metavar="DIR",
-                     help="continue from what the components of the run in DIR wrote (the learner's knowledge)")
+    run.add_argument(
+        "--resume",
+        type=Path,
+        metavar="DIR",
+        help="continue from what the components of the run in DIR wrote (the learner's knowledge)",
+    )
     run.add_argument("--stop-time", type=float, help="SSP only: stop time (default: DefaultExperiment)")
     run.add_argument("--step-size", type=float, help="SSP only: communication step (default: stop time / 500)")
     run.set_defaults(func=cmd_run)
@@ -61,8 +65,11 @@ def add_commands(sub) -> None:
     val.add_argument("scenario", type=Path)
     val.set_defaults(func=cmd_validate)
 
-    cmp = sub.add_parser("compare", help="compare a result CSV with a reference CSV (FMI Cross-Check rule)",
-                         description="Compare a result CSV with a reference CSV by the FMI Cross-Check rule.")
+    cmp = sub.add_parser(
+        "compare",
+        help="compare a result CSV with a reference CSV (FMI Cross-Check rule)",
+        description="Compare a result CSV with a reference CSV by the FMI Cross-Check rule.",
+    )
     cmp.add_argument("result", type=Path, help="result CSV, 'time' first")
     cmp.add_argument("reference", type=Path, help="reference CSV, 'time' first")
     cmp.add_argument("--names", nargs="+", metavar="NAME", help="signals to compare (default: all of the reference)")
@@ -80,9 +87,13 @@ def add_export(sub) -> None:
 def component_arguments(parser, component_type: str, default_out: Path) -> None:
     """The options every export kind has: ``--component``, ``--param NAME=VALUE``, ``-o``."""
     parser.add_argument("--component", help=f"which {component_type} component (when the scenario has several)")
-    parser.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                        help="a parameter of the component, over the scenario's (value in YAML: mass=12, "
-                             "inertia=[1,2,2])")
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a parameter of the component, over the scenario's (value in YAML: mass=12, inertia=[1,2,2])",
+    )
     parser.add_argument("-o", "--output", type=Path, default=default_out, help=f"the FMU (default {default_out})")
 
 
@@ -92,8 +103,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     built = scenario.build()
-    print(f"{args.scenario}: ok ({len(built.system.slaves)} components, "
-          f"{len(built.system.connections)} connections, {built.steps} steps)")
+    print(
+        f"{args.scenario}: ok ({len(built.system.slaves)} components, "
+        f"{len(built.system.connections)} connections, {built.steps} steps)"
+    )
     iterate = built.algorithm.options.iterate_loops
     for loop in built.algorithm.loops:
         what = "iterated to a fixed point" if iterate else "not iterated: set algebraic_loops.iterate"
@@ -105,8 +118,18 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from .simulate import parse_start, simulate_fmu
 
     outputs = [n.strip() for n in args.output.split(",") if n.strip()] if args.output else None
-    result = simulate_fmu(args.fmu, args.out, args.input, args.start_time, args.stop_time, args.step_size,
-                          args.output_interval, outputs, parse_start(args.start), not args.no_progress)
+    result = simulate_fmu(
+        args.fmu,
+        args.out,
+        args.input,
+        args.start_time,
+        args.stop_time,
+        args.step_size,
+        args.output_interval,
+        outputs,
+        parse_start(args.start),
+        not args.no_progress,
+    )
     print(f"{result['steps']} steps of {result['step_size']:g} s to t={result['stop_time']:g} s -> {args.out}")
     return 0
 
@@ -121,13 +144,15 @@ def cmd_run(args: argparse.Namespace) -> int:
         scenario = load_ssp(args.scenario, args.stop_time, args.step_size)
     else:
         if args.stop_time is not None or args.step_size is not None:
-            raise ScenarioError(f"{args.scenario}: --stop-time and --step-size are for .ssp files; "
-                                "a scenario sets step and stop itself")
+            raise ScenarioError(
+                f"{args.scenario}: --stop-time and --step-size are for .ssp files; a scenario sets step and stop itself"
+            )
         scenario = load_scenario(args.scenario)
     out = args.output or Path("runs") / scenario.spec.name
     try:
-        result = run_scenario(scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress,
-                              resume=args.resume)
+        result = run_scenario(
+            scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress, resume=args.resume
+        )
     finally:
         scenario.cleanup()
     print(f"{result['steps']} steps in {result['wall_time_s']:.2f} s{outcome(result)} -> {out}/")

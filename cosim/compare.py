@@ -126,13 +126,15 @@ class Comparison:
         for s in self.signals:
             excess = "-" if math.isnan(s.max_deviation) else f"{s.max_deviation:.4g}"
             verdict = "PASS" if s.passed else f"FAIL ({s.reason})"
-            lines.append(f"{s.name:<{width}}  {s.n_samples:>7d}  {100 * s.fraction_inside:>8.1f}  "
-                         f"{excess:>10}  {verdict}")
+            lines.append(
+                f"{s.name:<{width}}  {s.n_samples:>7d}  {100 * s.fraction_inside:>8.1f}  {excess:>10}  {verdict}"
+            )
         files = f" ({self.result} vs {self.reference})" if self.result is not None else ""
         failed = [s.name for s in self.signals if not s.passed]
         if failed:
-            lines.append(f"FAIL: {len(failed)} of {len(self.signals)} signals outside the band: "
-                         f"{', '.join(failed)}{files}")
+            lines.append(
+                f"FAIL: {len(failed)} of {len(self.signals)} signals outside the band: {', '.join(failed)}{files}"
+            )
         else:
             lines.append(f"PASS: {len(self.signals)} of {len(self.signals)} signals inside the band{files}")
         return "\n".join(lines)
@@ -180,8 +182,9 @@ def band_check(t_res, y_res, t_ref, y_ref, rel=0.1, abs_zero=0.5, required=0.9, 
     if t_res.shape != y_res.shape or t_ref.shape != y_ref.shape or t_ref.ndim != 1 or len(t_ref) == 0:
         raise ValueError("band_check: times and values must be 1-D arrays of equal length, reference non-empty")
     if not (rel >= 0 and abs_zero > 0 and 0 < required <= 1 and num >= 2 and dx >= 1):
-        raise ValueError(f"band_check: bad tolerances rel={rel}, abs_zero={abs_zero}, required={required}, "
-                         f"num={num}, dx={dx}")
+        raise ValueError(
+            f"band_check: bad tolerances rel={rel}, abs_zero={abs_zero}, required={required}, num={num}, dx={dx}"
+        )
 
     t_band = np.linspace(t_ref[0], t_ref[-1], num)
     y_band = _resample(t_band, t_ref, y_ref)
@@ -190,7 +193,7 @@ def band_check(t_res, y_res, t_ref, y_ref, rel=0.1, abs_zero=0.5, required=0.9, 
         epsilon = abs_zero if lo == 0 else abs(lo) * rel
     else:
         epsilon = (hi - lo) * rel
-    from scipy.ndimage import maximum_filter1d, minimum_filter1d   # SciPy's import is slow: only when comparing
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d  # SciPy's import is slow: only when comparing
 
     y_min = minimum_filter1d(y_band, size=dx) - epsilon
     y_max = maximum_filter1d(y_band, size=dx) + epsilon
@@ -226,8 +229,11 @@ def read_signals(path: Path) -> dict[str, np.ndarray]:
     path = Path(path)
     try:
         with path.open(newline="", encoding="utf-8") as f:
-            rows = [(n, row) for n, row in enumerate(csv.reader(f, skipinitialspace=True), start=1)
-                    if any(cell.strip() for cell in row)]
+            rows = [
+                (n, row)
+                for n, row in enumerate(csv.reader(f, skipinitialspace=True), start=1)
+                if any(cell.strip() for cell in row)
+            ]
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise ScenarioError(f"{path}: cannot read: {exc}") from exc
     if not rows or rows[0][1][0].strip() != "time":
@@ -255,8 +261,10 @@ def read_signals(path: Path) -> dict[str, np.ndarray]:
     back = np.flatnonzero(np.diff(time) < 0)
     if len(back):
         k = int(back[0]) + 1
-        raise ScenarioError(f"{path}:{rows[1 + k][0]}: time {time[k]:g} s is before the previous "
-                            f"{time[k - 1]:g} s (time must not decrease)")
+        raise ScenarioError(
+            f"{path}:{rows[1 + k][0]}: time {time[k]:g} s is before the previous "
+            f"{time[k - 1]:g} s (time must not decrease)"
+        )
     return {name: data[:, j] for j, name in enumerate(names)}
 
 
@@ -303,8 +311,9 @@ def compare(result_path, reference_path, names=None) -> Comparison:
             reason = "no result sample within the reference's time span"
         else:
             reason = f"{check.n_outside} of {check.n_samples} samples outside the band"
-        signals.append(SignalComparison(name, check.passed, check.fraction_inside, check.n_samples,
-                                        check.max_deviation, reason))
+        signals.append(
+            SignalComparison(name, check.passed, check.fraction_inside, check.n_samples, check.max_deviation, reason)
+        )
     return Comparison(signals, result_path, reference_path)
 
 

@@ -25,21 +25,21 @@ __all__ = ["Execution", "Observer", "Manipulator"]
 class Observer:
     """Reads the execution; every hook is a no-op by default."""
 
-    def simulation_initialized(self, execution: "Execution") -> None: ...
+    def simulation_initialized(self, execution: Execution) -> None: ...
 
-    def step_complete(self, execution: "Execution") -> None: ...
+    def step_complete(self, execution: Execution) -> None: ...
 
-    def simulation_ended(self, execution: "Execution", error: BaseException | None) -> None: ...
+    def simulation_ended(self, execution: Execution, error: BaseException | None) -> None: ...
 
 
 class Manipulator:
     """Writes to slaves between steps; every hook is a no-op by default."""
 
-    def simulation_initialized(self, execution: "Execution") -> None: ...
+    def simulation_initialized(self, execution: Execution) -> None: ...
 
-    def step_commencing(self, execution: "Execution") -> None: ...
+    def step_commencing(self, execution: Execution) -> None: ...
 
-    def done(self, execution: "Execution") -> bool:
+    def done(self, execution: Execution) -> bool:
         """True to end the run (e.g. all episodes are over)."""
         return False
 
@@ -47,8 +47,14 @@ class Manipulator:
 class Execution:
     """Runs an algorithm from ``start_time`` with a fixed ``step_size`` (s)."""
 
-    def __init__(self, algorithm: FixedStepAlgorithm, step_size: float, start_time: float = 0.0,
-                 observers: Sequence[Observer] = (), manipulators: Sequence[Manipulator] = ()):
+    def __init__(
+        self,
+        algorithm: FixedStepAlgorithm,
+        step_size: float,
+        start_time: float = 0.0,
+        observers: Sequence[Observer] = (),
+        manipulators: Sequence[Manipulator] = (),
+    ):
         if not step_size > 0:
             raise ValueError(f"step size must be > 0, got {step_size}")
         self.algorithm = algorithm

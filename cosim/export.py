@@ -64,10 +64,19 @@ def parse_params(items: Sequence[str]) -> dict[str, Any]:
     return out
 
 
-def export_fmu(out: Path, model_name: str, component_type: str, parameters: Mapping[str, Any], *,
-               where: str, description: str = "", starts: Mapping[str, Any] | None = None,
-               tunable: Sequence[str] = (), run_files: Mapping[str, Path] | None = None,
-               can_get_state: bool = False) -> Path:
+def export_fmu(
+    out: Path,
+    model_name: str,
+    component_type: str,
+    parameters: Mapping[str, Any],
+    *,
+    where: str,
+    description: str = "",
+    starts: Mapping[str, Any] | None = None,
+    tunable: Sequence[str] = (),
+    run_files: Mapping[str, Path] | None = None,
+    can_get_state: bool = False,
+) -> Path:
     """Write the component ``component_type`` with ``parameters`` as an FMU at ``out``.
 
     Parameters
@@ -90,9 +99,15 @@ def export_fmu(out: Path, model_name: str, component_type: str, parameters: Mapp
 
     parameters = dict(parameters)
     slave = _probe(model_name, component_type, parameters, where)
-    config = {"model_name": model_name, "description": description, "type": component_type,
-              "parameters": parameters, "starts": {k: _plain(v) for k, v in (starts or {}).items()},
-              "tunable": list(tunable), "run_files": sorted(run_files) if run_files is not None else None}
+    config = {
+        "model_name": model_name,
+        "description": description,
+        "type": component_type,
+        "parameters": parameters,
+        "starts": {k: _plain(v) for k, v in (starts or {}).items()},
+        "tunable": list(tunable),
+        "run_files": sorted(run_files) if run_files is not None else None,
+    }
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="astrobaby-export-") as tmp:
@@ -106,10 +121,15 @@ def export_fmu(out: Path, model_name: str, component_type: str, parameters: Mapp
             files.append(tmp / name)
         path_before = list(sys.path)
         try:
-            built = FmuBuilder.build_FMU(script, dest=out, project_files=files,
-                                         canGetAndSetFMUstate=can_get_state, canSerializeFMUstate=can_get_state)
+            built = FmuBuilder.build_FMU(
+                script,
+                dest=out,
+                project_files=files,
+                canGetAndSetFMUstate=can_get_state,
+                canSerializeFMUstate=can_get_state,
+            )
         finally:
-            sys.path[:] = path_before         # the builder leaves its temporary folder on sys.path
+            sys.path[:] = path_before  # the builder leaves its temporary folder on sys.path
     feedthrough = {v.name for v in slave.variables() if v.causality == "output" and v.direct_feedthrough}
     fix_model_structure(Path(built), feedthrough)
     return Path(built)

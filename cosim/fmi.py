@@ -34,8 +34,8 @@ class OpenedFmu:
     path: Path
     md: ModelDescription
     unzipdir: Path
-    version: int            # 2 or 3
-    kind: str               # "cs" or "me"
+    version: int  # 2 or 3
+    kind: str  # "cs" or "me"
 
     def cleanup(self) -> None:
         shutil.rmtree(self.unzipdir, ignore_errors=True)
@@ -67,16 +67,26 @@ def open_fmu(path: str | Path, kind: str | None = None) -> OpenedFmu:
     kind = kind or ("cs" if md.coSimulation else "me" if md.modelExchange else None)
     iface = {"cs": md.coSimulation, "me": md.modelExchange}.get(kind)
     if iface is None:
-        have = [k for k, v in (("co-simulation", md.coSimulation), ("model exchange", md.modelExchange),
-                               ("scheduled execution", md.scheduledExecution)) if v]
-        raise FmuError(f"{where}: unsupported FMU kind: it offers {', '.join(have) or 'no interface'}, "
-                       "this master runs co-simulation and model exchange")
+        have = [
+            k
+            for k, v in (
+                ("co-simulation", md.coSimulation),
+                ("model exchange", md.modelExchange),
+                ("scheduled execution", md.scheduledExecution),
+            )
+            if v
+        ]
+        raise FmuError(
+            f"{where}: unsupported FMU kind: it offers {', '.join(have) or 'no interface'}, "
+            "this master runs co-simulation and model exchange"
+        )
     plat = platform if version == 2 else platform_tuple
     lib = f"binaries/{plat}/{iface.modelIdentifier}{sharedLibraryExtension}"
     if lib not in names:
         found = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
-        raise FmuError(f"{where}: no binary for this platform ({lib} missing; "
-                       f"it has: {', '.join(found) or 'no binaries'})")
+        raise FmuError(
+            f"{where}: no binary for this platform ({lib} missing; it has: {', '.join(found) or 'no binaries'})"
+        )
     unzipdir = Path(tempfile.mkdtemp(prefix="astrobaby-fmu-"))
     with zipfile.ZipFile(path) as z:
         z.extractall(unzipdir)
@@ -132,16 +142,35 @@ def accessors(fmu, version: int) -> dict[str, Accessor]:
     c = ctypes
     raw = fmu._functions
     if version == 2:
-        table = {"Real": ("Real", c.c_double), "Integer": ("Integer", c.c_int),
-                 "Enumeration": ("Integer", c.c_int), "Boolean": ("Boolean", c.c_int),
-                 "String": ("String", c.c_char_p)}
-        return {k: Accessor(raw[f"fmi2Get{n}"], raw[f"fmi2Set{n}"], f"fmi2Get{n}", f"fmi2Set{n}", t, 2)
-                for k, (n, t) in table.items()}
-    table = {"Float64": c.c_double, "Float32": c.c_float, "Int8": c.c_int8, "UInt8": c.c_uint8,
-             "Int16": c.c_int16, "UInt16": c.c_uint16, "Int32": c.c_int32, "UInt32": c.c_uint32,
-             "Int64": c.c_int64, "UInt64": c.c_uint64, "Boolean": c.c_bool, "String": c.c_char_p}
-    out = {k: Accessor(raw[f"fmi3Get{k}"], raw[f"fmi3Set{k}"], f"fmi3Get{k}", f"fmi3Set{k}", t, 3)
-           for k, t in table.items()}
+        table = {
+            "Real": ("Real", c.c_double),
+            "Integer": ("Integer", c.c_int),
+            "Enumeration": ("Integer", c.c_int),
+            "Boolean": ("Boolean", c.c_int),
+            "String": ("String", c.c_char_p),
+        }
+        return {
+            k: Accessor(raw[f"fmi2Get{n}"], raw[f"fmi2Set{n}"], f"fmi2Get{n}", f"fmi2Set{n}", t, 2)
+            for k, (n, t) in table.items()
+        }
+    table = {
+        "Float64": c.c_double,
+        "Float32": c.c_float,
+        "Int8": c.c_int8,
+        "UInt8": c.c_uint8,
+        "Int16": c.c_int16,
+        "UInt16": c.c_uint16,
+        "Int32": c.c_int32,
+        "UInt32": c.c_uint32,
+        "Int64": c.c_int64,
+        "UInt64": c.c_uint64,
+        "Boolean": c.c_bool,
+        "String": c.c_char_p,
+    }
+    out = {
+        k: Accessor(raw[f"fmi3Get{k}"], raw[f"fmi3Set{k}"], f"fmi3Get{k}", f"fmi3Set{k}", t, 3)
+        for k, t in table.items()
+    }
     out["Enumeration"] = out["Int64"]
     return out
 
@@ -160,11 +189,11 @@ class _Group:
         self.vrs = (ctypes.c_uint * len(vrs))(*vrs)
         self.buf = (acc.ctype * n_values)()
         self.text = acc.ctype is ctypes.c_char_p
-        self.double = acc.ctype is ctypes.c_double   # float in, float out: no conversion needed
+        self.double = acc.ctype is ctypes.c_double  # float in, float out: no conversion needed
         self.view = None if self.text else np.ctypeslib.as_array(self.buf)
         args = (component, self.vrs, len(vrs), self.buf)
         self.args = args if acc.version == 2 else args + (n_values,)
-        self.items: list[tuple[int, int, int, bool]] = []   # (position, offset, count, is_vector)
+        self.items: list[tuple[int, int, int, bool]] = []  # (position, offset, count, is_vector)
 
 
 class ValuePlan:
@@ -176,9 +205,14 @@ class ValuePlan:
     instantiation: the instance pointer is bound into the calls.
     """
 
-    def __init__(self, fmu, accs: dict[str, Accessor],
-                 variables: Sequence[ModelVariable | tuple[ModelVariable, ...]],
-                 sizes: Sequence[int], vector: Sequence[bool]):
+    def __init__(
+        self,
+        fmu,
+        accs: dict[str, Accessor],
+        variables: Sequence[ModelVariable | tuple[ModelVariable, ...]],
+        sizes: Sequence[int],
+        vector: Sequence[bool],
+    ):
         by_type: dict[str, list[tuple[int, tuple[ModelVariable, ...], int, bool]]] = {}
         for pos, (v, n, vec) in enumerate(zip(variables, sizes, vector)):
             elements = v if isinstance(v, tuple) else (v,)
@@ -186,8 +220,9 @@ class ValuePlan:
         self.groups: list[_Group] = []
         self.n = len(variables)
         for t, members in by_type.items():
-            g = _Group(accs[t], fmu.component, [e.valueReference for m in members for e in m[1]],
-                       sum(m[2] for m in members))
+            g = _Group(
+                accs[t], fmu.component, [e.valueReference for m in members for e in m[1]], sum(m[2] for m in members)
+            )
             off = 0
             for pos, _, n, vec in members:
                 g.items.append((pos, off, n, vec))
@@ -203,11 +238,11 @@ class ValuePlan:
             buf = g.buf
             if g.text:
                 for pos, off, n, vec in g.items:
-                    vals = [b.decode("utf-8") if b is not None else "" for b in buf[off:off + n]]
+                    vals = [b.decode("utf-8") if b is not None else "" for b in buf[off : off + n]]
                     out[pos] = vals if vec else vals[0]
                 continue
             for pos, off, n, vec in g.items:
-                out[pos] = g.view[off:off + n].copy() if vec else buf[off]
+                out[pos] = g.view[off : off + n].copy() if vec else buf[off]
         return out
 
     def set(self, values: Sequence) -> None:
@@ -219,11 +254,11 @@ class ValuePlan:
                     for k, s in enumerate(v if vec else [v]):
                         buf[off + k] = str(s).encode("utf-8")
                 elif vec:
-                    g.view[off:off + n] = v
+                    g.view[off : off + n] = v
                 elif g.double:
                     buf[off] = v
                 else:
-                    g.view[off] = v            # numpy converts (1.0 -> 1 for an integer input)
+                    g.view[off] = v  # numpy converts (1.0 -> 1 for an integer input)
             status = g.acc.set(*g.args)
             if status > 1:
                 check(status, g.acc.set_name)

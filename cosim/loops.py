@@ -75,7 +75,11 @@ def algebraic_loops(system: System) -> list[list[str]]:
 def describe_loop(system: System, loop: list[str]) -> str:
     """``a.y -> b.u, b.y -> a.u``: the direct connections inside ``loop``."""
     members = set(loop)
-    parts = [f"{c.source} -> {c.dest}" for c in system.connections
-             if c.source.component in members and c.dest.component in members
-             and system.variable(c.source).direct_feedthrough]
+    parts = [
+        f"{c.source} -> {c.dest}"
+        for c in system.connections
+        if c.source.component in members
+        and c.dest.component in members
+        and system.variable(c.source).direct_feedthrough
+    ]
     return ", ".join(parts)

@@ -79,10 +79,20 @@ class Episodes(Manipulator):
         divided by the step size when the flag is set.
     """
 
-    def __init__(self, component: str, ranges: Mapping[str, ResetRange], reach: VarRef | None,
-                 radius: float, max_steps: int, count: int | None, seed: int,
-                 notify: list[str] = (), log: Mapping[str, tuple] | None = None,
-                 target: float | None = None, hold: int = 1):
+    def __init__(
+        self,
+        component: str,
+        ranges: Mapping[str, ResetRange],
+        reach: VarRef | None,
+        radius: float,
+        max_steps: int,
+        count: int | None,
+        seed: int,
+        notify: list[str] = (),
+        log: Mapping[str, tuple] | None = None,
+        target: float | None = None,
+        hold: int = 1,
+    ):
         self.component = component
         self.target = target
         self.hold = int(hold)
@@ -113,8 +123,11 @@ class Episodes(Manipulator):
         if reached or steps >= self.max_steps:
             log = dict(self._log_start)
             log.update(self._sample(execution, "end"))
-            self.finished.append(EpisodeRecord(self._episode, self._start_step, steps, bool(reached),
-                                               self._start_value, value, self._start, log))
+            self.finished.append(
+                EpisodeRecord(
+                    self._episode, self._start_step, steps, bool(reached), self._start_value, value, self._start, log
+                )
+            )
             self._episode += 1
             if not self.done(execution):
                 self._begin(execution)
@@ -124,8 +137,11 @@ class Episodes(Manipulator):
         return ([self.reach] if self.reach is not None else []) + [ref for ref, _, _ in self.log.values()]
 
     def _sample(self, execution: Execution, at: str) -> dict:
-        return {col: float(execution.value(ref)) / (execution.step_size if per_step else 1.0)
-                for col, (ref, when, per_step) in self.log.items() if when == at}
+        return {
+            col: float(execution.value(ref)) / (execution.step_size if per_step else 1.0)
+            for col, (ref, when, per_step) in self.log.items()
+            if when == at
+        }
 
     def done(self, execution: Execution) -> bool:
         return self.count is not None and len(self.finished) >= self.count

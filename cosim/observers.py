@@ -41,8 +41,14 @@ class Recorder(Observer):
     ``fmu.x``), as fmi-cross-check results of a single FMU.
     """
 
-    def __init__(self, path: str | Path, refs: Sequence[VarRef], interval: int = 1, flush_every: int = 200,
-                 bare_names: bool = False):
+    def __init__(
+        self,
+        path: str | Path,
+        refs: Sequence[VarRef],
+        interval: int = 1,
+        flush_every: int = 200,
+        bare_names: bool = False,
+    ):
         self.path = Path(path)
         self.refs = list(refs)
         self.bare_names = bare_names
@@ -95,15 +101,21 @@ class Progress(Observer):
         self._bar = None
 
     def simulation_initialized(self, execution: Execution) -> None:
-        self._bar = tqdm(total=self.total, desc=self.description, unit="step",
-                         disable=not self.enabled, dynamic_ncols=True, mininterval=0.2)
+        self._bar = tqdm(
+            total=self.total,
+            desc=self.description,
+            unit="step",
+            disable=not self.enabled,
+            dynamic_ncols=True,
+            mininterval=0.2,
+        )
 
     def step_complete(self, execution: Execution) -> None:
         self._bar.update(1)
 
     def simulation_ended(self, execution: Execution, error: BaseException | None) -> None:
         if self._bar is not None:
-            if error is None and self._bar.n < self.total:   # done early (an episode count): say so
+            if error is None and self._bar.n < self.total:  # done early (an episode count): say so
                 self._bar.total = self._bar.n
                 self._bar.set_postfix_str("done: episode count reached", refresh=False)
                 self._bar.refresh()

@@ -70,10 +70,10 @@ def _inside(t, part) -> list:
         if _is_model(a):
             if part in a.model_fields:
                 out.append(a.model_fields[part].annotation)
-            elif part == a.__name__:                 # the union member pydantic tried
+            elif part == a.__name__:  # the union member pydantic tried
                 out.append(a)
         elif isinstance(part, str) and _UNION_TAG.match(part):
-            out.append(a)                            # a non-model union member (``list[float]``, ...)
+            out.append(a)  # a non-model union member (``list[float]``, ...)
         elif isinstance(origin, type) and issubclass(origin, Mapping) and len(args) == 2:
             out.append(args[1])
         elif origin is tuple and isinstance(part, int) and args:

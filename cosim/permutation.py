@@ -35,8 +35,7 @@ class Permutation(Slave):
         self.sign = np.asarray(sign, dtype=float)
         n = len(self.perm)
         self._in = np.zeros(n)
-        self._vars = [Variable("in", "input", (n,)),
-                      Variable("out", "output", (n,), direct_feedthrough=True)]
+        self._vars = [Variable("in", "input", (n,)), Variable("out", "output", (n,), direct_feedthrough=True)]
 
     def variables(self) -> Sequence[Variable]:
         return self._vars

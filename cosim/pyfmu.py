@@ -49,8 +49,7 @@ _TYPES = {"real": Real, "integer": Integer, "boolean": Boolean, "string": String
 
 def scalar_parameters(parameters: dict[str, Any]) -> dict[str, Any]:
     """The top-level numbers and booleans of a component's parameters (its FMU parameters)."""
-    return {k: v for k, v in parameters.items()
-            if isinstance(v, (bool, int, float)) and k not in ("run_dir", "resume")}
+    return {k: v for k, v in parameters.items() if isinstance(v, (bool, int, float)) and k not in ("run_dir", "resume")}
 
 
 class SlaveFmu(Fmi2Slave):
@@ -65,28 +64,39 @@ class SlaveFmu(Fmi2Slave):
         self.description = c.get("description")
         self.author = "astrobaby"
         self._settings = dict(scalar_parameters(c["parameters"]))
-        self._values: dict[str, Any] = {}        # inputs and parameter variables, whole
+        self._values: dict[str, Any] = {}  # inputs and parameter variables, whole
         self._outputs: dict[str, Any] = {}
-        self._changed: set[str] = set()          # inputs set since the last step
+        self._changed: set[str] = set()  # inputs set since the last step
         self._slave = None
-        self._mode = "instantiated"              # -> "initialization" -> "step"
+        self._mode = "instantiated"  # -> "initialization" -> "step"
         self._start_time = 0.0
         self._work: Path | None = None
         self._own_work = False
         self.run_dir = ""
-        self._declare(self._make_slave(probe=True))   # variables only: setup() builds the model
+        self._declare(self._make_slave(probe=True))  # variables only: setup() builds the model
         for name, value in self._settings.items():
             kind = Boolean if isinstance(value, bool) else Integer if isinstance(value, int) else Real
-            self.register_variable(kind(name, causality=Fmi2Causality.parameter,
-                                        variability=Fmi2Variability.fixed, initial=Fmi2Initial.exact,
-                                        description=f"component parameter {name}",
-                                        getter=lambda n=name: self._settings[n],
-                                        setter=lambda v, n=name: self._set_setting(n, v)))
+            self.register_variable(
+                kind(
+                    name,
+                    causality=Fmi2Causality.parameter,
+                    variability=Fmi2Variability.fixed,
+                    initial=Fmi2Initial.exact,
+                    description=f"component parameter {name}",
+                    getter=lambda n=name: self._settings[n],
+                    setter=lambda v, n=name: self._set_setting(n, v),
+                )
+            )
         if c.get("run_files") is not None:
-            self.register_variable(String("run_dir", causality=Fmi2Causality.parameter,
-                                          variability=Fmi2Variability.fixed, initial=Fmi2Initial.exact,
-                                          description="folder the component keeps its files in "
-                                                      "(default: a temporary folder)"))
+            self.register_variable(
+                String(
+                    "run_dir",
+                    causality=Fmi2Causality.parameter,
+                    variability=Fmi2Variability.fixed,
+                    initial=Fmi2Initial.exact,
+                    description="folder the component keeps its files in (default: a temporary folder)",
+                )
+            )
 
     # -- variables ----------------------------------------------------------------------
     def _declare(self, slave) -> None:
@@ -101,35 +111,52 @@ class SlaveFmu(Fmi2Slave):
                 start = starts.get(v.name, default)
                 self._values[v.name] = np.array(start, dtype=float) if v.shape else start
             for k, scalar in enumerate(_scalar_names(v.name, v.shape)):
-                self.register_variable(cls(scalar, **self._roles(v, tunable),
-                                           description=v.description or None,
-                                           getter=self._getter(v, k), setter=self._setter(v, k)))
+                self.register_variable(
+                    cls(
+                        scalar,
+                        **self._roles(v, tunable),
+                        description=v.description or None,
+                        getter=self._getter(v, k),
+                        setter=self._setter(v, k),
+                    )
+                )
 
     @staticmethod
     def _roles(v, tunable: set[str]) -> dict:
         if v.causality == "input":
-            return dict(causality=Fmi2Causality.input, variability=Fmi2Variability.continuous
-                        if v.type == "real" else Fmi2Variability.discrete)
+            return dict(
+                causality=Fmi2Causality.input,
+                variability=Fmi2Variability.continuous if v.type == "real" else Fmi2Variability.discrete,
+            )
         if v.causality == "parameter":
-            return dict(causality=Fmi2Causality.parameter, initial=Fmi2Initial.exact,
-                        variability=Fmi2Variability.tunable if v.name in tunable else Fmi2Variability.fixed)
-        return dict(causality=Fmi2Causality.output, initial=Fmi2Initial.calculated,
-                    variability=Fmi2Variability.continuous if v.type == "real" else Fmi2Variability.discrete)
+            return dict(
+                causality=Fmi2Causality.parameter,
+                initial=Fmi2Initial.exact,
+                variability=Fmi2Variability.tunable if v.name in tunable else Fmi2Variability.fixed,
+            )
+        return dict(
+            causality=Fmi2Causality.output,
+            initial=Fmi2Initial.calculated,
+            variability=Fmi2Variability.continuous if v.type == "real" else Fmi2Variability.discrete,
+        )
 
     def _getter(self, v, k: int):
         name, vector = v.name, bool(v.shape)
         if v.causality == "output":
+
             def get():
                 if name not in self._outputs:
                     self._refresh()
                 value = self._outputs.get(name)
-                if value is None:                    # before initialization: nothing computed yet
+                if value is None:  # before initialization: nothing computed yet
                     return 0.0
                 return value[k] if vector else value
         else:
+
             def get():
                 value = self._values[name]
                 return value[k] if vector else value
+
         return get
 
     def _setter(self, v, k: int):
@@ -143,10 +170,11 @@ class SlaveFmu(Fmi2Slave):
                 self._values[name] = value
             if not parameter:
                 self._changed.add(name)
-            elif tunable and self._mode == "step":           # e.g. a learner's new episode
+            elif tunable and self._mode == "step":  # e.g. a learner's new episode
                 self._slave.set({name: self._values[name]})
             elif self._mode == "initialization":
                 self._invalidate()
+
         return set_ if v.causality != "output" else None
 
     def _set_setting(self, name: str, value) -> None:
@@ -184,7 +212,7 @@ class SlaveFmu(Fmi2Slave):
         self._slave = self._close(self._slave)
         self._mode = "terminated"
 
-    def __del__(self):          # fmi2Reset and fmi2FreeInstance drop the instance without terminate
+    def __del__(self):  # fmi2Reset and fmi2FreeInstance drop the instance without terminate
         try:
             self._slave = self._close(self._slave)
             if self._own_work and self._work is not None:
@@ -195,8 +223,13 @@ class SlaveFmu(Fmi2Slave):
     # -- FMU state ----------------------------------------------------------------------
     def _get_fmu_state(self) -> dict:
         self._ensure()
-        return {"slave": self._slave.get_state(), "values": _copy(self._values),
-                "outputs": _copy(self._outputs), "settings": dict(self._settings), "mode": self._mode}
+        return {
+            "slave": self._slave.get_state(),
+            "values": _copy(self._values),
+            "outputs": _copy(self._outputs),
+            "settings": dict(self._settings),
+            "mode": self._mode,
+        }
 
     def _set_fmu_state(self, state: dict) -> None:
         self._settings = dict(state["settings"])
@@ -224,7 +257,7 @@ class SlaveFmu(Fmi2Slave):
         parameters = dict(c["parameters"])
         parameters.update(self._settings)
         if c.get("run_files") is not None and not probe:
-            work = str(self._working_folder())          # holds the run files: the component resumes from it
+            work = str(self._working_folder())  # holds the run files: the component resumes from it
             parameters["run_dir"], parameters["resume"] = work, work if c["run_files"] else None
         return registry.factory(c["type"])(self.instance_name, parameters)
 
@@ -246,13 +279,16 @@ class SlaveFmu(Fmi2Slave):
             names = {v.name: v for v in slave.variables()}
             self._inputs = [n for n, v in names.items() if v.causality == "input"]
             self._output_names = [n for n, v in names.items() if v.causality == "output"]
-            params = {n: self._values[n] for n, v in names.items() if v.causality == "parameter"
-                      and n not in set(self.config.get("tunable", ()))}
+            params = {
+                n: self._values[n]
+                for n, v in names.items()
+                if v.causality == "parameter" and n not in set(self.config.get("tunable", ()))
+            }
             if params:
                 slave.set(params)
             slave.setup(self._start_time)
             self._slave = slave
-            self._changed = set(self._inputs)        # the first step passes every input
+            self._changed = set(self._inputs)  # the first step passes every input
             self._refresh()
 
     def _refresh(self) -> None:

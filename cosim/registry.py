@@ -26,8 +26,7 @@ from typing import Any
 from .errors import ScenarioError
 from .slave import Slave
 
-__all__ = ["register", "factory", "info", "TypeInfo", "is_seeded", "path_parameters",
-           "component_types", "load_plugins"]
+__all__ = ["register", "factory", "info", "TypeInfo", "is_seeded", "path_parameters", "component_types", "load_plugins"]
 
 Factory = Callable[[str, Mapping[str, Any]], Slave]
 
@@ -81,7 +80,7 @@ class _Registry:
                 for ep in named:
                     ep.load()
                 return
-        self._loaded = True            # an unknown name: every package, for the list of known ones
+        self._loaded = True  # an unknown name: every package, for the list of known ones
         for ep in points:
             ep.load()
 
@@ -104,8 +103,14 @@ class _Registry:
 _registry = _Registry()
 
 
-def register(type_name: str, *, seeded: bool = False, paths: tuple[str, ...] = (), run_dir: bool = False,
-             permute: tuple[str, ...] = ()) -> Callable[[Factory], Factory]:
+def register(
+    type_name: str,
+    *,
+    seeded: bool = False,
+    paths: tuple[str, ...] = (),
+    run_dir: bool = False,
+    permute: tuple[str, ...] = (),
+) -> Callable[[Factory], Factory]:
     """Decorator: register ``factory`` as component type ``type_name`` (see :class:`TypeInfo`)."""
 
     def deco(fn: Factory) -> Factory:

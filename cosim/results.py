@@ -49,13 +49,16 @@ def write_results(out: Path, summary: dict[str, Any]) -> dict[str, list[str]]:
     for ep in sorted(entry_points(group="astrobaby.results"), key=lambda e: e.name):
         try:
             files = ep.load()(out, summary)
-        except Exception as exc:   # a broken writer must not cost the run's results
+        except Exception as exc:  # a broken writer must not cost the run's results
             what = " ".join(f"{type(exc).__name__}: {exc}".split())
-            print(f"astrobaby: warning: results writer {ep.name} ({ep.value}) failed, its files are missing: "
-                  f"{what}", file=sys.stderr)
+            print(
+                f"astrobaby: warning: results writer {ep.name} ({ep.value}) failed, its files are missing: {what}",
+                file=sys.stderr,
+            )
             continue
-        written[ep.name] = [(Path(f).relative_to(out) if Path(f).is_relative_to(out) else Path(f)).as_posix()
-                            for f in files]
+        written[ep.name] = [
+            (Path(f).relative_to(out) if Path(f).is_relative_to(out) else Path(f)).as_posix() for f in files
+        ]
     return written
 
 
@@ -69,8 +72,7 @@ class EpisodeLog(Observer):
     -- then the scenario's ``episodes.log`` columns (e.g. ``t_optimal``, ``n_schemata``).
     """
 
-    COLUMNS = ("episode", "start_step", "steps", "reached", "start_distance", "end_distance",
-               "distance_per_step")
+    COLUMNS = ("episode", "start_step", "steps", "reached", "start_distance", "end_distance", "distance_per_step")
 
     def __init__(self, path: Path, episodes: Episodes):
         self.path = Path(path)
@@ -88,11 +90,20 @@ class EpisodeLog(Observer):
         finished = self.episodes.finished
         if len(finished) == self._written:
             return
-        for e in finished[self._written:]:
+        for e in finished[self._written :]:
             dps = e.start_value / e.steps if e.steps else float("nan")
-            self._writer.writerow([e.episode, e.start_step, e.steps, int(e.reached),
-                                   repr(e.start_value), repr(e.end_value), repr(dps),
-                                   *(repr(e.log.get(c, float("nan"))) for c in self._extra)])
+            self._writer.writerow(
+                [
+                    e.episode,
+                    e.start_step,
+                    e.steps,
+                    int(e.reached),
+                    repr(e.start_value),
+                    repr(e.end_value),
+                    repr(dps),
+                    *(repr(e.log.get(c, float("nan"))) for c in self._extra),
+                ]
+            )
         self._written = len(finished)
         self._file.flush()
 

@@ -17,8 +17,14 @@ from .scenario import Scenario
 __all__ = ["run_scenario", "reached_last_fifth"]
 
 
-def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: int | None = None,
-                 progress: bool = True, resume: Path | None = None) -> dict[str, Any]:
+def run_scenario(
+    scenario: Scenario,
+    out: Path,
+    seed: int | None = None,
+    steps: int | None = None,
+    progress: bool = True,
+    resume: Path | None = None,
+) -> dict[str, Any]:
     """Build, run and record ``scenario`` into ``out``; returns the summary.
 
     ``resume``: a previous run's folder that the components continue from: each
@@ -32,8 +38,10 @@ def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: 
     out = Path(out)
     built = scenario.build(seed=seed, steps=steps, run_dir=out, resume=None if resume is None else Path(resume))
     out.mkdir(parents=True, exist_ok=True)
-    observers = [Recorder(out / "signals.csv", built.record, spec.record_interval),
-                 Progress(built.steps, spec.name, enabled=progress)]
+    observers = [
+        Recorder(out / "signals.csv", built.record, spec.record_interval),
+        Progress(built.steps, spec.name, enabled=progress),
+    ]
     manipulators = []
     if built.episodes is not None:
         manipulators.append(built.episodes)
@@ -61,19 +69,21 @@ def run_scenario(scenario: Scenario, out: Path, seed: int | None = None, steps: 
         interrupted = not isinstance(exc, Exception)
         raise
     finally:
-        summary.update({
-            "steps": execution.n,
-            "end_time": execution.time,
-            "wall_time_s": time.perf_counter() - t0,
-            "episodes": len(built.episodes.finished) if built.episodes else None,
-            "reached_last_fifth": reached_last_fifth(built.episodes.finished) if built.episodes else None,
-            "files": sorted(p.name for p in out.iterdir() if p.is_file()) + ["summary.json"],
-            "versions": package_versions(),
-            "components": {n: s.summary() for n, s in built.system.slaves.items() if hasattr(s, "summary")},
-        })
+        summary.update(
+            {
+                "steps": execution.n,
+                "end_time": execution.time,
+                "wall_time_s": time.perf_counter() - t0,
+                "episodes": len(built.episodes.finished) if built.episodes else None,
+                "reached_last_fifth": reached_last_fifth(built.episodes.finished) if built.episodes else None,
+                "files": sorted(p.name for p in out.iterdir() if p.is_file()) + ["summary.json"],
+                "versions": package_versions(),
+                "components": {n: s.summary() for n, s in built.system.slaves.items() if hasattr(s, "summary")},
+            }
+        )
         summary["files"] = sorted(set(summary["files"]))
         write_summary(out / "summary.json", summary)
-        if not interrupted:            # figures etc. of what was written, also after an error
+        if not interrupted:  # figures etc. of what was written, also after an error
             summary["results"] = write_results(out, summary)
             write_summary(out / "summary.json", summary)
     return summary
@@ -83,5 +93,5 @@ def reached_last_fifth(finished: Sequence[EpisodeRecord]) -> float | None:
     """The fraction of the last fifth of the finished episodes (at least one) that were reached; None if none."""
     if not finished:
         return None
-    tail = finished[-max(1, len(finished) // 5):]
+    tail = finished[-max(1, len(finished) // 5) :]
     return sum(e.reached for e in tail) / len(tail)

@@ -57,7 +57,7 @@ class StopSpec(Params):
     steps: pydantic.PositiveInt | None = None
 
     @pydantic.model_validator(mode="after")
-    def _one(self) -> "StopSpec":
+    def _one(self) -> StopSpec:
         if (self.time is None) == (self.steps is None):
             raise ValueError("give exactly one of 'time' (s) or 'steps'")
         return self
@@ -87,14 +87,14 @@ class RangeSpec(Params):
 class ReachSpec(Params):
     signal: str
     radius: pydantic.PositiveFloat
-    target: float | None = None      # reached when |signal - target| < radius (default: signal < radius)
-    hold: pydantic.PositiveInt = 1   # ... on this many consecutive steps
+    target: float | None = None  # reached when |signal - target| < radius (default: signal < radius)
+    hold: pydantic.PositiveInt = 1  # ... on this many consecutive steps
 
 
 class LogSpec(Params):
     signal: str
     at: Literal["start", "end"] = "end"
-    per_step: bool = False       # divide by the step size (a time in s -> a number of steps)
+    per_step: bool = False  # divide by the step size (a time in s -> a number of steps)
 
 
 class EpisodesSpec(Params):
@@ -103,8 +103,8 @@ class EpisodesSpec(Params):
     reach: ReachSpec | None = None
     max_steps: pydantic.PositiveInt
     count: pydantic.PositiveInt | None = None
-    notify: list[str] = []                      # components told of each new episode (their 'episode')
-    log: dict[str, LogSpec | str] = {}          # extra episodes.csv columns: signal at start or end
+    notify: list[str] = []  # components told of each new episode (their 'episode')
+    log: dict[str, LogSpec | str] = {}  # extra episodes.csv columns: signal at start or end
 
 
 class ScenarioSpec(Params):
@@ -172,8 +172,9 @@ class Scenario:
             raise self.error(("stop", "time"), f"{stop.time} s is not a whole number of steps of {self.spec.step} s")
         return n
 
-    def build(self, seed: int | None = None, steps: int | None = None, run_dir: Path | None = None,
-              resume: Path | None = None) -> Built:
+    def build(
+        self, seed: int | None = None, steps: int | None = None, run_dir: Path | None = None, resume: Path | None = None
+    ) -> Built:
         """Construct every component and connection (no slave is set up yet).
 
         ``run_dir`` (the results folder) and ``resume`` (an earlier run's folder
@@ -199,8 +200,7 @@ class Scenario:
         order = self._order(system)
         permutations: dict[str, dict] = {}
         if spec.channel_permutation is not None:
-            connections, order = self._permute(system, connections, order, spec.channel_permutation,
-                                               permutations)
+            connections, order = self._permute(system, connections, order, spec.channel_permutation, permutations)
         for i, (dest, source) in enumerate(connections):
             try:
                 system.connect(dest, source)
@@ -215,8 +215,9 @@ class Scenario:
             raise self.error(("step_rejection",), str(exc)) from None
         return Built(system, algorithm, record, episodes, self.steps(steps), permutations)
 
-    def _permute(self, system: System, connections: list, order: list[str] | None, seed: int,
-                 out: dict) -> tuple[list, list[str]]:
+    def _permute(
+        self, system: System, connections: list, order: list[str] | None, seed: int, out: dict
+    ) -> tuple[list, list[str]]:
         """Route connections of permutable variables through :class:`Permutation` slaves."""
         rng = np.random.default_rng(component_seed(seed, "channel_permutation"))
         names = list(system.slaves)
@@ -228,8 +229,9 @@ class Scenario:
                 if comp is None or ref.variable not in registry.info(comp.type).permute:
                     continue
                 if dest.index is not None or source.index is not None:
-                    raise self.error(("channel_permutation",), f"{dest} <- {source}: only whole vectors "
-                                     "can be permuted")
+                    raise self.error(
+                        ("channel_permutation",), f"{dest} <- {source}: only whole vectors can be permuted"
+                    )
                 var = system.variable(ref)
                 pname = f"perm_{ref.component}_{ref.variable}"
                 perm, sign = draw(rng, var.size)
@@ -275,7 +277,7 @@ class Scenario:
             slave = make(name, params)
         except ParameterError as exc:
             if kind.run_dir and resume is not None and exc.path == ("resume",):
-                raise ScenarioError(f"--resume {resume}: {exc.message}") from None   # not in the file
+                raise ScenarioError(f"--resume {resume}: {exc.message}") from None  # not in the file
             raise self.error(where_ + ("parameters",) + exc.path, exc.message) from None
         except AstrobabyError as exc:
             raise self.error(where_, str(exc)) from None
@@ -289,8 +291,12 @@ class Scenario:
 
     def _record(self, system: System) -> list[VarRef]:
         if self.spec.record is None:
-            return [VarRef(n, v.name) for n, s in system.slaves.items()
-                    for v in s.variables() if v.causality == "output" and v.type != "string"]
+            return [
+                VarRef(n, v.name)
+                for n, s in system.slaves.items()
+                for v in s.variables()
+                if v.causality == "output" and v.type != "string"
+            ]
         return [self._ref(system, text, ("record", i)) for i, text in enumerate(self.spec.record)]
 
     def _order(self, system: System) -> list[str] | None:
@@ -326,9 +332,19 @@ class Scenario:
             item = item if isinstance(item, LogSpec) else LogSpec(signal=item)
             ref = self._ref(system, item.signal, base + ("log", col))
             log[col] = (ref, item.at, item.per_step)
-        return Episodes(ep.component, ranges, reach, radius, ep.max_steps, ep.count,
-                        component_seed(seed, "episodes"), notify=list(ep.notify), log=log,
-                        target=ep.reach.target if ep.reach else None, hold=ep.reach.hold if ep.reach else 1)
+        return Episodes(
+            ep.component,
+            ranges,
+            reach,
+            radius,
+            ep.max_steps,
+            ep.count,
+            component_seed(seed, "episodes"),
+            notify=list(ep.notify),
+            log=log,
+            target=ep.reach.target if ep.reach else None,
+            hold=ep.reach.hold if ep.reach else 1,
+        )
 
     def _range(self, system: System, comp: str, key: str, value, path: tuple) -> ResetRange:
         try:
@@ -336,8 +352,7 @@ class Scenario:
         except KeyError as exc:
             raise self.error(path, exc.args[0]) from None
         if var.causality not in ("parameter", "input") and not var.resettable:
-            raise self.error(path, f"{comp}.{key} is an {var.causality}; only parameters and start values "
-                             "can be reset")
+            raise self.error(path, f"{comp}.{key} is an {var.causality}; only parameters and start values can be reset")
         low, high = (value.low, value.high) if isinstance(value, RangeSpec) else (value, value)
         low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
         for arr in (low, high):

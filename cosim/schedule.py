@@ -41,7 +41,7 @@ class ScheduleParams(Params):
     signals: dict[str, list[float] | list[list[float]]] = pydantic.Field(min_length=1)
 
     @pydantic.model_validator(mode="after")
-    def _check_table(self) -> "ScheduleParams":
+    def _check_table(self) -> ScheduleParams:
         t = np.asarray(self.time)
         if not np.all(np.isfinite(t)):
             raise ValueError("time: values must be finite")
@@ -83,8 +83,7 @@ class Schedule(Slave):
         self._linear = params.interpolation == "linear"
         self._tables = {k: np.asarray(v, dtype=float) for k, v in params.signals.items()}
         self._vars = [
-            Variable(k, "output", tuple(v.shape[1:]), description="scheduled value")
-            for k, v in self._tables.items()
+            Variable(k, "output", tuple(v.shape[1:]), description="scheduled value") for k, v in self._tables.items()
         ]
         self._t = 0.0
 

@@ -66,10 +66,18 @@ def parse_start(items: list[str]) -> dict[str, Any]:
     return out
 
 
-def simulate_fmu(fmu: Path, out: Path, input_csv: Path | None = None, start_time: float | None = None,
-                 stop_time: float | None = None, step_size: float | None = None,
-                 output_interval: float | None = None, outputs: list[str] | None = None,
-                 start: dict[str, Any] | None = None, progress: bool = True) -> dict[str, Any]:
+def simulate_fmu(
+    fmu: Path,
+    out: Path,
+    input_csv: Path | None = None,
+    start_time: float | None = None,
+    stop_time: float | None = None,
+    step_size: float | None = None,
+    output_interval: float | None = None,
+    outputs: list[str] | None = None,
+    start: dict[str, Any] | None = None,
+    progress: bool = True,
+) -> dict[str, Any]:
     """Run one FMU and write ``out`` (first column ``time``, exact variable names)."""
     slave = open_slave("fmu", FmuParams(fmu=str(fmu), start=start or {}, vectors=False))  # exact FMI names
     try:
@@ -78,9 +86,10 @@ def simulate_fmu(fmu: Path, out: Path, input_csv: Path | None = None, start_time
         t1 = stop_time if stop_time is not None else (float(ex.stopTime) if ex and ex.stopTime else t0 + 1.0)
         h = step_size if step_size is not None else (float(ex.stepSize) if ex and ex.stepSize else (t1 - t0) / 500)
         if not h > 0 or not t1 > t0:
-            raise ScenarioError(f"simulate {fmu}: need step size > 0 and stop time > start time "
-                                f"(got step {h}, start {t0}, stop {t1})")
-        steps = math.ceil((t1 - t0) / h - 1e-9)   # cover the whole interval
+            raise ScenarioError(
+                f"simulate {fmu}: need step size > 0 and stop time > start time (got step {h}, start {t0}, stop {t1})"
+            )
+        steps = math.ceil((t1 - t0) / h - 1e-9)  # cover the whole interval
         interval = 1 if output_interval is None else max(1, round(output_interval / h))
         system = System()
         system.add_slave(slave)
@@ -100,8 +109,7 @@ def simulate_fmu(fmu: Path, out: Path, input_csv: Path | None = None, start_time
 def _output_refs(slave: FmuSlave, outputs: list[str] | None, fmu: Path) -> list[VarRef]:
     variables = {v.name: v for v in slave.variables()}
     if outputs is None:
-        return [VarRef("fmu", v.name) for v in variables.values()
-                if v.causality == "output" and v.type != "string"]
+        return [VarRef("fmu", v.name) for v in variables.values() if v.causality == "output" and v.type != "string"]
     refs = []
     for name in outputs:
         if name not in variables:

@@ -160,7 +160,7 @@ class Slave(abc.ABC):
         """
         raise NotImplementedError(f"{self.name}: this slave cannot reset")
 
-    def terminate(self) -> None:
+    def terminate(self) -> None:  # noqa: B027  (optional hook: most slaves have nothing to release)
         """Release resources.  Called exactly once, also after an error."""
 
     def variable(self, name: str) -> Variable:

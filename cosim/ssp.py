@@ -87,15 +87,15 @@ def _start_values(component, cpath: str) -> dict[str, Any]:
     start: dict[str, Any] = {}
     for element in reversed(chain):
         epath = _elem_path(element)
-        rel = "" if element is component else (cpath[len(epath) + 1:] if epath else cpath) + "."
+        rel = "" if element is component else (cpath[len(epath) + 1 :] if epath else cpath) + "."
         for binding in element.parameterBindings:
             for pset in binding.parameterValues:
                 for p in pset.parameters:
                     name = p.name
                     if binding.prefix and name.startswith(binding.prefix):
-                        name = name[len(binding.prefix):]
+                        name = name[len(binding.prefix) :]
                     if name.startswith(rel):
-                        start[name[len(rel):]] = _value(p)
+                        start[name[len(rel) :]] = _value(p)
     return start
 
 
@@ -112,8 +112,8 @@ def load_ssp(path: str | Path, stop_time: float | None = None, step_size: float 
 
     The temp dir is removed by ``scenario.cleanup()``.
     """
-    from fmpy.ssp.ssd import find_components, get_connections, read_ssd
     from fmpy.ssp.simulation import add_path
+    from fmpy.ssp.ssd import find_components, get_connections, read_ssd
 
     path = Path(path)
     where = f"SSP {path}"
@@ -138,13 +138,21 @@ def load_ssp(path: str | Path, stop_time: float | None = None, step_size: float 
     with zipfile.ZipFile(path) as z:
         z.extractall(unzipdir)
     names = {}
-    data: dict[str, Any] = {"name": _name(ssd.name or path.stem), "step": h, "start_time": t0,
-                            "stop": {"time": t1 - t0}, "components": {}, "connections": []}
+    data: dict[str, Any] = {
+        "name": _name(ssd.name or path.stem),
+        "step": h,
+        "start_time": t0,
+        "stop": {"time": t1 - t0},
+        "components": {},
+        "connections": [],
+    }
     for c in components:
         cpath = _elem_path(c)
         names[id(c)] = n = _name(cpath)
-        data["components"][n] = {"type": "fmu",
-                                 "parameters": {"fmu": str(unzipdir / c.source), "start": _start_values(c, cpath)}}
+        data["components"][n] = {
+            "type": "fmu",
+            "parameters": {"fmu": str(unzipdir / c.source), "start": _start_values(c, cpath)},
+        }
     for a, b in connections:
         data["connections"].append(f"{names[id(b.parent)]}.{b.name} <- {names[id(a.parent)]}.{a.name}")
     try:

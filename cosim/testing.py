@@ -28,8 +28,13 @@ def _outputs(slave: Slave) -> dict[str, Any]:
     return dict(zip(names, slave.get(names)))
 
 
-def check_slave(make: Callable[[], Slave], inputs: Mapping[str, Any] | None = None,
-                dt: float = 0.01, steps: int = 5, random_outputs: tuple[str, ...] = ()) -> None:
+def check_slave(
+    make: Callable[[], Slave],
+    inputs: Mapping[str, Any] | None = None,
+    dt: float = 0.01,
+    steps: int = 5,
+    random_outputs: tuple[str, ...] = (),
+) -> None:
     """Assert the Slave contract on slaves built by ``make``.
 
     Checks: variables are declared before setup with valid causality and
@@ -78,8 +83,9 @@ def check_slave(make: Callable[[], Slave], inputs: Mapping[str, Any] | None = No
         other = make()
         other.setup(0.0)
         try:
-            assert all(_same(a[k], b[k]) for a, b in zip(trace, run(other, steps)) for k in a), \
+            assert all(_same(a[k], b[k]) for a, b in zip(trace, run(other, steps)) for k in a), (
                 "two fresh slaves with the same inputs differ"
+            )
         finally:
             other.terminate()
 

@@ -58,9 +58,10 @@ def _walk(node: yaml.Node, path: tuple, table: dict[tuple, int], source: str) ->
         seen: dict[Any, int] = {}
         for key, value in node.value:
             k, line = key.value, key.start_mark.line + 1
-            if isinstance(key, yaml.ScalarNode) and k in seen:   # YAML would keep the last silently
-                raise ScenarioError(f"{source}:{line}: {format_path(path + (k,))}: duplicate key "
-                                    f"(first on line {seen[k]})")
+            if isinstance(key, yaml.ScalarNode) and k in seen:  # YAML would keep the last silently
+                raise ScenarioError(
+                    f"{source}:{line}: {format_path(path + (k,))}: duplicate key (first on line {seen[k]})"
+                )
             seen[k] = line
             table[path + (k,)] = line
             _walk(value, path + (k,), table, source)

@@ -37,8 +37,7 @@ def cmd_plant(args: argparse.Namespace) -> int:
     return 0
 
 
-def robot_parameters(scenario: Path | None, component: str | None,
-                     overrides: dict) -> tuple[RobotParams, str]:
+def robot_parameters(scenario: Path | None, component: str | None, overrides: dict) -> tuple[RobotParams, str]:
     """The validated robot parameters and where they come from (for messages)."""
     from astrobaby.cosim.scenario import component_seed, load_scenario
 
@@ -50,8 +49,9 @@ def robot_parameters(scenario: Path | None, component: str | None,
         robots = [n for n, c in sc.spec.components.items() if c.type == TYPE]
         if component is not None:
             if component not in robots:
-                raise ExportError(f"{scenario}: no {TYPE} component called {component!r} "
-                                  f"(it has: {', '.join(robots) or 'none'})")
+                raise ExportError(
+                    f"{scenario}: no {TYPE} component called {component!r} (it has: {', '.join(robots) or 'none'})"
+                )
             robots = [component]
         if not robots:
             raise ExportError(f"{scenario}: no component of type {TYPE} to export")
@@ -59,7 +59,7 @@ def robot_parameters(scenario: Path | None, component: str | None,
             raise ExportError(f"{scenario}: several {TYPE} components ({', '.join(robots)}); name one with --component")
         name = robots[0]
         raw = dict(sc.spec.components[name].parameters)
-        raw.setdefault("seed", component_seed(sc.spec.seed, name))   # as the scenario would run it
+        raw.setdefault("seed", component_seed(sc.spec.seed, name))  # as the scenario would run it
         where = f"{scenario}: components.{name}"
     elif component is not None:
         raise ExportError("--component needs a scenario")
@@ -70,7 +70,7 @@ def robot_parameters(scenario: Path | None, component: str | None,
         field = ".".join(map(str, exc.path))
         if exc.path and exc.path[0] in overrides:
             raise ExportError(f"--param {field}: {exc.message}") from None
-        if sc is not None:          # the scenario's line
+        if sc is not None:  # the scenario's line
             raise sc.error(("components", name, "parameters") + exc.path, exc.message) from None
         raise ExportError(f"{where}: parameters.{field}: {exc.message}") from None
 
@@ -79,7 +79,13 @@ def export_plant(params: RobotParams, out: Path, where: str = "defaults") -> Pat
     """Write the robot with ``params`` as an FMU at ``out``."""
     starts = {k: list(getattr(params, k)) for k in START_NAMES[:-1]}
     starts["beacon_position"] = list(params.beacon.position)
-    return export_fmu(out, "AstroBabyPlant", TYPE,
-                      params.model_dump(mode="json", exclude_none=True), where=where,
-                      description="Astro-baby thruster robot (Exudyn rigid body, astrobaby plant/)",
-                      starts=starts, can_get_state=True)
+    return export_fmu(
+        out,
+        "AstroBabyPlant",
+        TYPE,
+        params.model_dump(mode="json", exclude_none=True),
+        where=where,
+        description="Astro-baby thruster robot (Exudyn rigid body, astrobaby plant/)",
+        starts=starts,
+        can_get_state=True,
+    )

@@ -136,20 +136,18 @@ class RigidBodyModel:
         """
         self._sc = exu.SystemContainer()
         mbs = self._sc.AddSystem()
-        node = mbs.AddNode(NodeRigidBodyRotVecLG(
-            referenceCoordinates=[0.0] * 6,
-            initialCoordinates=[float(x) for x in q0],
-            initialVelocities=[float(x) for x in v0],
-        ))
-        mbs.AddObject(ObjectRigidBody(mass=self.mass, inertia=exudyn_inertia(self.inertia),
-                                      nodeNumber=node))
+        node = mbs.AddNode(
+            NodeRigidBodyRotVecLG(
+                referenceCoordinates=[0.0] * 6,
+                initialCoordinates=[float(x) for x in q0],
+                initialVelocities=[float(x) for x in v0],
+            )
+        )
+        mbs.AddObject(ObjectRigidBody(mass=self.mass, inertia=exudyn_inertia(self.inertia), nodeNumber=node))
         marker = mbs.AddMarker(MarkerNodeRigid(nodeNumber=node))
-        self.load_force = mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=[0.0] * 3,
-                                                      bodyFixed=True))
-        self.load_torque = mbs.AddLoad(LoadTorqueVector(markerNumber=marker, loadVector=[0.0] * 3,
-                                                        bodyFixed=True))
-        self.load_world = mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=[0.0] * 3,
-                                                      bodyFixed=False))
+        self.load_force = mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=[0.0] * 3, bodyFixed=True))
+        self.load_torque = mbs.AddLoad(LoadTorqueVector(markerNumber=marker, loadVector=[0.0] * 3, bodyFixed=True))
+        self.load_world = mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=[0.0] * 3, bodyFixed=False))
         mbs.Assemble()
         self.node = node
         self.mbs = mbs
@@ -215,17 +213,19 @@ class RigidBodyModel:
     def get_coordinates(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
         """Copies of ``(q, v, a, time)`` of the current configuration."""
         sd = self.mbs.systemData
-        return (np.array(self.q), np.array(self.v),
-                np.array(sd.GetODE2Coordinates_tt(configuration=_CURRENT)),
-                sd.GetTime(_CURRENT))
+        return (
+            np.array(self.q),
+            np.array(self.v),
+            np.array(sd.GetODE2Coordinates_tt(configuration=_CURRENT)),
+            sd.GetTime(_CURRENT),
+        )
 
     def set_coordinates(self, q, v, a=None, time: float | None = None) -> None:
         """Write the current configuration (the state the next step starts from)."""
         sd = self.mbs.systemData
         sd.SetODE2Coordinates(np.asarray(q, dtype=float), configuration=_CURRENT)
         sd.SetODE2Coordinates_t(np.asarray(v, dtype=float), configuration=_CURRENT)
-        sd.SetODE2Coordinates_tt(np.zeros(6) if a is None else np.asarray(a, dtype=float),
-                                 configuration=_CURRENT)
+        sd.SetODE2Coordinates_tt(np.zeros(6) if a is None else np.asarray(a, dtype=float), configuration=_CURRENT)
         if time is not None:
             sd.SetTime(float(time), _CURRENT)
             self._it.currentTime = float(time)

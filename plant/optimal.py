@@ -42,7 +42,7 @@ def turn_acceleration(direction: np.ndarray, torque: np.ndarray, inertia: np.nda
     n = np.array([0.0, -d[2], d[1]])
     norm = np.linalg.norm(n)
     J = np.diag(inertia) if np.ndim(inertia) == 2 else np.asarray(inertia, dtype=float)
-    if norm < 1e-12:            # already aligned (or exactly behind: any perpendicular axis)
+    if norm < 1e-12:  # already aligned (or exactly behind: any perpendicular axis)
         n = np.array([0.0, 0.0, 1.0]) if d[0] > 0 else np.array([0.0, 1.0, 0.0])
     else:
         n = n / norm

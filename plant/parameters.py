@@ -20,9 +20,18 @@ from .sensors import SensorGroup
 from .thrusters import Channel, Nozzle, ThrusterLayout, omni_layout, sub_layout
 
 __all__ = [
-    "Vec3", "NozzleParams", "ChannelParams", "BeaconParams", "CurrentsParams",
-    "ObstacleParams", "SensorGroupParams", "SensorParams", "RobotParams",
-    "thruster_layout", "sensor_groups", "SENSOR_GROUPS",
+    "Vec3",
+    "NozzleParams",
+    "ChannelParams",
+    "BeaconParams",
+    "CurrentsParams",
+    "ObstacleParams",
+    "SensorGroupParams",
+    "SensorParams",
+    "RobotParams",
+    "thruster_layout",
+    "sensor_groups",
+    "SENSOR_GROUPS",
 ]
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -282,11 +291,12 @@ def thruster_layout(p: RobotParams) -> ThrusterLayout:
         return sub_layout(p.max_force, p.max_torque, p.arm)
     if p.layout == "omni":
         return omni_layout(p.max_force, p.max_torque, p.arm)
-    return ThrusterLayout([
-        Channel(c.name, c.range[0], c.range[1],
-                tuple(Nozzle(n.position, n.direction, n.max) for n in c.nozzles))
-        for c in p.channels
-    ])
+    return ThrusterLayout(
+        [
+            Channel(c.name, c.range[0], c.range[1], tuple(Nozzle(n.position, n.direction, n.max) for n in c.nozzles))
+            for c in p.channels
+        ]
+    )
 
 
 #: Sensor groups in the order of the sensor vector: (name, size, unit).

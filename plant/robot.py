@@ -49,8 +49,7 @@ if TYPE_CHECKING:
 
 __all__ = ["ExudynRobot", "RobotState", "exudyn_robot"]
 
-START_NAMES = ("start_position", "start_rotation", "start_velocity",
-               "start_angular_velocity", "beacon_position")
+START_NAMES = ("start_position", "start_rotation", "start_velocity", "start_angular_velocity", "beacon_position")
 
 
 @dataclass(frozen=True)
@@ -120,10 +119,9 @@ class ExudynRobot(Slave):
         self.name = name
         self.params = params
         self.layout = thruster_layout(params)
-        self._limits = axis_limits(self.layout)      # largest torque per axis, forward force
+        self._limits = axis_limits(self.layout)  # largest torque per axis, forward force
         self.suite = SensorSuite(sensor_groups(params.sensors))
-        self._vars = _variables(len(self.layout), len(self.suite), self.layout.names,
-                                self.suite.names())
+        self._vars = _variables(len(self.layout), len(self.suite), self.layout.names, self.suite.names())
         self._var_names = {v.name for v in self._vars}
         self._starts = {k: np.array(getattr(params, k), dtype=float) for k in START_NAMES[:-1]}
         self._starts["beacon_position"] = np.array(params.beacon.position, dtype=float)
@@ -148,15 +146,14 @@ class ExudynRobot(Slave):
     def setup(self, start_time: float) -> None:
         p = self.params
         self._start_time = float(start_time)
-        from .model import RigidBodyModel   # Exudyn is loaded when a robot is first set up, not to validate one
+        from .model import RigidBodyModel  # Exudyn is loaded when a robot is first set up, not to validate one
 
         self._model = RigidBodyModel(p.mass, p.inertia_tensor(), p.substeps)
         q0, v0 = self._start_coordinates()
         self._model.build(self._start_time, q0, v0)
         self._rng = np.random.default_rng(self._seed)
         self._beacon_motion = Beacon(p.beacon.position, p.beacon.velocity, p.beacon.path)
-        self._currents = Currents(p.currents.force, p.currents.amplitude, p.currents.period,
-                                  p.currents.wavenumber)
+        self._currents = Currents(p.currents.force, p.currents.amplitude, p.currents.period, p.currents.wavenumber)
         obs = p.obstacles
         self._obstacles = Obstacles([o.center for o in obs], [o.radius for o in obs], p.radius)
         self._prepare_hot_path()
@@ -183,8 +180,7 @@ class ExudynRobot(Slave):
                     value = self._vector(name, value, len(self._u))
                 # clip in plain Python (4-6 channels: faster than NumPy); NaN passes and
                 # is caught by the state check after the step
-                self._u = [lo if a < lo else (hi if a > hi else a)
-                           for a, (lo, hi) in zip(value.tolist(), self._ranges)]
+                self._u = [lo if a < lo else (hi if a > hi else a) for a, (lo, hi) in zip(value.tolist(), self._ranges)]
             elif name == "external_force":
                 self._f_ext[:] = self._vector(name, value, 3)
                 self._world_dirty = True
@@ -209,8 +205,9 @@ class ExudynRobot(Slave):
         ok = self._advance(t, dt)
         qs, vs = self._q.tolist(), self._v.tolist()
         if not (ok and math.isfinite(sum(qs) + sum(vs))):
-            raise SlaveError(f"{self.name}: non-finite state (or solver failure) in the step "
-                             f"from t={t} s to {t + dt} s; thrust={u}")
+            raise SlaveError(
+                f"{self.name}: non-finite state (or solver failure) in the step from t={t} s to {t + dt} s; thrust={u}"
+            )
         self._time = t + dt
         if self._world_changes:
             self._update_world(qs)
@@ -232,12 +229,25 @@ class ExudynRobot(Slave):
         q, v, a, time = self._model.get_coordinates()
         held = None if self.suite.held is None else self.suite.held.copy()
         return RobotState(
-            time=self._time, q=q, v=v, a=a, rng=copy.deepcopy(self._rng.bit_generator.state),
-            held=held, sensors=self._sensors.copy(), distance=self._distance, angles=self._angles,
-            collisions=self._collisions, inside=self._inside.copy(),
-            beacon=self._beacon.copy(), beacon_start=self._beacon_motion.position.copy(),
-            thrust=np.array(self._u), external_force=self._f_ext.copy(), force=np.array(self._F),
-            torque=np.array(self._T), starts={k: s.copy() for k, s in self._starts.items()}, seed=self._seed,
+            time=self._time,
+            q=q,
+            v=v,
+            a=a,
+            rng=copy.deepcopy(self._rng.bit_generator.state),
+            held=held,
+            sensors=self._sensors.copy(),
+            distance=self._distance,
+            angles=self._angles,
+            collisions=self._collisions,
+            inside=self._inside.copy(),
+            beacon=self._beacon.copy(),
+            beacon_start=self._beacon_motion.position.copy(),
+            thrust=np.array(self._u),
+            external_force=self._f_ext.copy(),
+            force=np.array(self._F),
+            torque=np.array(self._T),
+            starts={k: s.copy() for k, s in self._starts.items()},
+            seed=self._seed,
             t_optimal=self._t_optimal,
         )
 
@@ -299,18 +309,17 @@ class ExudynRobot(Slave):
         self._F, self._T = [0.0] * 3, [0.0] * 3
         self._set_load = m.mbs.SetLoadParameter
         self._advance = m.advance
-        self._load_force, self._load_torque, self._load_world = (
-            m.load_force, m.load_torque, m.load_world)
+        self._load_force, self._load_torque, self._load_world = (m.load_force, m.load_torque, m.load_world)
         self._currents_active = self._currents.active
         self._beacon_moving = self._beacon_motion.moving
         self._n_obstacles = len(self._obstacles)
         self._world_changes = self._beacon_moving or self._n_obstacles > 0
         names = {g.name for g in self.suite.groups}
         self._has_distance, self._has_angles = "distance" in names, "angles" in names
-        self._optional = [n for n in ("rates", "velocity", "obstacle_range", "obstacle_bearing")
-                          if n in names]
-        self._default_groups = (self._has_distance and self._has_angles and not self._optional
-                                and self.params.sensors.off_axis)
+        self._optional = [n for n in ("rates", "velocity", "obstacle_range", "obstacle_bearing") if n in names]
+        self._default_groups = (
+            self._has_distance and self._has_angles and not self._optional and self.params.sensors.off_axis
+        )
         self._n_angles = 3 if self.params.sensors.off_axis else 2
         self._planes = self.params.sensors.angle_convention == "planes"
 
@@ -358,8 +367,7 @@ class ExudynRobot(Slave):
             self._beacon = self._beacon_motion.at(self._time)
             self._beacon_l = self._beacon.tolist()
         if self._n_obstacles:
-            n, self._inside = self._obstacles.entries(np.array(self._qs[:3]), np.array(qs[:3]),
-                                                      self._inside)
+            n, self._inside = self._obstacles.entries(np.array(self._qs[:3]), np.array(qs[:3]), self._inside)
             self._collisions += n
 
     def _measure(self) -> None:
@@ -372,7 +380,7 @@ class ExudynRobot(Slave):
         else:
             clean = [dist] if self._has_distance else []
             if self._has_angles:
-                clean += self._angles[:self._n_angles]
+                clean += self._angles[: self._n_angles]
             if self._optional:
                 clean += self._optional_values(qs[3:6], qs[:3])
         self._sensors = self.suite.read(clean, self._rng)

@@ -76,8 +76,9 @@ def to_body(rotvec: Sequence[float], w: Sequence[float]) -> tuple[float, float, 
     return wx - a * cx + b * ex, wy - a * cy + b * ey, wz - a * cz + b * ez
 
 
-def target_reading(rotvec: Sequence[float], x: Sequence[float], target: Sequence[float],
-                   planes: bool = False) -> tuple[float, float, float, float]:
+def target_reading(
+    rotvec: Sequence[float], x: Sequence[float], target: Sequence[float], planes: bool = False
+) -> tuple[float, float, float, float]:
     """Distance (m) and yaw, pitch, off-axis angle (rad) of ``target`` seen from the body.
 
     The same computation as ``direction_angles(*to_body(rotvec, target - x) / dist, planes)``,
@@ -108,8 +109,12 @@ def target_reading(rotvec: Sequence[float], x: Sequence[float], target: Sequence
     if dist < 1e-12:
         return dist, 0.0, 0.0, 0.0
     c = dx / dist
-    return (dist, math.atan2(dy, dx), math.atan2(-dz, dx if planes else math.hypot(dx, dy)),
-            math.acos(1.0 if c > 1.0 else (-1.0 if c < -1.0 else c)))
+    return (
+        dist,
+        math.atan2(dy, dx),
+        math.atan2(-dz, dx if planes else math.hypot(dx, dy)),
+        math.acos(1.0 if c > 1.0 else (-1.0 if c < -1.0 else c)),
+    )
 
 
 @dataclass(frozen=True)

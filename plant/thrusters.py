@@ -131,8 +131,7 @@ def sub_layout(max_force: float = 2.0, max_torque: float = 0.2, arm: float = 0.5
     (range [-1, 1]): pure couples of ``max_torque`` N m about body x, y, z.
     """
     main = Channel("main", 0.0, 1.0, (Nozzle((-arm, 0.0, 0.0), (1.0, 0.0, 0.0), max_force),))
-    return ThrusterLayout([main] + [couple(nm, k, max_torque, arm)
-                                    for k, nm in enumerate(("roll", "pitch", "yaw"))])
+    return ThrusterLayout([main] + [couple(nm, k, max_torque, arm) for k, nm in enumerate(("roll", "pitch", "yaw"))])
 
 
 def omni_layout(max_force: float = 2.0, max_torque: float = 0.2, arm: float = 0.5) -> ThrusterLayout:
@@ -143,5 +142,4 @@ def omni_layout(max_force: float = 2.0, max_torque: float = 0.2, arm: float = 0.
         e = [0.0, 0.0, 0.0]
         e[k] = 1.0
         forces.append(Channel(nm, -1.0, 1.0, (Nozzle((0.0, 0.0, 0.0), tuple(e), max_force),)))
-    return ThrusterLayout(forces + [couple(nm, k, max_torque, arm)
-                                    for k, nm in enumerate(("tx", "ty", "tz"))])
+    return ThrusterLayout(forces + [couple(nm, k, max_torque, arm) for k, nm in enumerate(("tx", "ty", "tz"))])

@@ -30,8 +30,12 @@ class Beacon:
         mode ``position`` is not used.
     """
 
-    def __init__(self, position: Sequence[float], velocity: Sequence[float] | None = None,
-                 path: Sequence[Sequence[float]] | None = None):
+    def __init__(
+        self,
+        position: Sequence[float],
+        velocity: Sequence[float] | None = None,
+        path: Sequence[Sequence[float]] | None = None,
+    ):
         self.position = np.array(position, dtype=float)
         self.velocity = None if velocity is None else np.array(velocity, dtype=float)
         self.path = None if path is None else np.array(path, dtype=float).reshape(-1, 4)
@@ -79,8 +83,7 @@ class Currents:
         ``k``, rad/m.
     """
 
-    def __init__(self, force: Sequence[float], amplitude: Sequence[float], period: float,
-                 wavenumber: Sequence[float]):
+    def __init__(self, force: Sequence[float], amplitude: Sequence[float], period: float, wavenumber: Sequence[float]):
         self.force = np.array(force, dtype=float)
         self.amplitude = np.array(amplitude, dtype=float)
         self.omega = 2.0 * math.pi / float(period)

@@ -21,8 +21,7 @@ class Integrator(Slave):
     def __init__(self, name, p: IntegratorParams):
         self.name, self.p = name, p
         shape = (p.size,) if p.size > 1 else ()
-        self._vars = [Variable("u", "input", shape), Variable("x", "output", shape),
-                      Variable("x0", "parameter", ())]
+        self._vars = [Variable("u", "input", shape), Variable("x", "output", shape), Variable("x0", "parameter", ())]
         self._x0 = p.x0
 
     def variables(self):
@@ -54,8 +53,11 @@ class Integrator(Slave):
         out = []
         for n in names:
             v = vals[n]
-            out.append(v.copy() if isinstance(v, np.ndarray) and self.p.size > 1 else
-                       (float(v[0]) if isinstance(v, np.ndarray) else v))
+            out.append(
+                v.copy()
+                if isinstance(v, np.ndarray) and self.p.size > 1
+                else (float(v[0]) if isinstance(v, np.ndarray) else v)
+            )
         return out
 
     @property
@@ -157,7 +159,7 @@ def gain(name, parameters):
 
 
 class DoubleIntegratorParams(Params):
-    alpha: float = 0.2          # acceleration per unit command
+    alpha: float = 0.2  # acceleration per unit command
     noise: float = 5e-4
     seed: int = 0
 
@@ -170,8 +172,12 @@ class DoubleIntegrator(Slave):
         self.x0 = 0.0
 
     def variables(self):
-        return [Variable("u", "input", (1,)), Variable("y", "output", (1,)), Variable("x", "output"),
-                Variable("x0", "parameter")]
+        return [
+            Variable("u", "input", (1,)),
+            Variable("y", "output", (1,)),
+            Variable("x", "output"),
+            Variable("x0", "parameter"),
+        ]
 
     def setup(self, start_time):
         self.rng = np.random.default_rng(self.p.seed)

@@ -38,6 +38,7 @@ def pair(tmp_path, y_res, y_ref=None, t_res=T, t_ref=T, name="x"):
 
 # --- band_check, directly --------------------------------------------------------------------------
 
+
 def test_identical_signal_passes_with_every_sample_inside():
     check = band_check(T, sine(T), T, sine(T))
     assert check.passed and check.fraction_inside == 1.0 and check.n_samples == len(T)
@@ -137,6 +138,7 @@ def test_bad_tolerances_are_rejected():
 
 # --- agreement with FMPy ---------------------------------------------------------------------------
 
+
 def fmpy_outliers(t, y, t_ref, y_ref):
     from fmpy.cross_check import validate_signal
 
@@ -184,6 +186,7 @@ def test_reader_agrees_with_fmpy_read_csv(tmp_path):
 
 # --- compare and the files -------------------------------------------------------------------------
 
+
 def test_identical_files_pass(tmp_path):
     res, ref = pair(tmp_path, sine(T))
     comparison = compare(res, ref)
@@ -202,10 +205,10 @@ def test_exact_names_quoted_or_not_with_commas_and_extra_result_signals_ignored(
 
 
 def test_file_level_shift_and_corruption(tmp_path):
-    assert compare(*pair(tmp_path, sine(T) + 0.1)).passed          # 5 % of the range
-    assert not compare(*pair(tmp_path, sine(T) + 0.4)).passed      # 20 %
+    assert compare(*pair(tmp_path, sine(T) + 0.1)).passed  # 5 % of the range
+    assert not compare(*pair(tmp_path, sine(T) + 0.4)).passed  # 20 %
     y = sine(T)
-    y[::7] += 5.0                                                  # 29 of 201 samples (14 %)
+    y[::7] += 5.0  # 29 of 201 samples (14 %)
     assert not compare(*pair(tmp_path, y)).passed
 
 
@@ -240,6 +243,7 @@ def test_table_is_fixed_width_with_a_final_line(tmp_path):
 
 
 # --- bad files: one test per case, each naming the file ----------------------------------------------
+
 
 def test_missing_file(tmp_path):
     _, ref = pair(tmp_path, sine(T))
@@ -298,6 +302,7 @@ def test_non_finite_reference_value(tmp_path):
 
 
 # --- the CLI entry ---------------------------------------------------------------------------------
+
 
 def parse(argv):
     parser = argparse.ArgumentParser(prog="astrobaby")

@@ -39,7 +39,7 @@ def test_nested_cells_are_unions_of_finer_cells():
     for key in [(5, -3), (-8, 7)]:
         path = idx._path(key)
         for coarse, fine in zip(path, path[1:]):
-            assert coarse == tuple(k >> 1 for k in fine)     # floor division by 2: nested
+            assert coarse == tuple(k >> 1 for k in fine)  # floor division by 2: nested
 
 
 class S:
@@ -52,12 +52,12 @@ def test_coarse_to_fine_search_finds_the_exact_situation_first_then_the_nearest_
     a, b, c = S((0, 0), 1.0), S((1, 1), 5.0), S((7, 7), 9.0)
     for s in (a, b, c):
         idx.add(s)
-    assert idx.search((0, 0)) is a            # the exact situation answers first
-    assert idx.search((1, 0)) is b            # unknown: its 2x2 class holds a and b; b is better
+    assert idx.search((0, 0)) is a  # the exact situation answers first
+    assert idx.search((1, 0)) is b  # unknown: its 2x2 class holds a and b; b is better
     assert idx.search((6, 6)) is c
     b.usable = False
     idx.touch(b)
-    assert idx.search((1, 0)) is a            # the cached best was invalidated
+    assert idx.search((1, 0)) is a  # the cached best was invalidated
     assert idx.search((100, 100)) is None
 
 
@@ -76,12 +76,12 @@ def test_nested_and_flat_search_agree_on_known_situations():
 def test_typical_actions_average_experiences_per_channel_and_level():
     ta = TypicalActions(channels=2, levels=3, scales=2, min_depth=0, min_evidence=2)
     rng = np.random.default_rng(2)
-    for _ in range(400):                       # channel 0 matters (level 2 best), channel 1 is noise
+    for _ in range(400):  # channel 0 matters (level 2 best), channel 1 is noise
         levels = rng.integers(0, 3, size=2)
         ta.add((0, 0), levels, float(levels[0] == 2) * 2.0 + rng.normal(0, 0.1))
     best, value = ta.search((0, 0), desired=1.0)
     assert best[0] == 2 and value[0] > 1.5
-    assert best[1] == -1                       # every level of the noise channel averages ~2/3 < 1
+    assert best[1] == -1  # every level of the noise channel averages ~2/3 < 1
     assert ta.search((9, 9), desired=1.0)[0].tolist() == [-1, -1]
 
 
@@ -97,7 +97,7 @@ def planted(n=600, seed=3, channel=2, permute=None):
     rng = np.random.default_rng(seed)
     x = rng.uniform(-3, 3, size=(n, 4))
     k = x + rng.normal(0, 0.1, size=x.shape)
-    g = np.exp(-((x[:, channel] - 0.3) / 0.4) ** 2) * 3 + rng.normal(0, 0.2, n)
+    g = np.exp(-(((x[:, channel] - 0.3) / 0.4) ** 2)) * 3 + rng.normal(0, 0.2, n)
     if permute is not None:
         x, k = x[:, permute], k[:, permute]
     return x, k, g
@@ -115,7 +115,7 @@ def test_the_correlation_engine_finds_a_planted_feature_and_its_constant():
 
 
 def test_the_correlation_engine_follows_a_permuted_channel():
-    x, k, g = planted(permute=[3, 1, 0, 2])          # new column j = old column permute[j]: 2 -> 3
+    x, k, g = planted(permute=[3, 1, 0, 2])  # new column j = old column permute[j]: 2 -> 3
     found = correlate(x, k, g, **KW)
     assert [f.name for f in found.features] == ["x3"]
 
@@ -132,14 +132,14 @@ def test_bayes_estimate_kills_and_promotes():
     s = Schema(1, 0, (0,), np.zeros(1), np.zeros(1), np.zeros(1), 0, desired=0.5)
     for _ in range(4):
         s.stats.add(-1.0, 0.5)
-    assert judge.judge(s) is None                  # not enough trials yet
+    assert judge.judge(s) is None  # not enough trials yet
     s.stats.add(-1.0, 0.5)
     assert judge.judge(s) == "killed"
     t = Schema(2, 0, (0,), np.zeros(1), np.zeros(1), np.zeros(1), 0, desired=0.5)
     for _ in range(6):
         t.stats.add(2.0, 0.5)
     assert judge.judge(t) == "promoted"
-    assert BayesPruning(False, 0.35, 0.7, 5).judge(s) is None   # pruning off: nobody is killed
+    assert BayesPruning(False, 0.35, 0.7, 5).judge(s) is None  # pruning off: nobody is killed
 
 
 def test_refinement_averages_the_numbers_of_a_re_encountered_schema():
@@ -167,9 +167,9 @@ def test_a_plan_is_a_string_of_sub_goals_each_met_within_a_fraction_of_its_band(
     first, second = plan.subgoals()
     assert first.features == (f,) and second.features == (g,) and second.target == (1.0,)
     x = np.array([9.0, 0.2, 1.0])
-    assert first.met(x, x) and not first.met(x, x, fraction=0.2)      # |0.2| <= 0.5 but > 0.1
+    assert first.met(x, x) and not first.met(x, x, fraction=0.2)  # |0.2| <= 0.5 but > 0.1
     assert plan.subgoals(start=1)[0].features == (g,)
-    assert not Goal((), 0.0).met(x, x)                                 # the creator's goal is never "met"
+    assert not Goal((), 0.0).met(x, x)  # the creator's goal is never "met"
 
 
 def test_relevance_tells_the_channel_that_moves_the_goal_from_the_ones_that_do_not():
@@ -178,7 +178,7 @@ def test_relevance_tells_the_channel_that_moves_the_goal_from_the_ones_that_do_n
     for _ in range(3000):
         key = (int(rng.integers(-4, 4)), 0)
         levels = rng.integers(0, 5, size=3)
-        sign = 1.0 if key[0] >= 0 else -1.0         # its effect changes sign with the situation
+        sign = 1.0 if key[0] >= 0 else -1.0  # its effect changes sign with the situation
         ta.add(key, levels, sign * (levels[1] - 2) * 0.5 + rng.normal(0, 1.2))
     z = ta.relevance()
     assert z[1] > 10 and abs(z[0]) < 3 and abs(z[2]) < 3
@@ -193,13 +193,13 @@ def test_explored_relevance_reads_the_random_signal_only():
         key = (int(rng.integers(-4, 4)), 0)
         sign = 1.0 if key[0] >= 0 else -1.0
         levels = rng.integers(0, 5, size=2)
-        policy = k % 2 == 0                        # half the steps: channel 0 set by the situation
+        policy = k % 2 == 0  # half the steps: channel 0 set by the situation
         if policy:
             levels[0] = 4 if key[0] >= 0 else 0
         d = sign * (levels[1] - 2) * 0.5 + (1.5 * sign if policy else 0.0) + rng.normal(0, 1.0)
         ta.add(key, levels, d)
         ta.explore(key, levels, d, np.array([not policy, True]))
-    assert ta.relevance()[0] > 10                                   # confounded by the policy
+    assert ta.relevance()[0] > 10  # confounded by the policy
     z = ta.relevance(explored=True)
     assert z[1] > 10 and abs(z[0]) < 3
 
@@ -209,29 +209,37 @@ def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
     credited to the step before, and nothing across an episode restart."""
     from astrobaby.controller.experience import Goodness, replay
     from astrobaby.controller.levels import Level
+
     goal = Goal((Feature("channel", (0,)),), (0.0,), (1.0,))
     xs = [3.0, 2.0, 1.5, 1.4, 2.0, None, 5.0, 4.0, 3.5]
-    trials = [None if x is None else (np.array([x]), np.array([x]), np.array([k]), np.array([True]))
-              for k, x in enumerate(xs)]
+    trials = [
+        None if x is None else (np.array([x]), np.array([x]), np.array([k]), np.array([True])) for k, x in enumerate(xs)
+    ]
     out = list(replay(Level(9, goal, 0), trials))
-    assert [int(t[2][0]) for t in out] == [1, 2, 3, 7]              # the step that acted
-    raw = [(2.0 - 1.5) - (3.0 - 2.0), (1.5 - 1.4) - (2.0 - 1.5), (1.4 - 2.0) - (1.5 - 1.4),
-           (4.0 - 3.5) - (5.0 - 4.0)]
+    assert [int(t[2][0]) for t in out] == [1, 2, 3, 7]  # the step that acted
+    raw = [(2.0 - 1.5) - (3.0 - 2.0), (1.5 - 1.4) - (2.0 - 1.5), (1.4 - 2.0) - (1.5 - 1.4), (4.0 - 3.5) - (5.0 - 4.0)]
     ref = Level(9, goal, 0)
     assert [t[4] for t in out] == pytest.approx([Goodness.judge(ref, d) for d in raw])
 
 
-@pytest.mark.parametrize("options, words", [({"parallel": True}, "parallel needs sequence"),
-                                            ({"quiet": "mid"}, "quiet needs sequence"),
-                                            ({"focus_explored": True}, "focus_explored needs focus")])
+@pytest.mark.parametrize(
+    "options, words",
+    [
+        ({"parallel": True}, "parallel needs sequence"),
+        ({"quiet": "mid"}, "quiet needs sequence"),
+        ({"focus_explored": True}, "focus_explored needs focus"),
+    ],
+)
 def test_options_that_need_another_are_refused(options, words):
     from astrobaby.controller.parameters import LearnerParams
+
     with pytest.raises(ValueError, match=words):
         LearnerParams(percept_size=2, action_size=2, **options)
 
 
 def test_quiet_is_a_switch_or_mid():
     from astrobaby.controller.parameters import LearnerParams
+
     assert LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="mid").quiet == "mid"
     with pytest.raises(ValueError, match="quiet"):
         LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="loud")
@@ -239,22 +247,24 @@ def test_quiet_is_a_switch_or_mid():
 
 def exploring_learner(explore):
     from astrobaby.controller import schema_learner
-    l = schema_learner("l", {"percept_size": 1, "action_size": 3, "calibration_steps": 10**9, "hold": 1,
-                             "explore": explore})
-    l.setup(0.0)
+
+    learner = schema_learner(
+        "l", {"percept_size": 1, "action_size": 3, "calibration_steps": 10**9, "hold": 1, "explore": explore}
+    )
+    learner.setup(0.0)
     out = []
     for k in range(400):
-        l.set({"percept": np.array([float(k)]), "goal": 1.0})
-        l.step(k * 0.1, 0.1)
-        out.append(l.get(["action"])[0])
-    l.terminate()
+        learner.set({"percept": np.array([float(k)]), "goal": 1.0})
+        learner.step(k * 0.1, 0.1)
+        out.append(learner.get(["action"])[0])
+    learner.terminate()
     return np.array(out)
 
 
 def test_doublet_exploration_sends_one_channel_a_command_then_its_mirror():
     a = exploring_learner("doublet")
-    assert np.all((a != 0).sum(axis=1) <= 1)                     # one channel at a time
-    np.testing.assert_array_equal(a[1::2], -a[0::2])            # then its mirror about mid-range
+    assert np.all((a != 0).sum(axis=1) <= 1)  # one channel at a time
+    np.testing.assert_array_equal(a[1::2], -a[0::2])  # then its mirror about mid-range
     assert np.abs(a.sum(axis=0)).max() == 0 and (a != 0).any(axis=0).all()
     one = exploring_learner("one")
     assert np.all((one != 0).sum(axis=1) <= 1) and np.abs(one.sum(axis=0)).max() > 0
@@ -264,7 +274,7 @@ def test_the_context_as_a_change_gets_quanta_of_its_own():
     per = Perception(1, bins=1.0, lag=1, calibration_steps=400, change=True)
     rng = np.random.default_rng(6)
     x = 0.0
-    for _ in range(400):                       # a slow walk: wide spread, small changes
+    for _ in range(400):  # a slow walk: wide spread, small changes
         x += rng.normal(0, 0.01)
         per.observe(np.array([x]))
     assert per.change_quanta[0] < per.quanta[0] / 5
@@ -285,13 +295,25 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
     or exported learner decides as the learner did -- not from its baby schemata alone."""
     from astrobaby.controller import schema_learner
 
-    params = {"percept_size": 2, "action_size": 2, "calibration_steps": 50, "min_schemata": 60,
-              "generalize_every": 50, "sequence": True, "focus": 0.5, "quiet": True, "pursue_met": True,
-              "level_bootstrap": True, "context_change": True, "run_dir": str(tmp_path), "seed": 3}
+    params = {
+        "percept_size": 2,
+        "action_size": 2,
+        "calibration_steps": 50,
+        "min_schemata": 60,
+        "generalize_every": 50,
+        "sequence": True,
+        "focus": 0.5,
+        "quiet": True,
+        "pursue_met": True,
+        "level_bootstrap": True,
+        "context_change": True,
+        "run_dir": str(tmp_path),
+        "seed": 3,
+    }
     live = schema_learner("l", params)
     live.setup(0.0)
     x, v, rng = 3.0, 0.0, np.random.default_rng(1)
-    for k in range(3000):                       # a double integrator whose goal is its position
+    for k in range(3000):  # a double integrator whose goal is its position
         if k % 300 == 0:
             live.set({"episode": 1})
             x, v = rng.uniform(-5, 5), 0.0

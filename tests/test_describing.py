@@ -12,7 +12,6 @@ frequency must lie within 15 % of the simulated ones.
 import numpy as np
 import pytest
 
-
 from astrobaby.analysis.describing import Loop, MeasuredLaw, gain_balance, predict, relay, simulate_loop
 
 
@@ -25,12 +24,15 @@ def simulate(alpha: float, lead: float, delay: float, width: float, h: float, t_
     return (es.max() - es.min()) / 2, 2 * np.pi / np.mean(np.diff(ts[up]))
 
 
-@pytest.mark.parametrize("alpha, lead, delay, width", [
-    (0.2, 1.0, 0.3, 0.0),       # ideal relay
-    (1.0, 0.5, 0.1, 0.0),
-    (0.2, 1.0, 0.3, 0.01),      # relay with hysteresis
-    (0.2, 2.0, 0.3, 0.02),
-])
+@pytest.mark.parametrize(
+    "alpha, lead, delay, width",
+    [
+        (0.2, 1.0, 0.3, 0.0),  # ideal relay
+        (1.0, 0.5, 0.1, 0.0),
+        (0.2, 1.0, 0.3, 0.01),  # relay with hysteresis
+        (0.2, 2.0, 0.3, 0.02),
+    ],
+)
 def test_describing_function_predicts_the_simulated_limit_cycle(alpha, lead, delay, width):
     h = delay / 20
     amplitude, omega = simulate(alpha, lead, delay, width, h, 60.0)

@@ -42,11 +42,11 @@ def test_the_plant_fmu_passes_fmpy_validation_with_a_complete_model_structure(pl
     md = read_model_description(str(plant_fmu))
     outputs = [v for v in md.modelVariables if v.causality == "output"]
     assert [u.variable.name for u in md.initialUnknowns] == [v.name for v in outputs]
-    assert all(u.dependencies == [] for u in md.outputs)          # no output depends on an input directly
+    assert all(u.dependencies == [] for u in md.outputs)  # no output depends on an input directly
     names = {v.name: v for v in md.modelVariables}
     assert {"thrust[0]", "thrust[1]", "external_force[2]", "sensors[2]", "distance"} <= set(names)
     assert names["mass"].causality == "parameter" and float(names["mass"].start) == 10.0
-    assert int(names["seed"].start) == component_seed(1, "robot")   # the seed the scenario runs it with
+    assert int(names["seed"].start) == component_seed(1, "robot")  # the seed the scenario runs it with
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
 
 
@@ -69,14 +69,22 @@ def side_by_side(plant_fmu, steps=60):
     """The native robot of beacon_planar and its FMU, one thrust schedule, our master."""
     robot = yaml.safe_load(PLANAR.read_text())["components"]["robot"]
     robot["parameters"]["seed"] = component_seed(1, "robot")
-    schedule = {"time": [0.0, 2.0, 4.0, 7.0, 9.0],
-                "signals": {"u": [[1.0, 0.5], [0.3, -1.0], [0.0, 0.2], [1.0, 1.0], [0.5, -0.4]]}}
-    scenario = {"name": "side_by_side", "seed": 1, "step": 0.2, "stop": {"steps": steps},
-                "components": {"native": robot,
-                               "fmu": {"type": "fmu", "parameters": {"fmu": str(plant_fmu)}},
-                               "sched": {"type": "schedule", "parameters": schedule}},
-                "connections": ["native.thrust <- sched.u", "fmu.thrust[0] <- sched.u[0]",
-                                "fmu.thrust[1] <- sched.u[1]"]}
+    schedule = {
+        "time": [0.0, 2.0, 4.0, 7.0, 9.0],
+        "signals": {"u": [[1.0, 0.5], [0.3, -1.0], [0.0, 0.2], [1.0, 1.0], [0.5, -0.4]]},
+    }
+    scenario = {
+        "name": "side_by_side",
+        "seed": 1,
+        "step": 0.2,
+        "stop": {"steps": steps},
+        "components": {
+            "native": robot,
+            "fmu": {"type": "fmu", "parameters": {"fmu": str(plant_fmu)}},
+            "sched": {"type": "schedule", "parameters": schedule},
+        },
+        "connections": ["native.thrust <- sched.u", "fmu.thrust[0] <- sched.u[0]", "fmu.thrust[1] <- sched.u[1]"],
+    }
     built = scenario_from_text(yaml.safe_dump(scenario)).build()
     return built, Execution(built.algorithm, 0.2, 0.0, [], [])
 
@@ -95,7 +103,7 @@ def test_through_our_master_the_plant_fmu_gives_the_native_plant_s_outputs_bit_f
             b = np.array(fmu.get(names))
             np.testing.assert_array_equal(a, b, err_msg=f"step {n + 1}")
             moved = max(moved, float(np.abs(a[3:6]).max()))
-        assert moved > 0.5                           # m: the thrust did move the robot
+        assert moved > 0.5  # m: the thrust did move the robot
     finally:
         ex.close()
 
@@ -137,7 +145,7 @@ def test_the_plant_fmu_is_a_slave_that_resets_with_new_start_values(plant_fmu):
     p.setup(0.0)
     try:
         p.set({"start_position[0]": 3.0, "beacon_position[1]": 4.0})
-        p.reset(0.0)                                   # fmi2Reset: the model is built anew
+        p.reset(0.0)  # fmi2Reset: the model is built anew
         x, beacon = p.get(["position[0]", "beacon[1]"])
         assert (x, beacon) == (3.0, 4.0)
     finally:
@@ -154,12 +162,13 @@ def test_the_exudyn_model_is_built_at_initialization_not_at_export(plant_fmu, tm
     original = RigidBodyModel.build
     monkeypatch.setattr(RigidBodyModel, "build", lambda self, *a: built.append(a) or original(self, *a))
     assert main(["export", "plant", "-o", str(tmp_path / "p.fmu")]) == 0
-    assert built == []                                   # exporting declares variables only
+    assert built == []  # exporting declares variables only
     md = read_model_description(str(plant_fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     unzipped = extract(str(plant_fmu))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="p")
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="p"
+    )
     fmu.instantiate()
     try:
         fmu.setupExperiment(startTime=0.0)
@@ -167,7 +176,7 @@ def test_the_exudyn_model_is_built_at_initialization_not_at_export(plant_fmu, tm
         assert built == []
         fmu.enterInitializationMode()
         assert fmu.getReal([vr["position[0]"]]) == [2.0]  # outputs are computed in initialization mode
-        fmu.setReal([vr["start_position[0]"]], [5.0])     # ... and follow what is set there
+        fmu.setReal([vr["start_position[0]"]], [5.0])  # ... and follow what is set there
         fmu.exitInitializationMode()
         assert fmu.getReal([vr["position[0]"]]) == [5.0] and len(built) == 2
         fmu.terminate()
@@ -180,7 +189,7 @@ def test_parameters_given_on_the_command_line_are_baked_in(tmp_path):
     assert main(["export", "plant", "--param", "mass=12.5", "--param", "layout=omni", "-o", str(out)]) == 0
     names = {v.name: v for v in read_model_description(str(out)).modelVariables}
     assert float(names["mass"].start) == 12.5
-    assert "thrust[5]" in names and "thrust[6]" not in names      # omni: six channels
+    assert "thrust[5]" in names and "thrust[6]" not in names  # omni: six channels
 
 
 def one_line_error(capsys, argv, *words):
@@ -195,8 +204,10 @@ def one_line_error(capsys, argv, *words):
 def test_bad_plant_input_is_one_line(tmp_path, capsys):
     out = str(tmp_path / "x.fmu")
     no_robot = tmp_path / "no_robot.yaml"
-    no_robot.write_text("name: s\nstep: 0.1\nstop: {steps: 1}\ncomponents:\n"
-                        "  u: {type: schedule, parameters: {time: [0], signals: {u: [[0]]}}}\n")
+    no_robot.write_text(
+        "name: s\nstep: 0.1\nstop: {steps: 1}\ncomponents:\n"
+        "  u: {type: schedule, parameters: {time: [0], signals: {u: [[0]]}}}\n"
+    )
     one_line_error(capsys, ["export", "plant", str(no_robot), "-o", out], "no component of type exudyn-robot")
     bad = tmp_path / "bad.yaml"
     bad.write_text(PLANAR.read_text().replace("mass: 10.0", "mass: -3"))
@@ -222,15 +233,16 @@ def test_bad_knowledge_bases_are_one_line(tmp_path, capsys):
         db.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)")
         db.executemany("INSERT INTO meta VALUES (?, ?)", [("format", "astrobaby-kb"), ("version", "99")])
     one_line_error(capsys, ["export", "controller", "--kb", str(future), "-o", out], "version 99 is not supported")
-    one_line_error(capsys, ["export", "controller", "--kb", str(tmp_path / "none.sqlite"), "-o", out],
-                   "no such file")
+    one_line_error(capsys, ["export", "controller", "--kb", str(tmp_path / "none.sqlite"), "-o", out], "no such file")
     assert not Path(out).exists()
 
 
 # -- the closed loop under a master that is not ours: libcosim (libcosimpy) -------------------
 
-def libcosim_episode(plant: Path, controller: Path, starts: dict, step: float, max_steps: int,
-                     radius: float) -> list[float]:
+
+def libcosim_episode(
+    plant: Path, controller: Path, starts: dict, step: float, max_steps: int, radius: float
+) -> list[float]:
     """One fresh libcosim execution of plant + controller FMUs: the distance (m) after each step,
     up to the first below ``radius``."""
     from libcosimpy.CosimExecution import CosimExecution
@@ -260,17 +272,28 @@ def libcosim_episode(plant: Path, controller: Path, starts: dict, step: float, m
 
 
 #: the closed loop of beacon_planar.yaml, element by element (dest, source)
-LOOP = ([(f"learner.percept[{i}]", f"robot.sensors[{i}]") for i in range(3)] + [("learner.goal", "robot.sensors[0]")]
-        + [(f"robot.thrust[{j}]", f"learner.action[{j}]") for j in range(2)])
+LOOP = (
+    [(f"learner.percept[{i}]", f"robot.sensors[{i}]") for i in range(3)]
+    + [("learner.goal", "robot.sensors[0]")]
+    + [(f"robot.thrust[{j}]", f"learner.action[{j}]") for j in range(2)]
+)
 
 
-def our_episode(plant: Path, controller: Path, starts: dict, step: float, max_steps: int, radius: float,
-                algorithm: str) -> list[float]:
+def our_episode(
+    plant: Path, controller: Path, starts: dict, step: float, max_steps: int, radius: float, algorithm: str
+) -> list[float]:
     """The same closed loop under our master (``jacobi``, as libcosim, or ``gauss-seidel``, learner first)."""
-    scenario = {"name": "loop", "step": step, "stop": {"steps": max_steps}, "algorithm": algorithm,
-                "components": {"robot": {"type": "fmu", "parameters": {"fmu": str(plant), "start": starts}},
-                               "learner": {"type": "fmu", "parameters": {"fmu": str(controller)}}},
-                "connections": [f"{d} <- {s}" for d, s in LOOP]}
+    scenario = {
+        "name": "loop",
+        "step": step,
+        "stop": {"steps": max_steps},
+        "algorithm": algorithm,
+        "components": {
+            "robot": {"type": "fmu", "parameters": {"fmu": str(plant), "start": starts}},
+            "learner": {"type": "fmu", "parameters": {"fmu": str(controller)}},
+        },
+        "connections": [f"{d} <- {s}" for d, s in LOOP],
+    }
     if algorithm == "gauss-seidel":
         scenario["order"] = ["learner", "robot"]
     built = scenario_from_text(yaml.safe_dump(scenario)).build()
@@ -294,8 +317,13 @@ def planar_starts(count: int, seed: int) -> list[dict]:
     for _ in range(count):
         x, y = rng.uniform(-1, 1, 2)
         bx, by = rng.uniform(-12, 12, 2)
-        start = {"start_position[0]": x, "start_position[1]": y, "start_rotation[2]": rng.uniform(-3.1, 3.1),
-                 "beacon_position[0]": bx, "beacon_position[1]": by}
+        start = {
+            "start_position[0]": x,
+            "start_position[1]": y,
+            "start_rotation[2]": rng.uniform(-3.1, 3.1),
+            "beacon_position[0]": bx,
+            "beacon_position[1]": by,
+        }
         out.append({k: float(v) for k, v in start.items()})
     return out
 
@@ -323,9 +351,11 @@ def test_plant_and_learned_controller_fmus_fly_to_the_beacon_under_libcosim(trai
     starts = planar_starts(16, seed=7)
     theirs = libcosim_episode(plant_fmu, learned, starts[0], 0.2, 60, 1.0)
     ours = our_episode(plant_fmu, learned, starts[0], 0.2, 60, 1.0, "jacobi")
-    np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-9)      # m, over 60 steps of 0.2 s
-    rate = {name: np.mean([libcosim_episode(plant_fmu, fmu, s, 0.2, 400, 1.0)[-1] < 1.0 for s in starts])
-            for name, fmu in (("learned", learned), ("blank", blank))}
+    np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-9)  # m, over 60 steps of 0.2 s
+    rate = {
+        name: np.mean([libcosim_episode(plant_fmu, fmu, s, 0.2, 400, 1.0)[-1] < 1.0 for s in starts])
+        for name, fmu in (("learned", learned), ("blank", blank))
+    }
     assert rate["learned"] >= max(0.5, 3 * rate["blank"]), rate
 
 
@@ -338,10 +368,11 @@ def test_a_still_learning_controller_fmu_goes_on_learning_in_its_run_dir(trained
     rng = np.random.default_rng(3)
     try:
         for k in range(150):
-            c.set({"percept[0]": 8.0 + rng.normal(), "percept[1]": rng.normal(), "percept[2]": rng.normal(),
-                   "goal": 8.0})
+            c.set(
+                {"percept[0]": 8.0 + rng.normal(), "percept[1]": rng.normal(), "percept[2]": rng.normal(), "goal": 8.0}
+            )
             c.step(k * 0.2, 0.2)
-        assert c.get(["n_levels"])[0] >= 2                      # it acts on the knowledge it was given
+        assert c.get(["n_levels"])[0] >= 2  # it acts on the knowledge it was given
     finally:
         c.terminate()
     with sqlite3.connect(work / "kb.sqlite") as db, sqlite3.connect(trained / "kb.sqlite") as before:
@@ -352,13 +383,24 @@ def test_a_still_learning_controller_fmu_goes_on_learning_in_its_run_dir(trained
 def test_a_knowledge_base_that_does_not_fit_the_learner_is_one_line(trained, tmp_path, capsys):
     out = str(tmp_path / "c.fmu")
     kb = str(trained / "kb.sqlite")
-    one_line_error(capsys, ["export", "controller", "--kb", kb, "--param", "percept_size=4", "-o", out],
-                   "made for 3 percept and 2 action channels", "has 4 and 2")
-    one_line_error(capsys, ["export", "controller", "--kb", kb, "--param", "bins=-1", "-o", out],
-                   "parameters.bins", "greater than 0")
+    one_line_error(
+        capsys,
+        ["export", "controller", "--kb", kb, "--param", "percept_size=4", "-o", out],
+        "made for 3 percept and 2 action channels",
+        "has 4 and 2",
+    )
+    one_line_error(
+        capsys,
+        ["export", "controller", "--kb", kb, "--param", "bins=-1", "-o", out],
+        "parameters.bins",
+        "greater than 0",
+    )
     no_learner = str(ROOT / "scenarios" / "open_loop_slew.yaml")
-    one_line_error(capsys, ["export", "controller", "--kb", kb, "--scenario", no_learner, "-o", out],
-                   "no single schema-learner component")
+    one_line_error(
+        capsys,
+        ["export", "controller", "--kb", kb, "--scenario", no_learner, "-o", out],
+        "no single schema-learner component",
+    )
     assert not Path(out).exists()
 
 
@@ -375,7 +417,7 @@ def test_under_libcosim_a_still_learning_controller_keeps_what_it_learned(traine
     c = ex.add_local_slave(local_slave=CosimLocalSlave(fmu_path=str(out), instance_name="learner"))
     assert ex.string_initial_value(slave_index=c, variable_reference=vr["run_dir"], value=str(work))
     assert ex.step(step_count=40)
-    del ex                                              # libcosim terminates the FMU: the learner commits
+    del ex  # libcosim terminates the FMU: the learner commits
     with sqlite3.connect(work / "kb.sqlite") as db, sqlite3.connect(trained / "kb.sqlite") as before:
         step = lambda d: int(dict(d.execute("SELECT key, value FROM meta"))["step"])  # noqa: E731
         assert step(db) == step(before) + 40
@@ -409,7 +451,7 @@ def test_the_frozen_controller_fmu_is_the_native_frozen_learner(trained, tmp_pat
             a, level = native.get(["action", "acting_level"])
             assert fmu.get(["action[0]", "action[1]", "acting_level"]) == [*a.tolist(), level], f"step {k}"
             levels.add(level)
-        assert len(levels) > 1                       # its rules acted, not only the bootstrap
+        assert len(levels) > 1  # its rules acted, not only the bootstrap
     finally:
         native.terminate()
         fmu.terminate()
@@ -432,16 +474,39 @@ def fmu_scenario(plant_fmu: Path, out: Path, random: bool = False) -> Path:
     return path
 
 
-def test_in_the_plane_the_learner_reaches_the_beacon_of_the_exported_plant_in_most_episodes(
-        plant_fmu, tmp_path):
+def test_in_the_plane_the_learner_reaches_the_beacon_of_the_exported_plant_in_most_episodes(plant_fmu, tmp_path):
     """plant_fmu.yaml, the planar protocol against the pythonfmu plant FMU through fmpy: over the last
     two thirds of the episodes the learner reaches the beacon in at least half of them, three times
     as often as a random policy (one seed; 24 000 of the scenario's 30 000 steps, 12 000 for the
     random policy)."""
     from test_learner import assert_reaches_the_beacon
 
-    assert main(["run", str(fmu_scenario(plant_fmu, tmp_path)), "-o", str(tmp_path / "learned"),
-                 "--no-progress", "--steps", "24000"]) == 0
-    assert main(["run", str(fmu_scenario(plant_fmu, tmp_path, random=True)), "-o", str(tmp_path / "random"),
-                 "--no-progress", "--steps", "12000"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                str(fmu_scenario(plant_fmu, tmp_path)),
+                "-o",
+                str(tmp_path / "learned"),
+                "--no-progress",
+                "--steps",
+                "24000",
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "run",
+                str(fmu_scenario(plant_fmu, tmp_path, random=True)),
+                "-o",
+                str(tmp_path / "random"),
+                "--no-progress",
+                "--steps",
+                "12000",
+            ]
+        )
+        == 0
+    )
     assert_reaches_the_beacon(tmp_path / "learned", tmp_path / "random")

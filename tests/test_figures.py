@@ -44,7 +44,7 @@ def test_a_run_with_episodes_writes_the_three_figures(tmp_path):
     for name in THREE:
         img = png_pixels(out / name)
         assert img.shape[0] >= 300 and img.shape[1] >= 600
-        assert img[..., :3].std() > 0.05                 # something is drawn, not a blank canvas
+        assert img[..., :3].std() > 0.05  # something is drawn, not a blank canvas
 
 
 def test_a_run_without_episodes_writes_no_figures(tmp_path, capsys):
@@ -63,8 +63,10 @@ def test_a_failing_figure_writer_warns_on_one_line_and_keeps_the_results(tmp_pat
     out = tmp_path / "run"
     assert main(["run", str(tiny_scenario(tmp_path, steps=120)), "-o", str(out), "--no-progress"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["astrobaby: warning: results writer figures (astrobaby.analysis.figures:write_run_figures) failed, "
-                   "its files are missing: RuntimeError: no canvas today"]
+    assert err == [
+        "astrobaby: warning: results writer figures (astrobaby.analysis.figures:write_run_figures) failed, "
+        "its files are missing: RuntimeError: no canvas today"
+    ]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "ok" and summary["results"] == {}
     assert (out / "episodes.csv").stat().st_size > 0 and (out / "signals.csv").stat().st_size > 0
@@ -73,15 +75,17 @@ def test_a_failing_figure_writer_warns_on_one_line_and_keeps_the_results(tmp_pat
 def test_figures_that_need_a_column_the_run_did_not_log_are_left_out(tmp_path):
     (tmp_path / "episodes.csv").write_text(
         "episode,start_step,steps,reached,start_distance,end_distance,distance_per_step\n"
-        "0,0,10,1,5.0,0.5,0.5\n1,10,20,0,4.0,6.0,0.2\n2,30,8,1,4.0,0.9,0.5\n")
+        "0,0,10,1,5.0,0.5,0.5\n1,10,20,0,4.0,6.0,0.2\n2,30,8,1,4.0,0.9,0.5\n"
+    )
     written = write_run_figures(tmp_path, {"scenario": "hand-made"})
     assert written == [tmp_path / "figures" / "learning_curve.png"]
     png_pixels(written[0])
 
 
 def test_a_header_only_episodes_csv_is_no_episodes(tmp_path):
-    (tmp_path / "episodes.csv").write_text("episode,start_step,steps,reached,start_distance,end_distance,"
-                                           "distance_per_step\n")
+    (tmp_path / "episodes.csv").write_text(
+        "episode,start_step,steps,reached,start_distance,end_distance,distance_per_step\n"
+    )
     assert write_run_figures(tmp_path, {}) == []
     assert not (tmp_path / "figures").exists()
 
@@ -89,7 +93,7 @@ def test_a_header_only_episodes_csv_is_no_episodes(tmp_path):
 def test_the_moving_average_is_the_trailing_mean():
     x = np.random.default_rng(4).normal(size=37)
     for w in (1, 3, 10, 50):
-        expected = [x[max(0, i - w + 1):i + 1].mean() for i in range(len(x))]
+        expected = [x[max(0, i - w + 1) : i + 1].mean() for i in range(len(x))]
         np.testing.assert_allclose(moving_average(x, w), expected, rtol=1e-12)
     with pytest.raises(ValueError, match="window"):
         moving_average(x, 0)
@@ -97,8 +101,12 @@ def test_the_moving_average_is_the_trailing_mean():
 
 def schemata_episodes(killed: list[int] | None) -> dict[str, np.ndarray]:
     """Ten episodes of 40 steps, the schemata growing; ``killed``: the n_killed column (None: not logged)."""
-    ep = {"episode": np.arange(10), "start_step": np.arange(10) * 40, "steps": np.full(10, 40),
-          "n_schemata": np.array([5, 20, 40, 55, 70, 80, 88, 95, 99, 100])}
+    ep = {
+        "episode": np.arange(10),
+        "start_step": np.arange(10) * 40,
+        "steps": np.full(10, 40),
+        "n_schemata": np.array([5, 20, 40, 55, 70, 80, 88, 95, 99, 100]),
+    }
     if killed is not None:
         ep["n_killed"] = np.array(killed)
     return ep
@@ -111,7 +119,7 @@ def test_created_shows_over_alive_when_nothing_was_killed(tmp_path, monkeypatch,
     (fig,) = saved
     (ax,) = fig.axes
     created, alive = line_labelled(ax, "created"), line_labelled(ax, "alive")
-    np.testing.assert_array_equal(created.get_xydata(), alive.get_xydata())     # they coincide
+    np.testing.assert_array_equal(created.get_xydata(), alive.get_xydata())  # they coincide
     top, below = drawn_over(ax, created, alive)
     assert not hides(top, below), f"{top.get_label()!r} hides {below.get_label()!r}"
     assert [t.get_text() for t in ax.get_legend().get_texts()][:3] == ["created", "alive", "killed"]

@@ -19,34 +19,46 @@ from astrobaby.cosim.testing import check_slave
 
 ROOT = Path(__file__).resolve().parent.parent
 BEACON = ROOT / "scenarios" / "beacon.yaml"
-ANGLE_CHANNELS = {1, 2}          # plant sensor channels: [distance, yaw, pitch]
+ANGLE_CHANNELS = {1, 2}  # plant sensor channels: [distance, yaw, pitch]
 
 
 def test_the_learner_is_a_slave():
     params = {"percept_size": 3, "action_size": 2, "calibration_steps": 3}
-    check_slave(lambda: schema_learner("l", params), inputs={"percept": np.array([1.0, 2.0, 3.0]), "goal": 1.0},
-                steps=8)
+    check_slave(
+        lambda: schema_learner("l", params), inputs={"percept": np.array([1.0, 2.0, 3.0]), "goal": 1.0}, steps=8
+    )
 
 
 def test_its_commands_take_the_levels_of_its_action_set():
-    l = schema_learner("l", {"percept_size": 2, "action_size": 3, "calibration_steps": 2,
-                             "action": {"low": [-1, 0, -2], "high": [1, 1, 2], "levels": 5}})
-    l.setup(0.0)
+    learner = schema_learner(
+        "l",
+        {
+            "percept_size": 2,
+            "action_size": 3,
+            "calibration_steps": 2,
+            "action": {"low": [-1, 0, -2], "high": [1, 1, 2], "levels": 5},
+        },
+    )
+    learner.setup(0.0)
     seen = set()
     for k in range(50):
-        l.set({"percept": np.array([np.sin(k), np.cos(k)]), "goal": float(k % 7)})
-        l.step(k * 0.1, 0.1)
-        a = l.get(["action"])[0]
+        learner.set({"percept": np.array([np.sin(k), np.cos(k)]), "goal": float(k % 7)})
+        learner.step(k * 0.1, 0.1)
+        a = learner.get(["action"])[0]
         seen |= {tuple(a)}
         assert {a[0]} <= {-1, -0.5, 0, 0.5, 1} and {a[2]} <= {-2, -1, 0, 1, 2} and 0 <= a[1] <= 1
-    assert len(seen) > 10                           # the bootstrap: random signals to the actuators
-    l.terminate()
+    assert len(seen) > 10  # the bootstrap: random signals to the actuators
+    learner.terminate()
 
 
 def test_nothing_in_controller_names_what_a_channel_means():
     words = re.compile(r"\b(angles?|euler|nose|beacon|distance|thrust|yaw|pitch|roll|torque|velocity)\b", re.I)
-    hits = [f"{p.name}:{i}: {line.strip()}" for p in (ROOT / "controller").glob("*.py")
-            for i, line in enumerate(p.read_text().splitlines(), 1) if words.search(line)]
+    hits = [
+        f"{p.name}:{i}: {line.strip()}"
+        for p in (ROOT / "controller").glob("*.py")
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if words.search(line)
+    ]
     assert hits == []
 
 
@@ -73,7 +85,7 @@ def assert_stage_1(summary, perm=(0, 1, 2)):
     ``perm[j]``: the plant channel the learner's channel j is."""
     found = first_findings(summary)
     assert {perm[c] for f in found for c in f["channels"]} == ANGLE_CHANNELS, found
-    assert all(abs(f["c"]) < 0.3 for f in found), found     # rad: small against the channels' +-pi range
+    assert all(abs(f["c"]) < 0.3 for f in found), found  # rad: small against the channels' +-pi range
     kinds = [e["kind"] for e in summary["components"]["learner"]["events"]]
     assert {"level created", "goal passed"} <= set(kinds)
 
@@ -85,8 +97,8 @@ def test_stage_1_with_channels_permuted_finds_the_permuted_angle_channels(tmp_pa
     scenario.write_text(text)
     _, summary = run(tmp_path, f"p{seed}", "--steps", "7500", "--seed", str(seed), scenario=scenario)
     perm = summary["channel_permutation"]["learner.percept"]["perm"]
-    assert perm != [0, 1, 2]                        # really permuted
-    assert_stage_1(summary, perm)                   # learner channel j = plant perm[j]
+    assert perm != [0, 1, 2]  # really permuted
+    assert_stage_1(summary, perm)  # learner channel j = plant perm[j]
 
 
 def test_the_same_seed_gives_the_same_episodes(tmp_path):
@@ -100,15 +112,23 @@ def test_episodes_csv_has_the_paper_columns(tmp_path):
     out, _ = run(tmp_path, "e", "--steps", "900")
     with open(out / "episodes.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert {"episode", "start_distance", "steps", "reached", "distance_per_step", "t_optimal",
-            "n_schemata", "n_killed"} <= set(rows[0])
+    assert {
+        "episode",
+        "start_distance",
+        "steps",
+        "reached",
+        "distance_per_step",
+        "t_optimal",
+        "n_schemata",
+        "n_killed",
+    } <= set(rows[0])
     for r in rows:
         assert float(r["distance_per_step"]) == pytest.approx(float(r["start_distance"]) / int(r["steps"]))
         assert 0 < float(r["t_optimal"]) < int(r["steps"]) or r["reached"] == "1"
 
 
 def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path, capsys):
-    quick = tmp_path / "quick.yaml"                 # the first generalization over 600 schemata, not 3000
+    quick = tmp_path / "quick.yaml"  # the first generalization over 600 schemata, not 3000
     quick.write_text(BEACON.read_text().replace("min_schemata: 3000", "min_schemata: 600"))
     first, _ = run(tmp_path, "first", "--steps", "2000", scenario=quick)
     db = sqlite3.connect(first / "kb.sqlite")
@@ -132,8 +152,12 @@ def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path
     assert (tmp_path / "kb.dot").read_text().startswith("digraph knowledge {")
     # piped into a reader that stops early (`| head -1`): no traceback, exit 0.  The pipe is made one
     # page small (the child is still importing), so that the listing cannot fit in it
-    shown = subprocess.Popen([sys.executable, "-m", "astrobaby", "kb", "show", str(second / "kb.sqlite"),
-                              "--top", "500"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    shown = subprocess.Popen(
+        [sys.executable, "-m", "astrobaby", "kb", "show", str(second / "kb.sqlite"), "--top", "500"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        cwd=ROOT,
+    )
     fcntl.fcntl(shown.stdout.fileno(), fcntl.F_SETPIPE_SZ, 4096)
     assert shown.stdout.readline().startswith(b"knowledge base ")
     shown.stdout.close()
@@ -145,8 +169,10 @@ def test_a_knowledge_base_that_is_not_ours_is_one_line(tmp_path, capsys):
     bad = tmp_path / "old"
     bad.mkdir()
     (bad / "kb.sqlite").write_text("not a database")
-    assert main(["run", str(BEACON), "-o", str(tmp_path / "x"), "--steps", "10", "--resume", str(bad),
-                 "--no-progress"]) == 2
+    assert (
+        main(["run", str(BEACON), "-o", str(tmp_path / "x"), "--steps", "10", "--resume", str(bad), "--no-progress"])
+        == 2
+    )
     err = capsys.readouterr().err
     assert f"--resume {bad}: {bad / 'kb.sqlite'} is not an astrobaby knowledge base (" in err
     assert err.count("\n") == 1 and not (tmp_path / "x" / "kb.sqlite").exists()
@@ -158,17 +184,36 @@ def test_resuming_from_a_folder_with_no_knowledge_is_one_line(tmp_path, capsys, 
     earlier = tmp_path / what
     if what == "empty":
         earlier.mkdir()
-    assert main(["run", str(BEACON), "-o", str(tmp_path / "x"), "--steps", "10", "--resume", str(earlier),
-                 "--no-progress"]) == 2
+    assert (
+        main(
+            ["run", str(BEACON), "-o", str(tmp_path / "x"), "--steps", "10", "--resume", str(earlier), "--no-progress"]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert err == f"astrobaby: error: --resume {earlier}: {message}\n"
 
 
 def test_resuming_a_scenario_with_nothing_to_resume_is_one_line(tmp_path, capsys):
-    assert main(["run", str(ROOT / "scenarios" / "open_loop_slew.yaml"), "-o", str(tmp_path / "x"), "--steps", "5",
-                 "--resume", str(tmp_path), "--no-progress"]) == 2
-    assert capsys.readouterr().err == (f"astrobaby: error: --resume {tmp_path}: no component of open_loop_slew "
-                                       "continues from an earlier run\n")
+    assert (
+        main(
+            [
+                "run",
+                str(ROOT / "scenarios" / "open_loop_slew.yaml"),
+                "-o",
+                str(tmp_path / "x"),
+                "--steps",
+                "5",
+                "--resume",
+                str(tmp_path),
+                "--no-progress",
+            ]
+        )
+        == 2
+    )
+    assert capsys.readouterr().err == (
+        f"astrobaby: error: --resume {tmp_path}: no component of open_loop_slew continues from an earlier run\n"
+    )
 
 
 def test_a_run_resumed_into_its_own_folder_continues_its_knowledge_in_place(tmp_path):
@@ -200,8 +245,12 @@ def test_a_learner_resumes_only_into_a_folder_of_its_own(tmp_path):
 
 def test_the_master_names_no_file_of_a_component():
     """cosim passes ``run_dir`` and ``resume``; the learner takes its knowledge base itself."""
-    hits = [f"{p.name}:{i}" for p in (ROOT / "cosim").rglob("*.py")
-            for i, line in enumerate(p.read_text().splitlines(), 1) if "kb.sqlite" in line]
+    hits = [
+        f"{p.name}:{i}"
+        for p in (ROOT / "cosim").rglob("*.py")
+        for i, line in enumerate(p.read_text().splitlines(), 1)
+        if "kb.sqlite" in line
+    ]
     assert hits == []
 
 
@@ -236,7 +285,7 @@ def mean_error_by_fifth(tmp_path, seed, calibration):
     out, _ = run(tmp_path, path.stem, scenario=path)
     with open(out / "signals.csv", newline="") as f:
         x = np.abs([float(r["plant.x"]) for r in csv.DictReader(f)])
-    return [float(x[i * len(x) // 5:(i + 1) * len(x) // 5].mean()) for i in range(5)]
+    return [float(x[i * len(x) // 5 : (i + 1) * len(x) // 5].mean()) for i in range(5)]
 
 
 def test_on_a_plant_it_never_saw_it_learns_to_null_its_goal(tmp_path):
@@ -257,7 +306,7 @@ def reach_rate(out: Path) -> float:
     """The share of the episodes over the last two thirds that reached the beacon."""
     with open(out / "episodes.csv", newline="") as f:
         reached = [int(r["reached"]) for r in csv.DictReader(f)]
-    return float(np.mean(reached[len(reached) // 3:]))
+    return float(np.mean(reached[len(reached) // 3 :]))
 
 
 def assert_reaches_the_beacon(learned: Path, random: Path) -> None:
@@ -284,7 +333,7 @@ def last_fifth_distance_per_step(out: Path) -> float:
     """The paper's learning-curve value, mean over the last 20 % of the episodes."""
     with open(out / "episodes.csv", newline="") as f:
         dps = [float(r["distance_per_step"]) for r in csv.DictReader(f)]
-    return float(np.mean(dps[-max(1, len(dps) // 5):]))
+    return float(np.mean(dps[-max(1, len(dps) // 5) :]))
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
@@ -305,13 +354,16 @@ def test_in_3d_the_learning_curve_rises_to_three_times_a_random_policy(tmp_path,
     ids = {lv["goal"].split(" = ")[0]: lv["id"] for lv in levels}
     with open(learned / "signals.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    late = rows[2 * len(rows) // 3:]
-    for channel, goal in ((3, "make x1"), (2, "make x2")):   # its own level's rule, or the random signal
+    late = rows[2 * len(rows) // 3 :]
+    for channel, goal in ((3, "make x1"), (2, "make x2")):  # its own level's rule, or the random signal
         source = {float(r[f"learner.command_levels[{channel}]"]) for r in late}
         assert source == {-1.0, float(ids[goal])}, (channel, source)
     random_scenario = tmp_path / "random.yaml"
-    random_scenario.write_text(BEACON.read_text().replace(
-        "      random_moves: 0\n", "      random_moves: 0\n      calibration_steps: 1000000000\n"))
+    random_scenario.write_text(
+        BEACON.read_text().replace(
+            "      random_moves: 0\n", "      random_moves: 0\n      calibration_steps: 1000000000\n"
+        )
+    )
     random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
     rates = last_fifth_distance_per_step(learned), last_fifth_distance_per_step(random)
     assert rates[0] >= 3 * rates[1], rates
@@ -350,7 +402,7 @@ BEACON_3D = ROOT / "scenarios" / "beacon_3d.yaml"
 def plant_channel_by_fifth(out: Path, column: str) -> list[float]:
     with open(out / "signals.csv", newline="") as f:
         x = np.abs([float(r[column]) for r in csv.DictReader(f)])
-    return [float(x[i * len(x) // 5:(i + 1) * len(x) // 5].mean()) for i in range(5)]
+    return [float(x[i * len(x) // 5 : (i + 1) * len(x) // 5].mean()) for i in range(5)]
 
 
 def test_in_3d_the_attitude_level_learns_to_null_the_angle_it_was_given(tmp_path):
@@ -361,7 +413,9 @@ def test_in_3d_the_attitude_level_learns_to_null_the_angle_it_was_given(tmp_path
     learned, summary = run(tmp_path, "learned", "--steps", "12000", scenario=BEACON_3D)
     assert set(first_finding(summary)["channels"]) == {1}
     random_scenario = tmp_path / "random.yaml"
-    random_scenario.write_text(BEACON_3D.read_text().replace("calibration_steps: 2000", "calibration_steps: 1000000000"))
+    random_scenario.write_text(
+        BEACON_3D.read_text().replace("calibration_steps: 2000", "calibration_steps: 1000000000")
+    )
     random, _ = run(tmp_path, "random", "--steps", "12000", scenario=random_scenario)
     yaw, yaw_random = (plant_channel_by_fifth(o, "robot.angles[0]") for o in (learned, random))
     assert yaw[-1] < 0.6 * np.mean(yaw_random), (yaw, yaw_random)
@@ -373,15 +427,18 @@ def test_case_3_bayes_pruning_keeps_the_number_of_schemata_bounded(tmp_path):
     the last quarter of 16 000 steps the count grows < 10 % and schemata are killed.  Seed 1
     (seed 3 holds too; with seed 2 stage 1 finds x1/x0, the finer level perceives the distance
     channel as well, and the count keeps growing)."""
-    text = BEACON_3D.read_text().replace("random_moves: 0", "random_moves: 1000").replace(
-        "bayes_pruning: false", "bayes_pruning: true\n      schema_scale: 2")
+    text = (
+        BEACON_3D.read_text()
+        .replace("random_moves: 0", "random_moves: 1000")
+        .replace("bayes_pruning: false", "bayes_pruning: true\n      schema_scale: 2")
+    )
     scenario = tmp_path / "case3.yaml"
     scenario.write_text(text)
     out, summary = run(tmp_path, "case3", "--steps", "16000", scenario=scenario)
     with open(out / "signals.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     n = np.array([float(r["learner.n_schemata"]) for r in rows])
-    quarter = n[3 * len(n) // 4:]
+    quarter = n[3 * len(n) // 4 :]
     assert n[-1] > 100
     assert quarter.max() < 1.1 * quarter[0], (quarter[0], quarter.max())
     assert summary["components"]["learner"]["killed"] > 0

@@ -1,6 +1,7 @@
 """Multi-rate stepping, step rejection with rollback, algebraic loops."""
 
 import pytest
+from slaves import euler, gain, integrator
 
 from astrobaby.cosim.algorithm import FixedStepAlgorithm, Options
 from astrobaby.cosim.errors import StepError
@@ -8,7 +9,6 @@ from astrobaby.cosim.execution import Execution
 from astrobaby.cosim.loops import algebraic_loops
 from astrobaby.cosim.system import System
 from astrobaby.cosim.variables import parse_connection, parse_ref
-from slaves import euler, gain, integrator
 
 
 def euler_system(h_max, kind="gauss-seidel", min_step=None, **opts):
@@ -30,7 +30,7 @@ def test_a_run_with_rejections_equals_a_run_at_the_small_step():
     a = final(rejected, 0.1, 10)
     b = final(small, 0.025, 40)
     assert a == pytest.approx(b, rel=0, abs=1e-15)
-    assert rejected.rejected == 10 * (1 + 2)        # 0.1 rejected, then both 0.05 halves
+    assert rejected.rejected == 10 * (1 + 2)  # 0.1 rejected, then both 0.05 halves
     e = rejected.system.slaves["e"]
     assert e.steps_taken == [0.025] * 40
 
@@ -59,8 +59,8 @@ def test_multi_rate_steps_a_slave_every_k_base_steps():
 
 def loop_system(iterate):
     s = System()
-    s.add_slave(gain("a", {"offset": 1.0}))          # a.y = a.u + 1
-    s.add_slave(gain("b", {"gain": 0.5}))            # b.y = 0.5 b.u
+    s.add_slave(gain("a", {"offset": 1.0}))  # a.y = a.u + 1
+    s.add_slave(gain("b", {"gain": 0.5}))  # b.y = 0.5 b.u
     s.connect(*parse_connection("a.u <- b.y"))
     s.connect(*parse_connection("b.u <- a.y"))
     return FixedStepAlgorithm(s, options=Options(iterate_loops=iterate, loop_tolerance=1e-12))
@@ -71,7 +71,7 @@ def test_loops_are_found_from_direct_feedthrough():
     assert algebraic_loops(alg.system) == [["a", "b"]]
     chain = System()
     chain.add_slave(gain("a", {}))
-    chain.add_slave(integrator("i", {}))              # no feedthrough: no loop
+    chain.add_slave(integrator("i", {}))  # no feedthrough: no loop
     chain.connect(*parse_connection("i.u <- a.y"))
     chain.connect(*parse_connection("a.u <- i.x"))
     assert algebraic_loops(chain) == []
@@ -80,7 +80,7 @@ def test_loops_are_found_from_direct_feedthrough():
 def test_loops_iterate_to_the_fixed_point():
     alg = loop_system(True)
     Execution(alg, 0.1).run(3)
-    assert alg.value(parse_ref("a.y")) == pytest.approx(2.0, abs=1e-11)   # c / (1 - g)
+    assert alg.value(parse_ref("a.y")) == pytest.approx(2.0, abs=1e-11)  # c / (1 - g)
     assert alg.value(parse_ref("b.y")) == pytest.approx(1.0, abs=1e-11)
 
 
@@ -93,7 +93,7 @@ def test_without_iteration_the_loop_lags():
 def test_a_diverging_loop_is_reported():
     s = System()
     s.add_slave(gain("a", {"offset": 1.0}))
-    s.add_slave(gain("b", {"gain": 2.0}))             # |g| > 1: no convergence
+    s.add_slave(gain("b", {"gain": 2.0}))  # |g| > 1: no convergence
     s.connect(*parse_connection("a.u <- b.y"))
     s.connect(*parse_connection("b.u <- a.y"))
     alg = FixedStepAlgorithm(s, options=Options(iterate_loops=True, loop_iterations=20))

@@ -22,8 +22,13 @@ def reachable(target: float, u_max: float, n: int, delta: float) -> bool:
     # exact effect of command k held over [k delta, (k + 1) delta] on x and x' at n delta
     position = delta**2 * (n - k - 0.5)
     velocity = np.full(n, delta)
-    res = linprog(np.zeros(n), A_eq=np.vstack([position, velocity]), b_eq=[target, 0.0],
-                  bounds=[(-u_max, u_max)] * n, method="highs")
+    res = linprog(
+        np.zeros(n),
+        A_eq=np.vstack([position, velocity]),
+        b_eq=[target, 0.0],
+        bounds=[(-u_max, u_max)] * n,
+        method="highs",
+    )
     return res.status == 0
 
 
@@ -39,7 +44,7 @@ def brute_force_time(target: float, u_max: float, delta: float) -> float:
 
 @pytest.mark.parametrize("target, u_max", [(0.3, 0.2), (math.pi, 0.2), (1.0, 2.5), (12.0, 0.4), (2.0, 0.05)])
 def test_rest_to_rest_minimum_time_is_two_sqrt_of_distance_over_acceleration(target, u_max):
-    formula = t_optimal(0.0, target, 1.0, u_max)          # the translation term alone
+    formula = t_optimal(0.0, target, 1.0, u_max)  # the translation term alone
     delta = formula / 400
     brute = brute_force_time(target, u_max, delta)
     assert formula <= brute + 1e-9 and brute <= formula + 2 * delta, (formula, brute)

@@ -5,12 +5,12 @@ values of outputs drawn at every episode reset, a reach criterion on a setpoint 
 
 import numpy as np
 import pytest
+from test_learner import ROOT, reach_rate
+from test_third_party_fmu import damped
 
 from astrobaby.cosim.cli import main
 from astrobaby.cosim.fmu import FmuParams, open_slave
 from astrobaby.cosim.testing import check_slave
-from test_learner import ROOT, reach_rate
-from test_third_party_fmu import damped
 
 SCENARIO = ROOT / "scenarios" / "oscillator.yaml"
 OSCILLATOR = {"package": "crane-fmu", "path": "examples/HarmonicOscillator6D.fmu"}
@@ -40,11 +40,11 @@ def test_start_values_of_its_outputs_take_effect_at_the_next_reset():
             slave.step(n * 0.1, 0.1)
         moved = slave.get(["x"])[0][0]
         slave.set({"x": unit(0, 0.7)})
-        assert slave.get(["x"])[0][0] == moved                 # not written into the running FMU
+        assert slave.get(["x"])[0][0] == moved  # not written into the running FMU
         slave.reset(2.0)
         assert slave.get(["x", "v"])[0][0] == 0.7
         xs = []
-        for n in range(50):                                     # released, no force: it rings down
+        for n in range(50):  # released, no force: it rings down
             slave.step(2.0 + n * 0.1, 0.1)
             xs.append(slave.get(["x"])[0][0])
     finally:
@@ -59,17 +59,29 @@ def one_line_error(capsys) -> str:
     return err
 
 
-@pytest.mark.parametrize("old, new, message", [
-    ("{package: crane-fmu,", "{package: no-such-package-here,",
-     "components.plant.parameters.fmu: no installed package 'no-such-package-here' "
-     "(pip install no-such-package-here)"),
-    ("examples/HarmonicOscillator6D.fmu", "examples/Oscillator.fmu",
-     "package 'crane-fmu' has no file 'examples/Oscillator.fmu'; its FMUs: examples/DrivingForce.fmu, "
-     "examples/HarmonicOscillator6D.fmu"),
-    ("path: examples/HarmonicOscillator6D.fmu}", "file: examples/HarmonicOscillator6D.fmu}",
-     "give a path, or {package: NAME, path: FILE}"),
-    ("    x: {low: [-1.5, 0, 0, 0, 0, 0]", "    x: {low: [-1.5, 0, 0]", "does not match plant.x of shape (6,)"),
-])
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        (
+            "{package: crane-fmu,",
+            "{package: no-such-package-here,",
+            "components.plant.parameters.fmu: no installed package 'no-such-package-here' "
+            "(pip install no-such-package-here)",
+        ),
+        (
+            "examples/HarmonicOscillator6D.fmu",
+            "examples/Oscillator.fmu",
+            "package 'crane-fmu' has no file 'examples/Oscillator.fmu'; its FMUs: examples/DrivingForce.fmu, "
+            "examples/HarmonicOscillator6D.fmu",
+        ),
+        (
+            "path: examples/HarmonicOscillator6D.fmu}",
+            "file: examples/HarmonicOscillator6D.fmu}",
+            "give a path, or {package: NAME, path: FILE}",
+        ),
+        ("    x: {low: [-1.5, 0, 0, 0, 0, 0]", "    x: {low: [-1.5, 0, 0]", "does not match plant.x of shape (6,)"),
+    ],
+)
 def test_bad_input_in_the_scenario_is_one_line(tmp_path, capsys, old, new, message):
     text = SCENARIO.read_text()
     assert old in text

@@ -44,13 +44,16 @@ def error(data) -> tuple[str, tuple]:
     return first_error(exc.value, Outer)
 
 
-@pytest.mark.parametrize("data, path, names", [
-    ({"stpe": 1}, ("stpe",), {"step", "stop", "inner", "maybe", "named", "items", "kind"}),
-    ({"inner": {"levle": 1}}, ("inner", "levle"), {"level", "limit"}),
-    ({"maybe": {"strid": 1}}, ("maybe", "strid"), {"type", "stride"}),
-    ({"named": {"x": {"limt": 1}}}, ("named", "x", "limt"), {"level", "limit"}),
-    ({"items": [{}, {"tpye": "a"}]}, ("items", 1, "tpye"), {"type", "stride"}),
-])
+@pytest.mark.parametrize(
+    "data, path, names",
+    [
+        ({"stpe": 1}, ("stpe",), {"step", "stop", "inner", "maybe", "named", "items", "kind"}),
+        ({"inner": {"levle": 1}}, ("inner", "levle"), {"level", "limit"}),
+        ({"maybe": {"strid": 1}}, ("maybe", "strid"), {"type", "stride"}),
+        ({"named": {"x": {"limt": 1}}}, ("named", "x", "limt"), {"level", "limit"}),
+        ({"items": [{}, {"tpye": "a"}]}, ("items", 1, "tpye"), {"type", "stride"}),
+    ],
+)
 def test_an_unknown_field_is_answered_with_the_fields_of_its_place(data, path, names):
     msg, where = error(data)
     assert where == path
@@ -68,14 +71,17 @@ def test_a_top_level_typo_is_not_matched_with_a_nested_field():
     assert error({"inner": {"stpe": 1}})[0] == "unknown field"
 
 
-@pytest.mark.parametrize("data, expected", [
-    ({"inner": {"level": 5.5}}, "Input should be a valid integer, got 5.5 (a number with a fractional part)"),
-    ({"inner": {"level": "x"}}, "Input should be a valid integer, unable to parse string as an integer, got 'x'"),
-    ({"stop": 12}, "at most 10 stops, got 12 stops"),
-    ({"stop": 11}, "at most 10 stops, got 11 stops"),
-    ({"items": [{"stride": 1.5}]}, "Input should be a valid integer, got 1.5 (a number with a fractional part)"),
-    ({"kind": "c"}, "Input should be 'a' or 'b', got 'c'"),
-])
+@pytest.mark.parametrize(
+    "data, expected",
+    [
+        ({"inner": {"level": 5.5}}, "Input should be a valid integer, got 5.5 (a number with a fractional part)"),
+        ({"inner": {"level": "x"}}, "Input should be a valid integer, unable to parse string as an integer, got 'x'"),
+        ({"stop": 12}, "at most 10 stops, got 12 stops"),
+        ({"stop": 11}, "at most 10 stops, got 11 stops"),
+        ({"items": [{"stride": 1.5}]}, "Input should be a valid integer, got 1.5 (a number with a fractional part)"),
+        ({"kind": "c"}, "Input should be 'a' or 'b', got 'c'"),
+    ],
+)
 def test_the_input_is_named_once(data, expected):
     msg, _ = error(data)
     assert msg == expected

@@ -39,8 +39,11 @@ def robot():
 
 def test_registered_and_conforms():
     assert factory("exudyn-robot") is exudyn_robot
-    check_slave(lambda: exudyn_robot("robot", {"sensors": {"distance": {"noise": 0.1, "dropout": 0.2}}}),
-                inputs={"thrust": np.array([1.0, 0.2, -0.3, 0.5])}, random_outputs=("sensors",))
+    check_slave(
+        lambda: exudyn_robot("robot", {"sensors": {"distance": {"noise": 0.1, "dropout": 0.2}}}),
+        inputs={"thrust": np.array([1.0, 0.2, -0.3, 0.5])},
+        random_outputs=("sensors",),
+    )
 
 
 def test_variables_before_setup():
@@ -117,19 +120,21 @@ def test_commands_are_clipped(robot):
 
 
 def test_sensors_equal_independent_geometry():
-    r = make(start_position=(1.0, -2.0, 0.5), start_rotation=(0.2, -0.4, 0.9),
-             start_angular_velocity=(0.1, 0.3, -0.2), start_velocity=(0.2, 0.1, -0.1),
-             beacon={"position": (8.0, 3.0, -2.0)},
-             sensors={"rates": {"enabled": True}, "velocity": {"enabled": True}})
+    r = make(
+        start_position=(1.0, -2.0, 0.5),
+        start_rotation=(0.2, -0.4, 0.9),
+        start_angular_velocity=(0.1, 0.3, -0.2),
+        start_velocity=(0.2, 0.1, -0.1),
+        beacon={"position": (8.0, 3.0, -2.0)},
+        sensors={"rates": {"enabled": True}, "velocity": {"enabled": True}},
+    )
     run(r, 50, thrust=[0.5, 0.1, -0.1, 0.2])
-    sensors, x, v, rot, w, b = r.get(["sensors", "position", "velocity", "rotation",
-                                      "angular_velocity", "beacon"])
+    sensors, x, v, rot, w, b = r.get(["sensors", "position", "velocity", "rotation", "angular_velocity", "beacon"])
     R = Rotation.from_rotvec(rot).as_matrix()
     d = R.T @ (b - x)
     dist = np.linalg.norm(d)
     d /= dist
-    expected = [dist, np.arctan2(d[1], d[0]), np.arctan2(-d[2], np.hypot(d[0], d[1])),
-                np.arccos(d[0]), *w, *(R.T @ v)]
+    expected = [dist, np.arctan2(d[1], d[0]), np.arctan2(-d[2], np.hypot(d[0], d[1])), np.arccos(d[0]), *w, *(R.T @ v)]
     assert_allclose(sensors, expected, rtol=1e-12, atol=1e-12)
     assert r.get(["distance"])[0] == sensors[0]
     assert_allclose(r.get(["angles"])[0], sensors[1:4], rtol=0, atol=0)
@@ -137,13 +142,17 @@ def test_sensors_equal_independent_geometry():
 
 
 def test_plane_angle_convention_reaches_the_sensor_vector():
-    r = make(start_rotation=(0.2, -0.4, 2.9), beacon={"position": (-8.0, 3.0, -2.0)},
-             sensors={"off_axis": False, "angle_convention": "planes"})
+    r = make(
+        start_rotation=(0.2, -0.4, 2.9),
+        beacon={"position": (-8.0, 3.0, -2.0)},
+        sensors={"off_axis": False, "angle_convention": "planes"},
+    )
     run(r, 5, thrust=[0.0, 0.1, -0.1, 0.2])
     sensors, x, rot, b = r.get(["sensors", "position", "rotation", "beacon"])
     d = Rotation.from_rotvec(rot).as_matrix().T @ (b - x)
-    assert_allclose(sensors, [np.linalg.norm(d), np.arctan2(d[1], d[0]), np.arctan2(-d[2], d[0])],
-                    rtol=1e-12, atol=1e-12)
+    assert_allclose(
+        sensors, [np.linalg.norm(d), np.arctan2(d[1], d[0]), np.arctan2(-d[2], d[0])], rtol=1e-12, atol=1e-12
+    )
     r.terminate()
 
 
@@ -157,12 +166,24 @@ def test_noise_only_in_sensors_and_repeated_get_is_stable():
 
 
 def test_state_round_trip_is_bit_exact():
-    params = dict(start_angular_velocity=(0.4, -0.7, 0.3),
-                  sensors={"distance": {"noise": 0.1, "dropout": 0.3},
-                           "angles": {"noise": 0.01, "dropout": 0.2}},
-                  obstacles=[{"center": (3.0, 0.0, 0.0), "radius": 0.5}])
-    names = ["sensors", "position", "velocity", "rotation", "angular_velocity", "collisions",
-             "force", "torque", "distance", "angles", "beacon"]
+    params = dict(
+        start_angular_velocity=(0.4, -0.7, 0.3),
+        sensors={"distance": {"noise": 0.1, "dropout": 0.3}, "angles": {"noise": 0.01, "dropout": 0.2}},
+        obstacles=[{"center": (3.0, 0.0, 0.0), "radius": 0.5}],
+    )
+    names = [
+        "sensors",
+        "position",
+        "velocity",
+        "rotation",
+        "angular_velocity",
+        "collisions",
+        "force",
+        "torque",
+        "distance",
+        "angles",
+        "beacon",
+    ]
     r = make(**params)
     run(r, 30, thrust=[1.0, 0.1, 0.2, -0.3])
     state = r.get_state()
@@ -177,15 +198,18 @@ def test_state_round_trip_is_bit_exact():
     # into a fresh slave too
     other = make(**params)
     other.set_state(state)
-    assert all(np.array_equal(x, y) for x, y in zip(
-        run(other, 40, thrust=[0.8, -0.1, 0.3, 0.1], t0=0.3, names=names)[-1], ahead[-1]))
+    assert all(
+        np.array_equal(x, y)
+        for x, y in zip(run(other, 40, thrust=[0.8, -0.1, 0.3, 0.1], t0=0.3, names=names)[-1], ahead[-1])
+    )
     r.terminate()
     other.terminate()
 
 
 def test_determinism_same_seed():
-    params = dict(seed=11, sensors={"distance": {"noise": 0.2, "dropout": 0.1},
-                                    "angles": {"noise": 0.05, "dropout": 0.1}})
+    params = dict(
+        seed=11, sensors={"distance": {"noise": 0.2, "dropout": 0.1}, "angles": {"noise": 0.05, "dropout": 0.1}}
+    )
     rng = np.random.default_rng(0)
     commands = rng.uniform([0, -1, -1, -1], [1, 1, 1, 1], size=(200, 4))
     traces = []
@@ -206,8 +230,7 @@ def test_reset_uses_new_start_values_without_rebuilding():
     r = make(start_position=(1.0, 0.0, 0.0))
     model, solver = r._model.mbs, r._model.solver
     run(r, 20, thrust=[1.0, 0.0, 0.3, 0.0])
-    r.set({"start_position": [0.0, 2.0, 0.0], "start_rotation": [0.0, 0.0, 0.5],
-           "beacon_position": [5.0, 5.0, 0.0]})
+    r.set({"start_position": [0.0, 2.0, 0.0], "start_rotation": [0.0, 0.0, 0.5], "beacon_position": [5.0, 5.0, 0.0]})
     assert_allclose(r.get(["position"])[0][1], 0.0), "start values wait for reset"
     r.reset(1.0)
     x, rot, b, c = r.get(["position", "rotation", "beacon", "collisions"])
@@ -215,8 +238,7 @@ def test_reset_uses_new_start_values_without_rebuilding():
     assert np.array_equal(b, [5.0, 5.0, 0.0]) and c == 0.0
     assert r._model.mbs is model and r._model.solver is solver
     # the same trajectory as a fresh robot started with those values
-    fresh = make(start_position=(0.0, 2.0, 0.0), start_rotation=(0.0, 0.0, 0.5),
-                 beacon={"position": (5.0, 5.0, 0.0)})
+    fresh = make(start_position=(0.0, 2.0, 0.0), start_rotation=(0.0, 0.0, 0.5), beacon={"position": (5.0, 5.0, 0.0)})
     a = run(r, 20, thrust=[1.0, 0.0, 0.3, 0.0], t0=1.0, names=("position", "distance"))
     b = run(fresh, 20, thrust=[1.0, 0.0, 0.3, 0.0], names=("position", "distance"))
     assert all(np.array_equal(x[0], y[0]) and x[1] == y[1] for x, y in zip(a, b))
@@ -247,8 +269,9 @@ def test_reset_keeps_the_noise_running_and_stays_reproducible():
         second = run(r, 5, names=("sensors", "distance"))
         r.terminate()
         return first, second
+
     first, second = episodes(4)
-    assert [a[1] for a in first] == [b[1] for b in second]          # same geometry
-    assert not np.array_equal(first[-1][0], second[-1][0])          # fresh noise
+    assert [a[1] for a in first] == [b[1] for b in second]  # same geometry
+    assert not np.array_equal(first[-1][0], second[-1][0])  # fresh noise
     again = episodes(4)
     assert all(np.array_equal(a[0], b[0]) for a, b in zip(first + second, again[0] + again[1]))

@@ -11,30 +11,41 @@ from astrobaby.plant.robot import exudyn_robot
 from astrobaby.plant.thrusters import omni_layout, sub_layout
 
 
-@pytest.mark.parametrize("parameters, path", [
-    ({"mass": -3}, ("mass",)),
-    ({"mass": 0}, ("mass",)),
-    ({"masss": 1}, ("masss",)),
-    ({"start_position": [1, 2]}, ("start_position",)),
-    ({"start_rotation": [1, 2, 3, 4]}, ("start_rotation",)),
-    ({"inertia": [1, 2]}, ("inertia",)),
-    ({"inertia": [1, 2, 5]}, ("inertia",)),  # triangle inequality
-    ({"inertia": [[1, 0.1, 0], [0, 2, 0], [0, 0, 2.5]]}, ("inertia",)),  # not symmetric
-    ({"inertia": [[1, 0, 0], [0, -2, 0], [0, 0, 2.5]]}, ("inertia",)),
-    ({"substeps": 0}, ("substeps",)),
-    ({"beacon": {"velocity": [1, 0, 0], "path": [[0, 0, 0, 0]]}}, ("beacon", "path")),
-    ({"beacon": {"path": [[0, 0, 0, 0], [0, 1, 1, 1]]}}, ("beacon", "path")),
-    ({"obstacles": [{"center": [0, 0, 0], "radius": -1}]}, ("obstacles", 0, "radius")),
-    ({"sensors": {"angles": {"dropout": 1.5}}}, ("sensors", "angles", "dropout")),
-    ({"sensors": {"rates": {"noise": -0.1}}}, ("sensors", "rates", "noise")),
-    ({"layout": "custom", "channels": [{"name": "a", "nozzles": [
-        {"direction": [1, 0, 0], "max": 1}, {"direction": [0, 2, 0], "max": 1}]}]},
-     ("channels", 0, "nozzles", 1, "direction")),
-    ({"layout": "custom", "channels": [{"name": "a", "nozzles": [
-        {"direction": [1, 0, 0], "max": -1}]}]}, ("channels", 0, "nozzles", 0, "max")),
-    ({"channels": [{"name": "a", "nozzles": [{"direction": [1, 0, 0], "max": 1}]}]}, ("channels",)),
-    ({"layout": "hover"}, ("layout",)),
-])
+@pytest.mark.parametrize(
+    "parameters, path",
+    [
+        ({"mass": -3}, ("mass",)),
+        ({"mass": 0}, ("mass",)),
+        ({"masss": 1}, ("masss",)),
+        ({"start_position": [1, 2]}, ("start_position",)),
+        ({"start_rotation": [1, 2, 3, 4]}, ("start_rotation",)),
+        ({"inertia": [1, 2]}, ("inertia",)),
+        ({"inertia": [1, 2, 5]}, ("inertia",)),  # triangle inequality
+        ({"inertia": [[1, 0.1, 0], [0, 2, 0], [0, 0, 2.5]]}, ("inertia",)),  # not symmetric
+        ({"inertia": [[1, 0, 0], [0, -2, 0], [0, 0, 2.5]]}, ("inertia",)),
+        ({"substeps": 0}, ("substeps",)),
+        ({"beacon": {"velocity": [1, 0, 0], "path": [[0, 0, 0, 0]]}}, ("beacon", "path")),
+        ({"beacon": {"path": [[0, 0, 0, 0], [0, 1, 1, 1]]}}, ("beacon", "path")),
+        ({"obstacles": [{"center": [0, 0, 0], "radius": -1}]}, ("obstacles", 0, "radius")),
+        ({"sensors": {"angles": {"dropout": 1.5}}}, ("sensors", "angles", "dropout")),
+        ({"sensors": {"rates": {"noise": -0.1}}}, ("sensors", "rates", "noise")),
+        (
+            {
+                "layout": "custom",
+                "channels": [
+                    {"name": "a", "nozzles": [{"direction": [1, 0, 0], "max": 1}, {"direction": [0, 2, 0], "max": 1}]}
+                ],
+            },
+            ("channels", 0, "nozzles", 1, "direction"),
+        ),
+        (
+            {"layout": "custom", "channels": [{"name": "a", "nozzles": [{"direction": [1, 0, 0], "max": -1}]}]},
+            ("channels", 0, "nozzles", 0, "max"),
+        ),
+        ({"channels": [{"name": "a", "nozzles": [{"direction": [1, 0, 0], "max": 1}]}]}, ("channels",)),
+        ({"layout": "hover"}, ("layout",)),
+    ],
+)
 def test_bad_parameters_name_the_field(parameters, path):
     with pytest.raises(ParameterError) as info:
         exudyn_robot("robot", parameters)
@@ -70,12 +81,26 @@ def test_omni_layout():
 
 
 def test_custom_layout_from_parameters():
-    p = validate(RobotParams, {"layout": "custom", "channels": [
-        {"name": "side", "range": [0, 1], "nozzles": [
-            {"position": [1, 0, 0], "direction": [0, 1, 0], "max": 2}]},
-        {"name": "pair", "nozzles": [
-            {"position": [0, 1, 0], "direction": [0, 0, 1], "max": 1},
-            {"position": [0, -1, 0], "direction": [0, 0, -1], "max": 1}]}]})
+    p = validate(
+        RobotParams,
+        {
+            "layout": "custom",
+            "channels": [
+                {
+                    "name": "side",
+                    "range": [0, 1],
+                    "nozzles": [{"position": [1, 0, 0], "direction": [0, 1, 0], "max": 2}],
+                },
+                {
+                    "name": "pair",
+                    "nozzles": [
+                        {"position": [0, 1, 0], "direction": [0, 0, 1], "max": 1},
+                        {"position": [0, -1, 0], "direction": [0, 0, -1], "max": 1},
+                    ],
+                },
+            ],
+        },
+    )
     lay = thruster_layout(p)
     assert lay.names == ["side", "pair"]
     assert_allclose(lay.B_F, [[0, 0], [2, 0], [0, 0]], atol=1e-15)

@@ -48,8 +48,7 @@ def test_moving_beacon_followed_by_outputs():
 
 def test_currents_field():
     c = Currents([1, 0, 0], [0, 2, 0], 4.0, [0.5, 0, 0])
-    assert_allclose(c.at(np.array([math.pi, 0, 0]), 1.0), [1, 2 * math.sin(math.pi / 2 + math.pi / 2), 0],
-                    atol=1e-12)
+    assert_allclose(c.at(np.array([math.pi, 0, 0]), 1.0), [1, 2 * math.sin(math.pi / 2 + math.pi / 2), 0], atol=1e-12)
     assert not Currents([0] * 3, [0] * 3, 1.0, [0] * 3).active
 
 
@@ -86,10 +85,17 @@ def test_obstacle_segment_entries():
 
 
 def test_collisions_counted_when_flying_through_obstacles():
-    obstacles = [{"center": [2.0, 0.0, 0.0], "radius": 0.3}, {"center": [4.0, 0.2, 0.0], "radius": 0.3},
-                 {"center": [3.0, 3.0, 0.0], "radius": 0.3}]
-    r = make(start_velocity=[2.0, 0.0, 0.0], radius=0.2, obstacles=obstacles,
-             sensors={"obstacle_range": {"enabled": True}, "obstacle_bearing": {"enabled": True}})
+    obstacles = [
+        {"center": [2.0, 0.0, 0.0], "radius": 0.3},
+        {"center": [4.0, 0.2, 0.0], "radius": 0.3},
+        {"center": [3.0, 3.0, 0.0], "radius": 0.3},
+    ]
+    r = make(
+        start_velocity=[2.0, 0.0, 0.0],
+        radius=0.2,
+        obstacles=obstacles,
+        sensors={"obstacle_range": {"enabled": True}, "obstacle_bearing": {"enabled": True}},
+    )
     sensors = r.get(["sensors"])[0]
     assert sensors[4] == pytest.approx(2.0 - 0.5) and sensors[5:] == pytest.approx([0.0, 0.0])
     counts = []

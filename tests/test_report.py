@@ -13,10 +13,10 @@ import sys
 from pathlib import Path
 
 import pytest
+from test_figures import THREE, tiny_scenario
 
 from astrobaby.controller.knowledge import FORMAT, VERSION
 from astrobaby.cosim.cli import main
-from test_figures import THREE, tiny_scenario
 
 CHROMIUM = Path("/usr/bin/chromium")
 PNG = re.compile(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"')
@@ -29,13 +29,24 @@ def tiny_run(tmp_path_factory):
     out = tmp / "run"
     assert main(["run", str(tiny_scenario(tmp)), "-o", str(out), "--no-progress"]) == 0
     shutil.copy(out / "figures" / "learning_curve.png", out / "figures" / "phase_plane.png")
-    analysis = {"run": str(out), "sections": [
-        {"id": "stages", "title": "Stages <found>", "text": "First paragraph.\n\n<script>alert(1)</script> & more",
-         "table": {"null-angle goal": 1200, "bang-bang": None, "ratio": 0.123456}},
-        {"id": "baselines", "title": "Baselines", "text": "Side by side.",
-         "table": [{"law": "learner", "steps": 93.5}, {"law": "LQR", "steps": 41, "note": "a < b"}],
-         "figures": ["figures/phase_plane.png"]},
-    ]}
+    analysis = {
+        "run": str(out),
+        "sections": [
+            {
+                "id": "stages",
+                "title": "Stages <found>",
+                "text": "First paragraph.\n\n<script>alert(1)</script> & more",
+                "table": {"null-angle goal": 1200, "bang-bang": None, "ratio": 0.123456},
+            },
+            {
+                "id": "baselines",
+                "title": "Baselines",
+                "text": "Side by side.",
+                "table": [{"law": "learner", "steps": 93.5}, {"law": "LQR", "steps": 41, "note": "a < b"}],
+                "figures": ["figures/phase_plane.png"],
+            },
+        ],
+    }
     (out / "analysis.json").write_text(json.dumps(analysis))
     return out
 
@@ -50,11 +61,11 @@ def test_the_report_embeds_every_figure_and_needs_nothing_else(tiny_run, capsys)
     page = report(tiny_run, capsys)
     embedded = [base64.b64decode(m) for m in PNG.findall(page)]
     on_disk = [p.read_bytes() for p in sorted((tiny_run / "figures").glob("*.png"))]
-    assert len(on_disk) == 4 and sorted(embedded) == sorted(on_disk)      # each figure exactly once
+    assert len(on_disk) == 4 and sorted(embedded) == sorted(on_disk)  # each figure exactly once
     assert page.count("<img ") == 4
     assert not re.search(r"(src|href)\s*=\s*[\"']?(https?:|//|file:)", page)
     assert "<link" not in page and "@import" not in page and "url(" not in page
-    assert "<script" not in page                                          # the report has none of its own
+    assert "<script" not in page  # the report has none of its own
 
 
 def test_the_report_says_what_ran_and_what_was_learned(tiny_run, capsys):
@@ -88,11 +99,11 @@ def test_analysis_sections_are_rendered_and_escaped(tiny_run, capsys):
     assert '<h3 id="stages">Stages &lt;found&gt;</h3>' in page
     assert "<p>&lt;script&gt;alert(1)&lt;/script&gt; &amp; more</p>" in page
     assert '<th>null-angle goal</th><td class="num">1200</td>' in page
-    assert '<th>bang-bang</th><td>-</td>' in page and '<td class="num">0.1235</td>' in page
+    assert "<th>bang-bang</th><td>-</td>" in page and '<td class="num">0.1235</td>' in page
     assert "<th>law</th><th>steps</th><th>note</th>" in page and "<td>a &lt; b</td>" in page
-    baselines = page[page.index('id="baselines"'):]
+    baselines = page[page.index('id="baselines"') :]
     assert "figures/phase_plane.png" in baselines and "<img " in baselines
-    figures = page[page.index("<h2>Figures</h2>"):page.index("<h2>Analysis</h2>")]
+    figures = page[page.index("<h2>Figures</h2>") : page.index("<h2>Analysis</h2>")]
     assert figures.count("<img ") == 3 and all(name in figures for name in THREE)
 
 
@@ -122,29 +133,60 @@ def meta_only(path: Path) -> None:
     db.close()
 
 
-@pytest.mark.parametrize("case, damage, message", [
-    ("no folder", lambda r: shutil.rmtree(r), "no such results folder"),
-    ("no summary", lambda r: (r / "summary.json").unlink(), "not an astrobaby results folder (no summary.json"),
-    ("summary not json", lambda r: (r / "summary.json").write_text("{\n  oops"), "summary.json:2: not valid JSON"),
-    ("corrupt kb", lambda r: (r / "kb.sqlite").write_bytes(b"garbage" * 100), "kb.sqlite: not an astrobaby knowledge base"),
-    ("kb without tables", lambda r: meta_only(r / "kb.sqlite"), "kb.sqlite: a damaged knowledge base (no such table"),
-    ("episodes not numbers", lambda r: (r / "episodes.csv").write_text(
-        "episode,steps\n0,10\n1,ten\n"), "episodes.csv:3: column steps: not a number"),
-    ("analysis not json", lambda r: (r / "analysis.json").write_text("[1,"), "analysis.json:1: not valid JSON"),
-    ("analysis no sections", lambda r: (r / "analysis.json").write_text('{"run": "x"}'), "a list 'sections'"),
-    ("section without title", lambda r: (r / "analysis.json").write_text('{"sections": [{"id": "a"}]}'),
-     "sections[0].title: must be a string"),
-    ("section unknown key", lambda r: (r / "analysis.json").write_text(
-        '{"sections": [{"id": "a", "title": "A", "figure": []}]}'), "sections[0]: unknown key 'figure'"),
-    ("table of strings", lambda r: (r / "analysis.json").write_text(
-        '{"sections": [{"id": "a", "title": "A", "table": ["x"]}]}'), "sections[0].table: must be an object"),
-    ("missing figure", lambda r: (r / "analysis.json").write_text(
-        '{"sections": [{"id": "a", "title": "A", "figures": ["figures/none.png"]}]}'),
-     "sections[0].figures[0]: figures/none.png: no such file"),
-    ("figure outside", lambda r: (r / "analysis.json").write_text(
-        '{"sections": [{"id": "a", "title": "A", "figures": ["../x.png"]}]}'),
-     "figures[0]: ../x.png: must be a path inside the results folder"),
-])
+@pytest.mark.parametrize(
+    "case, damage, message",
+    [
+        ("no folder", lambda r: shutil.rmtree(r), "no such results folder"),
+        ("no summary", lambda r: (r / "summary.json").unlink(), "not an astrobaby results folder (no summary.json"),
+        ("summary not json", lambda r: (r / "summary.json").write_text("{\n  oops"), "summary.json:2: not valid JSON"),
+        (
+            "corrupt kb",
+            lambda r: (r / "kb.sqlite").write_bytes(b"garbage" * 100),
+            "kb.sqlite: not an astrobaby knowledge base",
+        ),
+        (
+            "kb without tables",
+            lambda r: meta_only(r / "kb.sqlite"),
+            "kb.sqlite: a damaged knowledge base (no such table",
+        ),
+        (
+            "episodes not numbers",
+            lambda r: (r / "episodes.csv").write_text("episode,steps\n0,10\n1,ten\n"),
+            "episodes.csv:3: column steps: not a number",
+        ),
+        ("analysis not json", lambda r: (r / "analysis.json").write_text("[1,"), "analysis.json:1: not valid JSON"),
+        ("analysis no sections", lambda r: (r / "analysis.json").write_text('{"run": "x"}'), "a list 'sections'"),
+        (
+            "section without title",
+            lambda r: (r / "analysis.json").write_text('{"sections": [{"id": "a"}]}'),
+            "sections[0].title: must be a string",
+        ),
+        (
+            "section unknown key",
+            lambda r: (r / "analysis.json").write_text('{"sections": [{"id": "a", "title": "A", "figure": []}]}'),
+            "sections[0]: unknown key 'figure'",
+        ),
+        (
+            "table of strings",
+            lambda r: (r / "analysis.json").write_text('{"sections": [{"id": "a", "title": "A", "table": ["x"]}]}'),
+            "sections[0].table: must be an object",
+        ),
+        (
+            "missing figure",
+            lambda r: (r / "analysis.json").write_text(
+                '{"sections": [{"id": "a", "title": "A", "figures": ["figures/none.png"]}]}'
+            ),
+            "sections[0].figures[0]: figures/none.png: no such file",
+        ),
+        (
+            "figure outside",
+            lambda r: (r / "analysis.json").write_text(
+                '{"sections": [{"id": "a", "title": "A", "figures": ["../x.png"]}]}'
+            ),
+            "figures[0]: ../x.png: must be a path inside the results folder",
+        ),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(tiny_run, tmp_path, capsys, case, damage, message):
     run = bad_copy(tiny_run, tmp_path)
     damage(run)
@@ -154,7 +196,7 @@ def test_bad_input_is_one_line_and_exit_2(tiny_run, tmp_path, capsys, case, dama
     assert err.startswith("astrobaby: error: ") and err.count("\n") == 1 and message in err, err
     assert not (run / "report.html").exists()
     after = {p.name: p.read_bytes() for p in run.glob("*") if p.is_file()} if run.exists() else {}
-    assert after == before                                 # the run's files are left as they were
+    assert after == before  # the run's files are left as they were
 
 
 def test_an_output_that_cannot_be_written_is_one_line(tiny_run, tmp_path, capsys):
@@ -170,8 +212,10 @@ def chromium_or_skip() -> Path:
         return CHROMIUM
     if os.environ.get("ASTROBABY_REQUIRE_CHROMIUM") == "1":
         pytest.fail(f"{CHROMIUM} is missing and ASTROBABY_REQUIRE_CHROMIUM=1 (apt-get install -y chromium)")
-    pytest.skip(f"{CHROMIUM} is not installed (Debian package chromium); set ASTROBABY_REQUIRE_CHROMIUM=1 "
-                "to make this a failure")
+    pytest.skip(
+        f"{CHROMIUM} is not installed (Debian package chromium); set ASTROBABY_REQUIRE_CHROMIUM=1 "
+        "to make this a failure"
+    )
 
 
 def test_without_chromium_the_test_skips_unless_it_is_required(tmp_path, monkeypatch):
@@ -199,12 +243,23 @@ window.addEventListener("load", () => {
 def test_headless_chromium_loads_every_figure(tiny_run, tmp_path, capsys):
     chromium = chromium_or_skip()
     page = report(tiny_run, capsys)
-    probe = tmp_path / "probe.html"                 # the report plus a script that checks its images
+    probe = tmp_path / "probe.html"  # the report plus a script that checks its images
     probe.write_text(page.replace("</body>", CHECK + "</body>"), encoding="utf-8")
-    cmd = [str(chromium), "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-           "--disable-component-update", "--disable-sync", "--no-first-run", "--disable-extensions",
-           f"--user-data-dir={tmp_path / 'profile'}", "--virtual-time-budget=10000", "--dump-dom",
-           probe.as_uri()]
+    cmd = [
+        str(chromium),
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        "--disable-extensions",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        "--virtual-time-budget=10000",
+        "--dump-dom",
+        probe.as_uri(),
+    ]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
     assert done.returncode == 0, done.stderr[-2000:]
     found = re.search(r'<pre id="image-check">(.*?)</pre>', done.stdout)

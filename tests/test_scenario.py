@@ -47,29 +47,51 @@ def test_a_good_scenario_builds(tmp_path):
 
 # (replace this, with that) -> (line, field, message part)
 BAD = {
-    "unknown component type": (("type: test-integrator", "type: test-integrater"), 12,
-                               "components.integ.type", "unknown component type 'test-integrater'"),
+    "unknown component type": (
+        ("type: test-integrator", "type: test-integrater"),
+        12,
+        "components.integ.type",
+        "unknown component type 'test-integrater'",
+    ),
     "missing field": (("step: 0.1\n", ""), 1, "step", "missing required field"),
     "misspelt field": (("stop: {time: 1.0}", "stpo: {time: 1.0}"), 4, "stpo", "did you mean 'stop'"),
-    "misspelt parameter": (("parameters: {size: 2}", "parameters: {sise: 2}"), 13,
-                           "components.integ.parameters.sise", "unknown field"),
-    "wrong type": (("parameters: {size: 2}", "parameters: {size: two}"), 13,
-                   "components.integ.parameters.size", "integer"),
+    "misspelt parameter": (
+        ("parameters: {size: 2}", "parameters: {sise: 2}"),
+        13,
+        "components.integ.parameters.sise",
+        "unknown field",
+    ),
+    "wrong type": (
+        ("parameters: {size: 2}", "parameters: {size: two}"),
+        13,
+        "components.integ.parameters.size",
+        "integer",
+    ),
     "wrong type at top level": (("seed: 3", "seed: [3]"), 2, "seed", "integer"),
-    "missing variable": (("integ.u <- src.a", "integ.u <- src.c"), 15, "connections[0]",
-                         "src has no variable 'c'"),
-    "shape mismatch": (("integ.u <- src.a", "integ.u <- src.b"), 15, "connections[0]",
-                       r"shapes (2,) and () differ"),
-    "record of a missing variable": (("record: [integ.x, src.b]", "record: [integ.x, src.q]"), 16,
-                                     "record[1]", "src has no variable 'q'"),
+    "missing variable": (("integ.u <- src.a", "integ.u <- src.c"), 15, "connections[0]", "src has no variable 'c'"),
+    "shape mismatch": (("integ.u <- src.a", "integ.u <- src.b"), 15, "connections[0]", r"shapes (2,) and () differ"),
+    "record of a missing variable": (
+        ("record: [integ.x, src.b]", "record: [integ.x, src.q]"),
+        16,
+        "record[1]",
+        "src has no variable 'q'",
+    ),
     "non-positive step": (("step: 0.1", "step: 0"), 3, "step", "greater than 0"),
     "negative step": (("step: 0.1", "step: -0.1"), 3, "step", "greater than 0"),
-    "stop not a whole number of steps": (("stop: {time: 1.0}", "stop: {time: 1.05}"), 4, "stop.time",
-                                         "not a whole number of steps"),
+    "stop not a whole number of steps": (
+        ("stop: {time: 1.0}", "stop: {time: 1.05}"),
+        4,
+        "stop.time",
+        "not a whole number of steps",
+    ),
     "yaml syntax": (("  - integ.u <- src.a", "  - [integ.u <- src.a"), 16, "", "YAML syntax error"),
     "duplicate key": (("seed: 3\n", "seed: 3\nstep: 0.2\n"), 4, "step", "duplicate key (first on line 3)"),
-    "duplicate parameter": (("      time: [0]\n", "      time: [0]\n      time: [1]\n"), 10,
-                            "components.src.parameters.time", "duplicate key (first on line 9)"),
+    "duplicate parameter": (
+        ("      time: [0]\n", "      time: [0]\n      time: [1]\n"),
+        10,
+        "components.src.parameters.time",
+        "duplicate key (first on line 9)",
+    ),
 }
 
 
@@ -89,7 +111,9 @@ def test_bad_input_is_one_line_with_file_line_and_field_and_exit_code_2(tmp_path
 def test_a_top_level_typo_is_answered_with_top_level_fields(tmp_path):
     """`stpe:` -- `step` is among the suggestions, `type` (a component's field) is not."""
     path = write(tmp_path, GOOD.replace("step: 0.1", "stpe: 0.1"))
-    with pytest.raises(ScenarioError, match=r":3: stpe: unknown field \(did you mean '(stop' or 'step|step' or 'stop)'\?\)$"):
+    with pytest.raises(
+        ScenarioError, match=r":3: stpe: unknown field \(did you mean '(stop' or 'step|step' or 'stop)'\?\)$"
+    ):
         load_scenario(path)
     path = write(tmp_path, GOOD.replace("type: test-integrator", "tpye: test-integrator"))
     with pytest.raises(ScenarioError, match=r":12: components.integ.tpye: unknown field \(did you mean 'type'\?\)$"):
@@ -100,8 +124,9 @@ def test_a_wrong_value_names_what_it_got_once(tmp_path):
     path = write(tmp_path, GOOD.replace("seed: 3", "seed: 5.5"))
     with pytest.raises(ScenarioError) as exc:
         load_scenario(path)
-    assert str(exc.value).endswith(":2: seed: Input should be a valid integer, got 5.5 (a number with a "
-                                   "fractional part)")
+    assert str(exc.value).endswith(
+        ":2: seed: Input should be a valid integer, got 5.5 (a number with a fractional part)"
+    )
     assert str(exc.value).count("got") == 1
 
 
@@ -119,11 +144,12 @@ def test_debug_shows_the_traceback(tmp_path):
 def test_console_script_exit_code_and_no_traceback(tmp_path):
     text = "name: t\nstep: 1\nstop: {steps: 1}\ncomponents:\n  a: {type: nothing}\n"
     path = write(tmp_path, text)
-    proc = subprocess.run([sys.executable, "-m", "astrobaby", "validate", str(path)],
-                          capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "astrobaby", "validate", str(path)], capture_output=True, text=True)
     assert proc.returncode == 2
-    assert proc.stderr.strip() == (f"astrobaby: error: {path}:5: components.a.type: unknown component type "
-                                   f"'nothing' (known: {proc.stderr.split('(known: ')[1].strip()}")
+    assert proc.stderr.strip() == (
+        f"astrobaby: error: {path}:5: components.a.type: unknown component type "
+        f"'nothing' (known: {proc.stderr.split('(known: ')[1].strip()}"
+    )
     assert "Traceback" not in proc.stderr
 
 
@@ -164,12 +190,14 @@ def test_a_nan_mid_run_exits_2_and_keeps_what_was_written(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "integ.x is not finite at t=0.5" in err and err.count("\n") == 1
     rows = (out / "signals.csv").read_text().splitlines()
-    assert len(rows) == 1 + 5          # t = 0 .. 0.4 kept
+    assert len(rows) == 1 + 5  # t = 0 .. 0.4 kept
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "error" and summary["steps"] == 4
 
 
-EPISODES = GOOD + """\
+EPISODES = (
+    GOOD
+    + """\
 episodes:
   component: integ
   reset: {x0: {low: 0.0, high: 0.5}}
@@ -179,18 +207,19 @@ episodes:
   max_steps: 3
   count: 2
 """
+)
 
 
 def test_episodes_reset_the_component_and_end_the_run(tmp_path):
-    text = EPISODES.replace("radius: -100", "radius: 100")    # always reached: episodes of 0 steps
-    load_scenario(write(tmp_path, text))                      # radius > 0 is valid
+    text = EPISODES.replace("radius: -100", "radius: 100")  # always reached: episodes of 0 steps
+    load_scenario(write(tmp_path, text))  # radius > 0 is valid
     path = write(tmp_path, EPISODES.replace("radius: -100", "radius: 1e-9"))
     out = tmp_path / "out"
     assert main(["run", str(path), "-o", str(out), "--no-progress"]) == 0
     rows = (out / "episodes.csv").read_text().splitlines()
     assert rows[0].startswith("episode,start_step,steps,reached,start_distance")
     assert [r.split(",")[:4] for r in rows[1:]] == [["0", "0", "3", "0"], ["1", "3", "3", "0"]]
-    starts = [float(r.split(",")[4]) for r in rows[1:]]     # x[0] right after the reset = drawn x0
+    starts = [float(r.split(",")[4]) for r in rows[1:]]  # x[0] right after the reset = drawn x0
     ends = [float(r.split(",")[5]) for r in rows[1:]]
     assert all(0.0 <= s <= 0.5 for s in starts) and starts[0] != starts[1]
     assert ends == pytest.approx([s + 3 * 0.1 for s in starts])
@@ -208,22 +237,30 @@ def test_a_run_ended_by_its_episode_count_shows_a_complete_progress_bar(tmp_path
 def test_a_reach_on_a_setpoint_error_must_hold(tmp_path):
     """reach.target: the value is |signal - target|; reach.hold: on that many consecutive steps.
     x = x0 + 0.1 n passes through 0.2 +- 0.15 from x0 = 0: inside at n = 1..3, reached on the 3rd."""
-    text = (EPISODES.replace("reset: {x0: {low: 0.0, high: 0.5}}", "reset: {x0: 0.0}")
-            .replace("radius: -100", "radius: 0.15\n    target: 0.2\n    hold: 3").replace("max_steps: 3", "max_steps: 5"))
+    text = (
+        EPISODES.replace("reset: {x0: {low: 0.0, high: 0.5}}", "reset: {x0: 0.0}")
+        .replace("radius: -100", "radius: 0.15\n    target: 0.2\n    hold: 3")
+        .replace("max_steps: 3", "max_steps: 5")
+    )
     out = tmp_path / "out"
     assert main(["run", str(write(tmp_path, text)), "-o", str(out), "--no-progress"]) == 0
     rows = [r.split(",") for r in (out / "episodes.csv").read_text().splitlines()[1:]]
     assert [r[:4] for r in rows] == [["0", "0", "3", "1"], ["1", "3", "3", "1"]]
-    assert [float(r[4]) for r in rows] == pytest.approx([0.2, 0.2])          # |x0 - target|
+    assert [float(r[4]) for r in rows] == pytest.approx([0.2, 0.2])  # |x0 - target|
     assert [float(r[5]) for r in rows] == pytest.approx([0.1, 0.1])
-    held = text.replace("hold: 3", "hold: 4")                                # inside 3 steps only
+    held = text.replace("hold: 3", "hold: 4")  # inside 3 steps only
     assert main(["run", str(write(tmp_path, held)), "-o", str(out), "--no-progress", "--steps", "12"]) == 0
     rows = [r.split(",") for r in (out / "episodes.csv").read_text().splitlines()[1:]]
     assert [r[:4] for r in rows] == [["0", "0", "5", "0"], ["1", "5", "5", "0"]]
 
 
 def test_an_output_without_a_start_value_cannot_be_reset(tmp_path, capsys):
-    path = write(tmp_path, EPISODES.replace("reset: {x0: {low: 0.0, high: 0.5}}", "reset: {x: 1.0}").replace("radius: -100", "radius: 0.1"))
+    path = write(
+        tmp_path,
+        EPISODES.replace("reset: {x0: {low: 0.0, high: 0.5}}", "reset: {x: 1.0}").replace(
+            "radius: -100", "radius: 0.1"
+        ),
+    )
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert "episodes.reset.x: integ.x is an output; only parameters and start values can be reset" in err
@@ -270,19 +307,27 @@ def test_a_run_s_last_line_says_what_it_achieved(tmp_path, capsys):
 
     root = Path(__file__).resolve().parents[1]
     out = tmp_path / "planar"
-    assert main(["run", str(root / "scenarios" / "beacon_planar.yaml"), "-o", str(out), "--steps", "1500",
-                 "--no-progress"]) == 0
+    assert (
+        main(
+            ["run", str(root / "scenarios" / "beacon_planar.yaml"), "-o", str(out), "--steps", "1500", "--no-progress"]
+        )
+        == 0
+    )
     line = capsys.readouterr().out.strip().splitlines()[-1]
     rows = (out / "episodes.csv").read_text().splitlines()[1:]
     reached = [r.split(",")[3] in ("1", "True", "true") for r in rows]
-    tail = reached[-max(1, len(reached) // 5):]
+    tail = reached[-max(1, len(reached) // 5) :]
     summary = json.loads((out / "summary.json").read_text())
     schemata = summary["components"]["learner"]["schemata"]
-    assert f"({len(rows)} episodes, {100 * sum(tail) / len(tail):.0f} % reached in the last fifth, " \
-           f"{schemata:.0f} schemata) -> {out}/" in line, line
+    assert (
+        f"({len(rows)} episodes, {100 * sum(tail) / len(tail):.0f} % reached in the last fifth, "
+        f"{schemata:.0f} schemata) -> {out}/" in line
+    ), line
     assert summary["reached_last_fifth"] == sum(tail) / len(tail)
 
-    assert main(["run", str(root / "scenarios" / "open_loop_slew.yaml"), "-o", str(tmp_path / "slew"),
-                 "--no-progress"]) == 0
+    assert (
+        main(["run", str(root / "scenarios" / "open_loop_slew.yaml"), "-o", str(tmp_path / "slew"), "--no-progress"])
+        == 0
+    )
     slew = capsys.readouterr().out.strip().splitlines()[-1]
     assert re.fullmatch(rf"200 steps in [0-9.]+ s -> {re.escape(str(tmp_path / 'slew'))}/", slew), slew

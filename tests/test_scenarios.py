@@ -23,7 +23,7 @@ def last_row(path: Path) -> dict[str, float]:
 @pytest.mark.parametrize("scenario", sorted(p.name for p in SCENARIOS.glob("*.yaml")))
 def test_every_shipped_scenario_validates(scenario, capsys, built_root):
     path = SCENARIOS / scenario
-    if "fmus/build/" in path.read_text():      # our plant FMUs (C, exported): validate next to builds of them
+    if "fmus/build/" in path.read_text():  # our plant FMUs (C, exported): validate next to builds of them
         path = built_root / "scenarios" / scenario
     assert main(["validate", str(path)]) == 0
     assert ": ok (" in capsys.readouterr().out
@@ -33,7 +33,7 @@ def test_open_loop_slew_turns_by_half_alpha_t_squared(tmp_path):
     assert main(["run", str(SCENARIOS / "open_loop_slew.yaml"), "-o", str(tmp_path), "--no-progress"]) == 0
     row = last_row(tmp_path / "signals.csv")
     assert row["time"] == pytest.approx(2.0, abs=1e-12)
-    expected = 0.5 * (0.2 / 2.5) * 2.0**2            # tau = 0.2 N m, Izz = 2.5 kg m^2
+    expected = 0.5 * (0.2 / 2.5) * 2.0**2  # tau = 0.2 N m, Izz = 2.5 kg m^2
     assert abs(row["robot.rotation[2]"] / expected - 1) < 1e-6
     assert row["robot.rotation[0]"] == 0.0 and row["robot.rotation[1]"] == 0.0
 
@@ -41,7 +41,7 @@ def test_open_loop_slew_turns_by_half_alpha_t_squared(tmp_path):
 def test_open_loop_translate_moves_by_half_a_t_squared(tmp_path):
     assert main(["run", str(SCENARIOS / "open_loop_translate.yaml"), "-o", str(tmp_path), "--no-progress"]) == 0
     row = last_row(tmp_path / "signals.csv")
-    expected = 0.5 * (2.0 / 10.0) * 5.0**2           # F = 2 N, m = 10 kg
+    expected = 0.5 * (2.0 / 10.0) * 5.0**2  # F = 2 N, m = 10 kg
     assert abs(row["robot.position[0]"] / expected - 1) < 1e-6
     assert row["robot.distance"] == pytest.approx(20.0 - expected, rel=1e-9)
 
@@ -65,7 +65,7 @@ def columns(path: Path) -> dict[str, np.ndarray]:
 @pytest.mark.parametrize("name", [*PAPER_CASES, *WORLDS])
 def test_each_experiment_says_what_it_tests_and_runs_a_few_hundred_steps(tmp_path, name):
     text = (SCENARIOS / f"{name}.yaml").read_text()
-    header = text[:text.index("\nname:")]
+    header = text[: text.index("\nname:")]
     assert all(line.startswith("#") for line in header.splitlines())
     assert "What it tests" in header and "How to read it" in header
     out = tmp_path / name
@@ -85,7 +85,7 @@ def test_the_paper_cases_differ_from_beacon_planar_only_in_their_knobs(name):
     random_moves, pruning = PAPER_CASES[name]
     learner = case["components"]["learner"]["parameters"]
     assert learner.pop("random_moves") == random_moves and learner.pop("bayes_pruning") is pruning
-    assert learner.pop("min_schemata") == 100      # else beacon_planar's 600 outlast case 2's random moves
+    assert learner.pop("min_schemata") == 100  # else beacon_planar's 600 outlast case 2's random moves
     assert learner == planar["components"]["learner"]["parameters"]
     for key in ("components", "name", "description"):
         case.pop(key), planar.pop(key)
@@ -109,4 +109,4 @@ def test_low_visibility_sensors_are_noisy(tmp_path):
     s = columns(out / "signals.csv")
     residual = s["robot.sensors[0]"] - s["robot.distance"]
     sigma = spec("low_visibility")["components"]["robot"]["parameters"]["sensors"]["distance"]["noise"]
-    assert 0.5 * sigma < np.median(np.abs(residual)) < 2.0 * sigma     # |N(0, sigma)| has median 0.67 sigma
+    assert 0.5 * sigma < np.median(np.abs(residual)) < 2.0 * sigma  # |N(0, sigma)| has median 0.67 sigma

@@ -24,12 +24,15 @@ def test_schedule_is_a_slave():
     check_slave(lambda: schedule("s", params))
 
 
-@pytest.mark.parametrize("params, path", [
-    ({"time": [0, 1], "signals": {"u": [1]}}, ()),
-    ({"time": [1, 0], "signals": {"u": [1, 2]}}, ()),
-    ({"time": [0], "signals": {"u": [1]}, "interp": "step"}, ("interp",)),
-    ({"time": [0], "signals": {"u": [1]}, "interpolation": "cubic"}, ("interpolation",)),
-])
+@pytest.mark.parametrize(
+    "params, path",
+    [
+        ({"time": [0, 1], "signals": {"u": [1]}}, ()),
+        ({"time": [1, 0], "signals": {"u": [1, 2]}}, ()),
+        ({"time": [0], "signals": {"u": [1]}, "interp": "step"}, ("interp",)),
+        ({"time": [0], "signals": {"u": [1]}, "interpolation": "cubic"}, ("interpolation",)),
+    ],
+)
 def test_bad_tables_are_refused(params, path):
     with pytest.raises(ParameterError) as info:
         schedule("s", params)

@@ -24,8 +24,12 @@ def test_target_reading_matches_scipy(seed):
     rng = np.random.default_rng(seed)
     rotvec = rng.normal(size=3) * (1e-5 if seed == 0 else 1.5)  # seed 0: the small-angle series
     x, target = rng.normal(size=3) * 5, rng.normal(size=3) * 5
-    assert_allclose(target_reading(rotvec.tolist(), x.tolist(), target.tolist()),
-                    reference_reading(rotvec, x, target), rtol=1e-12, atol=1e-12)
+    assert_allclose(
+        target_reading(rotvec.tolist(), x.tolist(), target.tolist()),
+        reference_reading(rotvec, x, target),
+        rtol=1e-12,
+        atol=1e-12,
+    )
     R = Rotation.from_rotvec(rotvec).as_matrix()
     assert_allclose(to_body(rotvec.tolist(), target.tolist()), R.T @ target, rtol=1e-12, atol=1e-12)
 
@@ -62,9 +66,12 @@ def test_plane_angles_match_scipy(seed):
     w = target - x
     d = R.T @ (w / np.linalg.norm(w))
     dist, yaw, pitch, off = target_reading(rotvec.tolist(), x.tolist(), target.tolist(), planes=True)
-    assert_allclose([dist, yaw, pitch, off],
-                    [np.linalg.norm(w), np.arctan2(d[1], d[0]), np.arctan2(-d[2], d[0]), np.arccos(d[0])],
-                    rtol=1e-12, atol=1e-12)
+    assert_allclose(
+        [dist, yaw, pitch, off],
+        [np.linalg.norm(w), np.arctan2(d[1], d[0]), np.arctan2(-d[2], d[0]), np.arccos(d[0])],
+        rtol=1e-12,
+        atol=1e-12,
+    )
     assert_allclose(direction_angles(*d, planes=True), (yaw, pitch, off), atol=1e-12)
 
 
@@ -79,8 +86,7 @@ def test_plane_angles_are_small_only_ahead():
 
 
 def test_noise_statistics():
-    suite = SensorSuite([SensorGroup("distance", 1, "m", noise=0.5),
-                         SensorGroup("angles", 3, "rad", noise=0.02)])
+    suite = SensorSuite([SensorGroup("distance", 1, "m", noise=0.5), SensorGroup("angles", 3, "rad", noise=0.02)])
     rng = np.random.default_rng(42)
     clean = np.array([3.0, 0.1, -0.2, 0.3])
     err = np.array([suite.read(clean, rng) - clean for _ in range(10_000)])
@@ -97,8 +103,7 @@ def test_noise_free_is_exact():
 
 def test_dropout_holds_last_value_with_its_probability():
     p = 0.3
-    suite = SensorSuite([SensorGroup("distance", 1, "m", dropout=p),
-                         SensorGroup("angles", 3, "rad")])
+    suite = SensorSuite([SensorGroup("distance", 1, "m", dropout=p), SensorGroup("angles", 3, "rad")])
     rng = np.random.default_rng(7)
     n, held = 10_000, 0
     first = suite.read(np.array([0.0, 0.0, 0.0, 0.0]), rng)
@@ -115,8 +120,10 @@ def test_dropout_holds_last_value_with_its_probability():
 
 
 def test_same_seed_same_readings():
-    groups = [SensorGroup("distance", 1, "m", noise=0.1, dropout=0.2),
-              SensorGroup("angles", 3, "rad", noise=0.01, dropout=0.1)]
+    groups = [
+        SensorGroup("distance", 1, "m", noise=0.1, dropout=0.2),
+        SensorGroup("angles", 3, "rad", noise=0.01, dropout=0.1),
+    ]
     a, b = SensorSuite(groups), SensorSuite(groups)
     ra, rb = np.random.default_rng(5), np.random.default_rng(5)
     for k in range(100):

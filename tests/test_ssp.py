@@ -58,11 +58,11 @@ def test_an_ssp_runs_with_its_parameters_and_connections(ssp, tmp_path):
     assert main(["run", str(ssp), "-o", str(out), "--step-size", "0.001", "--no-progress"]) == 0
     with open(out / "signals.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    assert float(rows[0]["two.x"]) == 0.5                          # system-level binding two.x0
+    assert float(rows[0]["two.x"]) == 0.5  # system-level binding two.x0
     last = rows[-1]
-    assert float(last["time"]) == pytest.approx(2.0)              # DefaultExperiment stopTime
-    assert float(last["one.x"]) == pytest.approx(math.exp(-4.0), rel=1e-9)   # component binding a = 2
-    exact = 1.5 * math.exp(-2.0) - math.exp(-4.0)                 # x' = -x + e^{-2t}, x(0) = 0.5
+    assert float(last["time"]) == pytest.approx(2.0)  # DefaultExperiment stopTime
+    assert float(last["one.x"]) == pytest.approx(math.exp(-4.0), rel=1e-9)  # component binding a = 2
+    exact = 1.5 * math.exp(-2.0) - math.exp(-4.0)  # x' = -x + e^{-2t}, x(0) = 0.5
     assert float(last["two.x"]) == pytest.approx(exact, rel=2e-3)
 
 

@@ -43,4 +43,4 @@ def test_in_the_plane_the_attitude_level_commands_bang_bang_after_the_goal_is_pa
     c = characterise(trace, levels, late)
     assert c.commands > 200, c
     assert c.saturated >= 0.9, c
-    assert len(np.unique(np.round(trace.u, 6))) >= 3      # the bound is discovered, not imposed
+    assert len(np.unique(np.round(trace.u, 6))) >= 3  # the bound is discovered, not imposed

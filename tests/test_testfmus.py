@@ -29,7 +29,8 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 _spec = importlib.util.spec_from_file_location(
-    "astrobaby_test_fmus_build", Path(__file__).resolve().parent / "fmus" / "build.py")
+    "astrobaby_test_fmus_build", Path(__file__).resolve().parent / "fmus" / "build.py"
+)
 fmu_build = importlib.util.module_from_spec(_spec)
 sys.modules[_spec.name] = fmu_build
 _spec.loader.exec_module(fmu_build)
@@ -57,26 +58,35 @@ class Slave:
         self.messages: list[tuple[int, str, str]] = []
         unzipdir = extract(path, unzipdir=str(tmp / Path(path).stem))
         cls = FMU2Slave if self.fmi == 2 else FMU3Slave
-        self.fmu = cls(guid=self.md.guid, unzipDirectory=unzipdir,
-                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="inst")
+        self.fmu = cls(
+            guid=self.md.guid,
+            unzipDirectory=unzipdir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName="inst",
+        )
         if instantiate:
             self.instantiate(logging_on)
 
     def instantiate(self, logging_on: bool = False):
         if self.fmi == 2:
+
             def log2(env, name, status, category, message):
                 self.messages.append((status, category.decode(), message.decode()))
+
             cb = fmi2CallbackFunctions()
             cb.logger = fmi2CallbackLoggerTYPE(log2)
             cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
             cb.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
             from fmpy.logging import addLoggerProxy
+
             addLoggerProxy(byref(cb))
             self._cb = cb
             self.fmu.instantiate(callbacks=cb, loggingOn=logging_on)
         else:
+
             def log3(env, status, category, message):
                 self.messages.append((status, category.decode(), message.decode()))
+
             self.fmu.instantiate(loggingOn=logging_on, logMessage=log3)
 
     def init(self, start_time=0.0, **values):
@@ -145,6 +155,7 @@ def test_validate_model_exchange_only(fmus):
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_model_structure_feedthrough(fmus, fmi):
     """Direct feedthrough is declared exactly where it exists."""
+
     def deps(name):
         md = read_model_description(fmu(fmus, name, fmi))
         return {o.variable.name: sorted(d.name for d in o.dependencies) for o in md.outputs}
@@ -198,8 +209,11 @@ def test_ode_model_exchange_only(fmus):
 def test_ode_model_exchange_raw(fmus, tmp_path):
     path = fmu(fmus, "ode", 2, "model_exchange_only")
     md = read_model_description(path)
-    m = FMU2Model(guid=md.guid, unzipDirectory=extract(path, unzipdir=str(tmp_path / "me")),
-                  modelIdentifier=md.modelExchange.modelIdentifier)
+    m = FMU2Model(
+        guid=md.guid,
+        unzipDirectory=extract(path, unzipdir=str(tmp_path / "me")),
+        modelIdentifier=md.modelExchange.modelIdentifier,
+    )
     m.instantiate()
     m.setupExperiment(startTime=0)
     m.enterInitializationMode()
@@ -262,7 +276,10 @@ def test_feedthrough_fmi3(fmus, tmp_path):
     f = s.fmu
     md = s.md
     assert {v.name: v.shape for v in md.modelVariables if v.dimensions} == {
-        "vec_in": (3,), "vec_out": (3,), "mat_out": (2, 3)}
+        "vec_in": (3,),
+        "vec_out": (3,),
+        "mat_out": (2, 3),
+    }
     # n can only be changed in configuration mode, and only to 1..8
     with pytest.raises(FMICallException):
         f.setUInt64([vr["n"]], [5])
@@ -513,7 +530,7 @@ def test_guid_mismatch(fmus, tmp_path, fmi):
     with pytest.raises(Exception, match="[Ff]ailed to instantiate"):
         s.instantiate()
     assert any(st == 3 and "expected" in msg and s.md.guid in msg for st, _, msg in s.messages)
-    with pytest.raises(Exception):
+    with pytest.raises(Exception, match="[Ff]ailed to instantiate"):  # fmpy raises a bare Exception
         simulate_fmu(path)
 
 
@@ -558,10 +575,10 @@ def test_fmi1(fmus, fmi):
     path = fmu(fmus, "ode", fmi, "fmi1")
     md = read_model_description(path)
     assert md.fmiVersion == "1.0"
-    with pytest.raises(Exception):
+    with pytest.raises(AttributeError, match="undefined symbol"):
         simulate_fmu(path)  # the binary has no FMI 1.0 entry points
 
 
 def test_bad_fmu_not_zip_simulate(fmus):
-    with pytest.raises(Exception):
+    with pytest.raises(zipfile.BadZipFile):
         simulate_fmu(fmu(fmus, "ode", 2, "not_a_zip"))

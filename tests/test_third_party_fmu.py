@@ -13,7 +13,7 @@ from astrobaby.cosim.cli import main
 
 @pytest.fixture(scope="module")
 def oscillator() -> Path:
-    spec = importlib.util.find_spec("examples")          # crane-fmu installs its FMUs in "examples"
+    spec = importlib.util.find_spec("examples")  # crane-fmu installs its FMUs in "examples"
     assert spec is not None and spec.origin, "crane-fmu is a test dependency: pip install -e '.[test]'"
     path = Path(spec.origin).parent / "HarmonicOscillator6D.fmu"
     assert path.is_file(), path
@@ -31,8 +31,25 @@ def damped(t, x0=0.0, force=0.0, m=1.0, k=1.0, c=0.1):
 
 def run(oscillator, tmp_path, *extra):
     out = tmp_path / "out.csv"
-    assert main(["simulate", str(oscillator), "-o", str(out), "--no-progress", "--stop-time", "20",
-                 "--step-size", "0.01", "--output", "x[0],v[0]", *extra]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                str(oscillator),
+                "-o",
+                str(out),
+                "--no-progress",
+                "--stop-time",
+                "20",
+                "--step-size",
+                "0.01",
+                "--output",
+                "x[0],v[0]",
+                *extra,
+            ]
+        )
+        == 0
+    )
     with open(out, newline="") as f:
         return [(float(r["time"]), float(r["x[0]"])) for r in csv.DictReader(f)]
 

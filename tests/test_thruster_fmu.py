@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 from scipy.spatial.transform import Rotation
+from test_learner import assert_reaches_the_beacon
 
 from astrobaby.cosim.cli import main
 from astrobaby.cosim.fmu import FmuParams, open_slave
@@ -16,11 +17,14 @@ from astrobaby.cosim.run import run_scenario
 from astrobaby.cosim.scenario import scenario_from_text
 from astrobaby.cosim.testing import check_slave
 from astrobaby.plant.robot import exudyn_robot
-from test_learner import assert_reaches_the_beacon
 
 STEP, SUBSTEPS, STOP = 0.05, 5, 20.0
-STARTS = {"start_position": [1.0, -2.0, 0.5], "start_rotation": [0.4, -0.3, 0.9],
-          "start_velocity": [0.2, 0.1, -0.1], "start_angular_velocity": [0.3, -0.2, 0.4]}
+STARTS = {
+    "start_position": [1.0, -2.0, 0.5],
+    "start_rotation": [0.4, -0.3, 0.9],
+    "start_velocity": [0.2, 0.1, -0.1],
+    "start_angular_velocity": [0.3, -0.2, 0.4],
+}
 BEACON = [8.0, 3.0, -2.0]
 
 
@@ -64,8 +68,14 @@ record: [plant.position, plant.velocity, plant.rotation, plant.angular_velocity,
 def runs(thruster_root, tmp_path_factory):
     """The same 20 s random thrust run on the Exudyn plant and on both FMUs."""
     tmp = tmp_path_factory.mktemp("agreement")
-    robot = dict(STARTS, mass=10.0, inertia=[1.0, 2.0, 2.5], substeps=SUBSTEPS, beacon={"position": BEACON},
-                 sensors={"off_axis": False})
+    robot = dict(
+        STARTS,
+        mass=10.0,
+        inertia=[1.0, 2.0, 2.5],
+        substeps=SUBSTEPS,
+        beacon={"position": BEACON},
+        sensors={"off_axis": False},
+    )
     out = {"exudyn": open_loop(f"{{type: exudyn-robot, parameters: {json.dumps(robot)}}}", tmp / "exudyn")}
     start = dict(STARTS, substeps=SUBSTEPS, beacon_position=BEACON)
     for fmi in (2, 3):
@@ -89,11 +99,11 @@ def test_a_random_thrust_run_agrees_with_the_exudyn_plant(runs, fmi):
     assert np.array_equal(ex["time"], fm["time"]) and len(ex["time"]) == round(STOP / STEP) + 1
     moved = max(np.ptp(ex[f"plant.position[{k}]"]) for k in range(3))
     turned = rotations(ex)[0].inv() * rotations(ex)
-    assert moved > 2.0 and turned.magnitude().max() > 2.0          # the run is not a trivial one
+    assert moved > 2.0 and turned.magnitude().max() > 2.0  # the run is not a trivial one
     for k in range(3):
         assert np.abs(ex[f"plant.position[{k}]"] - fm[f"plant.position[{k}]"]).max() < 1e-6
-    assert np.abs(ex["plant.sensors[0]"] - fm["plant.sensors[0]"]).max() < 1e-6          # distance, m
-    for k in (1, 2):                                                                       # yaw, pitch, rad
+    assert np.abs(ex["plant.sensors[0]"] - fm["plant.sensors[0]"]).max() < 1e-6  # distance, m
+    for k in (1, 2):  # yaw, pitch, rad
         d = np.angle(np.exp(1j * (ex[f"plant.sensors[{k}]"] - fm[f"plant.sensors[{k}]"])))
         assert np.abs(d).max() < 1e-6
     # Exudyn's rotation vector runs on continuously (norm up to 2 pi), the FMU's has norm <= pi:
@@ -146,21 +156,27 @@ def test_fmu_state_restores_exactly_and_reset_takes_the_new_start_values(thruste
             slave.step(n * 0.1, 0.1)
         for a, b in zip(after, slave.get(names)):
             assert np.array_equal(a, b)
-        new = {"start_position": np.array([3.0, -1.0, 2.0]), "start_rotation": np.array([0.0, 0.5, -1.0]),
-               "start_velocity": np.zeros(3), "start_angular_velocity": np.array([0.0, 0.0, 0.1]),
-               "beacon_position": np.array([-4.0, 6.0, 1.0])}
+        new = {
+            "start_position": np.array([3.0, -1.0, 2.0]),
+            "start_rotation": np.array([0.0, 0.5, -1.0]),
+            "start_velocity": np.zeros(3),
+            "start_angular_velocity": np.array([0.0, 0.0, 0.1]),
+            "beacon_position": np.array([-4.0, 6.0, 1.0]),
+        }
         slave.set(new)
         slave.reset(5.0)
         position, rotation, omega, sensors, t_opt = slave.get(names)
         assert np.array_equal(position, new["start_position"])
         assert np.abs(rotation - new["start_rotation"]).max() < 1e-15
         assert np.array_equal(omega, new["start_angular_velocity"])
-        slave.step(5.0, 0.1)                                   # the clock restarted at 5 s
+        slave.step(5.0, 0.1)  # the clock restarted at 5 s
     finally:
         slave.terminate()
-    robot = exudyn_robot("robot", {k: v.tolist() for k, v in new.items() if k != "beacon_position"}
-                         | {"beacon": {"position": new["beacon_position"].tolist()}, "substeps": 3,
-                            "sensors": {"off_axis": False}})
+    robot = exudyn_robot(
+        "robot",
+        {k: v.tolist() for k, v in new.items() if k != "beacon_position"}
+        | {"beacon": {"position": new["beacon_position"].tolist()}, "substeps": 3, "sensors": {"off_axis": False}},
+    )
     robot.setup(5.0)
     try:
         ex_sensors, ex_t_opt = robot.get(["sensors", "t_optimal"])
@@ -173,8 +189,7 @@ def test_fmu_state_restores_exactly_and_reset_takes_the_new_start_values(thruste
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_in_most_episodes(
-        thruster_root, tmp_path, fmi):
+def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_in_most_episodes(thruster_root, tmp_path, fmi):
     """thruster_fmu2/3.yaml, the planar protocol: over the last two thirds of the episodes the learner
     reaches the beacon in at least half of them, three times as often as a random policy (one seed;
     24 000 of the scenario's 30 000 steps, and 12 000 for the random policy, whose rate does not
@@ -182,18 +197,17 @@ def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_in_most_epis
     scenario = thruster_root / "scenarios" / f"thruster_fmu{fmi}.yaml"
     assert main(["run", str(scenario), "-o", str(tmp_path / "learned"), "--no-progress", "--steps", "24000"]) == 0
     random_scenario = scenario.with_name(f"thruster_fmu{fmi}_random.yaml")
-    random_scenario.write_text(scenario.read_text().replace(
-        "      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 "))
-    assert main(["run", str(random_scenario), "-o", str(tmp_path / "random"), "--no-progress",
-                 "--steps", "12000"]) == 0
+    random_scenario.write_text(
+        scenario.read_text().replace("      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 ")
+    )
+    assert main(["run", str(random_scenario), "-o", str(tmp_path / "random"), "--no-progress", "--steps", "12000"]) == 0
     assert_reaches_the_beacon(tmp_path / "learned", tmp_path / "random")
 
 
 def test_the_fmi2_and_fmi3_scenarios_run_the_same_episodes(thruster_root, tmp_path):
     for fmi in (2, 3):
         scenario = thruster_root / "scenarios" / f"thruster_fmu{fmi}.yaml"
-        assert main(["run", str(scenario), "-o", str(tmp_path / str(fmi)), "--no-progress",
-                     "--steps", "3000"]) == 0
+        assert main(["run", str(scenario), "-o", str(tmp_path / str(fmi)), "--no-progress", "--steps", "3000"]) == 0
     episodes = [(tmp_path / str(fmi) / "episodes.csv").read_text() for fmi in (2, 3)]
     assert episodes[0] == episodes[1] and episodes[0].count("\n") > 5
 
@@ -216,20 +230,31 @@ def variant(thruster_root, fmi, old, new, name="bad.yaml"):
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-@pytest.mark.parametrize("old, new, message", [
-    ("plant.thrust[3] <- learner.action[1]", "plant.throttle <- learner.action[1]",
-     "plant has no variable 'throttle'"),
-    ("plant.thrust[3] <- learner.action[1]", "plant.thrust[4] <- learner.action[1]",
-     "plant.thrust[4] is out of range"),
-    ("  - plant.thrust[0] <- learner.action[0]\n  - plant.thrust[3] <- learner.action[1]",
-     "  - plant.thrust <- learner.action", "shapes (4,) and (2,) differ"),
-    ("learner.percept <- plant.sensors", "learner.percept <- plant.velocity[0]", "shapes (3,) and () differ"),
-])
-def test_connections_that_do_not_match_the_fmu_variables_are_one_line(thruster_root, capsys, fmi, old, new,
-                                                                      message):
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        (
+            "plant.thrust[3] <- learner.action[1]",
+            "plant.throttle <- learner.action[1]",
+            "plant has no variable 'throttle'",
+        ),
+        (
+            "plant.thrust[3] <- learner.action[1]",
+            "plant.thrust[4] <- learner.action[1]",
+            "plant.thrust[4] is out of range",
+        ),
+        (
+            "  - plant.thrust[0] <- learner.action[0]\n  - plant.thrust[3] <- learner.action[1]",
+            "  - plant.thrust <- learner.action",
+            "shapes (4,) and (2,) differ",
+        ),
+        ("learner.percept <- plant.sensors", "learner.percept <- plant.velocity[0]", "shapes (3,) and () differ"),
+    ],
+)
+def test_connections_that_do_not_match_the_fmu_variables_are_one_line(thruster_root, capsys, fmi, old, new, message):
     assert main(["validate", str(variant(thruster_root, fmi, old, new))]) == 2
     err = one_line_error(capsys)
-    assert message in err and f"_bad.yaml:" in err, err
+    assert message in err and "_bad.yaml:" in err, err
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
@@ -259,7 +284,7 @@ def test_a_bad_plant_parameter_is_one_line_from_the_fmu(thruster_root, capsys, t
 
 
 def test_a_missing_fmu_says_how_to_build_it(capsys, root, tmp_path):
-    (tmp_path / "scenarios").mkdir()                          # a tree where nothing was built
+    (tmp_path / "scenarios").mkdir()  # a tree where nothing was built
     scenario = tmp_path / "scenarios" / "thruster_fmu3.yaml"
     scenario.write_text((root / "scenarios" / "thruster_fmu3.yaml").read_text())
     assert main(["validate", str(scenario)]) == 2

@@ -37,10 +37,10 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
-KIT = ROOT / "tests" / "fmus"                   # the test FMUs' builder and FMI layer
+KIT = ROOT / "tests" / "fmus"  # the test FMUs' builder and FMI layer
 MODEL_NAME = "AstroBabyThruster"
 GENERATION_TOOL = "astrobaby fmus/thruster/build.py"
-VARIANTS = ("no_reset",)                        # fmi2Reset / fmi3Reset return an error
+VARIANTS = ("no_reset",)  # fmi2Reset / fmi3Reset return an error
 
 
 def _kit():
@@ -49,7 +49,7 @@ def _kit():
     if name not in sys.modules:
         spec = importlib.util.spec_from_file_location(name, KIT / "build.py")
         module = importlib.util.module_from_spec(spec)
-        sys.modules[name] = module              # dataclasses look their module up
+        sys.modules[name] = module  # dataclasses look their module up
         spec.loader.exec_module(module)
     return sys.modules[name]
 
@@ -60,8 +60,8 @@ class Spec:
 
     name: str
     size: int
-    causality: str           # input, parameter, output
-    variability: str         # continuous, fixed, tunable
+    causality: str  # input, parameter, output
+    variability: str  # continuous, fixed, tunable
     start: tuple[float, ...] | None
     description: str
     type: str = "Float64"
@@ -71,22 +71,34 @@ ZERO3 = (0.0, 0.0, 0.0)
 
 #: every variable, in value-reference order; the C field has the variable's name
 VARIABLES = (
-    Spec("thrust", 4, "input", "continuous", (0.0,) * 4,
-         "commands [main, roll, pitch, yaw]: main in [0, 1] along the nose (+x), couples in [-1, 1] "
-         "about body x, y, z; clipped"),
+    Spec(
+        "thrust",
+        4,
+        "input",
+        "continuous",
+        (0.0,) * 4,
+        "commands [main, roll, pitch, yaw]: main in [0, 1] along the nose (+x), couples in [-1, 1] "
+        "about body x, y, z; clipped",
+    ),
     Spec("mass", 0, "parameter", "fixed", (10.0,), "mass, kg"),
     Spec("inertia", 3, "parameter", "fixed", (1.0, 2.0, 2.5), "principal moments of inertia, kg m2"),
     Spec("max_force", 0, "parameter", "fixed", (2.0,), "thrust of the main engine at command 1, N"),
     Spec("max_torque", 0, "parameter", "fixed", (0.2,), "torque of each couple at command 1, N m"),
     Spec("substeps", 0, "parameter", "fixed", (10,), "RK4 steps per communication step", "Int32"),
     Spec("start_position", 3, "parameter", "tunable", ZERO3, "position at initialization (reset), m, world"),
-    Spec("start_rotation", 3, "parameter", "tunable", ZERO3,
-         "rotation vector body->world at initialization (reset), rad"),
+    Spec(
+        "start_rotation", 3, "parameter", "tunable", ZERO3, "rotation vector body->world at initialization (reset), rad"
+    ),
     Spec("start_velocity", 3, "parameter", "tunable", ZERO3, "velocity at initialization (reset), m/s, world"),
-    Spec("start_angular_velocity", 3, "parameter", "tunable", ZERO3,
-         "angular velocity at initialization (reset), rad/s, body"),
-    Spec("beacon_position", 3, "parameter", "tunable", (10.0, 0.0, 0.0),
-         "beacon at initialization (reset), m, world"),
+    Spec(
+        "start_angular_velocity",
+        3,
+        "parameter",
+        "tunable",
+        ZERO3,
+        "angular velocity at initialization (reset), rad/s, body",
+    ),
+    Spec("beacon_position", 3, "parameter", "tunable", (10.0, 0.0, 0.0), "beacon at initialization (reset), m, world"),
     Spec("sensors", 3, "output", "continuous", None, "distance (m), yaw, pitch (rad) of the beacon, body axes"),
     Spec("distance", 0, "output", "continuous", None, "distance to the beacon, m"),
     Spec("angles", 3, "output", "continuous", None, "yaw, pitch, off_axis of the beacon direction, rad"),
@@ -94,8 +106,7 @@ VARIABLES = (
     Spec("velocity", 3, "output", "continuous", None, "velocity, m/s, world"),
     Spec("rotation", 3, "output", "continuous", None, "rotation vector body->world (norm <= pi), rad"),
     Spec("angular_velocity", 3, "output", "continuous", None, "angular velocity, rad/s, body"),
-    Spec("t_optimal", 0, "output", "continuous", None,
-         "time-optimal bound (turn, then thrust) from the start pose, s"),
+    Spec("t_optimal", 0, "output", "continuous", None, "time-optimal bound (turn, then thrust) from the start pose, s"),
 )
 
 _WRITABLE = {"input": "W_INPUT", "output": "W_NONE", "fixed": "W_PARAM_FIXED", "tunable": "W_PARAM_TUNABLE"}
@@ -112,9 +123,13 @@ def _variables(fmi: int) -> list[tuple[object, str]]:
     out: list[tuple[object, str]] = [(kit.TIME, "base.time")]
     for s in VARIABLES:
         output = s.causality == "output"
-        common = dict(type=s.type, causality=s.causality,
-                      variability="continuous" if output or s.causality == "input" else s.variability,
-                      description=s.description, deps=[] if output else None)
+        common = dict(
+            type=s.type,
+            causality=s.causality,
+            variability="continuous" if output or s.causality == "input" else s.variability,
+            description=s.description,
+            deps=[] if output else None,
+        )
         if s.size == 0 or fmi == 3:
             start = None if s.start is None else " ".join(_fmt(x) for x in s.start)
             dims = [s.size] if s.size else []
@@ -141,22 +156,29 @@ def c_table(fmi: int) -> str:
             rows.append(f"    ARR({var.vr}, {t}, {field}, {var.dims[0]}, {_writable(var)}),")
         else:
             rows.append(f"    VAR({var.vr}, {t}, {field}, {_writable(var)}),")
-    return ("/* generated by fmus/thruster/build.py -- do not edit */\n"
-            "const VarDef MODEL_VARS[] = {\n" + "\n".join(rows) + "\n};\n")
+    return (
+        "/* generated by fmus/thruster/build.py -- do not edit */\n"
+        "const VarDef MODEL_VARS[] = {\n" + "\n".join(rows) + "\n};\n"
+    )
 
 
 def model_description(fmi: int, guid: str) -> str:
     """modelDescription.xml of this FMI version."""
     kit = _kit()
-    m = kit.Model(MODEL_NAME, "The Astro-baby thruster robot: rigid body in zero gravity, quaternion attitude, "
-                  "RK4, sub thruster layout, beacon sensors (noise-free)",
-                  [v for v, _ in _variables(fmi)], stop_time=20.0, step_size=0.01)
+    m = kit.Model(
+        MODEL_NAME,
+        "The Astro-baby thruster robot: rigid body in zero gravity, quaternion attitude, "
+        "RK4, sub thruster layout, beacon sensors (noise-free)",
+        [v for v, _ in _variables(fmi)],
+        stop_time=20.0,
+        step_size=0.01,
+    )
     writer = kit._fmi2_xml if fmi == 2 else kit._fmi3_xml
     return writer(m, guid, MODEL_NAME, tool=GENERATION_TOOL)
 
 
 def guid(fmi: int) -> str:
-    return "{%s}" % uuid.uuid5(uuid.NAMESPACE_URL, f"https://astrobaby/fmus/thruster/fmi{fmi}")
+    return f"{{{uuid.uuid5(uuid.NAMESPACE_URL, f'https://astrobaby/fmus/thruster/fmi{fmi}')}}}"
 
 
 def fmu_filename(fmi: int, variant: str | None = None) -> str:
@@ -182,10 +204,26 @@ def build(fmi: int, out_dir: Path | str, *, variant: str | None = None) -> Path:
         lib.parent.mkdir(parents=True)
         (root / "modelDescription.xml").write_text(model_description(fmi, g), encoding="utf-8")
         defines = ["-DFAIL_RESET"] if variant == "no_reset" else []
-        cmd = ["gcc", "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-fvisibility=hidden",
-               f"-DFMI_VERSION={fmi}", f'-DMODEL_GUID="{g}"', *defines,
-               f"-I{kit.FMI_HEADERS}", f"-I{kit.SRC_DIR}", f"-I{tmp}",
-               str(HERE / "thruster.c"), str(kit.SRC_DIR / f"fmi{fmi}.c"), "-o", str(lib), "-lm"]
+        cmd = [
+            "gcc",
+            "-shared",
+            "-fPIC",
+            "-O2",
+            "-std=gnu11",
+            "-Wall",
+            "-fvisibility=hidden",
+            f"-DFMI_VERSION={fmi}",
+            f'-DMODEL_GUID="{g}"',
+            *defines,
+            f"-I{kit.FMI_HEADERS}",
+            f"-I{kit.SRC_DIR}",
+            f"-I{tmp}",
+            str(HERE / "thruster.c"),
+            str(kit.SRC_DIR / f"fmi{fmi}.c"),
+            "-o",
+            str(lib),
+            "-lm",
+        ]
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:
             raise RuntimeError(f"gcc failed for {MODEL_NAME} (FMI {fmi}):\n{' '.join(cmd)}\n{res.stderr}")
@@ -198,8 +236,7 @@ def build(fmi: int, out_dir: Path | str, *, variant: str | None = None) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python fmus/thruster/build.py",
-                                 description=__doc__.strip().splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python fmus/thruster/build.py", description=__doc__.strip().splitlines()[0])
     ap.add_argument("-o", "--out", default=str(ROOT / "fmus" / "build"), help="output folder (default fmus/build)")
     ap.add_argument("--fmi", type=int, nargs="+", choices=(2, 3), default=[2, 3], help="FMI versions (default 2 3)")
     ap.add_argument("--variant", choices=VARIANTS, help="a broken variant, for tests")

@@ -91,12 +91,19 @@ def _ode() -> Model:
             Var("a", 2, "Float64", "parameter", "tunable", "1", description="Decay rate"),
             Var("b", 3, "Float64", "parameter", "tunable", "1", description="Input gain"),
             Var("u", 4, "Float64", "input", "continuous", "0", description="Input"),
-            Var("x", 5, "Float64", "output", "continuous", description="State",
-                deps=["x"], init_deps=["x0"]),
-            Var("der(x)", 6, "Float64", "local", "continuous", derivative="x",
-                description="Derivative of x", deps=["x", "u"], init_deps=["x0", "a", "b", "u"]),
-            Var("y", 7, "Float64", "output", "continuous", description="Output y = x",
-                deps=["x"], init_deps=["x0"]),
+            Var("x", 5, "Float64", "output", "continuous", description="State", deps=["x"], init_deps=["x0"]),
+            Var(
+                "der(x)",
+                6,
+                "Float64",
+                "local",
+                "continuous",
+                derivative="x",
+                description="Derivative of x",
+                deps=["x", "u"],
+                init_deps=["x0", "a", "b", "u"],
+            ),
+            Var("y", 7, "Float64", "output", "continuous", description="Output y = x", deps=["x"], init_deps=["x0"]),
         ],
         stop_time=3.0,
         step_size=0.1,
@@ -109,12 +116,18 @@ def _discard() -> Model:
         "x' = u with one explicit Euler step per doStep; doStep with h > h_max is discarded",
         [
             TIME,
-            Var("h_max", 1, "Float64", "parameter", "tunable", "0.05",
-                description="Largest accepted communication step size"),
+            Var(
+                "h_max",
+                1,
+                "Float64",
+                "parameter",
+                "tunable",
+                "0.05",
+                description="Largest accepted communication step size",
+            ),
             Var("x0", 2, "Float64", "parameter", "fixed", "0", description="Initial value of x"),
             Var("u", 3, "Float64", "input", "continuous", "1", description="Input (slope)"),
-            Var("x", 4, "Float64", "output", "continuous", description="State",
-                deps=[], init_deps=["x0"]),
+            Var("x", 4, "Float64", "output", "continuous", description="State", deps=[], init_deps=["x0"]),
         ],
         stop_time=1.0,
         step_size=0.01,
@@ -129,8 +142,7 @@ def _loop_a() -> Model:
             TIME,
             Var("c", 1, "Float64", "parameter", "tunable", "1", description="Offset"),
             Var("u", 2, "Float64", "input", "continuous", "0", description="Input"),
-            Var("y", 3, "Float64", "output", "continuous", description="y = u + c",
-                deps=["u"], init_deps=["c", "u"]),
+            Var("y", 3, "Float64", "output", "continuous", description="y = u + c", deps=["u"], init_deps=["c", "u"]),
         ],
     )
 
@@ -143,8 +155,7 @@ def _loop_b() -> Model:
             TIME,
             Var("g", 1, "Float64", "parameter", "tunable", "0.5", description="Gain"),
             Var("u", 2, "Float64", "input", "continuous", "0", description="Input"),
-            Var("y", 3, "Float64", "output", "continuous", description="y = g*u",
-                deps=["u"], init_deps=["g", "u"]),
+            Var("y", 3, "Float64", "output", "continuous", description="y = g*u", deps=["u"], init_deps=["g", "u"]),
         ],
     )
 
@@ -154,8 +165,17 @@ def _feedthrough() -> Model:
         var = "continuous" if typ.startswith("Float") else "discrete"
         return [
             Var(f"{base}_in", vr_in, typ, "input", var, start, description=f"{typ} input", fmi=fmi),
-            Var(f"{base}_out", vr_out, typ, "output", var, description=f"{typ} output = {base}_in",
-                deps=[f"{base}_in"], init_deps=[f"{base}_in"], fmi=fmi),
+            Var(
+                f"{base}_out",
+                vr_out,
+                typ,
+                "output",
+                var,
+                description=f"{typ} output = {base}_in",
+                deps=[f"{base}_in"],
+                init_deps=[f"{base}_in"],
+                fmi=fmi,
+            ),
         ]
 
     v = [TIME]
@@ -164,20 +184,58 @@ def _feedthrough() -> Model:
     v += io("bool", 3, 7, "Boolean", "false")
     v += io("string", 4, 8, "String", "")
     v += [
-        Var("n", 9, "UInt64", "structuralParameter", "tunable", "3", min="1", max="8",
-            description="Length of vec_in / vec_out", fmi=(3,)),
+        Var(
+            "n",
+            9,
+            "UInt64",
+            "structuralParameter",
+            "tunable",
+            "3",
+            min="1",
+            max="8",
+            description="Length of vec_in / vec_out",
+            fmi=(3,),
+        ),
     ]
     v += io("float32", 10, 14, "Float32", "0", fmi=(3,))
     v += io("int64", 11, 15, "Int64", "0", fmi=(3,))
     v += io("uint8", 12, 16, "UInt8", "0", fmi=(3,))
     v += [
-        Var("vec_in", 13, "Float64", "input", "continuous", "0 0 0", dims=["n"],
-            description="Float64[n] input", fmi=(3,)),
-        Var("vec_out", 17, "Float64", "output", "continuous", dims=["n"], description="vec_out = vec_in",
-            deps=["vec_in"], init_deps=["vec_in"], fmi=(3,)),
-        Var("mat_out", 18, "Float64", "output", "continuous", dims=[2, 3],
+        Var(
+            "vec_in",
+            13,
+            "Float64",
+            "input",
+            "continuous",
+            "0 0 0",
+            dims=["n"],
+            description="Float64[n] input",
+            fmi=(3,),
+        ),
+        Var(
+            "vec_out",
+            17,
+            "Float64",
+            "output",
+            "continuous",
+            dims=["n"],
+            description="vec_out = vec_in",
+            deps=["vec_in"],
+            init_deps=["vec_in"],
+            fmi=(3,),
+        ),
+        Var(
+            "mat_out",
+            18,
+            "Float64",
+            "output",
+            "continuous",
+            dims=[2, 3],
             description="mat_out[i][j] = real_in*(i+1) + j (row major)",
-            deps=["real_in"], init_deps=["real_in"], fmi=(3,)),
+            deps=["real_in"],
+            init_deps=["real_in"],
+            fmi=(3,),
+        ),
     ]
     v.sort(key=lambda x: x.vr)
     return Model("feedthrough", "Every input is passed to the matching output (direct feedthrough)", v)
@@ -194,7 +252,7 @@ def model_spec(name: str, fmi: int) -> Model:
 
 
 def guid(name: str, fmi: int) -> str:
-    return "{%s}" % uuid.uuid5(uuid.NAMESPACE_URL, f"https://astrobaby/tests/fmus/{name}/fmi{fmi}")
+    return f"{{{uuid.uuid5(uuid.NAMESPACE_URL, f'https://astrobaby/tests/fmus/{name}/fmi{fmi}')}}}"
 
 
 def binary_platform(fmi: int) -> str:
@@ -215,28 +273,42 @@ def _log_categories() -> str:
         ("logStatusDiscard", "Discarded steps"),
         ("logStatusError", "Errors"),
     ]
-    return "  <LogCategories>\n" + "".join(
-        f"    <Category{_attrs(name=n, description=d)}/>\n" for n, d in cats) + "  </LogCategories>\n"
+    return (
+        "  <LogCategories>\n"
+        + "".join(f"    <Category{_attrs(name=n, description=d)}/>\n" for n, d in cats)
+        + "  </LogCategories>\n"
+    )
 
 
-def _fmi2_xml(m: Model, guid_: str, model_name: str, *, cs: bool = True, me: bool = False,
-              tool: str = GENERATION_TOOL) -> str:
+def _fmi2_xml(
+    m: Model, guid_: str, model_name: str, *, cs: bool = True, me: bool = False, tool: str = GENERATION_TOOL
+) -> str:
     index = {v.name: i + 1 for i, v in enumerate(m.variables)}
-    caps = dict(modelIdentifier=m.name, canGetAndSetFMUstate="true", canSerializeFMUstate="true",
-                canNotUseMemoryManagementFunctions="true")
+    caps = dict(
+        modelIdentifier=m.name,
+        canGetAndSetFMUstate="true",
+        canSerializeFMUstate="true",
+        canNotUseMemoryManagementFunctions="true",
+    )
     nx = sum(v.derivative is not None for v in m.variables)
-    out = ['<?xml version="1.0" encoding="UTF-8"?>\n',
-           f'<fmiModelDescription{_attrs(fmiVersion="2.0", modelName=model_name, guid=guid_, description=m.description, generationTool=tool, variableNamingConvention="flat", numberOfEventIndicators="0")}>\n']
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>\n',
+        f"<fmiModelDescription{_attrs(fmiVersion='2.0', modelName=model_name, guid=guid_, description=m.description, generationTool=tool, variableNamingConvention='flat', numberOfEventIndicators='0')}>\n",
+    ]
     if me:
         out.append(f"  <ModelExchange{_attrs(**caps)}/>\n")
     if cs:
         out.append(f"  <CoSimulation{_attrs(**caps, canHandleVariableCommunicationStepSize='true')}/>\n")
     out.append(_log_categories())
-    out.append(f'  <DefaultExperiment{_attrs(startTime="0", stopTime=repr(m.stop_time), stepSize=repr(m.step_size), tolerance="1e-10" if me else None)}/>\n')
+    out.append(
+        f"  <DefaultExperiment{_attrs(startTime='0', stopTime=repr(m.stop_time), stepSize=repr(m.step_size), tolerance='1e-10' if me else None)}/>\n"
+    )
     out.append("  <ModelVariables>\n")
     for i, v in enumerate(m.variables):
         out.append(f"    <!-- index {i + 1} -->\n")
-        out.append(f"    <ScalarVariable{_attrs(name=v.name, valueReference=v.vr, description=v.description, causality=v.causality, variability=v.variability, initial=v.initial)}>\n")
+        out.append(
+            f"    <ScalarVariable{_attrs(name=v.name, valueReference=v.vr, description=v.description, causality=v.causality, variability=v.variability, initial=v.initial)}>\n"
+        )
         t = FMI2_TYPES[v.type]
         extra = {}
         if v.derivative:
@@ -277,26 +349,37 @@ def _initial_unknowns(m: Model) -> list[Var]:
 
 def _fmi3_xml(m: Model, token: str, model_name: str, *, tool: str = GENERATION_TOOL) -> str:
     vrs = {v.name: v.vr for v in m.variables}
-    out = ['<?xml version="1.0" encoding="UTF-8"?>\n',
-           f'<fmiModelDescription{_attrs(fmiVersion="3.0", modelName=model_name, instantiationToken=token, description=m.description, generationTool=tool, variableNamingConvention="flat")}>\n',
-           f'  <CoSimulation{_attrs(modelIdentifier=m.name, canHandleVariableCommunicationStepSize="true", canGetAndSetFMUState="true", canSerializeFMUState="true", hasEventMode="false", canReturnEarlyAfterIntermediateUpdate="false", providesIntermediateUpdate="false")}/>\n',
-           _log_categories(),
-           f'  <DefaultExperiment{_attrs(startTime="0", stopTime=repr(m.stop_time), stepSize=repr(m.step_size))}/>\n',
-           "  <ModelVariables>\n"]
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>\n',
+        f"<fmiModelDescription{_attrs(fmiVersion='3.0', modelName=model_name, instantiationToken=token, description=m.description, generationTool=tool, variableNamingConvention='flat')}>\n",
+        f"  <CoSimulation{_attrs(modelIdentifier=m.name, canHandleVariableCommunicationStepSize='true', canGetAndSetFMUState='true', canSerializeFMUState='true', hasEventMode='false', canReturnEarlyAfterIntermediateUpdate='false', providesIntermediateUpdate='false')}/>\n",
+        _log_categories(),
+        f"  <DefaultExperiment{_attrs(startTime='0', stopTime=repr(m.stop_time), stepSize=repr(m.step_size))}/>\n",
+        "  <ModelVariables>\n",
+    ]
     for v in m.variables:
         start = None if v.type == "String" else v.start
         derivative = vrs[v.derivative] if v.derivative else None
-        attrs = _attrs(name=v.name, valueReference=v.vr, description=v.description, causality=v.causality,
-                       variability=v.variability, initial=v.initial, start=start, min=v.min, max=v.max,
-                       derivative=derivative)
+        attrs = _attrs(
+            name=v.name,
+            valueReference=v.vr,
+            description=v.description,
+            causality=v.causality,
+            variability=v.variability,
+            initial=v.initial,
+            start=start,
+            min=v.min,
+            max=v.max,
+            derivative=derivative,
+        )
         children = []
         if v.type == "String" and v.start is not None:
-            children.append(f'      <Start{_attrs(value=v.start)}/>\n')
+            children.append(f"      <Start{_attrs(value=v.start)}/>\n")
         for d in v.dims:
             if isinstance(d, int):
-                children.append(f'      <Dimension{_attrs(start=d)}/>\n')
+                children.append(f"      <Dimension{_attrs(start=d)}/>\n")
             else:
-                children.append(f'      <Dimension{_attrs(valueReference=vrs[d])}/>\n')
+                children.append(f"      <Dimension{_attrs(valueReference=vrs[d])}/>\n")
         if children:
             out.append(f"    <{v.type}{attrs}>\n" + "".join(children) + f"    </{v.type}>\n")
         else:
@@ -318,17 +401,23 @@ def _fmi3_xml(m: Model, token: str, model_name: str, *, tool: str = GENERATION_T
 def _fmi1_xml(m: Model, guid_: str, model_name: str) -> str:
     """A minimal (valid) FMI 1.0 co-simulation model description (variant ``fmi1``)."""
     vs = [v for v in m.variables if v.causality in ("input", "output", "parameter")]
-    out = ['<?xml version="1.0" encoding="UTF-8"?>\n',
-           f'<fmiModelDescription{_attrs(fmiVersion="1.0", modelName=model_name, modelIdentifier=m.name, guid=guid_, generationTool=GENERATION_TOOL, numberOfContinuousStates="0", numberOfEventIndicators="0")}>\n',
-           "  <ModelVariables>\n"]
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>\n',
+        f"<fmiModelDescription{_attrs(fmiVersion='1.0', modelName=model_name, modelIdentifier=m.name, guid=guid_, generationTool=GENERATION_TOOL, numberOfContinuousStates='0', numberOfEventIndicators='0')}>\n",
+        "  <ModelVariables>\n",
+    ]
     for v in vs:
         causality = {"parameter": "internal"}.get(v.causality, v.causality)
         variability = "parameter" if v.causality == "parameter" else None
-        out.append(f"    <ScalarVariable{_attrs(name=v.name, valueReference=v.vr, causality=causality, variability=variability)}>\n")
+        out.append(
+            f"    <ScalarVariable{_attrs(name=v.name, valueReference=v.vr, causality=causality, variability=variability)}>\n"
+        )
         out.append(f"      <{FMI2_TYPES[v.type]}{_attrs(start=v.start)}/>\n    </ScalarVariable>\n")
-    out.append("  </ModelVariables>\n  <Implementation>\n    <CoSimulation_StandAlone>\n"
-               '      <Capabilities canHandleVariableCommunicationStepSize="true"/>\n'
-               "    </CoSimulation_StandAlone>\n  </Implementation>\n</fmiModelDescription>\n")
+    out.append(
+        "  </ModelVariables>\n  <Implementation>\n    <CoSimulation_StandAlone>\n"
+        '      <Capabilities canHandleVariableCommunicationStepSize="true"/>\n'
+        "    </CoSimulation_StandAlone>\n  </Implementation>\n</fmiModelDescription>\n"
+    )
     return "".join(out)
 
 
@@ -338,10 +427,25 @@ def _fmi1_xml(m: Model, guid_: str, model_name: str) -> str:
 def compile_binary(name: str, fmi: int, out_file: Path, *, guid_: str, defines: tuple[str, ...] = ()) -> Path:
     """Compile src/<name>.c + src/fmi<fmi>.c into a shared library."""
     out_file.parent.mkdir(parents=True, exist_ok=True)
-    cmd = ["gcc", "-shared", "-fPIC", "-O2", "-std=gnu11", "-Wall", "-fvisibility=hidden",
-           f"-DFMI_VERSION={fmi}", f'-DMODEL_GUID="{guid_}"', *[f"-D{d}" for d in defines],
-           f"-I{FMI_HEADERS}", f"-I{SRC_DIR}",
-           str(SRC_DIR / f"{name}.c"), str(SRC_DIR / f"fmi{fmi}.c"), "-o", str(out_file), "-lm"]
+    cmd = [
+        "gcc",
+        "-shared",
+        "-fPIC",
+        "-O2",
+        "-std=gnu11",
+        "-Wall",
+        "-fvisibility=hidden",
+        f"-DFMI_VERSION={fmi}",
+        f'-DMODEL_GUID="{guid_}"',
+        *[f"-D{d}" for d in defines],
+        f"-I{FMI_HEADERS}",
+        f"-I{SRC_DIR}",
+        str(SRC_DIR / f"{name}.c"),
+        str(SRC_DIR / f"fmi{fmi}.c"),
+        "-o",
+        str(out_file),
+        "-lm",
+    ]
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise RuntimeError(f"gcc failed for {name} (FMI {fmi}):\n{' '.join(cmd)}\n{res.stderr}")
@@ -377,7 +481,7 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
     xml_guid = g
     defines: tuple[str, ...] = ()
     if variant == "guid_mismatch":
-        xml_guid = "{%s}" % uuid.uuid5(uuid.NAMESPACE_URL, f"https://astrobaby/tests/fmus/{name}/wrong")
+        xml_guid = f"{{{uuid.uuid5(uuid.NAMESPACE_URL, f'https://astrobaby/tests/fmus/{name}/wrong')}}}"
     elif variant == "fail_instantiate":
         defines = ("FAIL_INSTANTIATE",)
 
@@ -400,8 +504,13 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
             (root / "binaries" / other / "dummy.dll").write_text("placeholder, not a real binary\n")
         else:
             platform = fmpy.platform if variant == "fmi1" else binary_platform(fmi)
-            compile_binary(name, 2 if variant == "fmi1" else fmi,
-                           root / "binaries" / platform / f"{m.name}.so", guid_=g, defines=defines)
+            compile_binary(
+                name,
+                2 if variant == "fmi1" else fmi,
+                root / "binaries" / platform / f"{m.name}.so",
+                guid_=g,
+                defines=defines,
+            )
         tmp_zip = Path(tmp) / target.name
         with zipfile.ZipFile(tmp_zip, "w", zipfile.ZIP_DEFLATED) as zf:
             for p in sorted(root.rglob("*")):
@@ -414,7 +523,7 @@ def all_targets() -> list[tuple[str, int, str | None]]:
     """(name, fmi, variant) of everything ``build_all`` builds."""
     targets: list[tuple[str, int, str | None]] = [(n, f, None) for n in MODELS for f in (2, 3)]
     for variant in VARIANTS:
-        for f in ((2,) if variant == "model_exchange_only" else (2, 3)):
+        for f in (2,) if variant == "model_exchange_only" else (2, 3):
             targets.append(("ode", f, variant))
     return targets
 
