@@ -49,7 +49,7 @@ def run_scenario(
     execution = Execution(built.algorithm, spec.step, spec.start_time, observers, manipulators)
     summary: dict[str, Any] = {
         "scenario": spec.name,
-        "scenario_file": str(scenario.path) if scenario.path else None,
+        "scenario_file": str(Path(scenario.path).resolve()) if scenario.path else None,
         "seed": seed,
         "step_size": spec.step,
         "algorithm": spec.algorithm,

@@ -97,6 +97,21 @@ def _error(capsys, argv) -> str:
     return err
 
 
+def test_a_run_made_with_a_relative_scenario_path_is_analysed_from_anywhere(tmp_path, monkeypatch):
+    """``astrobaby run scenarios/x.yaml`` then ``cd runs/x && astrobaby analyze .``: the summary names the
+    scenario by its absolute path."""
+    made, elsewhere = tmp_path / "made", tmp_path / "elsewhere"
+    (made / "scenarios").mkdir(parents=True)
+    elsewhere.mkdir()
+    shutil.copy(ROOT / "scenarios" / "open_loop_slew.yaml", made / "scenarios")
+    monkeypatch.chdir(made)
+    assert main(["run", "scenarios/open_loop_slew.yaml", "-o", "runs/slew", "--no-progress"]) == 0
+    summary = json.loads((made / "runs" / "slew" / "summary.json").read_text())
+    assert summary["scenario_file"] == str(made / "scenarios" / "open_loop_slew.yaml")
+    monkeypatch.chdir(elsewhere)
+    assert main(["analyze", str(made / "runs" / "slew"), "--no-progress"]) == 0
+
+
 def test_a_folder_that_is_not_a_run_is_one_line_exit_2(tmp_path, capsys):
     assert "not a run (no summary.json)" in _error(capsys, ["analyze", str(tmp_path)])
     assert "no such folder" in _error(capsys, ["analyze", str(tmp_path / "missing")])

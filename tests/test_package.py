@@ -4,6 +4,7 @@ no two modules import each other; no module over 500 lines."""
 from __future__ import annotations
 
 import ast
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -106,34 +107,38 @@ def test_the_command_line_imports_a_command_s_module_only_when_it_runs(tmp_path)
     assert validated.stdout.splitlines()[-1] == "numpy"
 
 
-def test_the_wheel_holds_one_top_level_package(tmp_path):
+def test_the_wheel_holds_one_top_level_package_and_every_module(tmp_path):
+    """Built from a copy of the tracked files (setuptools keeps a ``build/`` folder in the source tree,
+    whose stale modules would otherwise go into the wheel)."""
+    tracked = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True)
+    source = tmp_path / "source"
+    for name in tracked.stdout.splitlines():
+        if (ROOT / name).is_file():
+            (source / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, source / name)
+    for name in modules().values():  # and the new modules not yet committed
+        (source / name.relative_to(ROOT)).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(name, source / name.relative_to(ROOT))
+    out = tmp_path / "wheel"
     proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pip",
-            "wheel",
-            "--no-deps",
-            "--no-build-isolation",
-            "-q",
-            "-w",
-            str(tmp_path),
-            str(ROOT),
-        ],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(out), str(source)],
         capture_output=True,
         text=True,
         timeout=600,
     )
     assert proc.returncode == 0, proc.stderr
-    (wheel,) = tmp_path.glob("astrobaby-*.whl")
+    (wheel,) = out.glob("astrobaby-*.whl")
     with zipfile.ZipFile(wheel) as z:
         names = z.namelist()
         (top,) = [n for n in names if n.endswith(".dist-info/top_level.txt")]
         assert z.read(top).decode().split() == ["astrobaby"]
         assert {n.split("/")[0] for n in names if not n.split("/")[0].endswith(".dist-info")} == {"astrobaby"}
-        for room in ROOMS:
-            assert f"astrobaby/{room}/__init__.py" in names
-        assert "astrobaby/cosim/commands.py" in names and "astrobaby/__main__.py" in names
+    packaged = {n for n in names if n.endswith(".py")}
+    expected = {
+        "/".join(["astrobaby", *p.relative_to(ROOT).parts[p.relative_to(ROOT).parts[0] == "astrobaby" :]])
+        for p in modules().values()
+    }
+    assert packaged == expected
 
 
 def test_an_exported_fmu_imports_only_astrobaby_names(tmp_path):
