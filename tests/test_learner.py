@@ -409,7 +409,7 @@ def test_in_3d_the_attitude_level_learns_to_null_the_angle_it_was_given(tmp_path
     """scenarios/beacon_3d.yaml, seed 1: after stage 1 ("make x1 = c", x1 the beacon's yaw), the
     finer level's |yaw| over the last fifth of 12 000 steps is under 0.6 of a random policy's (the
     bootstrap alone; measured 1.14 vs 2.50 rad; seeds 2 and 3 measured 0.52 and 0.36 of it).  The beacon is not reached more often than at
-    random: the second angle is not nulled (README, "The learner")."""
+    random: the second angle is not nulled (docs/notebook.md)."""
     learned, summary = run(tmp_path, "learned", "--steps", "12000", scenario=BEACON_3D)
     assert set(first_finding(summary)["channels"]) == {1}
     random_scenario = tmp_path / "random.yaml"

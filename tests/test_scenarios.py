@@ -46,7 +46,7 @@ def test_open_loop_translate_moves_by_half_a_t_squared(tmp_path):
     assert row["robot.distance"] == pytest.approx(20.0 - expected, rel=1e-9)
 
 
-# -- the paper's experiments and the dynamic worlds (README "The paper's experiments") --------
+# -- the paper's experiments and the dynamic worlds (docs/experiments.md) --------
 
 PAPER_CASES = {"paper_case1": (0, False), "paper_case2": (1000, False), "paper_case3": (1000, True)}
 WORLDS = ["moving_beacon", "currents", "obstacles", "low_visibility"]

@@ -25,7 +25,7 @@ def test_in_the_plane_the_attitude_level_commands_bang_bang_after_the_goal_is_pa
     control"), seed 1, 12 000 steps: the goal was passed (stage 1), and over the last third of the
     episodes at least 90 % of the attitude level's non-zero commands sit at a bound (stage 2), while
     over all its channels the action set offers 5 levels, not 2.  With them (the scenario as
-    shipped) the swing is smaller and 80-93 % of those commands sit at a bound (README)."""
+    shipped) the swing is smaller and 80-93 % of those commands sit at a bound (docs/notebook.md)."""
     lines = PLANAR.read_text().splitlines(keepends=True)
     kept = [ln for ln in lines if ln.strip().split(":")[0] not in FINE_INSIDE]
     assert len(lines) - len(kept) == len(FINE_INSIDE)
