@@ -6,7 +6,7 @@ of a command is its best wall time over the rounds.  Target: each astrobaby comm
 (``PYTHONDONTWRITEBYTECODE`` is removed from their environment: with it, an editable install's
 sources are compiled anew at every start, while fmpy's, installed by pip, are not).
 
-    python benchmarks/cli_startup.py [--rounds 15]
+    python benchmarks/cli_startup.py [--rounds 30]
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def best_times(cmds: dict[str, list[str]], rounds: int) -> dict[str, float]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rounds", type=int, default=15, help="rounds (default 15)")
+    ap.add_argument("--rounds", type=int, default=30, help="rounds (default 30)")
     args = ap.parse_args()
     cmds = commands()
     best_times(cmds, 1)  # warm the file cache and the .pyc files

@@ -16,7 +16,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from importlib.metadata import entry_points, version
+from importlib.metadata import entry_points
+
+from astrobaby import __version__
 
 from .commands import add_commands
 from .errors import AstrobabyError
@@ -24,24 +26,35 @@ from .errors import AstrobabyError
 __all__ = ["main"]
 
 
-def _parser() -> argparse.ArgumentParser:
-    """The whole command line; each command's module is imported only when that command runs."""
+BUILT_IN = ("run", "simulate", "validate", "compare")
+
+
+def _parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The command line for ``argv``; each command's module is imported only when that command runs.
+
+    The other packages' commands (``astrobaby.commands`` entry points: kb, export, analyze, ...) are
+    added when ``argv`` names one of them, or no command of the master (``--help``, a typo).
+    """
     p = argparse.ArgumentParser(
         prog="astrobaby",
         description="Astro-baby: a robot that learns its own rules, "
         "and an FMI co-simulation master to couple it to any plant.",
     )
-    p.add_argument("--version", action="version", version=f"astrobaby {version('astrobaby')}")
+    p.add_argument("--version", action="version", version=f"astrobaby {__version__}")
     p.add_argument("--debug", action="store_true", help="show tracebacks")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     add_commands(sub)
-    for ep in sorted(entry_points(group="astrobaby.commands"), key=lambda e: e.name):  # kb, export, analyze, ...
-        ep.load()(sub)
+    command = next((a for a in (sys.argv[1:] if argv is None else argv) if not a.startswith("-")), None)
+    if command not in BUILT_IN:
+        points = entry_points(group="astrobaby.commands")
+        named = [ep for ep in points if ep.name == command]
+        for ep in named or sorted(points, key=lambda e: e.name):
+            ep.load()(sub)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    args = _parser(argv).parse_args(argv)
     try:
         return args.func(args)
     except AstrobabyError as exc:

@@ -62,6 +62,7 @@ class _Registry:
     def __init__(self) -> None:
         self._types: dict[str, TypeInfo] = {}
         self._loaded = False
+        self._points = None
 
     def register(self, type_name: str, entry: TypeInfo) -> None:
         known = self._types.get(type_name)
@@ -73,7 +74,9 @@ class _Registry:
         """Import the package that provides ``type_name`` (its entry point's name), or every package."""
         if self._loaded or (type_name is not None and type_name in self._types):
             return
-        points = entry_points(group="astrobaby.components")
+        if self._points is None:       # scanning the installed distributions is slow: once
+            self._points = entry_points(group="astrobaby.components")
+        points = self._points
         if type_name is not None:
             named = [ep for ep in points if ep.name == type_name]
             if named:
