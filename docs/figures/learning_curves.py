@@ -25,7 +25,6 @@ import datetime
 import subprocess
 import sys
 import tempfile
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -98,7 +97,6 @@ def last_fifth(rows: list[dict]) -> tuple[float, float]:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=Path, help="keep the runs in this folder (default: a temporary one)")
-    ap.add_argument("--jobs", type=int, default=2, help="runs at a time (default 2)")
     ap.add_argument("--plot-only", action="store_true", help="reuse the runs in --runs, run nothing new")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
@@ -111,8 +109,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.plot_only:
             outs = [folder / f"{p}-{s}" for p, s, _ in jobs]
         else:
-            with ThreadPoolExecutor(args.jobs) as pool:
-                outs = list(pool.map(lambda j: run(j[2], j[1], folder / f"{j[0]}-{j[1]}"), jobs))
+            # one after the other: runs in parallel are what `astrobaby sweep` (Dask) is for
+            outs = [run(scenario, seed, folder / f"{policy}-{seed}") for policy, seed, scenario in jobs]
         data = {(p, s): episodes(o) for (p, s, _), o in zip(jobs, outs)}
     today = datetime.date.today().isoformat()
     curves = {p: np.array([curve(data[p, s]) for s in SEEDS]) for p in ("learner", "random")}
