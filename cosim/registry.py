@@ -74,7 +74,7 @@ class _Registry:
         """Import the package that provides ``type_name`` (its entry point's name), or every package."""
         if self._loaded or (type_name is not None and type_name in self._types):
             return
-        if self._points is None:       # scanning the installed distributions is slow: once
+        if self._points is None:  # scanning the installed distributions is slow: once
             self._points = entry_points(group="astrobaby.components")
         points = self._points
         if type_name is not None:
