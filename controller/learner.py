@@ -346,17 +346,7 @@ class SchemaLearner(Slave):
         x = np.array([s.percept for s in alive])
         k = np.array([s.context for s in alive])
         g = np.array([s.stats.mean for s in alive])
-        p = self.p
-        finding = correlate(
-            x,
-            k,
-            g,
-            fuzzy=p.fuzzy,
-            share=p.share,
-            cover=p.cover,
-            max_bad_inside=p.max_bad_inside,
-            simplicity=p.simplicity,
-        )
+        finding = self._correlate(x, k, g)
         if finding is not None:
             self._pass_goal(finding, alive, x, k, g)
 
@@ -393,17 +383,7 @@ class SchemaLearner(Slave):
         x = np.array([e[0] for e in level.evidence])
         k = np.array([e[1] for e in level.evidence])
         g = np.array([e[2] for e in level.evidence])
-        finding = correlate(
-            x,
-            k,
-            g,
-            fuzzy=p.fuzzy,
-            share=p.share,
-            cover=p.cover,
-            max_bad_inside=p.max_bad_inside,
-            simplicity=p.simplicity,
-            exclude=level.plan.features,
-        )
+        finding = self._correlate(x, k, g, exclude=level.plan.features)
         if finding is None:
             return False
         start = len(level.plan.features)
@@ -428,6 +408,21 @@ class SchemaLearner(Slave):
         self._event("goal passed", finer.id, None, coarse=level.id, goal=goal.describe())
         self.goodness.restart()
         return True
+
+    def _correlate(self, x, k, g, exclude=()):
+        """The correlation engine (Sec. II-B(3)) with this learner's settings."""
+        p = self.p
+        return correlate(
+            x,
+            k,
+            g,
+            fuzzy=p.fuzzy,
+            share=p.share,
+            cover=p.cover,
+            max_bad_inside=p.max_bad_inside,
+            simplicity=p.simplicity,
+            exclude=exclude,
+        )
 
     def _pass_goal(self, finding, alive, x, k, g) -> None:
         """Create "IF <empty> ∧ goal THEN make f = c"; the goal moves down, "make f = c" up."""
