@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from policies import random_policy
 
 from astrobaby.controller import schema_learner
 from astrobaby.cosim.cli import main
@@ -322,7 +323,7 @@ def test_in_the_plane_learning_reaches_the_beacon_in_most_episodes(tmp_path, see
     learner reaches the beacon in at least half of them, three times as often as a random policy
     (measured 0.93 / 0.64 / 0.67 for seeds 1-3, random 0.04-0.08)."""
     learned, _ = run(tmp_path, "learned", "--seed", str(seed), scenario=PLANAR)
-    random_text = PLANAR.read_text().replace("      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 ")
+    random_text = random_policy(PLANAR.read_text())
     random_scenario = tmp_path / "random.yaml"
     random_scenario.write_text(random_text)
     random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
@@ -359,11 +360,7 @@ def test_in_3d_the_learning_curve_rises_to_three_times_a_random_policy(tmp_path,
         source = {float(r[f"learner.command_levels[{channel}]"]) for r in late}
         assert source == {-1.0, float(ids[goal])}, (channel, source)
     random_scenario = tmp_path / "random.yaml"
-    random_scenario.write_text(
-        BEACON.read_text().replace(
-            "      random_moves: 0\n", "      random_moves: 0\n      calibration_steps: 1000000000\n"
-        )
-    )
+    random_scenario.write_text(random_policy(BEACON.read_text()))
     random, _ = run(tmp_path, "random", "--seed", str(seed), scenario=random_scenario)
     rates = last_fifth_distance_per_step(learned), last_fifth_distance_per_step(random)
     assert rates[0] >= 3 * rates[1], rates
@@ -413,9 +410,7 @@ def test_in_3d_the_attitude_level_learns_to_null_the_angle_it_was_given(tmp_path
     learned, summary = run(tmp_path, "learned", "--steps", "12000", scenario=BEACON_3D)
     assert set(first_finding(summary)["channels"]) == {1}
     random_scenario = tmp_path / "random.yaml"
-    random_scenario.write_text(
-        BEACON_3D.read_text().replace("calibration_steps: 2000", "calibration_steps: 1000000000")
-    )
+    random_scenario.write_text(random_policy(BEACON_3D.read_text()))
     random, _ = run(tmp_path, "random", "--steps", "12000", scenario=random_scenario)
     yaw, yaw_random = (plant_channel_by_fifth(o, "robot.angles[0]") for o in (learned, random))
     assert yaw[-1] < 0.6 * np.mean(yaw_random), (yaw, yaw_random)

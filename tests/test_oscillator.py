@@ -5,6 +5,7 @@ values of outputs drawn at every episode reset, a reach criterion on a setpoint 
 
 import numpy as np
 import pytest
+from policies import random_policy
 from test_learner import ROOT, reach_rate
 from test_third_party_fmu import damped
 
@@ -100,10 +101,8 @@ def test_the_learner_drives_x0_to_the_setpoint_far_more_often_than_random(tmp_pa
     Python model, which takes about 1 s."""
     learned, random = tmp_path / "learned", tmp_path / "random"
     assert main(["run", str(SCENARIO), "-o", str(learned), "--no-progress", "--steps", "2000"]) == 0
-    text = SCENARIO.read_text()
-    assert text.count("calibration_steps: 300 ") == 1
     random_scenario = tmp_path / "random.yaml"
-    random_scenario.write_text(text.replace("calibration_steps: 300 ", "calibration_steps: 1000000000 "))
+    random_scenario.write_text(random_policy(SCENARIO.read_text()))
     assert main(["run", str(random_scenario), "-o", str(random), "--no-progress", "--steps", "1200"]) == 0
     rate, random_rate = reach_rate(learned), reach_rate(random)
     assert rate >= max(0.5, 3 * random_rate), (rate, random_rate)

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
+from policies import random_policy
 from scipy.spatial.transform import Rotation
 from test_learner import assert_reaches_the_beacon
 
@@ -197,9 +198,7 @@ def test_in_the_plane_the_learner_reaches_the_beacon_of_the_c_plant_in_most_epis
     scenario = thruster_root / "scenarios" / f"thruster_fmu{fmi}.yaml"
     assert main(["run", str(scenario), "-o", str(tmp_path / "learned"), "--no-progress", "--steps", "24000"]) == 0
     random_scenario = scenario.with_name(f"thruster_fmu{fmi}_random.yaml")
-    random_scenario.write_text(
-        scenario.read_text().replace("      hold: 1 ", "      calibration_steps: 1000000000\n      hold: 1 ")
-    )
+    random_scenario.write_text(random_policy(scenario.read_text()))
     assert main(["run", str(random_scenario), "-o", str(tmp_path / "random"), "--no-progress", "--steps", "12000"]) == 0
     assert_reaches_the_beacon(tmp_path / "learned", tmp_path / "random")
 

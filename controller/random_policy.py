@@ -1,0 +1,101 @@
+"""The ``random-policy`` component type: the learner's bootstrap alone, the baseline every learning
+figure is compared with.
+
+It takes a ``schema-learner``'s parameters unchanged (so that a scenario's learner becomes the random
+policy by its ``type:`` alone, keeping its name, connections and seed) and uses only those of the
+bootstrap: the action grid (``action_size``, ``action``) and the random signal (``explore``,
+``hold``, ``seed``).  Every step it gives the random signal
+(:class:`~astrobaby.controller.decision.RandomSignal`, Sec. III: "IF <no rule for this situation>
+THEN <give random signal to actuators>"), drawn anew at each episode start -- exactly what a
+learner that never ends its calibration gives.  It learns nothing and keeps no knowledge base; its
+outputs are the learner's, with no schema and no level (``acting_level`` and ``command_levels`` -1).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from astrobaby.cosim.params import validate
+from astrobaby.cosim.registry import register
+from astrobaby.cosim.slave import Slave, StepStatus, Variable
+
+from .decision import RandomSignal
+from .parameters import LearnerParams
+
+__all__ = ["RandomPolicy", "USES", "random_policy"]
+
+#: the learner parameters the random policy reads (the others are accepted and ignored)
+USES = ("percept_size", "action_size", "action", "explore", "hold", "seed")
+
+
+class RandomPolicy(Slave):
+    """The bootstrap's random signal to the actuators, every step.  See the module docstring."""
+
+    def __init__(self, name: str, params: LearnerParams):
+        self.name = name
+        self.p = params
+        n, m = params.percept_size, params.action_size
+        a = params.action
+        low = np.broadcast_to(np.asarray(a.low, dtype=float), (m,))
+        high = np.broadcast_to(np.asarray(a.high, dtype=float), (m,))
+        self.grid = np.linspace(low, high, a.levels).T  # (m, levels), as the learner's
+        self._vars = [
+            Variable("percept", "input", (n,), description="sensor channels (not read)"),
+            Variable("goal", "input", (), description="the goal percept (not read)"),
+            Variable("episode", "parameter", (), type="integer", description="set at an episode start"),
+            Variable("action", "output", (m,), description="actuator commands: the random signal"),
+            Variable("n_schemata", "output", (), description="schemata alive (always 0)"),
+            Variable("n_killed", "output", (), description="schemata killed (always 0)"),
+            Variable("n_levels", "output", (), description="levels of resolution (always 0)"),
+            Variable("acting_level", "output", (), description="the level whose rule acted (always -1: random)"),
+            Variable("command_levels", "output", (m,), description="per action channel, -1: random"),
+        ]
+
+    def variables(self) -> Sequence[Variable]:
+        return self._vars
+
+    def setup(self, start_time: float) -> None:
+        p = self.p
+        self.signal = RandomSignal(self.grid, np.random.default_rng(p.seed), p.explore, p.hold)
+        self.action = self.grid[:, self.grid.shape[1] // 2].copy()
+
+    def set(self, values: Mapping[str, Any]) -> None:
+        for k in values:
+            if k == "episode":
+                self.signal.restart()
+            elif k not in ("percept", "goal"):
+                raise KeyError(f"{self.name}: no input or parameter called {k!r}")
+
+    def step(self, t: float, dt: float) -> StepStatus:
+        self.action = self.signal()
+        return StepStatus.OK
+
+    def get(self, names: Sequence[str]) -> list[Any]:
+        m = self.grid.shape[0]
+        values = {
+            "action": self.action,
+            "n_schemata": 0.0,
+            "n_killed": 0.0,
+            "n_levels": 0.0,
+            "acting_level": -1.0,
+            "command_levels": np.full(m, -1.0),
+        }
+        try:
+            return [np.array(values[n], copy=True) if n in ("action", "command_levels") else values[n] for n in names]
+        except KeyError as exc:
+            raise KeyError(f"{self.name}: no variable {exc.args[0]!r}") from None
+
+    def reset(self, start_time: float) -> None:
+        self.setup(start_time)
+
+    def summary(self) -> dict[str, Any]:
+        return {"schemata": 0.0, "killed": 0, "policy": "random"}
+
+
+@register("random-policy", seeded=True, permute=("percept", "action"))
+def random_policy(name: str, parameters: Mapping[str, Any]) -> RandomPolicy:
+    """Factory of the ``random-policy`` component type (a ``schema-learner``'s parameters)."""
+    return RandomPolicy(name, validate(LearnerParams, parameters))
