@@ -21,12 +21,13 @@ import control
 import numpy as np
 
 from astrobaby.cosim.params import validate
+from astrobaby.cosim.scenario import Scenario
 from astrobaby.plant.optimal import axis_limits
 from astrobaby.plant.parameters import RobotParams, thruster_layout
 
 from .runs import Run, RunError
 
-__all__ = ["Axis", "Plant", "robot_plant", "double_integrator"]
+__all__ = ["Axis", "Plant", "robot_plant", "scenario_plant", "double_integrator"]
 
 #: (axis name, index in robot.angles, body axis the couple turns about)
 _AXES = (("yaw", 0, 2), ("pitch", 1, 1))
@@ -77,11 +78,19 @@ def double_integrator(alpha: float) -> control.StateSpace:
 
 def robot_plant(run: Run) -> Plant:
     """The (first) ``exudyn-robot`` component of the run's scenario, linearised."""
-    names = run.components_of("exudyn-robot")
-    if not names:
+    plant = scenario_plant(run.scenario)
+    if plant is None:
         raise RunError(f"{run.path}: the scenario has no exudyn-robot component to analyse")
+    return plant
+
+
+def scenario_plant(scenario: Scenario) -> Plant | None:
+    """The (first) ``exudyn-robot`` component of ``scenario``, linearised; None if it has none."""
+    names = [n for n, c in scenario.spec.components.items() if c.type == "exudyn-robot"]
+    if not names:
+        return None
     name = names[0]
-    params = validate(RobotParams, run.scenario.spec.components[name].parameters)
+    params = validate(RobotParams, scenario.spec.components[name].parameters)
     layout = thruster_layout(params)
     torque, forward = axis_limits(layout)
     moments = np.diag(params.inertia_tensor())

@@ -11,6 +11,7 @@ baseline's results go to ``DIR/baselines/<law>/`` like any run's.
 
 from __future__ import annotations
 
+import copy
 from pathlib import Path
 from typing import Any
 
@@ -33,9 +34,12 @@ def _mentions(text: str, component: str) -> bool:
     return any(part.strip().split(".")[0].split("[")[0] == component for part in text.split("<-"))
 
 
-def baseline_scenario_data(run: Run, plant: Plant, law: str, episodes: int, learner: str | None) -> dict[str, Any]:
-    """The scenario of ``run`` with ``learner`` replaced by the ``law`` baseline (plain data)."""
-    data = yaml.safe_load(Path(run.scenario.path).read_text(encoding="utf-8"))
+def baseline_scenario_data(
+    data: dict[str, Any], step: float, plant: Plant, law: str, episodes: int | None, learner: str | None
+) -> dict[str, Any]:
+    """Scenario ``data`` (plain data, as its file holds it; not changed) with ``learner`` replaced by
+    the ``law`` baseline, for ``episodes`` episodes (None: the scenario's own stop and count)."""
+    data = copy.deepcopy(data)
     name = "baseline"
     comps = {k: v for k, v in data["components"].items() if k != learner}
     comps[name] = {
@@ -43,7 +47,7 @@ def baseline_scenario_data(run: Run, plant: Plant, law: str, episodes: int, lear
         "parameters": {
             "alpha_max": [a.alpha_max for a in plant.axes],
             "bound": [a.bound for a in plant.axes],
-            "step": run.step,
+            "step": step,
         },
     }
     connections = [
@@ -79,9 +83,10 @@ def baseline_scenario_data(run: Run, plant: Plant, law: str, episodes: int, lear
         for k, v in ep.get("log", {}).items()
         if not (learner and _mentions(v["signal"] if isinstance(v, dict) else v, learner))
     }
-    ep["count"] = episodes
+    if episodes is not None:
+        ep["count"] = episodes
+        data["stop"] = {"steps": episodes * int(ep["max_steps"]) + 1}
     data["episodes"] = ep
-    data["stop"] = {"steps": episodes * int(ep["max_steps"]) + 1}
     return data
 
 
@@ -91,7 +96,8 @@ def run_baselines(
     """Run every law of :data:`LAWS`; per law its ``episodes.csv`` columns and its folder."""
     out = {}
     for law in LAWS:
-        data = baseline_scenario_data(run, plant, law, episodes, learner)
+        text = Path(run.scenario.path).read_text(encoding="utf-8")
+        data = baseline_scenario_data(yaml.safe_load(text), run.step, plant, law, episodes, learner)
         scenario = scenario_from_text(yaml.safe_dump(data, sort_keys=False), f"{run.scenario.path} ({law} baseline)")
         folder = run.path / "baselines" / law
         run_scenario(scenario, folder, seed=run.summary.get("seed"), progress=progress)

@@ -1,4 +1,8 @@
-"""``astrobaby report DIR [-o FILE]``: one self-contained HTML page about a run.
+"""``astrobaby report DIR [-o FILE]``: one self-contained HTML page about a run, or about a sweep.
+
+A folder with ``sweep.json`` (written by ``astrobaby sweep``) gets the sweep's page
+(:mod:`astrobaby.analysis.sweep_report`); any other folder must be a results folder of
+``astrobaby run``, whose page is this module's:
 
 What ran (``summary.json``), what was learned (each knowledge base: levels with
 their goals and plans, goal links, top schemata, events), the episodes in
@@ -16,8 +20,6 @@ optional, other keys are refused.
 from __future__ import annotations
 
 import argparse
-import base64
-import html
 import json
 import os
 import sqlite3
@@ -26,31 +28,15 @@ from typing import Any
 
 import numpy as np
 
+from . import html
 from .figures import FIGURES
 from .rundir import RunDirError, check_run, finite, fmt, knowledge_bases, read_episodes, read_summary
+from .sweep_report import render_sweep
 
 __all__ = ["write_report", "render", "read_analysis"]
 
-_IMAGES = {
-    ".png": "image/png",
-    ".svg": "image/svg+xml",
-    ".jpg": "image/jpeg",
-    ".jpeg": "image/jpeg",
-    ".gif": "image/gif",
-}
 _SECTION_KEYS = {"id", "title", "text", "table", "figures"}
 _CUMULATIVE = ("n_schemata", "n_killed")  # episodes.csv columns shown at the end of a part, not averaged
-_CSS = """
-body { font-family: system-ui, sans-serif; max-width: 1000px; margin: 2em auto; padding: 0 1em; color: #222; }
-h1 { font-size: 1.6em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2em; }
-table { border-collapse: collapse; margin: .5em 0 1em; font-size: .9em; }
-th, td { border: 1px solid #ccc; padding: .25em .6em; text-align: left; vertical-align: top; }
-th { background: #f2f2f2; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
-code, .mono { font-family: ui-monospace, monospace; font-size: .9em; }
-figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
-figcaption { font-size: .9em; color: #555; } .note { color: #666; font-size: .9em; }
-.error { color: #a00; font-weight: bold; } .wide { overflow-x: auto; }
-"""
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -60,9 +46,23 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def write_report(run: Path, output: Path | None = None, top: int = 5) -> Path:
-    """Render the report of results folder ``run`` into ``output`` (default ``run/report.html``)."""
-    run = check_run(Path(run))
-    page = render(run, top)
+    """Render the report of ``run`` into ``output`` (default ``run/report.html``).
+
+    ``run`` is a sweep folder (it holds ``sweep.json``: the sweep's page) or a results folder of
+    ``astrobaby run``; anything else is a :class:`RunDirError`.
+    """
+    run = Path(run)
+    if (run / "sweep.json").is_file():
+        page = render_sweep(run)
+    else:
+        if run.is_dir() and not (run / "summary.json").is_file():
+            raise RunDirError(
+                f"{run}: not an astrobaby results folder (no summary.json; make one with "
+                "`astrobaby run SCENARIO -o DIR`) nor a sweep folder (no sweep.json; make one with "
+                "`astrobaby sweep SWEEP.yaml -o DIR`)"
+            )
+        run = check_run(run)
+        page = render(run, top)
     output = Path(output) if output is not None else run / "report.html"
     tmp = output.with_name(output.name + ".tmp")
     try:
@@ -81,8 +81,8 @@ def render(run: Path, top: int = 5) -> str:
     referenced = {os.path.normpath(f) for s in analysis for f in s.get("figures", [])}
     title = f"astrobaby run: {summary.get('scenario') or run.name}"
     body = [
-        f"<h1>{_e(title)}</h1>",
-        f'<p class="note">Results folder <code>{_e(run)}</code>. Sections: what ran; what was learned '
+        f"<h1>{html.escape(title)}</h1>",
+        f'<p class="note">Results folder <code>{html.escape(run)}</code>. Sections: what ran; what was learned '
         "(the knowledge base: levels of resolution, their goals and plans, the best schemata, the events "
         "by which the network grew); the episodes; the figures; the analysis, when "
         "<code>astrobaby analyze</code> was run.</p>",
@@ -92,54 +92,7 @@ def render(run: Path, top: int = 5) -> str:
         _figures(run, referenced),
         _analysis(run, analysis),
     ]
-    return (
-        '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
-        f"<title>{_e(title)}</title>\n<style>{_CSS}</style>\n</head>\n<body>\n"
-        + "\n".join(body)
-        + "\n</body>\n</html>\n"
-    )
-
-
-# -- small HTML helpers -------------------------------------------------------------
-
-
-def _e(value: Any) -> str:
-    return html.escape(str(value), quote=True)
-
-
-def _cell(value: Any) -> str:
-    num = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(value, bool)
-    value = float(value) if isinstance(value, np.floating) else value
-    return f'<td class="num">{_e(fmt(value))}</td>' if num else f"<td>{_e(fmt(value))}</td>"
-
-
-def _table(header: list[str], rows: list[list[Any]]) -> str:
-    head = "".join(f"<th>{_e(h)}</th>" for h in header)
-    body = "".join("<tr>" + "".join(_cell(v) for v in row) + "</tr>" for row in rows)
-    return f'<div class="wide"><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>'
-
-
-def _pairs(items: dict[str, Any]) -> str:
-    return (
-        "<table><tbody>"
-        + "".join(f"<tr><th>{_e(k)}</th>{_cell(v)}</tr>" for k, v in items.items())
-        + "</tbody></table>"
-    )
-
-
-def _text(text: str) -> str:
-    paras = [p for p in text.split("\n\n") if p.strip()]
-    return "".join("<p>" + "<br>".join(_e(line) for line in p.splitlines()) + "</p>" for p in paras)
-
-
-def _image(run: Path, rel: str, caption: str) -> str:
-    path = run / rel
-    data = base64.b64encode(path.read_bytes()).decode("ascii")
-    mime = _IMAGES[path.suffix.lower()]
-    return (
-        f'<figure><img src="data:{mime};base64,{data}" alt="{_e(rel)}">'
-        f"<figcaption><code>{_e(rel)}</code> {_e(caption)}</figcaption></figure>"
-    )
+    return html.page(title, body)
 
 
 # -- sections -----------------------------------------------------------------------
@@ -165,11 +118,11 @@ def _what_ran(s: dict[str, Any]) -> str:
         ("results", "written after the run"),
     ]
     items = {label: s[k] for k, label in keys if k in s}
-    out = ["<h2>What ran</h2>", _pairs(items)]
+    out = ["<h2>What ran</h2>", html.pairs(items)]
     if s.get("status") not in (None, "ok"):
-        out.insert(1, f'<p class="error">The run did not finish: {_e(s.get("error", s.get("status")))}</p>')
+        out.insert(1, f'<p class="error">The run did not finish: {html.escape(s.get("error", s.get("status")))}</p>')
     if isinstance(s.get("versions"), dict):
-        out += ["<h3>Versions</h3>", _pairs(s["versions"])]
+        out += ["<h3>Versions</h3>", html.pairs(s["versions"])]
     return "\n".join(out)
 
 
@@ -194,8 +147,9 @@ def _learned(run: Path, top: int) -> str:
 def _knowledge(kb, name: str, top: int) -> str:
     meta = kb.meta()
     out = [
-        f"<h3>Knowledge base <code>{_e(name)}</code></h3>",
-        f'<p class="note">At step {_e(meta.get("step", 0))}; {_e(meta.get("killed", 0))} schemata killed. '
+        f"<h3>Knowledge base <code>{html.escape(name)}</code></h3>",
+        f'<p class="note">At step {html.escape(meta.get("step", 0))}; '
+        f"{html.escape(meta.get('killed', 0))} schemata killed. "
         "Levels coarsest first: each pursues its goal; its plan (found by generalization) is the goal it "
         "passes to the next finer level.</p>",
     ]
@@ -204,21 +158,21 @@ def _knowledge(kb, name: str, top: int) -> str:
     for r in levels:
         n, killed = kb.schema_count(r["id"])
         rows.append([r["id"], r["goal"], r["plan"] or "-", r["plan_n"], n, killed])
-    out.append(_table(["level", "goal", "plan", "plan uses", "schemata", "killed"], rows))
+    out.append(html.table(["level", "goal", "plan", "plan uses", "schemata", "killed"], rows))
     links = kb.rows("goal_links", "coarse")
     if links:
         out += [
             "<h4>Goal links</h4>",
-            _table(
+            html.table(
                 ["coarse level", "finer level", "goal passed"], [[r["coarse"], r["fine"], r["goal"]] for r in links]
             ),
         ]
     for r in levels:
         best = kb.top_schemata(r["id"], top)
         if best:
-            out.append(f"<h4>Top schemata of level {_e(r['id'])}</h4>")
+            out.append(f"<h4>Top schemata of level {html.escape(r['id'])}</h4>")
             out.append(
-                _table(
+                html.table(
                     ["#", "kind", "IF situation", "THEN action", "uses", "mean Δgoodness"],
                     [
                         [sid, "schema" if promoted else "baby", key, action, n, mean]
@@ -238,7 +192,7 @@ def _events(kb, limit: int = 200) -> str:
     counts = {k: n for k, n in kb.event_counts().items() if k.startswith("schema ")}
     out = ["<h4>Events</h4>"]
     out.append(
-        _table(["step", "event", "level", "detail"], rows[:limit])
+        html.table(["step", "event", "level", "detail"], rows[:limit])
         if rows
         else '<p class="note">No level created, feature found or goal passed.</p>'
     )
@@ -247,7 +201,7 @@ def _events(kb, limit: int = 200) -> str:
             f'<p class="note">First {limit} of {len(rows)} events shown (<code>astrobaby kb show</code> lists all).</p>'
         )
     if counts:
-        out.append(_pairs({kind: n for kind, n in counts.items()}))
+        out.append(html.pairs({kind: n for kind, n in counts.items()}))
     return "\n".join(out)
 
 
@@ -286,7 +240,7 @@ def _episodes(ep: dict[str, np.ndarray] | None) -> str:
         "that reached the goal; <code>distance_per_step</code> is the paper's learning-curve value "
         "(start distance / steps, higher is better); schema counts are at the end of each part.</p>"
     )
-    out.append(_table(header, rows))
+    out.append(html.table(header, rows))
     return "\n".join(out)
 
 
@@ -304,7 +258,7 @@ def _part_value(ep: dict[str, np.ndarray], column: str, sl: slice) -> float | No
 
 def _figures(run: Path, referenced: set[str]) -> str:
     found = (
-        sorted(p for p in (run / "figures").glob("*") if p.suffix.lower() in _IMAGES)
+        sorted(p for p in (run / "figures").glob("*") if p.suffix.lower() in html.IMAGES)
         if (run / "figures").is_dir()
         else []
     )
@@ -315,7 +269,7 @@ def _figures(run: Path, referenced: set[str]) -> str:
         return out[0] + '<p class="note">No figures in <code>figures/</code>.</p>'
     order = {name: i for i, name in enumerate(FIGURES)}
     shown.sort(key=lambda r: (order.get(Path(r).name, len(order)), r))
-    out += [_image(run, r, FIGURES.get(Path(r).name, "")) for r in shown]
+    out += [html.image(run, r, FIGURES.get(Path(r).name, "")) for r in shown]
     if len(shown) < len(rels):
         out.append('<p class="note">The other figures are shown with the analysis sections below.</p>')
     return "\n".join(out)
@@ -325,20 +279,20 @@ def _analysis(run: Path, sections: list[dict[str, Any]]) -> str:
     if not sections:
         return (
             '<h2>Analysis</h2><p class="note">No <code>analysis.json</code> (run '
-            f"<code>astrobaby analyze {_e(run)}</code> for it).</p>"
+            f"<code>astrobaby analyze {html.escape(run)}</code> for it).</p>"
         )
     out = ["<h2>Analysis</h2>"]
     for s in sections:
-        out.append(f'<h3 id="{_e(s["id"])}">{_e(s["title"])}</h3>')
+        out.append(f'<h3 id="{html.escape(s["id"])}">{html.escape(s["title"])}</h3>')
         if s.get("text"):
-            out.append(_text(s["text"]))
+            out.append(html.paragraphs(s["text"]))
         table = s.get("table")
         if isinstance(table, dict) and table:
-            out.append(_pairs(table))
+            out.append(html.pairs(table))
         elif isinstance(table, list) and table:
             cols = list(dict.fromkeys(k for row in table for k in row))
-            out.append(_table(cols, [[row.get(c) for c in cols] for row in table]))
-        out += [_image(run, f, "") for f in s.get("figures", [])]
+            out.append(html.table(cols, [[row.get(c) for c in cols] for row in table]))
+        out += [html.image(run, f, "") for f in s.get("figures", [])]
     return "\n".join(out)
 
 
@@ -386,7 +340,7 @@ def _check_section(run: Path, path: Path, where: str, s: Any) -> None:
         target = (run / f).resolve()
         if Path(f).is_absolute() or not target.is_relative_to(run.resolve()):
             raise bad(f".figures[{j}]: {f}: must be a path inside the results folder")
-        if target.suffix.lower() not in _IMAGES:
-            raise bad(f".figures[{j}]: {f}: not an image ({', '.join(_IMAGES)})")
+        if target.suffix.lower() not in html.IMAGES:
+            raise bad(f".figures[{j}]: {f}: not an image ({', '.join(html.IMAGES)})")
         if not target.is_file():
             raise bad(f".figures[{j}]: {f}: no such file")

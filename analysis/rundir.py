@@ -18,7 +18,16 @@ import numpy as np
 
 from astrobaby.cosim.errors import AstrobabyError
 
-__all__ = ["RunDirError", "check_run", "read_summary", "read_episodes", "knowledge_bases", "finite", "fmt"]
+__all__ = [
+    "RunDirError",
+    "check_run",
+    "read_summary",
+    "read_json_object",
+    "read_episodes",
+    "knowledge_bases",
+    "finite",
+    "fmt",
+]
 
 
 class RunDirError(AstrobabyError, ValueError):
@@ -39,7 +48,11 @@ def check_run(path: Path) -> Path:
 
 def read_summary(run: Path) -> dict[str, Any]:
     """The run's ``summary.json`` as a dict."""
-    path = Path(run) / "summary.json"
+    return read_json_object(Path(run) / "summary.json")
+
+
+def read_json_object(path: Path) -> dict[str, Any]:
+    """A JSON file holding an object, as a dict; :class:`RunDirError` naming the file (and line) if not."""
     try:
         summary = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError) as exc:

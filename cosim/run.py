@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from .execution import Execution
+from .execution import Execution, Observer
 from .manipulators import EpisodeRecord
 from .observers import Progress, Recorder
 from .results import EpisodeLog, package_versions, write_results, write_summary
@@ -24,12 +24,14 @@ def run_scenario(
     steps: int | None = None,
     progress: bool = True,
     resume: Path | None = None,
+    observers: Sequence[Observer] = (),
 ) -> dict[str, Any]:
     """Build, run and record ``scenario`` into ``out``; returns the summary.
 
     ``resume``: a previous run's folder that the components continue from: each
     component type that keeps files (``run_dir=True``) takes its own from there
     into ``out`` (see :mod:`astrobaby.cosim.slave`); ``out`` may be that folder.
+    ``observers``: more observers of the execution (a sweep's progress report).
     The summary is written whatever happens; on an error it says so
     (``status: error``) and the error propagates.
     """
@@ -41,6 +43,7 @@ def run_scenario(
     observers = [
         Recorder(out / "signals.csv", built.record, spec.record_interval),
         Progress(built.steps, spec.name, enabled=progress),
+        *observers,
     ]
     manipulators = []
     if built.episodes is not None:

@@ -47,7 +47,7 @@ from .system import System
 from .variables import VarRef, parse_connection, parse_ref
 from .yamlsrc import Lines, load, loads, where
 
-__all__ = ["ScenarioSpec", "Scenario", "load_scenario", "component_seed"]
+__all__ = ["ScenarioSpec", "Scenario", "load_scenario", "scenario_from_text", "scenario_from_data", "component_seed"]
 
 Vector = float | list[float]
 
@@ -363,7 +363,11 @@ class Scenario:
         return ResetRange(low, high, scalar=not var.shape)
 
 
-def _parse(data: Any, lines: Lines, path: Path | None) -> Scenario:
+def scenario_from_data(data: Any, lines: Lines, path: Path | None) -> Scenario:
+    """A scenario from plain data (what a YAML file holds); errors are placed by ``lines``.
+
+    ``path``: the file relative component paths are taken from (None: the working folder).
+    """
     if not isinstance(data, dict):
         raise ScenarioError(f"{lines.where(())}: a scenario is a mapping of fields (name, step, components, ...)")
     try:
@@ -377,10 +381,10 @@ def _parse(data: Any, lines: Lines, path: Path | None) -> Scenario:
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate the fields of a scenario file (components are built by ``build``)."""
     data, lines = load(path)
-    return _parse(data, lines, Path(path))
+    return scenario_from_data(data, lines, Path(path))
 
 
 def scenario_from_text(text: str, source: str = "<string>") -> Scenario:
     """As :func:`load_scenario`, from a string (tests, generated scenarios)."""
     data, lines = loads(text, source)
-    return _parse(data, lines, None)
+    return scenario_from_data(data, lines, None)

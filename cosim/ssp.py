@@ -21,7 +21,7 @@ from typing import Any
 from lxml import etree
 
 from .errors import ScenarioError
-from .scenario import Scenario, _parse
+from .scenario import Scenario, scenario_from_data
 from .yamlsrc import Lines
 
 __all__ = ["load_ssp"]
@@ -156,7 +156,7 @@ def load_ssp(path: str | Path, stop_time: float | None = None, step_size: float 
     for a, b in connections:
         data["connections"].append(f"{names[id(b.parent)]}.{b.name} <- {names[id(a.parent)]}.{a.name}")
     try:
-        scenario = _parse(data, Lines(str(path), {}), path)
+        scenario = scenario_from_data(data, Lines(str(path), {}), path)
     except BaseException:
         shutil.rmtree(unzipdir, ignore_errors=True)
         raise

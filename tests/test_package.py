@@ -11,7 +11,7 @@ import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-ROOMS = ("cosim", "plant", "controller", "analysis")
+ROOMS = ("cosim", "plant", "controller", "analysis", "sweep")
 
 
 def modules() -> dict[str, Path]:
@@ -77,7 +77,7 @@ def test_python_m_astrobaby_is_the_command_line(tmp_path):
         [sys.executable, "-m", "astrobaby", "--help"], cwd=tmp_path, capture_output=True, text=True, timeout=120
     )
     assert proc.returncode == 0, proc.stderr
-    for command in ("run", "validate", "simulate", "compare", "kb", "export", "analyze", "report"):
+    for command in ("run", "validate", "simulate", "compare", "kb", "export", "analyze", "report", "sweep"):
         assert command in proc.stdout
 
 
@@ -99,7 +99,7 @@ def test_the_command_line_imports_a_command_s_module_only_when_it_runs(tmp_path)
     helped = run("--help")
     assert helped.returncode == 0, helped.stderr
     assert helped.stdout.splitlines()[-1] == ""
-    for argv in (["kb", "show", "--help"], ["export", "plant", "--help"], ["analyze", "--help"]):
+    for argv in (["kb", "show", "--help"], ["export", "plant", "--help"], ["analyze", "--help"], ["sweep", "--help"]):
         proc = run(*argv)
         assert proc.stdout.splitlines()[-1] == "", (argv, proc.stdout)
     validated = run("validate", str(ROOT / "scenarios" / "beacon.yaml"))

@@ -1,0 +1,14 @@
+# The paper's three learning-curve cases (in the plane: scenarios/paper_case1-3.yaml) over seeds 1-10,
+# with the random policy on the same seeds.  The three cases differ only in the learner's
+# random_moves and bayes_pruning, so they share one random baseline.
+#
+#   astrobaby sweep scenarios/sweeps/paper_cases.yaml -o runs/sweeps/paper_cases
+#
+# 40 runs of 30 000 steps: about 10 min on 2 cores.
+name: paper_cases
+cases:
+  case1: {scenario: ../paper_case1.yaml}
+  case2: {scenario: ../paper_case2.yaml}
+  case3: {scenario: ../paper_case3.yaml}
+seeds: {from: 1, to: 10}
+baselines: [random]

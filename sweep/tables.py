@@ -1,0 +1,129 @@
+"""``sweep.csv``: one row per run of a sweep, the figures each run's folder gives.
+
+Columns, in this order: ``case``, ``baseline`` (empty for a case; ``random``, ``time-optimal`` or
+``lqr`` for a baseline run), ``seed``, one column per override (its dotted path; the value as
+JSON), then :data:`FIGURES`, then ``status`` (``ok``, ``failed``), ``run`` (the run's folder,
+relative to the sweep's) and ``error``.  A figure a run cannot give (no episode reached, no
+learner, no random baseline in the sweep) is empty.
+
+The figures of one run (:func:`run_figures`), over the last fifth of its finished episodes (at
+least one), as ``astrobaby run``'s last line counts them:
+
+* ``episodes`` -- episodes finished;
+* ``reached_last_fifth`` -- the fraction reached;
+* ``distance_per_step_last_fifth`` -- mean ``distance_per_step`` (start distance / steps: the
+  paper's learning-curve value, higher is better);
+* ``ratio_to_random`` -- that mean over the random baseline's on the same seed;
+* ``steps_over_t_optimal`` -- median ``steps / t_optimal`` of the reached episodes (1 is the
+  rest-to-rest time-optimal bound);
+* ``n_schemata``, ``n_killed`` -- schemata alive and killed at the end (what the components'
+  summaries report as ``schemata`` and ``killed``);
+* ``wall_time_s`` -- the run's wall time.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from astrobaby.analysis.rundir import read_episodes, read_summary
+
+__all__ = ["FIGURES", "run_figures", "last_fifth", "write_sweep_csv", "read_sweep_csv", "columns"]
+
+FIGURES = (
+    "episodes",
+    "reached_last_fifth",
+    "distance_per_step_last_fifth",
+    "ratio_to_random",
+    "steps_over_t_optimal",
+    "n_schemata",
+    "n_killed",
+    "wall_time_s",
+)
+_HEAD = ("case", "baseline", "seed")
+_TAIL = ("status", "run", "error")
+
+
+def last_fifth(n: int) -> slice:
+    """The last fifth of ``n`` finished episodes, at least one (``reached_last_fifth`` of a run's summary)."""
+    return slice(n - max(1, n // 5), n)
+
+
+def run_figures(run: Path) -> dict[str, Any]:
+    """The figures of the results folder ``run`` (``ratio_to_random`` is the sweep's: None here)."""
+    summary = read_summary(run)
+    episodes = read_episodes(run)
+    out: dict[str, Any] = dict.fromkeys(FIGURES)
+    out["wall_time_s"] = summary.get("wall_time_s")
+    components = [c for c in (summary.get("components") or {}).values() if isinstance(c, dict)]
+    for figure, key in (("n_schemata", "schemata"), ("n_killed", "killed")):
+        counts = [c[key] for c in components if isinstance(c.get(key), (int, float))]
+        out[figure] = float(sum(counts)) if counts else None
+    if episodes is None:
+        out["episodes"] = 0
+        return out
+    n = len(episodes["episode"])
+    tail = last_fifth(n)
+    out["episodes"] = n
+    if "reached" in episodes:
+        out["reached_last_fifth"] = float(np.mean(episodes["reached"][tail] > 0.5))
+    if "distance_per_step" in episodes:
+        out["distance_per_step_last_fifth"] = float(np.mean(episodes["distance_per_step"][tail]))
+    if "t_optimal" in episodes and "reached" in episodes:
+        ok = (episodes["reached"][tail] > 0.5) & (episodes["t_optimal"][tail] > 0)
+        if ok.any():
+            out["steps_over_t_optimal"] = float(
+                np.median(episodes["steps"][tail][ok] / episodes["t_optimal"][tail][ok])
+            )
+    return out
+
+
+def columns(override_paths: Sequence[str]) -> list[str]:
+    """The header of ``sweep.csv`` for a sweep with these override paths."""
+    return [*_HEAD, *override_paths, *FIGURES, *_TAIL]
+
+
+def write_sweep_csv(path: Path, rows: Sequence[dict[str, Any]], override_paths: Sequence[str]) -> None:
+    """Write ``rows`` (dicts with the keys of :func:`columns`; overrides under ``"overrides"``) atomically."""
+    header = columns(override_paths)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="", encoding="utf-8") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        for row in rows:
+            overrides = row.get("overrides") or {}
+            cells = []
+            for name in header:
+                if name in override_paths:
+                    cells.append(json.dumps(overrides[name]) if name in overrides else "")
+                else:
+                    cells.append(_cell(row.get(name)))
+            w.writerow(cells)
+    tmp.replace(path)
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return "" if not np.isfinite(value) else repr(value)
+    return str(value)
+
+
+def read_sweep_csv(path: Path) -> list[dict[str, Any]]:
+    """``sweep.csv`` as dicts: figures as floats (None when empty), ``seed`` an int, the rest text."""
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    out = []
+    for row in rows:
+        parsed: dict[str, Any] = dict(row)
+        parsed["seed"] = int(row["seed"])
+        for name in FIGURES:
+            parsed[name] = float(row[name]) if row.get(name) else None
+        out.append(parsed)
+    return out

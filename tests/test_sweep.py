@@ -1,0 +1,209 @@
+"""``astrobaby sweep``: runs as Dask tasks in worker processes, each the run ``astrobaby run`` makes."""
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from policies import random_policy
+
+from astrobaby.cosim.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+PLANAR = ROOT / "scenarios" / "beacon_planar.yaml"
+
+
+def rows(out: Path) -> list[dict]:
+    with open(out / "sweep.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_each_run_on_a_local_cluster_of_two_workers_is_the_run_done_alone(tmp_path, capsys):
+    """4 runs (2 seeds, the case and its random baseline) on 2 worker processes: each episodes.csv is
+    byte-identical to ``astrobaby run`` of the same scenario and seed."""
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(f"scenario: {PLANAR}\nseeds: [1, 2]\nsteps: 1500\nbaselines: [random]\n")
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "-o", str(out), "--workers", "2", "--no-progress"]) == 0
+    assert "4 runs (4 run, 0 finished before, 0 failed)" in capsys.readouterr().out
+    random_scenario = tmp_path / "random.yaml"
+    random_scenario.write_text(random_policy(PLANAR.read_text()))  # the learner's parameters kept: same run
+    for seed in (1, 2):
+        for case, scenario in (("beacon_planar", PLANAR), ("random", random_scenario)):
+            alone = tmp_path / f"alone-{case}-{seed}"
+            argv = ["run", str(scenario), "--seed", str(seed), "--steps", "1500", "-o", str(alone), "--no-progress"]
+            assert main(argv) == 0
+            swept = (out / "runs" / case / str(seed) / "episodes.csv").read_bytes()
+            assert swept.count(b"\n") > 3
+            assert swept == (alone / "episodes.csv").read_bytes(), (case, seed)
+    table = rows(out)
+    assert [(r["case"], r["baseline"], r["seed"], r["status"]) for r in table] == [
+        ("beacon_planar", "", "1", "ok"),
+        ("random", "random", "1", "ok"),
+        ("beacon_planar", "", "2", "ok"),
+        ("random", "random", "2", "ok"),
+    ]
+    for r in table:  # the ratio is the case's distance per step over its random baseline's, same seed
+        if r["baseline"] == "":
+            base = next(b for b in table if b["baseline"] == "random" and b["seed"] == r["seed"])
+            expected = float(r["distance_per_step_last_fifth"]) / float(base["distance_per_step_last_fifth"])
+            assert float(r["ratio_to_random"]) == pytest.approx(expected, rel=1e-12)
+        else:
+            assert r["ratio_to_random"] == ""
+    meta = json.loads((out / "sweep.json").read_text())
+    assert meta["workers"] == 2 and meta["finished"] is not None
+    assert (out / "summary.csv").is_file() and (out / "figures" / "learning_curves.png").is_file()
+
+
+def scenario_of_an_fmu(tmp_path: Path, fmu: Path) -> Path:
+    path = tmp_path / "d.yaml"
+    path.write_text(
+        f"name: d\nstep: 0.01\nstop: {{steps: 30}}\ncomponents:\n  d: {{type: fmu, parameters: {{fmu: {fmu}}}}}\n"
+    )
+    return path
+
+
+def summary_line(text: str) -> str:
+    return next(line for line in text.splitlines() if " runs (" in line)
+
+
+def test_a_failing_run_is_listed_and_the_others_go_on_and_a_second_sweep_runs_only_what_did_not_finish(
+    tmp_path, capsys, build_fmu
+):
+    scenario = scenario_of_an_fmu(tmp_path, build_fmu("discard", 2))
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(
+        f"scenario: {scenario}\nseeds: [1, 2]\ngrid:\n  components.d.parameters.start.h_max: [1.0, 0.001]\n"
+    )
+    out = tmp_path / "out"
+    argv = ["sweep", str(sweep), "-o", str(out), "--workers", "2", "--no-progress"]
+    assert main(argv) == 1  # a run failed
+    captured = capsys.readouterr()
+    assert "4 runs (4 run, 0 finished before, 2 failed)" in summary_line(captured.out)
+    failures = [line for line in captured.err.splitlines() if "failed (" in line]
+    assert len(failures) == 2
+    assert all("h_max=0.001" in line and "discard" in line for line in failures), failures
+    table = rows(out)
+    assert sorted((r["case"], r["status"]) for r in table) == [
+        ("h_max=0.001", "failed"),
+        ("h_max=0.001", "failed"),
+        ("h_max=1.0", "ok"),
+        ("h_max=1.0", "ok"),
+    ]
+    assert all("discard" in r["error"] for r in table if r["status"] == "failed")
+    finished = out / "runs" / "h_max=1.0" / "1" / "summary.json"
+    stamp = finished.stat().st_mtime_ns
+    killed = out / "runs" / "h_max=1.0" / "2" / "summary.json"  # as if killed half-way
+    killed.write_text(killed.read_text().replace('"status": "ok"', '"status": "running"'))
+    assert main(argv) == 1
+    assert "4 runs (3 run, 1 finished before, 2 failed)" in summary_line(capsys.readouterr().out)
+    assert finished.stat().st_mtime_ns == stamp  # not run again
+    assert json.loads(killed.read_text())["status"] == "ok"  # redone
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "message"),
+    [
+        (
+            "grid:\n  components.lerner.parameters.min_schemata: [100]\n",
+            4,
+            "has no component 'lerner' (it has: robot, learner)",
+        ),
+        ("grid:\n  components.learner.parameters.min_schemata: [100, abc]\n", 4, "valid integer"),
+        ("grid:\n  components.learner.parameters.kill_threshold: [0.5, 2]\n", 4, "less than or equal to 1"),
+        ("zip:\n  components.learner.parameters.fuzy: [0.5]\n", 4, "fuzy"),
+        ("baselines: [random, randm]\n", 3, "'random', 'time-optimal' or 'lqr'"),
+        ("zip:\n  episodes.max_steps: [1, 2]\n  seed: [1]\n", 3, "of one length"),
+        ("grid:\n  components.learner.parameters.min_schemata: []\n", 4, "at least one value"),
+    ],
+)
+def test_a_bad_sweep_file_is_one_line_with_its_place_and_nothing_runs(tmp_path, capsys, text, line, message):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(f"scenario: {PLANAR}\nseeds: [1]\n" + text)
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "-o", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    assert err.startswith(f"astrobaby: error: {sweep}:{line}: "), err
+    assert message in err
+    assert not out.exists()
+
+
+def test_seeds_and_steps_from_the_command_line(tmp_path, capsys):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(f"scenario: {PLANAR}\nseeds: {{from: 1, to: 20}}\n")
+    assert main(["sweep", str(sweep), "--seeds", "5:1"]) == 2
+    assert "--seeds 5:1" in capsys.readouterr().err
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "-o", str(out), "--seeds", "3", "--steps", "400", "--no-progress"]) == 0
+    (row,) = rows(out)
+    assert row["seed"] == "3" and row["status"] == "ok"
+    assert json.loads((out / "runs" / "beacon_planar" / "3" / "summary.json").read_text())["steps"] == 400
+
+
+def test_a_sweep_through_a_dask_scheduler_and_a_worker_started_apart(tmp_path, capsys):
+    """Real ``dask scheduler`` and ``dask worker`` processes on loopback; the sweep goes through
+    ``--scheduler`` and its worker writes the runs into the shared folder."""
+    dask = Path(sys.executable).with_name("dask")
+    file = tmp_path / "scheduler.json"
+    env = {**os.environ, "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+    started = []
+    try:
+        started.append(
+            subprocess.Popen(
+                [str(dask), "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard"]
+                + ["--scheduler-file", str(file)],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                env=env,
+                start_new_session=True,
+            )
+        )
+        deadline = time.monotonic() + 60
+        while not file.exists() or not file.read_text().strip():
+            assert time.monotonic() < deadline, "the scheduler did not start"
+            time.sleep(0.2)
+        address = json.loads(file.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        started.append(
+            subprocess.Popen(
+                [str(dask), "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                env=env,
+                start_new_session=True,
+            )
+        )
+        sweep = tmp_path / "s.yaml"
+        sweep.write_text(f"scenario: {PLANAR}\nseeds: [1]\nsteps: 600\nbaselines: [random]\n")
+        out = tmp_path / "out"
+        assert main(["sweep", str(sweep), "-o", str(out), "--scheduler", address, "--no-progress"]) == 0
+        assert [r["status"] for r in rows(out)] == ["ok", "ok"]
+        meta = json.loads((out / "sweep.json").read_text())
+        assert meta["scheduler"] == address
+        summary = json.loads((out / "runs" / "beacon_planar" / "1" / "summary.json").read_text())
+        assert summary["status"] == "ok" and summary["steps"] == 600
+    finally:
+        for p in reversed(started):
+            os.killpg(p.pid, signal.SIGTERM)
+        for p in started:
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+    assert all(p.poll() is not None for p in started)
+
+
+def test_a_scheduler_that_does_not_answer_is_one_line(tmp_path, capsys):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(f"scenario: {PLANAR}\nseeds: [1]\nsteps: 10\n")
+    argv = ["sweep", str(sweep), "-o", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:9", "--no-progress"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--scheduler tcp://127.0.0.1:9" in err, err
