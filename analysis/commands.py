@@ -33,8 +33,8 @@ def add_analyze(sub) -> None:
 
 
 def add_report(sub) -> None:
-    r = sub.add_parser("report", help="one self-contained HTML page about a run (DIR/report.html)")
-    r.add_argument("run", type=Path, metavar="DIR", help="a results folder of `astrobaby run`")
+    r = sub.add_parser("report", help="one self-contained HTML page about a run or a sweep (DIR/report.html)")
+    r.add_argument("run", type=Path, metavar="DIR", help="a results folder of `astrobaby run` or `astrobaby sweep`")
     r.add_argument("-o", "--output", type=Path, help="the HTML file (default: DIR/report.html)")
     r.add_argument("--top", type=_count, default=5, help="schemata shown per level")
     r.set_defaults(func=lazy("astrobaby.analysis.report", "cmd_report"))

@@ -116,6 +116,8 @@ def load_run(path: str | Path) -> Run:
         raise RunError(f"{run_dir}: no such folder")
     summary_file = run_dir / "summary.json"
     if not summary_file.is_file():
+        if (run_dir / "sweep.json").is_file():
+            raise RunError(f"{run_dir}: a sweep's folder; analyze one of its runs ({run_dir}/runs/<case>/<seed>)")
         raise RunError(f"{run_dir}: not a run (no summary.json)")
     try:
         summary: dict[str, Any] = json.loads(summary_file.read_text(encoding="utf-8"))

@@ -77,7 +77,7 @@ class LearnerParams(Params):
     calibration_steps: PosInt = Field(
         100,
         description="Steps whose percepts set the quanta; until they are over the learner gives the bootstrap's "
-        "random signal and learns nothing (10^9: a random policy).",
+        "random signal and learns nothing (the ``random-policy`` component type gives that signal for ever).",
     )
     context_change: bool = Field(
         False,

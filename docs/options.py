@@ -6,9 +6,7 @@ Each reference is a Markdown table (name, type, default, description) between tw
     ...generated...
     <!-- /options -->
 
-The description of a field is its pydantic ``description``: ``Field(description=...)`` in
-``plant/parameters.py``, the attribute docstring in ``controller/parameters.py`` (its models set
-``use_attribute_docstrings``). Rewrite the tables after changing a parameter, and check them
+The description of a field is its pydantic ``description`` (``Field(description=...)``). Rewrite the tables after changing a parameter, and check them
 (tests/test_docs.py does)::
 
     python docs/options.py            # rewrite the tables in place

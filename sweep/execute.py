@@ -82,8 +82,8 @@ def run_sweep(
         else:
             todo.append(j)
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
-    where = scheduler or f"LocalCluster({n_workers} workers)"
-    meta = _meta(sweep, out, where, n_workers)
+    where = (scheduler or f"LocalCluster({n_workers} workers)") if todo else "none (every run had finished)"
+    meta = _meta(sweep, out, where, n_workers if todo else 0)
     _write_json(out / "sweep.json", meta)
     bar = _bar(sweep, sum(steps.values()), sum(steps[j] for j in rows), len(rows), len(jobs), progress)
     try:
@@ -235,10 +235,18 @@ def _with_ratios(sweep: Sweep, rows: list[dict[str, Any]]) -> list[dict[str, Any
 
 
 def _meta(sweep: Sweep, out: Path, where: str, n_workers: int) -> dict[str, Any]:
+    """What ``sweep.json`` says; ``started`` is kept from an earlier run of the same sweep file into ``out``."""
+    started = _now()
+    try:
+        before = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
+        if before.get("sweep_file") == str(sweep.path.resolve()) and isinstance(before.get("started"), str):
+            started = before["started"]
+    except (OSError, ValueError, AttributeError):
+        pass
     return {
         "name": sweep.name,
         "sweep_file": str(sweep.path.resolve()),
-        "started": _now(),
+        "started": started,
         "finished": None,
         "seeds": sweep.seeds,
         "steps": sweep.steps,

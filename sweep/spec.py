@@ -89,13 +89,22 @@ class SweepSpec(Params):
     description: str = ""
     scenario: str | None = None
     cases: dict[str, CaseSpec] | None = pydantic.Field(None, min_length=1)
-    seeds: Annotated[list[int], pydantic.Field(min_length=1)] | SeedRange
+    seeds: Annotated[list[int], pydantic.Field(min_length=1)]
     steps: pydantic.PositiveInt | None = None
     grid: dict[str, list[Any]] = {}
     zip: dict[str, list[Any]] = {}
     baselines: list[Literal["random", "time-optimal", "lqr"]] = []
     controller: str | None = None
     window: pydantic.PositiveInt | None = None
+
+    @pydantic.field_validator("seeds", mode="before")
+    @classmethod
+    def _range(cls, value: Any) -> Any:
+        """``{from: A, to: B}``: the seeds A to B, both included."""
+        if isinstance(value, dict):
+            r = SeedRange.model_validate(value)
+            return list(range(r.from_, r.to + 1))
+        return value
 
 
 @dataclass
@@ -266,7 +275,7 @@ def load_sweep(path: str | Path, seeds: list[int] | None = None, steps: int | No
     if steps is not None:
         spec = spec.model_copy(update={"steps": steps})
     if seeds is None:
-        seeds = list(range(spec.seeds.from_, spec.seeds.to + 1)) if isinstance(spec.seeds, SeedRange) else spec.seeds
+        seeds = spec.seeds
     if len(set(seeds)) != len(seeds):
         raise ScenarioError(where(lines, ("seeds",), "a seed is listed twice"))
     lengths = {len(v) for v in spec.zip.values()}
@@ -445,7 +454,7 @@ def _baseline_data(case: Case, controller: str, law: str, at: str) -> dict[str, 
         if comp.get("type") != "schema-learner":
             raise ScenarioError(
                 f"{at}: random replaces a schema-learner by its bootstrap; {controller} of case {case.name} "
-                f"is a {comp.get('type')}"
+                f"is of type {comp.get('type')}"
             )
         from astrobaby.controller.random_policy import USES
 

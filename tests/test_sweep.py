@@ -207,3 +207,9 @@ def test_a_scheduler_that_does_not_answer_is_one_line(tmp_path, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--scheduler tcp://127.0.0.1:9" in err, err
+
+
+def test_analyze_on_a_sweep_s_folder_points_at_its_runs(tmp_path, capsys):
+    (tmp_path / "sweep.json").write_text("{}")
+    assert main(["analyze", str(tmp_path)]) == 2
+    assert "a sweep's folder; analyze one of its runs" in capsys.readouterr().err
