@@ -187,9 +187,12 @@ def parse_seeds(text: str) -> list[int]:
             if b < a:
                 raise ValueError
             return list(range(a, b + 1))
-        return [int(x) for x in text.split(",")]
+        seeds = [int(x) for x in text.split(",")]
+        if len(set(seeds)) != len(seeds):
+            raise ValueError
+        return seeds
     except ValueError:
-        raise ScenarioError(f"--seeds {text}: expected A:B (A <= B, both included), N or A,B,C") from None
+        raise ScenarioError(f"--seeds {text}: expected A:B (A <= B, both included), N or A,B,C (each once)") from None
 
 
 # -- override paths -----------------------------------------------------------------
@@ -241,15 +244,19 @@ class _Placed(Lines):
     """A scenario's line numbers, with the overridden fields placed at their lines in the sweep file."""
 
     def __init__(self, base: Lines, placed: dict[tuple, str]):
-        super().__init__(base.source, base._table)
-        self._placed = placed
+        super().__init__(base.source, {})
+        self.base = base
+        self.placed = placed
+
+    def line(self, path: tuple) -> int | None:
+        return self.base.line(path)
 
     def where(self, path: tuple) -> str:
         path = tuple(path)
         for n in range(len(path), 0, -1):
-            if path[:n] in self._placed:
-                return self._placed[path[:n]]
-        return super().where(path)
+            if path[:n] in self.placed:
+                return self.placed[path[:n]]
+        return self.base.where(path)
 
 
 # -- loading ------------------------------------------------------------------------
@@ -289,9 +296,8 @@ def load_sweep(path: str | Path, seeds: list[int] | None = None, steps: int | No
         raise ScenarioError(f"{lines.where(())}: name a 'scenario' (or 'cases', each with its scenario)")
     bases = spec.cases or {None: CaseSpec()}
     override_paths = list(dict.fromkeys([*(k for c in bases.values() for k in c.overrides), *spec.grid, *spec.zip]))
-    for key, entries in (("grid", spec.grid), ("zip", spec.zip)):
-        if clash := set(entries) & ({*spec.zip} if key == "grid" else set()):
-            raise ScenarioError(where(lines, (key, sorted(clash)[0]), "is both in grid and in zip"))
+    if clash := sorted(set(spec.grid) & set(spec.zip)):
+        raise ScenarioError(where(lines, ("zip", clash[0]), "is both in grid and in zip"))
     cases: list[Case] = []
     try:
         for base_name, base in bases.items():

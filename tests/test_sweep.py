@@ -213,3 +213,82 @@ def test_analyze_on_a_sweep_s_folder_points_at_its_runs(tmp_path, capsys):
     (tmp_path / "sweep.json").write_text("{}")
     assert main(["analyze", str(tmp_path)]) == 2
     assert "a sweep's folder; analyze one of its runs" in capsys.readouterr().err
+
+
+def test_cases_grid_and_zip_make_the_cases_and_cases_share_a_baseline_that_would_be_the_same(tmp_path):
+    from astrobaby.sweep.spec import load_sweep
+
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(
+        f"""cases:
+  one: {{scenario: {ROOT}/scenarios/paper_case1.yaml}}
+  two: {{scenario: {ROOT}/scenarios/paper_case2.yaml, overrides: {{components.robot.parameters.mass: 12.0}}}}
+seeds: {{from: 2, to: 4}}
+grid:
+  components.learner.parameters.min_schemata: [100, 200]
+zip:
+  components.learner.parameters.hold: [1, 2]
+  episodes.max_steps: [300, 400]
+baselines: [random, lqr]
+"""
+    )
+    s = load_sweep(sweep)
+    assert s.seeds == [2, 3, 4]
+    learners = [c.name for c in s.cases if c.baseline is None]
+    assert learners == [
+        f"{base}+min_schemata={m}+hold={h}+max_steps={n}"
+        for base in ("one", "two")
+        for m in (100, 200)
+        for h, n in ((1, 300), (2, 400))
+    ]
+    # a baseline does not depend on the learner's settings (min_schemata), but on the robot (the mass of
+    # case two), the episodes (max_steps) and, for the random policy, its hold: one per base and zip entry,
+    # named after the first case that makes it
+    baselines = sorted(c.name for c in s.cases if c.baseline is not None)
+    assert baselines == sorted(
+        f"{law}-{base}+min_schemata=100+hold={h}+max_steps={n}"
+        for law in ("random", "lqr")
+        for base in ("one", "two")
+        for h, n in ((1, 300), (2, 400))
+    )
+    for case in s.cases:
+        if case.baseline is None:
+            random = s.case(case.random)
+            assert random.data["episodes"]["max_steps"] == case.data["episodes"]["max_steps"]
+    two = s.case("two+min_schemata=200+hold=2+max_steps=400")
+    assert two.overrides == {
+        "components.robot.parameters.mass": 12.0,
+        "components.learner.parameters.min_schemata": 200,
+        "components.learner.parameters.hold": 2,
+        "episodes.max_steps": 400,
+    }
+    assert two.scenario.spec.components["robot"].parameters["mass"] == 12.0
+    assert len(s.jobs()) == 3 * len(s.cases)
+    s.cleanup()
+
+
+def test_an_error_in_a_case_s_override_names_its_line_in_the_sweep_file(tmp_path, capsys):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(
+        f"cases:\n  a: {{scenario: {PLANAR}}}\n  b:\n    scenario: {PLANAR}\n    overrides:\n"
+        "      components.robot.parameters.mass: -1\nseeds: [1]\n"
+    )
+    assert main(["sweep", str(sweep), "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"astrobaby: error: {sweep}:6: components.robot.parameters.mass: "), err
+
+
+@pytest.mark.parametrize(
+    ("name", "cases"),
+    [
+        ("paper_cases.yaml", ["case1", "case2", "case3", "random"]),  # the three cases share one random baseline
+        ("beacon_seeds.yaml", ["beacon", "random"]),
+    ],
+)
+def test_the_sweep_files_of_the_project_load(name, cases):
+    from astrobaby.sweep.spec import load_sweep
+
+    s = load_sweep(ROOT / "scenarios" / "sweeps" / name)
+    assert [c.name for c in s.cases] == cases
+    assert all(c.random == "random" for c in s.cases if c.baseline is None)
+    s.cleanup()
