@@ -25,12 +25,13 @@ def rows(out: Path) -> list[dict]:
 
 def test_each_run_on_a_local_cluster_of_two_workers_is_the_run_done_alone(tmp_path, capsys):
     """4 runs (2 seeds, the case and its random baseline) on 2 worker processes: each episodes.csv is
-    byte-identical to ``astrobaby run`` of the same scenario and seed."""
+    byte-identical to ``astrobaby run`` of the same scenario and seed.  (And the time-optimal law on the
+    same seeds, which reaches the beacon.)"""
     sweep = tmp_path / "s.yaml"
-    sweep.write_text(f"scenario: {PLANAR}\nseeds: [1, 2]\nsteps: 1500\nbaselines: [random]\n")
+    sweep.write_text(f"scenario: {PLANAR}\nseeds: [1, 2]\nsteps: 1500\nbaselines: [random, time-optimal]\n")
     out = tmp_path / "out"
     assert main(["sweep", str(sweep), "-o", str(out), "--workers", "2", "--no-progress"]) == 0
-    assert "4 runs (4 run, 0 finished before, 0 failed)" in capsys.readouterr().out
+    assert "6 runs (6 run, 0 finished before, 0 failed)" in capsys.readouterr().out
     random_scenario = tmp_path / "random.yaml"
     random_scenario.write_text(random_policy(PLANAR.read_text()))  # the learner's parameters kept: same run
     for seed in (1, 2):
@@ -45,9 +46,12 @@ def test_each_run_on_a_local_cluster_of_two_workers_is_the_run_done_alone(tmp_pa
     assert [(r["case"], r["baseline"], r["seed"], r["status"]) for r in table] == [
         ("beacon_planar", "", "1", "ok"),
         ("random", "random", "1", "ok"),
+        ("time-optimal", "time-optimal", "1", "ok"),
         ("beacon_planar", "", "2", "ok"),
         ("random", "random", "2", "ok"),
+        ("time-optimal", "time-optimal", "2", "ok"),
     ]
+    assert all(float(r["reached_last_fifth"]) == 1.0 for r in table if r["baseline"] == "time-optimal")
     for r in table:  # the ratio is the case's distance per step over its random baseline's, same seed
         if r["baseline"] == "":
             base = next(b for b in table if b["baseline"] == "random" and b["seed"] == r["seed"])
