@@ -66,15 +66,16 @@ class Goodness:
         self._costs: list[float] | None = None
         self._rates: list[float] | None = None
 
-    def remember(self, learner, percept, context, action, acted) -> None:
+    def remember(self, percept, context, action, acted) -> None:
         """What was seen and done this step, for the experience of the next."""
         self._prev = (percept.copy(), None if context is None else context.copy(), action.copy(), acted)
 
-    def experience(self, learner, percept: np.ndarray, context: np.ndarray, goal: float) -> Experience | None:
-        """The experience that ended with this percept, or None while there is none yet."""
+    def experience(self, chain, percept: np.ndarray, context: np.ndarray, goal: float) -> Experience | None:
+        """The experience that ended with this percept (Δgoodness for each level of ``chain``), or None
+        while there is none yet."""
         before = self._goal_before
         self._goal_before = goal
-        costs = [lv.goal.cost(percept, context, goal, before) for lv in learner.chain]
+        costs = [lv.goal.cost(percept, context, goal, before) for lv in chain]
         prev, old_costs, old_rates = self._prev, self._costs, self._rates
         self._costs = costs
         if old_costs is None:
@@ -83,7 +84,7 @@ class Goodness:
         self._rates = rates
         if old_rates is None or prev is None or prev[1] is None:
             return None
-        dg = [self.judge(lv, r - r0) for lv, r, r0 in zip(learner.chain, rates, old_rates)]
+        dg = [self.judge(lv, r - r0) for lv, r, r0 in zip(chain, rates, old_rates)]
         if dg[-1] is None:
             return None
         p, k, a, acted = prev

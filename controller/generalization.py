@@ -27,7 +27,7 @@ from itertools import combinations
 
 import numpy as np
 
-__all__ = ["Feature", "Finding", "features", "correlate"]
+__all__ = ["Feature", "Finding", "features", "correlate", "Generalization"]
 
 
 @dataclass(frozen=True)
@@ -195,3 +195,42 @@ def correlate(
         len(good),
         len(bad),
     )
+
+
+class Generalization:
+    """The correlation engine with a learner's settings, and when it runs: every ``generalize_every``
+    steps after the first ``random_moves``, over the live schemata of the actuator level once there
+    are ``min_schemata`` of them and fewer than ``max_levels`` levels."""
+
+    def __init__(self, params):
+        self.p = params
+
+    def due(self, step: int) -> bool:
+        return step > self.p.random_moves and step % self.p.generalize_every == 0
+
+    def correlate(self, x: np.ndarray, k: np.ndarray, g: np.ndarray, exclude=()) -> Finding | None:
+        """The correlation engine (Sec. II-B(3)) with these settings."""
+        p = self.p
+        return correlate(
+            x,
+            k,
+            g,
+            fuzzy=p.fuzzy,
+            share=p.share,
+            cover=p.cover,
+            max_bad_inside=p.max_bad_inside,
+            simplicity=p.simplicity,
+            exclude=exclude,
+        )
+
+    def of_schemata(self, schemata: list, depth: int):
+        """``(finding, alive, x, k, g)`` over the live ``schemata`` (percepts, contexts, mean Δgoodness),
+        or None when it is not time (too few, or ``depth`` levels already) or nothing was found."""
+        alive = [s for s in schemata if not s.killed]
+        if depth >= self.p.max_levels or len(alive) < self.p.min_schemata:
+            return None
+        x = np.array([s.percept for s in alive])
+        k = np.array([s.context for s in alive])
+        g = np.array([s.stats.mean for s in alive])
+        finding = self.correlate(x, k, g)
+        return None if finding is None else (finding, alive, x, k, g)

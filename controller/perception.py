@@ -79,6 +79,13 @@ class Perception:
         self.quanta: np.ndarray | None = None
         self.history: deque[np.ndarray] = deque(maxlen=lag + 1)
 
+    def load(self, quanta: np.ndarray | None, change_quanta: np.ndarray | None) -> None:
+        """The quanta of a knowledge base (those it has)."""
+        if quanta is not None:
+            self.quanta = quanta
+        if change_quanta is not None:
+            self.change_quanta = change_quanta
+
     @property
     def calibrated(self) -> bool:
         return self.quanta is not None

@@ -23,6 +23,7 @@ from astrobaby.cosim.registry import register
 from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
 from .decision import RandomSignal
+from .interface import action_grid, learner_variables
 from .parameters import LearnerParams
 
 __all__ = ["RandomPolicy", "USES", "random_policy"]
@@ -37,22 +38,8 @@ class RandomPolicy(Slave):
     def __init__(self, name: str, params: LearnerParams):
         self.name = name
         self.p = params
-        n, m = params.percept_size, params.action_size
-        a = params.action
-        low = np.broadcast_to(np.asarray(a.low, dtype=float), (m,))
-        high = np.broadcast_to(np.asarray(a.high, dtype=float), (m,))
-        self.grid = np.linspace(low, high, a.levels).T  # (m, levels), as the learner's
-        self._vars = [
-            Variable("percept", "input", (n,), description="sensor channels (not read)"),
-            Variable("goal", "input", (), description="the goal percept (not read)"),
-            Variable("episode", "parameter", (), type="integer", description="set at an episode start"),
-            Variable("action", "output", (m,), description="actuator commands: the random signal"),
-            Variable("n_schemata", "output", (), description="schemata alive (always 0)"),
-            Variable("n_killed", "output", (), description="schemata killed (always 0)"),
-            Variable("n_levels", "output", (), description="levels of resolution (always 0)"),
-            Variable("acting_level", "output", (), description="the level whose rule acted (always -1: random)"),
-            Variable("command_levels", "output", (m,), description="per action channel, -1: random"),
-        ]
+        self.grid = action_grid(params)  # as the learner's
+        self._vars = learner_variables(params)
 
     def variables(self) -> Sequence[Variable]:
         return self._vars

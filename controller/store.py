@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import json
 import sqlite3
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +24,7 @@ from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
 from .schema import Schema, Statistics
 
-__all__ = ["snapshot", "restore", "take_knowledge", "feature_text", "parse_feature"]
+__all__ = ["Knowledge", "open_knowledge", "snapshot", "restore", "take_knowledge", "feature_text", "parse_feature"]
 
 
 def feature_text(features) -> str:
@@ -42,13 +44,22 @@ def _vec(a) -> str:
     return json.dumps([float(x) for x in np.asarray(a).ravel()])
 
 
-def take_knowledge(earlier: Path, run_dir: Path | None, name: str) -> None:
+def open_knowledge(p) -> KnowledgeBase | None:
+    """The knowledge base of a learner with parameters ``p`` in its run's folder (None: no folder);
+    made afresh unless the learner resumes an earlier run or is frozen."""
+    if p.run_dir is None:
+        return None
+    return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=p.resume is None and not p.frozen)
+
+
+def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -> None:
     """Copy the knowledge base ``earlier/name`` into ``run_dir`` (a SQLite backup, so that a live
     WAL is included); nothing to copy when ``run_dir`` is ``earlier`` itself.
 
     Raises :class:`ParameterError` (path ``("resume",)``) when there is no such file, when it
     is not SQLite, or when there is no ``run_dir`` to continue in.
     """
+    earlier, run_dir = Path(earlier), None if run_dir is None else Path(run_dir)
     src = earlier / name
     if not src.is_file():
         raise ParameterError(f"no {name} there", ("resume",))
@@ -83,13 +94,26 @@ def _passed_by(chain, pos: int):
     return chain[pos - 1] if pos else None
 
 
-def snapshot(learner, kb: KnowledgeBase) -> None:
+@dataclass
+class Knowledge:
+    """What a knowledge base keeps of a learner, as records: the chain of levels (with their plans,
+    schemata and experience statistics), the numbering of levels and schemata, the quanta, the step."""
+
+    levels: list[Level]
+    next_level: int
+    counts: dict[str, int]  # next_id, created, killed (:meth:`Abduction.counts`)
+    quanta: np.ndarray | None
+    change_quanta: np.ndarray | None
+    step: int
+
+
+def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params) -> None:
     """Write the semantic network and commit (once per episode, and at the end).
 
     Levels and links are rewritten; schemata only when they changed since the last
     snapshot (all of them when the chain of levels changed).
     """
-    chain = learner.chain
+    chain = knowledge.levels
     shape = tuple(lv.id for lv in chain)
     whole = kb.chain_saved != shape
     levels, links, schemata = [], [], []
@@ -151,16 +175,16 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
         kb.db.execute("DELETE FROM schemata")
         kb.chain_saved = shape
     kb.save_schemata(schemata)
-    per = learner.perception
+    k = knowledge
     kb.set_meta(
-        percept_size=learner.p.percept_size,
-        action_size=learner.p.action_size,
-        quanta=None if per.quanta is None else [float(q) for q in per.quanta],
-        change_quanta=None if per.change_quanta is None else [float(q) for q in per.change_quanta],
-        step=learner.step_count,
-        killed=learner.killed,
-        next_id=learner.next_id,
-        next_level=learner.next_level,
+        percept_size=params.percept_size,
+        action_size=params.action_size,
+        quanta=None if k.quanta is None else [float(q) for q in k.quanta],
+        change_quanta=None if k.change_quanta is None else [float(q) for q in k.change_quanta],
+        step=k.step,
+        killed=k.counts["killed"],
+        next_id=k.counts["next_id"],
+        next_level=k.next_level,
         scales={str(lv.id): lv.scale for lv in chain},
         fine={str(lv.id): lv.fine for lv in chain},
         commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands] for lv in chain},
@@ -169,10 +193,10 @@ def snapshot(learner, kb: KnowledgeBase) -> None:
     kb.commit()
 
 
-def restore(learner, kb: KnowledgeBase) -> None:
-    """Load the network saved by :func:`snapshot` into a freshly set-up learner."""
+def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Level]) -> Knowledge | None:
+    """The network saved by :func:`snapshot` (None when it holds no level yet), for a learner with
+    parameters ``p``, command grid ``grid`` and levels made by ``make_level`` (:meth:`Chain.level`)."""
     meta = kb.meta()
-    p = learner.p
     if meta.get("percept_size") not in (None, p.percept_size) or meta.get("action_size") not in (None, p.action_size):
         raise ParameterError(
             f"knowledge base {kb.path}: made for {meta.get('percept_size')} percept and "
@@ -182,7 +206,7 @@ def restore(learner, kb: KnowledgeBase) -> None:
         )
     rows = kb.rows("levels", "position")
     if not rows:
-        return
+        return None
     scales = meta.get("scales") or {}
     chain = []
     for r in rows:
@@ -207,7 +231,7 @@ def restore(learner, kb: KnowledgeBase) -> None:
         lv.fine = float((meta.get("fine") or {}).get(str(r["id"]), 1.0))
         commands = (meta.get("commands") or {}).get(str(r["id"]))
         lv.commands = None if commands is None else np.array(commands, dtype=bool)
-        made = learner._actuator_level(lv.id, lv.goal, lv.created, lv.channels, lv.fine)
+        made = make_level(lv.id, lv.goal, lv.created, lv.channels, lv.fine)
         lv.typical = made.typical
         sq = (meta.get("quiet_sq") or {}).get(str(r["id"]))
         if sq is not None:
@@ -243,14 +267,18 @@ def restore(learner, kb: KnowledgeBase) -> None:
         if lv.index is not None:
             lv.index.add(s)
         if lv.id not in counted:  # no experience statistics saved: rebuilt from the schemata's
-            lv.typical.add(s.key, command_levels(learner.grid, s.action), s.stats.mean, s.stats.n)
-    learner.chain = chain
-    learner.created = sum(len(lv.schemata) for lv in chain)
-    if meta.get("quanta") is not None:
-        learner.perception.quanta = np.array(meta["quanta"])
-    if meta.get("change_quanta") is not None:
-        learner.perception.change_quanta = np.array(meta["change_quanta"])
-    learner.step_count = int(meta.get("step", 0))
-    learner.killed = int(meta.get("killed", 0))
-    learner.next_id = int(meta.get("next_id", 1))
-    learner.next_level = int(meta.get("next_level", max(lv.id for lv in chain) + 1))
+            lv.typical.add(s.key, command_levels(grid, s.action), s.stats.mean, s.stats.n)
+    counts = {
+        "next_id": int(meta.get("next_id", 1)),
+        "created": sum(len(lv.schemata) for lv in chain),
+        "killed": int(meta.get("killed", 0)),
+    }
+    quanta, change = meta.get("quanta"), meta.get("change_quanta")
+    return Knowledge(
+        chain,
+        int(meta.get("next_level", max(lv.id for lv in chain) + 1)),
+        counts,
+        None if quanta is None else np.array(quanta),
+        None if change is None else np.array(change),
+        int(meta.get("step", 0)),
+    )

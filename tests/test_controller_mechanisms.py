@@ -321,13 +321,13 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
         live.step(k * 0.2, 0.2)
         v += 0.2 * 0.5 * live.get(["action"])[0][0]
         x += 0.2 * v
-    assert len(live.chain) >= 2 and any(lv.commands is not None for lv in live.chain)
-    before = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in live.chain]
-    quiet = [lv.typical.quiet().tolist() for lv in live.chain]
+    assert len(live.chain.levels) >= 2 and any(lv.commands is not None for lv in live.chain.levels)
+    before = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in live.chain.levels]
+    quiet = [lv.typical.quiet().tolist() for lv in live.chain.levels]
     live.terminate()
     frozen = schema_learner("f", dict(params, frozen=True))
     frozen.setup(0.0)
-    after = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in frozen.chain]
+    after = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in frozen.chain.levels]
     assert [a[0] for a in after] == [b[0] for b in before]
     for (_, s0, sq0, c0), (_, s1, sq1, c1) in zip(before, after):
         assert s1.keys() == s0.keys()
@@ -337,4 +337,4 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
             np.testing.assert_allclose(s1[path][2], s0[path][2], rtol=1e-12, atol=1e-12)
         assert sq1 == sq0
         assert (c0 is None and c1 is None) or np.array_equal(c0, c1)
-    assert [lv.typical.quiet().tolist() for lv in frozen.chain] == quiet
+    assert [lv.typical.quiet().tolist() for lv in frozen.chain.levels] == quiet

@@ -59,6 +59,14 @@ def test_no_module_over_500_lines():
     assert long == {}, f"modules over 500 lines: {long}"
 
 
+def test_the_learner_is_an_adapter_over_its_parts():
+    """``controller/learner.py`` (the Slave adapter) is at most 200 lines, every other module of the
+    learner at most 400: each mechanism is a module of its own."""
+    lengths = {p.name: len(p.read_text(encoding="utf-8").splitlines()) for p in (ROOT / "controller").glob("*.py")}
+    assert lengths["learner.py"] <= 200, lengths["learner.py"]
+    assert {n: k for n, k in lengths.items() if k > 400} == {}
+
+
 def python(code: str, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", code], cwd=cwd, capture_output=True, text=True, timeout=120)
 

@@ -1,0 +1,110 @@
+"""Abduction of baby schemata, their refinement, and the experience statistics of each level.
+
+Sec. III: after a random move whose Δgoodness is beyond the desired threshold, "IF (percept(n-1) ∧
+percept(n) ∧ Δgoodness desired) THEN action" -- a baby schema, by abduction; a schema that acts
+again is refined by the new experience, and the Bayes estimator
+(:mod:`~astrobaby.controller.pruning`) kills or promotes it.  Every experience also adds to each
+level's typical-action statistics (:class:`~astrobaby.controller.situations.TypicalActions`), which
+the decision reads.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .decision import command_levels
+from .events import Events
+from .experience import Experience
+from .levels import Level
+from .parameters import LearnerParams
+from .perception import Perception
+from .pruning import BayesPruning
+from .schema import Schema
+
+__all__ = ["Abduction"]
+
+
+class Abduction:
+    """Makes, refines and judges the schemata of the levels; counts them (``created``, ``killed``)."""
+
+    def __init__(
+        self, params: LearnerParams, grid: np.ndarray, perception: Perception, events: Events, clock: Callable[[], int]
+    ):
+        self.p, self.grid, self.perception, self.events, self.clock = params, grid, perception, events, clock
+        self.pruning = BayesPruning(params.bayes_pruning, params.kill_threshold, params.promote, params.min_trials)
+        self.next_id = 1
+        self.created = 0
+        self.killed = 0
+
+    def counts(self) -> dict[str, int]:
+        """The records of the schemata's numbering, for the knowledge base."""
+        return {"next_id": self.next_id, "created": self.created, "killed": self.killed}
+
+    def load_counts(self, next_id: int, created: int, killed: int) -> None:
+        self.next_id, self.created, self.killed = next_id, created, killed
+
+    def learn(
+        self, chain: list[Level], level: Level, e: Experience, dg: float, explored: np.ndarray | None = None
+    ) -> None:
+        """One experience: the statistics of every level of ``chain``; then, at ``level`` (the one
+        pursuing, Δgoodness ``dg`` there), refine the schema that acted, or abduce a baby schema
+        from a random move.  ``explored``: the channels the random signal gave (``focus_explored``)."""
+        levels = command_levels(self.grid, e.action)
+        for lv, d in zip(chain, e.dgoodness):
+            key = self.perception.key(e.percept, e.context, lv.channels, lv.fine)
+            lv.typical.add(key, levels, d)
+            if explored is not None:
+                lv.typical.explore(key, levels, d, explored)
+        acted = e.acted
+        if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
+            acted.refine(e.percept, e.context, dg)
+            self.judge(acted, level)
+        elif acted is None and abs(dg) > self.p.desired:
+            self.abduce(level, e, dg)
+        elif acted is not None and self.p.reencounter:
+            self.abduce(level, e, dg, create=False)
+
+    def abduce(self, level: Level, e: Experience, dg: float, create: bool = True) -> None:
+        """IF (percept(n-1) ∧ percept(n) ∧ Δgoodness desired) THEN action -- or refine its twin
+        (the schema of this situation and action, met again).  Its situation is the cell
+        ``schema_scale`` nested scales coarser than the level's finest."""
+        key = self.perception.key(e.percept, e.context, level.channels, level.fine)
+        if self.p.schema_scale:
+            key = tuple(k >> self.p.schema_scale for k in key)
+        for s in level.index.exact(key):
+            if np.array_equal(s.action, e.action):
+                if not s.killed:
+                    s.refine(e.percept, e.context, dg)
+                    self.judge(s, level)
+                return
+        if not create:
+            return
+        s = Schema(
+            self.next_id,
+            level.id,
+            key,
+            e.action.copy(),
+            e.percept.copy(),
+            e.context.copy(),
+            self.clock(),
+            desired=self.p.desired,
+        )
+        self.next_id += 1
+        self.created += 1
+        s.stats.add(dg, self.p.desired)
+        level.schemata.append(s)
+        level.index.add(s)
+
+    def judge(self, s: Schema, level: Level) -> None:
+        """The Bayes estimator's verdict on ``s`` after a use."""
+        verdict = self.pruning.judge(s)
+        if verdict == "killed":
+            s.killed = True
+            self.killed += 1
+            self.events("schema killed", level.id, s.id, estimate=s.stats.successes / s.stats.n)
+        elif verdict == "promoted":
+            s.promoted = True
+            self.events("schema promoted", level.id, s.id, n=s.stats.n, mean=s.stats.mean)
+        level.index.touch(s)

@@ -1,0 +1,50 @@
+"""Attention: which actuator channels each level commands.
+
+Once the goal is passed, each level commands the channels that matter most to its goal: those whose
+relevance (:meth:`~astrobaby.controller.situations.TypicalActions.relevance`, a z-score of how much
+a channel's command changes the level's Δgoodness) is at least ``focus`` of the most relevant one's.
+With ``focus_explored`` the relevance is read from the random signal's experiences only, and a level's
+channels are set once its best z-score reaches :data:`Attention.FOCUS_Z`; with ``parallel`` a channel
+wanted by several levels goes to the one for which it is most relevant relative to that level's best
+channel (the levels act at once, so a channel can serve one of them only).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .levels import Level
+
+__all__ = ["Attention"]
+
+
+class Attention:
+    """Sets ``Level.commands`` of every level of a chain (see the module docstring)."""
+
+    #: with ``focus_explored``, a level's channels are chosen once the most relevant one's z-score is this high
+    FOCUS_Z = 3.0
+
+    def __init__(self, focus: float | None, explored: bool, parallel: bool):
+        self.focus, self.explored, self.parallel = focus, explored, parallel
+
+    @property
+    def on(self) -> bool:
+        return self.focus is not None
+
+    def __call__(self, chain: list[Level]) -> None:
+        if self.focus is None or len(chain) <= 1:
+            return
+        share = {}
+        for lv in chain:
+            z = lv.typical.relevance(explored=self.explored)
+            top = z.max()
+            if self.explored and top < self.FOCUS_Z:
+                continue  # no clear evidence yet (or just resumed): keep what it commands
+            lv.commands = (z >= self.focus * top) & (z > 0) if top > 0 else np.zeros(len(z), dtype=bool)
+            if top > 0:
+                share[lv.id] = z / top
+        if self.parallel and len(share) > 1:  # a channel wanted by several levels: the one it matters most to
+            subs = [lv for lv in chain if lv.id in share]
+            owner = np.argmax(np.array([share[lv.id] for lv in subs]), axis=0)
+            for i, lv in enumerate(subs):
+                lv.commands = lv.commands & (owner == i)

@@ -1,0 +1,44 @@
+"""What the learner shows the master: its variables, and the values each actuator channel can take.
+
+Shared by the ``schema-learner`` and the ``random-policy`` (which has the learner's interface, so
+that a scenario's learner becomes the random policy by its ``type:`` alone).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from astrobaby.cosim.slave import Variable
+
+from .parameters import LearnerParams
+
+__all__ = ["action_grid", "learner_variables"]
+
+
+def action_grid(params: LearnerParams) -> np.ndarray:
+    """The values each actuator channel's command can take, shape (channels, levels)."""
+    m, a = params.action_size, params.action
+    low = np.broadcast_to(np.asarray(a.low, dtype=float), (m,))
+    high = np.broadcast_to(np.asarray(a.high, dtype=float), (m,))
+    return np.linspace(low, high, a.levels).T
+
+
+def learner_variables(params: LearnerParams) -> list[Variable]:
+    """``percept``, ``goal`` and ``episode`` in; ``action`` and what the learner reports of itself out."""
+    n, m = params.percept_size, params.action_size
+    return [
+        Variable("percept", "input", (n,), description="sensor channels (meaning unknown)"),
+        Variable("goal", "input", (), description="the goal percept; cost |goal - target|"),
+        Variable("episode", "parameter", (), type="integer", description="set at an episode start"),
+        Variable("action", "output", (m,), description="actuator commands"),
+        Variable("n_schemata", "output", (), description="schemata alive"),
+        Variable("n_killed", "output", (), description="schemata killed so far"),
+        Variable("n_levels", "output", (), description="levels of resolution"),
+        Variable("acting_level", "output", (), description="the level whose rule acted (-1: random)"),
+        Variable(
+            "command_levels",
+            "output",
+            (m,),
+            description="per action channel, the level whose rule or plan gave its command (-1: random)",
+        ),
+    ]
