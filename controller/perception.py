@@ -22,6 +22,7 @@ the finest key -- so a search can go coarse to fine (:mod:`astrobaby.controller.
 from __future__ import annotations
 
 from collections import deque
+from math import floor
 
 import numpy as np
 
@@ -78,6 +79,9 @@ class Perception:
         self.calibration = Calibration(n)
         self.quanta: np.ndarray | None = None
         self.history: deque[np.ndarray] = deque(maxlen=lag + 1)
+        self._quanta: dict = {}  # (channels, fine) -> (channel indices, quanta, change quanta) as floats
+        self._keys: dict = {}  # the cells asked for this step, by (channels, fine, percept, context)
+        self._last_keys: dict = {}  # ... and the step before (its experience is learned from now)
 
     def load(self, quanta: np.ndarray | None, change_quanta: np.ndarray | None) -> None:
         """The quanta of a knowledge base (those it has)."""
@@ -85,6 +89,13 @@ class Perception:
             self.quanta = quanta
         if change_quanta is not None:
             self.change_quanta = change_quanta
+        self._forget()
+
+    def _forget(self) -> None:
+        """New quanta: the divisors and the cells computed with the old ones are forgotten."""
+        self._quanta.clear()
+        self._keys.clear()
+        self._last_keys.clear()
 
     @property
     def calibrated(self) -> bool:
@@ -94,6 +105,7 @@ class Perception:
         """Take in this step's percept (calibrating until the quanta are frozen)."""
         x = np.asarray(percept, dtype=float)
         self.history.append(x.copy())
+        self._last_keys, self._keys = self._keys, {}
         if self.quanta is None:
             self.calibration.add(x)
             if self.change and len(self.history) > self.lag:
@@ -101,6 +113,7 @@ class Perception:
             if self.calibration.n >= self.calibration_steps:
                 self.quanta = self.calibration.quanta(self.bins)
                 self.change_quanta = self.change_calibration.quanta(self.bins)
+                self._forget()
 
     def restart(self) -> None:
         """Forget the context (a new episode: no situation spans the reset)."""
@@ -125,12 +138,24 @@ class Perception:
         channels of f.  ``fine``: the level's resolution relative to the
         calibrated one (a finer level divides the quanta by it).
         """
-        q = self.quanta / fine
+        memo = (channels, fine, percept.tobytes(), context.tobytes())
+        known = self._keys.get(memo)
+        if known is None:
+            known = self._last_keys.get(memo)
+        if known is not None:  # the cell of this step's or the last step's percept, asked again
+            self._keys[memo] = known
+            return known
+        quanta = self._quanta.get((channels, fine))
+        if quanta is None:  # the divisors of this level's channels at its resolution, once
+            q = self.quanta / fine
+            qc = self.change_quanta / fine if self.change else q
+            idx = range(self.n) if channels is None else list(channels)
+            quanta = self._quanta[channels, fine] = (list(idx), [float(q[i]) for i in idx], [float(qc[i]) for i in idx])
+        idx, q, qc = quanta
+        x, k = percept.tolist(), context.tolist()  # plain floats: the same IEEE arithmetic as NumPy's, faster
         if self.change:
-            context, qc = percept - context, self.change_quanta / fine
+            cells = [floor(x[i] / a) for i, a in zip(idx, q)] + [floor((x[i] - k[i]) / a) for i, a in zip(idx, qc)]
         else:
-            qc = q
-        if channels is not None:
-            idx = list(channels)
-            percept, context, q, qc = percept[idx], context[idx], q[idx], qc[idx]
-        return tuple(np.floor(np.concatenate([percept, context]) / np.concatenate([q, qc])).astype(int).tolist())
+            cells = [floor(x[i] / a) for i, a in zip(idx, q)] + [floor(k[i] / a) for i, a in zip(idx, qc)]
+        self._keys[memo] = key = tuple(cells)
+        return key

@@ -199,38 +199,48 @@ class TypicalActions:
         self.dirty: set[tuple[int, ...]] = set()
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
-        return [tuple(k >> s for k in key) for s in range(self.scales - 1, -1, -1)]
+        return [tuple([k >> s for k in key]) for s in range(self.scales - 1, -1, -1)]
 
     def add(self, key: tuple[int, ...], levels, dgoodness: float, count: int = 1) -> None:
         """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
         command ``levels`` (indices)."""
-        levels = [int(v) for v in levels]
+        pairs = list(enumerate(levels.tolist() if isinstance(levels, np.ndarray) else [int(v) for v in levels]))
         gain, power = dgoodness * count, dgoodness * dgoodness * count
-        root = self.root
-        root.count += count
-        for ch, lv in enumerate(levels):
-            root.n[ch][lv] += count
-            root.sq[ch][lv] += power
-        for node in self._descend(key):
+        node = self.root
+        node.count += count
+        n, sq = node.n, node.sq
+        for ch, lv in pairs:
+            n[ch][lv] += count
+            sq[ch][lv] += power
+        channels, levels_ = self.channels, self.levels
+        for cell in self._path(key):  # coarsest first, made where missing
+            child = node.children.get(cell)
+            if child is None:
+                child = node.children[cell] = _StatsNode(channels, levels_)
+            node = child
             node.count += count
-            for ch, lv in enumerate(levels):
-                node.n[ch][lv] += count
-                node.total[ch][lv] += gain
+            n, total = node.n, node.total
+            for ch, lv in pairs:
+                n[ch][lv] += count
+                total[ch][lv] += gain
         if node.count == count:  # a new finest cell
             self.cells += 1
         self.dirty.add(key)
 
     def explore(self, key: tuple[int, ...], levels, dgoodness: float, random) -> None:
         """An experience in situation ``key`` whose channels ``random`` (a mask) had the random signal."""
-        cell = tuple(k >> (self.scales - 1) for k in key)
+        shift = self.scales - 1
+        cell = tuple([k >> shift for k in key])
         node = self.explored.get(cell)
         if node is None:
             node = self.explored[cell] = _StatsNode(self.channels, self.levels)
         node.count += 1
-        for ch, lv in enumerate(levels):
-            if random[ch]:
-                node.n[ch][int(lv)] += 1
-                node.total[ch][int(lv)] += dgoodness
+        n, total = node.n, node.total
+        levels = levels.tolist() if isinstance(levels, np.ndarray) else [int(v) for v in levels]
+        for ch, (lv, r) in enumerate(zip(levels, random.tolist() if isinstance(random, np.ndarray) else random)):
+            if r:
+                n[ch][lv] += 1
+                total[ch][lv] += dgoodness
 
     def _descend(self, key: tuple[int, ...]):
         """The nodes of ``key``'s cells, coarsest first, made where missing."""
@@ -306,17 +316,21 @@ class TypicalActions:
             for _ in range(depth + 1):
                 nodes = [c for n in nodes for c in n.children.values()]
         chi2, df = np.zeros(self.channels), np.zeros(self.channels)
-        for node in nodes:
-            node_n, node_total = np.array(node.n), np.array(node.total)
+        if nodes:  # every cell at once: (cells, channels, levels)
+            node_n = np.array([node.n for node in nodes], dtype=float)
+            node_total = np.array([node.total for node in nodes], dtype=float)
             ok = node_n >= min_evidence
             n = np.where(ok, node_n, 0.0)
             tot = np.where(ok, node_total, 0.0)
-            ns = n.sum(axis=1)
-            mean0 = tot.sum(axis=1) / np.maximum(ns, 1)
+            ns = n.sum(axis=2)
+            mean0 = tot.sum(axis=2) / np.maximum(ns, 1)
             mean = tot / np.maximum(n, 1)
-            counted = ok.sum(axis=1) >= 2
-            chi2 += np.where(counted, (n * (mean - mean0[:, None]) ** 2).sum(axis=1), 0.0) / (np.pi / 2)
-            df += np.where(counted, ok.sum(axis=1) - 1, 0)
+            counted = ok.sum(axis=2) >= 2
+            terms = np.where(counted, (n * (mean - mean0[:, :, None]) ** 2).sum(axis=2), 0.0) / (np.pi / 2)
+            dfs = np.where(counted, ok.sum(axis=2) - 1, 0)
+            for term, d in zip(terms, dfs):  # summed cell by cell, in order, as a running total
+                chi2 += term
+                df += d
         return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
 
     def search(self, key: tuple[int, ...], desired: float) -> tuple[np.ndarray, np.ndarray]:
@@ -335,12 +349,15 @@ class TypicalActions:
         value = [-math.inf] * self.channels
         missing = list(range(self.channels))
         need, sig = self.min_evidence, self.significance
+        levels = range(self.levels)
         for node in reversed(nodes):
             still = []
+            node_n, node_total = node.n, node.total
             for ch in missing:
-                ns, ts = node.n[ch], node.total[ch]
+                ns, ts = node_n[ch], node_total[ch]
                 top, top_value, compared = -1, -math.inf, 0
-                for lv, n in enumerate(ns):
+                for lv in levels:
+                    n = ns[lv]
                     if n >= need:
                         compared += 1
                         m = ts[lv] / n

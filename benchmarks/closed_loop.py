@@ -1,0 +1,83 @@
+"""The learner's cost in the closed loop: ``scenarios/beacon.yaml`` with the learner, and with a
+constant schedule in its place, in one run.
+
+Both sides are the same scenario -- the same robot, episodes (starts, reach, ``max_steps``) and
+recording (``signals.csv`` every ``record_interval`` steps, ``episodes.csv``) -- run in-process by
+:func:`astrobaby.cosim.run.run_scenario` without a progress bar; the schedule gives the mid-range
+command (all zeros) every step and takes the learner's name, so that the recorded ``learner.action``
+stays.  What the learner adds is the difference; the ratio of the wall times is what a user waits
+(target ≤ 3)::
+
+    python benchmarks/closed_loop.py               # [--steps 40000] [--repeat 1] [--profile]
+
+``--profile`` also runs the learner's side under cProfile and prints the functions with the most
+time of their own.  Figures and the learner's knowledge base are written into a temporary folder,
+as a run writes them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import pstats
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+from astrobaby.cosim.run import run_scenario
+from astrobaby.cosim.scenario import load_scenario, scenario_from_text
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios" / "beacon.yaml"
+
+
+def constant_scenario() -> str:
+    """beacon.yaml with its learner replaced by a schedule of zeros under the same name."""
+    data = yaml.safe_load(SCENARIO.read_text(encoding="utf-8"))
+    learner = data["components"]["learner"]["parameters"]
+    m = learner["action_size"]
+    data["components"]["learner"] = {
+        "type": "schedule",
+        "parameters": {"time": [0.0], "signals": {"action": [[0.0] * m]}},
+    }
+    data["connections"] = [c for c in data["connections"] if not c.strip().startswith("learner.")]
+    data["record"] = [r for r in data["record"] if not r.startswith("learner.") or r == "learner.action"]
+    ep = data["episodes"]
+    ep["notify"] = [n for n in ep.get("notify", []) if n != "learner"]
+    ep["log"] = {k: v for k, v in ep.get("log", {}).items() if "learner." not in str(v)}
+    return yaml.safe_dump(data, sort_keys=False)
+
+
+def timed(scenario, out: Path, steps: int) -> float:
+    t0 = time.perf_counter()
+    run_scenario(scenario, out, steps=steps, progress=False)
+    return time.perf_counter() - t0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--steps", type=int, default=40_000, help="steps of each run (default 40000)")
+    ap.add_argument("--repeat", type=int, default=1, help="rounds, best of (default 1)")
+    ap.add_argument("--profile", action="store_true", help="profile the learner's side as well")
+    args = ap.parse_args(argv)
+    learner, constant = load_scenario(SCENARIO), scenario_from_text(constant_scenario(), "beacon.yaml (constant)")
+    best = {"learner": float("inf"), "constant": float("inf")}
+    with tempfile.TemporaryDirectory() as tmp:
+        for r in range(args.repeat):
+            for name, scenario in (("constant", constant), ("learner", learner)):
+                best[name] = min(best[name], timed(scenario, Path(tmp) / f"{name}-{r}", args.steps))
+            print(f"round {r + 1}: constant {best['constant']:.2f} s, learner {best['learner']:.2f} s", flush=True)
+        if args.profile:
+            prof = cProfile.Profile()
+            prof.runcall(run_scenario, learner, Path(tmp) / "profiled", steps=args.steps, progress=False)
+            pstats.Stats(prof).sort_stats("tottime").print_stats(25)
+    one, other = best["learner"], best["constant"]
+    print(f"beacon.yaml, {args.steps} steps: with the learner {one:.2f} s, with a constant schedule {other:.2f} s")
+    print(f"ratio {one / other:.2f} (target <= 3); the learner adds {1e6 * (one - other) / args.steps:.0f} us per step")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
