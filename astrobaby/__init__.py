@@ -7,6 +7,8 @@ subpackages (``pyproject.toml``, ``[tool.setuptools.package-dir]``):
 - :mod:`astrobaby.controller` -- the multiresolutional schema learner and its knowledge base
 - :mod:`astrobaby.cosim` -- the co-simulation master, scenarios and the command line
 - :mod:`astrobaby.analysis` -- learning curves, stages, control analysis, the report
+- :mod:`astrobaby.sweep` -- many runs (seeds, settings, baselines) as Dask tasks
+- :mod:`astrobaby.gym` -- any scenario with episodes as a Gymnasium environment
 
 Importing ``astrobaby`` imports none of them (``python -m astrobaby`` is the command line).
 """

@@ -11,7 +11,7 @@ import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-ROOMS = ("cosim", "plant", "controller", "analysis", "sweep")
+ROOMS = ("cosim", "plant", "controller", "analysis", "sweep", "gym")
 
 
 def modules() -> dict[str, Path]:
