@@ -18,8 +18,12 @@ def add_sweep(sub) -> None:
         "runs already finished in DIR are not run again.  Exit code 1 when a run failed, 2 for a bad sweep file.",
     )
     p.add_argument("sweep", type=Path, help="the sweep file (YAML: scenario or cases, seeds, grid, zip, baselines)")
-    p.add_argument("-o", "--output", type=Path, help="the sweep's folder (default: runs/sweeps/<sweep name>/)")
-    p.add_argument("--workers", type=_positive, help="worker processes of the local cluster (default: one per core)")
+    p.add_argument(
+        "-o", "--output", type=Path, metavar="DIR", help="the sweep's folder (default: runs/sweeps/<sweep name>/)"
+    )
+    p.add_argument(
+        "--workers", type=_positive, metavar="N", help="worker processes of the local cluster (default: one per core)"
+    )
     p.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -27,7 +31,9 @@ def add_sweep(sub) -> None:
         "its workers write into the output folder, which must be a path they share",
     )
     p.add_argument("--seeds", metavar="A:B", help="these seeds instead of the file's (A:B both included, or A,B,C)")
-    p.add_argument("--steps", type=_positive, help="steps of every run instead of the file's (a quick look)")
+    p.add_argument(
+        "--steps", type=_positive, metavar="N", help="steps of every run instead of the file's (a quick look)"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=lazy("astrobaby.sweep.cli", "cmd_sweep"))
 
