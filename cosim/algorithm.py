@@ -16,6 +16,10 @@ connections; the clock, hooks and errors belong to :mod:`astrobaby.cosim.executi
 * Step rejection (``min_step`` set): before each step the state of every slave
   is saved; when one discards, all are rolled back and the step is retried as
   two half steps, recursively, down to ``min_step``; then a :class:`StepError`.
+* Termination: a slave that returns :data:`~astrobaby.cosim.slave.StepStatus.TERMINATE`
+  (an FMU that asks to end the simulation) has done its step: its outputs are
+  read as after any step, the others step as usual, and :attr:`FixedStepAlgorithm.terminated`
+  names the first to ask and the time -- the execution ends the run there, normally.
 * Step failures: every due slave steps even when one before it fails; the
   failures of all of them (a discard, an exception) are collected and raised
   once, as one :class:`StepError` naming each slave (libcosim's
@@ -44,6 +48,7 @@ from .variables import VarRef
 __all__ = ["FixedStepAlgorithm", "Options", "topological_order", "blame"]
 
 OK = StepStatus.OK
+TERMINATE = StepStatus.TERMINATE
 
 AlgorithmName = Literal["gauss-seidel", "jacobi"]
 
@@ -111,6 +116,12 @@ def _note(failed: _Failures | None, name: str, what: StepStatus | Exception) -> 
     return failed
 
 
+def _shown(v: np.ndarray, most: int = 12) -> str:
+    """A vector on one line, ``[inf, 3.14, 1.28e-05]`` (numpy's own print wraps long ones over lines)."""
+    items = [f"{x:.6g}" for x in v.flat[:most]]
+    return f"[{', '.join(items)}{', ...' if v.size > most else ''}]"
+
+
 @dataclass(frozen=True)
 class Options:
     """Options of :class:`FixedStepAlgorithm` (all off by default).
@@ -173,6 +184,8 @@ class FixedStepAlgorithm:
         self._loop_outputs = [[(s, v) for s in loop for v in self._read[s]] for loop in self.loops]
         self.values: dict[tuple[str, str], Any] = {}
         self.rejected = 0
+        #: (slave, time in s) of the first slave that asked to end the simulation; None while none has
+        self.terminated: tuple[str, float] | None = None
         # the common case -- one rate, no rollback, no loop iteration -- takes a short path
         self._simple = (
             options.min_step is None and not options.iterate_loops and all(m == 1 for m in self.multiples.values())
@@ -203,7 +216,7 @@ class FixedStepAlgorithm:
                 if not isfinite(v):
                     raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {v}")
             elif type(v) is np.ndarray and v.dtype.kind == "f" and not np.isfinite(v).all():
-                raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {v}")
+                raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {_shown(v)}")
             values[key] = v
 
     def _source(self, src: tuple[str, str, int | None]) -> Any:
@@ -288,13 +301,23 @@ class FixedStepAlgorithm:
         for name, slave, _ in due:
             slave.set_state(states[name])
         self.values = values
+        self.terminated = None  # a slave that asked to end in the attempt rolled back asks again, or not
         if h / 2 < self.options.min_step * (1 - 1e-12):
             raise StepError(
                 f"step at t={t:.6g} rejected even at dt={h:.6g} "
                 f"(min_step {self.options.min_step:g}): {'; '.join(failed.messages)}"
             )
         self._step_with_rollback(due, {s: (t0, h0 / 2) for s, (t0, h0) in windows.items()})
-        self._step_with_rollback(due, {s: (t0 + h0 / 2, h0 / 2) for s, (t0, h0) in windows.items()})
+        if self.terminated is None:  # a slave that asked to end in the first half takes no second
+            self._step_with_rollback(due, {s: (t0 + h0 / 2, h0 / 2) for s, (t0, h0) in windows.items()})
+
+    def _ends(self, name: str, status: StepStatus, t: float) -> bool:
+        """True when ``status`` is TERMINATE (noted, with the time ``t`` the slave reached): a step done."""
+        if status is not TERMINATE:
+            return False
+        if self.terminated is None:
+            self.terminated = (name, t)
+        return True
 
     def _try_step(
         self, due: Sequence[tuple], t: float, dt: float, windows: Mapping[str, tuple[float, float]] | None = None
@@ -319,7 +342,7 @@ class FixedStepAlgorithm:
                     t, dt = windows[name]
                 try:
                     status = slave.step(t, dt)
-                    if status is not OK:
+                    if status is not OK and not self._ends(name, status, t + dt):
                         failed = _note(failed, name, status)
                 except Exception as exc:
                     failed = _note(failed, name, exc)
@@ -339,10 +362,10 @@ class FixedStepAlgorithm:
                 if inputs:
                     self.set_inputs(name)
                 status = slave.step(t, dt)
-                if status is not OK:
-                    failed = _note(failed, name, status)
-                else:
+                if status is OK or self._ends(name, status, t + dt):
                     self.read_outputs(name, t + dt)
+                else:
+                    failed = _note(failed, name, status)
             except Exception as exc:
                 failed = _note(failed, name, exc)
         return failed

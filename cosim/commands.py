@@ -130,7 +130,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         parse_start(args.start),
         not args.no_progress,
     )
-    print(f"{result['steps']} steps of {result['step_size']:g} s to t={result['stop_time']:g} s -> {args.out}")
+    ended = f" (the FMU asked to terminate at t={result['stop_time']:g} s)" if result["terminated"] else ""
+    print(f"{result['steps']} steps of {result['step_size']:g} s to t={result['stop_time']:g} s{ended} -> {args.out}")
     return 0
 
 
@@ -162,16 +163,22 @@ def cmd_run(args: argparse.Namespace) -> int:
 def outcome(summary: dict) -> str:
     """What a finished run achieved, for its last line: `` (120 episodes, 98 % reached in the last fifth, 5321 schemata)``.
 
-    Empty for a run without episodes.  ``schemata``: the sum of what the components report under that
-    key in their summaries (the learner does).
+    Empty for a run without episodes that ran to its end.  ``schemata``: the sum of what the components report under that
+    key in their summaries (the learner does).  A run a component ended says so: `` (terminated: plant asked
+    to end the simulation at t=1 s)``.
     """
-    if not summary.get("episodes"):
+    parts = []
+    if summary.get("episodes"):
+        parts.append(f"{summary['episodes']} episodes")
+        reached = summary.get("reached_last_fifth")
+        if reached is not None:
+            parts.append(f"{100 * reached:.0f} % reached in the last fifth")
+        counts = [c["schemata"] for c in (summary.get("components") or {}).values() if "schemata" in c]
+        if counts:
+            parts.append(f"{sum(counts):.0f} schemata")
+    ended = summary.get("terminated")
+    if ended:
+        parts.append(f"terminated: {ended['component']} asked to end the simulation at t={ended['time']:g} s")
+    if not parts:
         return ""
-    parts = [f"{summary['episodes']} episodes"]
-    reached = summary.get("reached_last_fifth")
-    if reached is not None:
-        parts.append(f"{100 * reached:.0f} % reached in the last fifth")
-    counts = [c["schemata"] for c in (summary.get("components") or {}).values() if "schemata" in c]
-    if counts:
-        parts.append(f"{sum(counts):.0f} schemata")
     return f" ({', '.join(parts)})"

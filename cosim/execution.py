@@ -7,8 +7,11 @@ a running float sum.  Each step::
     algorithm.do_step(t, dt)                 # slaves step, values move
     observer.step_complete(execution)        # readers: recorder, progress
 
-Whatever happens, :meth:`Execution.close` terminates every slave and ends every
-observer, so results written so far stay on disk.
+The run ends after ``steps`` steps, when a manipulator says it is done, or when
+a slave asked to end the simulation (:attr:`Execution.terminated`: the step in
+which it asked is complete and observed).  Whatever happens,
+:meth:`Execution.close` terminates every slave and ends every observer, so
+results written so far stay on disk.
 """
 
 from __future__ import annotations
@@ -85,7 +88,8 @@ class Execution:
             o.simulation_initialized(self)
 
     def step(self) -> bool:
-        """One step; False (and no step taken) when a manipulator ended the run."""
+        """One step; False when a manipulator ended the run (no step taken) or a slave asked to end it
+        (the step taken and observed)."""
         if self.manipulators:
             for m in self.manipulators:
                 m.step_commencing(self)
@@ -95,7 +99,12 @@ class Execution:
         self.n += 1
         for o in self.observers:
             o.step_complete(self)
-        return True
+        return self.algorithm.terminated is None
+
+    @property
+    def terminated(self) -> tuple[str, float] | None:
+        """``(slave, time in s)`` when a slave asked to end the simulation, else None."""
+        return self.algorithm.terminated
 
     def done(self) -> bool:
         for m in self.manipulators:

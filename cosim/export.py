@@ -25,11 +25,10 @@ from pathlib import Path
 from typing import Any
 from xml.etree import ElementTree as ET
 
-import yaml
-
 from . import registry
 from .errors import AstrobabyError, ParameterError, ScenarioError
 from .pyfmu import CONFIG
+from .yamlsrc import loads
 
 __all__ = ["export_fmu", "fix_model_structure", "parse_params", "ExportError"]
 
@@ -58,9 +57,9 @@ def parse_params(items: Sequence[str]) -> dict[str, Any]:
         if not sep or not name.strip():
             raise ExportError(f"--param {item!r}: give NAME=VALUE")
         try:
-            out[name.strip()] = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise ExportError(f"--param {item!r}: the value is not YAML ({exc.problem})") from None
+            out[name.strip()] = loads(text, "--param")[0]  # as in a scenario file: 1e-4 is a float
+        except ScenarioError as exc:
+            raise ExportError(f"--param {item!r}: the value is not YAML ({str(exc).partition(': ')[2]})") from None
     return out
 
 

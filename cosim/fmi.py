@@ -83,14 +83,26 @@ def open_fmu(path: str | Path, kind: str | None = None) -> OpenedFmu:
     plat = platform if version == 2 else platform_tuple
     lib = f"binaries/{plat}/{iface.modelIdentifier}{sharedLibraryExtension}"
     if lib not in names:
-        found = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
-        raise FmuError(
-            f"{where}: no binary for this platform ({lib} missing; it has: {', '.join(found) or 'no binaries'})"
-        )
+        raise FmuError(f"{where}: {_missing_binary(names, plat, iface.modelIdentifier)}")
     unzipdir = Path(tempfile.mkdtemp(prefix="astrobaby-fmu-"))
     with zipfile.ZipFile(path) as z:
         z.extractall(unzipdir)
     return OpenedFmu(path, md, unzipdir, version, kind)
+
+
+def _missing_binary(names: set[str], plat: str, model_identifier: str) -> str:
+    """Why ``binaries/<plat>/<model_identifier>.so`` is not among the files ``names`` of an FMU, in one line."""
+    lib = f"{model_identifier}{sharedLibraryExtension}"
+    here = sorted(
+        n.rpartition("/")[2] for n in names if n.startswith(f"binaries/{plat}/") and n.endswith(sharedLibraryExtension)
+    )
+    if here:
+        return (
+            f"its binary for {plat} is {', '.join(here)}, but the model identifier in modelDescription.xml is "
+            f"{model_identifier!r} (the binary must be named {lib})"
+        )
+    found = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
+    return f"no binary for this platform (binaries/{plat}/{lib} missing; it has: {', '.join(found) or 'no binaries'})"
 
 
 def kind_of(var: ModelVariable) -> str:

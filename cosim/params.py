@@ -4,6 +4,13 @@ Components describe their parameters as pydantic models (frozen, no extra
 fields) and call :func:`validate`; a validation failure becomes a
 :class:`~astrobaby.cosim.errors.ParameterError` whose ``path`` names the field, which
 the scenario layer turns into ``file:line: components.<name>.parameters.<path>: ...``.
+
+Numbers are strict in every :class:`Params` model, wherever they sit (a field, a
+list's element, a union member): a float takes a float or an int, an int only an
+int, a bool only a bool -- never a string (``'5'``), a bool where a number belongs
+(``true``) or a float where an int does (``2.0``).  Floats are finite (no ``.inf``,
+no ``.nan``) and ints lie in ``[-2**63, 2**63)`` unless a field says more; a
+field's own bounds (``Field(le=...)``) say what a run can honour.
 """
 
 from __future__ import annotations
@@ -19,15 +26,48 @@ import pydantic
 
 from .errors import ParameterError
 
-__all__ = ["Params", "validate", "first_error", "field_names", "fields_at"]
+__all__ = ["Params", "validate", "first_error", "field_names", "fields_at", "strict_numbers", "INT_LIMIT"]
 
 M = TypeVar("M", bound=pydantic.BaseModel)
 
+#: the bound of an int without bounds of its own: the range of a C ``int64``
+INT_LIMIT = 2**63
+
+
+def strict_numbers(schema: Any) -> None:
+    """Make the numbers of a pydantic core schema strict, finite and bounded, in place (module docstring).
+
+    Walks the whole schema, so that the elements of lists, tuples, dicts and union members are
+    covered as well as plain fields.  Bounds a field sets itself are kept.
+    """
+    if isinstance(schema, dict):
+        kind = schema.get("type")
+        if kind in ("int", "float", "bool"):
+            schema["strict"] = True
+        if kind == "float":
+            schema["allow_inf_nan"] = False
+        elif kind == "int":
+            if "lt" not in schema and "le" not in schema:
+                schema["lt"] = INT_LIMIT
+            if "gt" not in schema and "ge" not in schema:
+                schema["ge"] = -INT_LIMIT
+        for value in schema.values():
+            strict_numbers(value)
+    elif isinstance(schema, list):
+        for value in schema:
+            strict_numbers(value)
+
 
 class Params(pydantic.BaseModel):
-    """Base for parameter models: frozen, unknown fields rejected, strict numbers."""
+    """Base for parameter models: frozen, unknown fields rejected, strict numbers (module docstring)."""
 
     model_config = pydantic.ConfigDict(extra="forbid", frozen=True)
+
+    @classmethod
+    def __get_pydantic_core_schema__(cls, source: Any, handler: pydantic.GetCoreSchemaHandler) -> Any:
+        schema = handler(source)
+        strict_numbers(schema)
+        return schema
 
 
 def field_names(model: type[pydantic.BaseModel], seen: set | None = None) -> set[str]:
@@ -133,9 +173,12 @@ def first_error(exc: pydantic.ValidationError, model: type[pydantic.BaseModel] |
     With ``model``, an unknown field is answered with the closest known names.
     """
     errors = exc.errors()
-    # a misspelt field shows as "unknown" plus "missing": name the misspelling
-    err = next((e for e in errors if e.get("type") == "extra_forbidden"), errors[0])
     classes = model_names(model) if model is not None else set()
+    # a misspelt field shows as "unknown" plus "missing": name the misspelling; else the error that
+    # got deepest, as for a union the member that fits best ([1, 2, -inf] as a list, not as a float)
+    err = next((e for e in errors if e.get("type") == "extra_forbidden"), None) or max(
+        errors, key=lambda e: sum(not _is_union_tag(p, classes) for p in e.get("loc", ()))
+    )
     path = tuple(p for p in err.get("loc", ()) if not _is_union_tag(p, classes))
     kind = err.get("type", "")
     if kind == "missing":

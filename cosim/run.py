@@ -33,11 +33,13 @@ def run_scenario(
     into ``out`` (see :mod:`astrobaby.cosim.slave`); ``out`` may be that folder.
     ``observers``: more observers of the execution (a sweep's progress report).
     The summary is written whatever happens; on an error it says so
-    (``status: error``) and the error propagates.
+    (``status: error``) and the error propagates.  A component that asks to end the
+    simulation (an FMU's FMI termination) ends the run normally: ``status: terminated``
+    and ``terminated: {component, time}``.
     """
     spec = scenario.spec
     seed = spec.seed if seed is None else seed
-    out = Path(out)
+    out = Path(out).resolve()  # every file of the run, whatever the components do with the working directory
     built = scenario.build(seed=seed, steps=steps, run_dir=out, resume=None if resume is None else Path(resume))
     out.mkdir(parents=True, exist_ok=True)
     observers = [
@@ -65,7 +67,10 @@ def run_scenario(
     interrupted = False
     try:
         execution.run(built.steps)
-        summary["status"] = "ok"
+        summary["status"] = "ok" if execution.terminated is None else "terminated"
+        if execution.terminated is not None:  # a component asked to end the simulation: a normal end
+            component, at = execution.terminated
+            summary["terminated"] = {"component": component, "time": at}
     except BaseException as exc:
         summary["status"] = "error"
         summary["error"] = f"{type(exc).__name__}: {exc}"

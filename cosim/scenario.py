@@ -29,10 +29,11 @@ Every error names the file, the line and the field:
 
 from __future__ import annotations
 
+import math
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import pydantic
@@ -47,14 +48,26 @@ from .system import System
 from .variables import VarRef, parse_connection, parse_ref
 from .yamlsrc import Lines, load, loads, where
 
-__all__ = ["ScenarioSpec", "Scenario", "load_scenario", "scenario_from_text", "scenario_from_data", "component_seed"]
+__all__ = [
+    "MAX_STEPS",
+    "ScenarioSpec",
+    "Scenario",
+    "load_scenario",
+    "scenario_from_text",
+    "scenario_from_data",
+    "component_seed",
+]
 
 Vector = float | list[float]
+
+#: the most steps a run takes, and the bound of every count of steps in a scenario (a C ``int``)
+MAX_STEPS = 2**31 - 1
+Count = Annotated[int, pydantic.Field(gt=0, le=MAX_STEPS)]
 
 
 class StopSpec(Params):
     time: pydantic.PositiveFloat | None = None
-    steps: pydantic.PositiveInt | None = None
+    steps: Count | None = None
 
     @pydantic.model_validator(mode="after")
     def _one(self) -> StopSpec:
@@ -66,7 +79,7 @@ class StopSpec(Params):
 class ComponentSpec(Params):
     type: str
     parameters: dict[str, Any] = {}
-    step_multiple: pydantic.PositiveInt = 1
+    step_multiple: Count = 1
 
 
 class RejectionSpec(Params):
@@ -76,7 +89,7 @@ class RejectionSpec(Params):
 class LoopSpec(Params):
     iterate: bool = True
     tolerance: pydantic.PositiveFloat = 1e-10
-    max_iterations: pydantic.PositiveInt = 100
+    max_iterations: Count = 100
 
 
 class RangeSpec(Params):
@@ -88,7 +101,7 @@ class ReachSpec(Params):
     signal: str
     radius: pydantic.PositiveFloat
     target: float | None = None  # reached when |signal - target| < radius (default: signal < radius)
-    hold: pydantic.PositiveInt = 1  # ... on this many consecutive steps
+    hold: Count = 1  # ... on this many consecutive steps
 
 
 class LogSpec(Params):
@@ -101,8 +114,8 @@ class EpisodesSpec(Params):
     component: str
     reset: dict[str, RangeSpec | Vector] = {}
     reach: ReachSpec | None = None
-    max_steps: pydantic.PositiveInt
-    count: pydantic.PositiveInt | None = None
+    max_steps: Count
+    count: Count | None = None
     notify: list[str] = []  # components told of each new episode (their 'episode')
     log: dict[str, LogSpec | str] = {}  # extra episodes.csv columns: signal at start or end
 
@@ -121,7 +134,7 @@ class ScenarioSpec(Params):
     components: dict[str, ComponentSpec] = pydantic.Field(min_length=1)
     connections: list[str] = []
     record: list[str] | None = None
-    record_interval: pydantic.PositiveInt = 1
+    record_interval: Count = 1
     episodes: EpisodesSpec | None = None
     step_rejection: RejectionSpec | None = None
     algebraic_loops: LoopSpec | None = None
@@ -160,16 +173,28 @@ class Scenario:
         return ScenarioError(where(self.lines, path, message))
 
     def steps(self, override: int | None = None) -> int:
+        """The number of steps of the run (``override``: ``--steps``), at most :data:`MAX_STEPS`, ending at a finite time."""
+        spec, stop = self.spec, self.spec.stop
         if override is not None:
-            if override <= 0:
-                raise ScenarioError(f"--steps must be > 0, got {override}")
-            return override
-        stop = self.spec.stop
-        if stop.steps is not None:
-            return stop.steps
-        n = round(stop.time / self.spec.step)
-        if abs(n * self.spec.step - stop.time) > 1e-9 * max(1.0, stop.time):
-            raise self.error(("stop", "time"), f"{stop.time} s is not a whole number of steps of {self.spec.step} s")
+            if not 0 < override <= MAX_STEPS:
+                raise ScenarioError(f"--steps must be in 1..{MAX_STEPS}, got {override}")
+            n, at = override, None
+        elif stop.steps is not None:
+            n, at = stop.steps, ("stop", "steps")
+        else:
+            at = ("stop", "time")
+            ratio = stop.time / spec.step
+            if not ratio < MAX_STEPS + 0.5:
+                raise self.error(
+                    at, f"{stop.time} s in steps of {spec.step} s is more than {MAX_STEPS} steps, the most a run takes"
+                )
+            n = round(ratio)
+            if n == 0 or abs(n * spec.step - stop.time) > 1e-9 * max(1.0, stop.time):
+                raise self.error(at, f"{stop.time} s is not a whole number of steps of {spec.step} s")
+        end = spec.start_time + n * spec.step
+        if not math.isfinite(end):
+            message = f"{n} steps of {spec.step} s from t={spec.start_time} end at t={end}, not a finite time"
+            raise self.error(at, message) if at else ScenarioError(f"--steps {n}: {message}")
         return n
 
     def build(
@@ -360,6 +385,9 @@ class Scenario:
                 raise self.error(path, f"shape {arr.shape} does not match {comp}.{key} of shape {var.shape}")
         if np.any(high < low):
             raise self.error(path, "high must be >= low")
+        with np.errstate(over="ignore"):
+            if not np.all(np.isfinite(high - low)):
+                raise self.error(path, "high - low must be a finite number (a range a uniform draw can span)")
         return ResetRange(low, high, scalar=not var.shape)
 
 

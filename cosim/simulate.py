@@ -19,9 +19,11 @@ from .errors import ScenarioError
 from .execution import Execution
 from .fmu import FmuParams, FmuSlave, open_slave
 from .observers import Progress, Recorder
+from .scenario import MAX_STEPS
 from .schedule import Schedule, ScheduleParams
 from .system import System
 from .variables import VarRef
+from .yamlsrc import loads
 
 __all__ = ["simulate_fmu", "read_input_csv", "parse_start"]
 
@@ -54,15 +56,16 @@ def read_input_csv(path: Path) -> tuple[list[float], dict[str, list[float]]]:
 
 
 def parse_start(items: list[str]) -> dict[str, Any]:
-    """``NAME=VALUE`` pairs; values read as YAML scalars (``1``, ``2.5``, ``true``, ``text``)."""
-    import yaml
-
+    """``NAME=VALUE`` pairs; values read as YAML scalars (``1``, ``2.5``, ``1e-4``, ``true``, ``text``)."""
     out: dict[str, Any] = {}
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name:
             raise ScenarioError(f"--start {item!r}: give NAME=VALUE")
-        out[name.strip()] = yaml.safe_load(text) if text.strip() else ""
+        try:
+            out[name.strip()] = loads(text, "--start")[0] if text.strip() else ""
+        except ScenarioError as exc:
+            raise ScenarioError(f"--start {item!r}: the value is not YAML ({str(exc).partition(': ')[2]})") from None
     return out
 
 
@@ -79,6 +82,7 @@ def simulate_fmu(
     progress: bool = True,
 ) -> dict[str, Any]:
     """Run one FMU and write ``out`` (first column ``time``, exact variable names)."""
+    out = Path(out).resolve()  # whatever an FMU's code does with the working directory
     slave = open_slave("fmu", FmuParams(fmu=str(fmu), start=start or {}, vectors=False))  # exact FMI names
     try:
         ex = slave.opened.md.defaultExperiment
@@ -88,6 +92,10 @@ def simulate_fmu(
         if not h > 0 or not t1 > t0:
             raise ScenarioError(
                 f"simulate {fmu}: need step size > 0 and stop time > start time (got step {h}, start {t0}, stop {t1})"
+            )
+        if not (t1 - t0) / h < MAX_STEPS:
+            raise ScenarioError(
+                f"simulate {fmu}: {t1 - t0:g} s in steps of {h:g} s is more than {MAX_STEPS} steps, the most a run takes"
             )
         steps = math.ceil((t1 - t0) / h - 1e-9)  # cover the whole interval
         interval = 1 if output_interval is None else max(1, round(output_interval / h))
@@ -102,8 +110,14 @@ def simulate_fmu(
         raise
     observers = [Recorder(out, refs, interval, bare_names=True), Progress(steps, Path(fmu).name, progress)]
     execution = Execution(alg, h, t0, observers)
-    execution.run(steps)
-    return {"steps": execution.n, "start_time": t0, "stop_time": execution.time, "step_size": h}
+    execution.run(steps)  # an FMU that asks to terminate ends it early, as in fmpy
+    return {
+        "steps": execution.n,
+        "start_time": t0,
+        "stop_time": execution.time,
+        "step_size": h,
+        "terminated": execution.terminated is not None,
+    }
 
 
 def _output_refs(slave: FmuSlave, outputs: list[str] | None, fmu: Path) -> list[VarRef]:

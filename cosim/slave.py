@@ -18,7 +18,11 @@ Call order (enforced by the master, assumed by every slave)::
 Error rule (as libcosim's ``slave``): any method may raise; the slave is then
 considered broken and the master only calls ``terminate()`` on it.  A slave
 whose step cannot be completed with this ``dt`` but could with a smaller one
-returns :data:`StepStatus.DISCARD` (``fmi2Discard``) instead of raising.
+returns :data:`StepStatus.DISCARD` (``fmi2Discard``) instead of raising.  A
+slave that asks to end the simulation (an FMU's ``fmi2Terminated`` or
+``terminateSimulation``) returns :data:`StepStatus.TERMINATE`: a normal end, not
+an error -- its outputs are read, the run ends after this step and every slave
+is terminated.
 
 Values
 ------
@@ -64,10 +68,12 @@ VarType = Literal["real", "integer", "boolean", "string"]
 
 
 class StepStatus(enum.Enum):
-    """Outcome of :meth:`Slave.step`."""
+    """Outcome of :meth:`Slave.step`: ``OK``; ``DISCARD``, not done, try a smaller step; ``TERMINATE``,
+    done as far as the slave goes, and it asks to end the simulation here (see the module docstring)."""
 
     OK = "ok"
     DISCARD = "discard"
+    TERMINATE = "terminate"
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ All quantities are SI: m, kg, s, N, rad.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 import numpy as np
@@ -55,7 +56,7 @@ class NozzleParams(Params):
     @pydantic.field_validator("direction")
     @classmethod
     def _unit(cls, v):
-        n = float(np.linalg.norm(v))
+        n = math.hypot(*v)  # no overflow for huge components
         if abs(n - 1.0) > 1e-6:
             raise ValueError(f"must be a unit vector (norm {n:.6g})")
         return v
@@ -227,7 +228,7 @@ class RobotParams(Params):
     )
     max_torque: Positive = Field(0.2, description="Built-in layouts: torque of each couple at command 1, N m.")
     arm: Positive = Field(0.5, description="Built-in layouts: distance of the nozzles from the centre of mass, m.")
-    substeps: Annotated[int, Field(ge=1)] = Field(10, description="RK44 integration steps per control step.")
+    substeps: Annotated[int, Field(ge=1, le=10_000)] = Field(10, description="RK44 integration steps per control step.")
     seed: Annotated[int, Field(ge=0)] = Field(
         0,
         description="Seed of the sensor-noise generator; the master derives it from the scenario's seed and the "

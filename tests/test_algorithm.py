@@ -108,6 +108,16 @@ def test_nan_from_a_slave_is_an_error_naming_it_and_slaves_are_terminated():
     assert ex.n == 2
 
 
+def test_a_non_finite_vector_is_shown_on_one_line():
+    """numpy wraps a long array over lines; the error is one line (the CLI prints it as it is)."""
+    s = System()
+    s.add_slave(integrator("bad", {"nan_at": 0.3, "size": 40}))
+    alg = FixedStepAlgorithm(s, read=[parse_ref("bad.x")])
+    with pytest.raises(SlaveError) as info:
+        Execution(alg, DT).run(10)
+    assert str(info.value).endswith(f"bad: bad.x is not finite at t=0.3: [{', '.join(['nan'] * 12)}, ...]")
+
+
 @pytest.mark.parametrize("kind", ["gauss-seidel", "jacobi"])
 def test_every_slave_failing_in_a_step_is_named_in_one_error(kind):
     s = System()

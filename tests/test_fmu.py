@@ -1,8 +1,12 @@
 """The fmu component: FMI 2.0 and 3.0 co-simulation FMUs through fmpy, against analytic values."""
 
 import csv
+import json
 import math
+import subprocess
+import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -198,6 +202,11 @@ BAD = {
     "fmi 1.0": (("ode", "fmi1"), "FMI version 1.0 is not supported"),
     "guid mismatch": (("ode", "guid_mismatch"), "failed to instantiate (the FMU says:"),
     "fails to instantiate": (("ode", "fail_instantiate"), "failed to instantiate (the FMU says:"),
+    "garbage binary": (("ode", "garbage_binary"), "cannot load its binary: binaries/"),
+    "binary not named after the model identifier": (
+        ("ode", "wrong_identifier"),
+        "is ode_renamed.so, but the model identifier in modelDescription.xml is 'ode' (the binary must be named ode.so)",
+    ),
 }
 
 
@@ -212,9 +221,65 @@ def test_bad_fmus_give_one_line_naming_the_fmu_and_exit_2(build_fmu, tmp_path, c
     assert f"FMU {path}" in err and message in err
 
 
+@pytest.mark.parametrize("args", [["--stop-time", "inf"], ["--step-size", "1e-300"]])
+def test_simulate_refuses_more_steps_than_a_run_takes(build_fmu, tmp_path, capsys, args):
+    assert main(["simulate", str(build_fmu("ode", 2)), "-o", str(tmp_path / "o.csv"), *args]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "is more than 2147483647 steps, the most a run takes" in err
+
+
 def test_guid_mismatch_says_so(build_fmu, tmp_path, capsys):
     main(["simulate", str(build_fmu("ode", 2, "guid_mismatch")), "-o", str(tmp_path / "o.csv")])
     assert "guid" in capsys.readouterr().err.lower()
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_guid_mismatch_is_one_line_from_the_console(build_fmu, tmp_path, fmi):
+    """The FMU's own error is quoted in the line, not printed a second time by Python's logging (a
+    subprocess: pytest's log capture would hide that second line)."""
+    path = build_fmu("ode", fmi, "guid_mismatch")
+    proc = subprocess.run(
+        [sys.executable, "-m", "astrobaby", "simulate", str(path), "-o", str(tmp_path / "o.csv"), "--no-progress"],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1, proc.stderr
+    assert proc.stderr.startswith(f"astrobaby: error: FMU {path}: failed to instantiate (the FMU says: Wrong GUID")
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_binary_that_cannot_be_loaded_leaves_the_working_directory(build_fmu, tmp_path, monkeypatch, fmi):
+    """fmpy changes into the binary's folder to load it and stays there when the load fails."""
+    monkeypatch.chdir(tmp_path)
+    slave = make_fmu("m", {"fmu": str(build_fmu("ode", fmi, "garbage_binary"))})
+    with pytest.raises(FmuError, match=r"cannot load its binary: binaries/[\w-]+/ode\.so: invalid ELF header$"):
+        slave.setup(0.0)
+    slave.terminate()
+    assert Path.cwd() == tmp_path
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_run_into_a_relative_folder_with_an_unloadable_fmu_is_one_line(build_fmu, tmp_path, monkeypatch, capsys, fmi):
+    """The default results folder, runs/<name>, is relative: the run resolves it at its start, and the
+    failed load leaves the working directory alone, so the summary is written and the error is one line."""
+    monkeypatch.chdir(tmp_path)
+    path = scenario(
+        tmp_path,
+        f"""\
+        name: sc_garbage_binary
+        step: 0.1
+        stop: {{steps: 5}}
+        components:
+          m: {{type: fmu, parameters: {{fmu: {build_fmu("ode", fmi, "garbage_binary")}}}}}
+        """,
+    )
+    assert main(["run", str(path), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot load its binary" in err and "invalid ELF header" in err, err
+    assert Path.cwd() == tmp_path
+    summary = json.loads((tmp_path / "runs" / "sc_garbage_binary" / "summary.json").read_text())
+    assert summary["status"] == "error" and "cannot load its binary" in summary["error"]
 
 
 def test_a_variable_that_does_not_exist(build_fmu, tmp_path, capsys):
@@ -244,6 +309,27 @@ def test_a_start_value_of_the_wrong_type_in_a_scenario_names_file_and_line(build
     assert main(["validate", str(scenario(tmp_path, text))]) == 2
     err = capsys.readouterr().err
     assert ":9: components.m.parameters.start.int_in: FMU " in err and "must be an Integer" in err
+
+
+@pytest.mark.parametrize("fmi, value", [(2, 2**31), (2, -(2**31) - 1), (3, 2**31)])
+def test_an_integer_start_value_beyond_its_type_is_refused_at_validate(build_fmu, tmp_path, capsys, fmi, value):
+    """Before a run: an Int32 that does not fit would overflow when set (issue 16, point 3)."""
+    text = f"""\
+        name: bad
+        step: 0.1
+        stop: {{steps: 1}}
+        components:
+          m:
+            type: fmu
+            parameters:
+              fmu: {build_fmu("feedthrough", fmi)}
+              start: {{int_in: {value}}}
+        """
+    assert main(["validate", str(scenario(tmp_path, text))]) == 2
+    err = capsys.readouterr().err
+    kind = "Integer" if fmi == 2 else "Int32"
+    assert ":9: components.m.parameters.start.int_in: FMU " in err, err
+    assert f"must be in -2147483648..2147483647 ({kind}), got {value}" in err
 
 
 def test_relative_fmu_paths_resolve_against_the_scenario(build_fmu, tmp_path):

@@ -74,11 +74,11 @@ def test_a_top_level_typo_is_not_matched_with_a_nested_field():
 @pytest.mark.parametrize(
     "data, expected",
     [
-        ({"inner": {"level": 5.5}}, "Input should be a valid integer, got 5.5 (a number with a fractional part)"),
-        ({"inner": {"level": "x"}}, "Input should be a valid integer, unable to parse string as an integer, got 'x'"),
+        ({"inner": {"level": 5.5}}, "Input should be a valid integer, got 5.5"),
+        ({"inner": {"level": "x"}}, "Input should be a valid integer, got 'x'"),
         ({"stop": 12}, "at most 10 stops, got 12 stops"),
         ({"stop": 11}, "at most 10 stops, got 11 stops"),
-        ({"items": [{"stride": 1.5}]}, "Input should be a valid integer, got 1.5 (a number with a fractional part)"),
+        ({"items": [{"stride": 1.5}]}, "Input should be a valid integer, got 1.5"),
         ({"kind": "c"}, "Input should be 'a' or 'b', got 'c'"),
     ],
 )

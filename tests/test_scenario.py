@@ -5,12 +5,15 @@ import re
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
 from astrobaby.cosim.cli import main
 from astrobaby.cosim.errors import ScenarioError
 from astrobaby.cosim.scenario import component_seed, load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
 
 GOOD = """\
 name: t
@@ -124,9 +127,7 @@ def test_a_wrong_value_names_what_it_got_once(tmp_path):
     path = write(tmp_path, GOOD.replace("seed: 3", "seed: 5.5"))
     with pytest.raises(ScenarioError) as exc:
         load_scenario(path)
-    assert str(exc.value).endswith(
-        ":2: seed: Input should be a valid integer, got 5.5 (a number with a fractional part)"
-    )
+    assert str(exc.value).endswith(":2: seed: Input should be a valid integer, got 5.5")
     assert str(exc.value).count("got") == 1
 
 
@@ -303,9 +304,7 @@ def test_step_rejection_needs_states(tmp_path, capsys):
 def test_a_run_s_last_line_says_what_it_achieved(tmp_path, capsys):
     """With episodes: their number, the fraction reached in the last fifth and the schemata, as the run's
     files say; without, the steps alone."""
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
+    root = ROOT
     out = tmp_path / "planar"
     assert (
         main(
@@ -331,3 +330,107 @@ def test_a_run_s_last_line_says_what_it_achieved(tmp_path, capsys):
     )
     slew = capsys.readouterr().out.strip().splitlines()[-1]
     assert re.fullmatch(rf"200 steps in [0-9.]+ s -> {re.escape(str(tmp_path / 'slew'))}/", slew), slew
+
+
+# -- numbers a run can honour: strict types, finite floats, bounded counts (issue 16, point 3) -------------
+
+PLANAR = (ROOT / "scenarios" / "beacon_planar.yaml").read_text()
+
+# (replace this, with that) in scenarios/beacon_planar.yaml -> (line, field, message)
+UNRUNNABLE = {
+    "a stop time of more steps than a run takes": (
+        ("stop: {steps: 30000}", "stop: {time: 1.0e+308}"),
+        11,
+        "stop.time",
+        "1e+308 s in steps of 0.2 s is more than 2147483647 steps, the most a run takes",
+    ),
+    "a step so small the steps overflow": (
+        ("step: 0.2\nstop: {steps: 30000}", "step: 1.0e-320\nstop: {time: 1.0}"),
+        11,
+        "stop.time",
+        "1.0 s in steps of 1e-320 s is more than 2147483647 steps",
+    ),
+    "more steps than a run takes": (
+        ("stop: {steps: 30000}", "stop: {steps: 2147483648}"),
+        11,
+        "stop.steps",
+        "less than or equal to 2147483647",
+    ),
+    "a run that ends at an infinite time": (
+        ("step: 0.2", "step: 1.0e+305"),
+        11,
+        "stop.steps",
+        "30000 steps of 1e+305 s from t=0.0 end at t=inf, not a finite time",
+    ),
+    "a string where a number belongs": (
+        ("stop: {steps: 30000}", "stop: {steps: '5'}"),
+        11,
+        "stop.steps",
+        "Input should be a valid integer, got '5'",
+    ),
+    "a bool where a number belongs": (
+        ("mass: 10.0", "mass: true"),
+        17,
+        "components.robot.parameters.mass",
+        "Input should be a valid number, got True",
+    ),
+    "a bool where a count belongs": (
+        ("max_steps: 400", "max_steps: false"),
+        65,
+        "episodes.max_steps",
+        "Input should be a valid integer, got False",
+    ),
+    "a float where an int belongs": (
+        ("substeps: 4", "substeps: 4.0"),
+        27,
+        "components.robot.parameters.substeps",
+        "Input should be a valid integer, got 4.0",
+    ),
+    "substeps a run cannot take": (
+        ("substeps: 4", "substeps: 18446744073709551616"),
+        27,
+        "components.robot.parameters.substeps",
+        "less than or equal to 10000",
+    ),
+    "an infinite reset bound": (
+        ("low: [-1, -1, 0]", "low: [-1, -1, -.inf]"),
+        59,
+        "episodes.reset.start_position.low[2]",
+        "Input should be a finite number, got -inf",
+    ),
+    "a reset range no draw can span": (
+        ("low: [-12, -12, 0], high: [12, 12, 0]", "low: [-1.0e+308, -12, 0], high: [1.0e+308, 12, 0]"),
+        61,
+        "episodes.reset.beacon_position",
+        "high - low must be a finite number",
+    ),
+    "a nan radius": (("radius: 1.0", "radius: .nan"), 64, "episodes.reach.radius", "finite number, got nan"),
+    "an infinite parameter": (("max: 4.0", "max: .inf"), 21, "components.robot.parameters.channels[0]", "finite"),
+    "an integer beyond int64": (("seed: 1", "seed: 9223372036854775808"), 9, "seed", "less than 9223372036854775808"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(UNRUNNABLE))
+def test_validate_refuses_what_a_run_cannot_honour(tmp_path, capsys, case):
+    (old, new), line, field, message = UNRUNNABLE[case]
+    assert PLANAR.count(old) == 1
+    path = write(tmp_path, PLANAR.replace(old, new))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert f"{path}:{line}: {field}" in err and message in err, err
+
+
+def test_steps_given_on_the_command_line_are_bounded_too(tmp_path, capsys):
+    path = write(tmp_path, GOOD)
+    assert main(["run", str(path), "-o", str(tmp_path / "o"), "--steps", str(2**31), "--no-progress"]) == 2
+    assert capsys.readouterr().err == "astrobaby: error: --steps must be in 1..2147483647, got 2147483648\n"
+
+
+def test_a_float_in_exponent_form_is_a_float(tmp_path):
+    """YAML 1.2: ``1e-4`` is a number (PyYAML alone would read it as the string '1e-4')."""
+    text = GOOD.replace("stop: {time: 1.0}", "stop: {time: 1e0}") + "algebraic_loops: {tolerance: 1e-12}\n"
+    scenario = load_scenario(write(tmp_path, text))
+    assert scenario.spec.stop.time == 1.0 and scenario.spec.algebraic_loops.tolerance == 1e-12
+    with pytest.raises(ScenarioError, match=r":4: stop.time: Input should be a valid number, got '1e0'$"):
+        load_scenario(write(tmp_path, GOOD.replace("stop: {time: 1.0}", "stop: {time: '1e0'}")))

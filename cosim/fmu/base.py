@@ -8,7 +8,9 @@ mode.  FMI 2 scalars ``x[0]`` ... ``x[n-1]`` are declared as one vector ``x``
 (:func:`~astrobaby.cosim.fmu.description.scalar_vectors`).  Outputs with a
 settable start value are declared ``resettable``: a value set for one is kept
 for the next (re)initialization.  The FMU's log messages go to the Python
-logger ``astrobaby.fmu.<instance>``.
+logger ``astrobaby.fmu.<instance>`` (silent unless logging is configured: the
+message before a failed call is part of its one-line error).  Loading the binary
+leaves the working directory as it was, also when the load fails.
 
 The base knows nothing of the interface a subclass runs.  A subclass --
 :class:`~astrobaby.cosim.fmu.cs.FmuSlave` (co-simulation),
@@ -29,6 +31,7 @@ import collections
 import ctypes
 import difflib
 import logging
+import os
 import weakref
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -52,6 +55,9 @@ from .params import FmuParams
 __all__ = ["FmuBase", "FmuState"]
 
 _LEVELS = [logging.INFO, logging.WARNING, logging.WARNING, logging.ERROR, logging.CRITICAL, logging.INFO]
+# Without a configured handler, Python prints warnings and errors to stderr (its "last resort"): an FMU's
+# error would show twice, once so and once in the one-line error that quotes it.  Configure logging to see them.
+logging.getLogger("astrobaby.fmu").addHandler(logging.NullHandler())
 
 
 class FmuState:
@@ -212,6 +218,7 @@ class FmuBase(Slave):
 
     def setup(self, start_time: float) -> None:
         o = self.opened
+        cwd = os.getcwd()
         try:
             self._fmu = self._fmu_class()(
                 guid=o.md.guid,
@@ -220,7 +227,9 @@ class FmuBase(Slave):
                 instanceName=self.name,
             )
         except Exception as exc:
-            raise FmuError(f"{self.where}: cannot load the binary: {exc}") from exc
+            raise FmuError(f"{self.where}: cannot load its binary: {_load_failure(exc, o.unzipdir)}") from exc
+        finally:
+            os.chdir(cwd)  # fmpy loads from the binary's folder, and stays there when the load fails
         self._accs = accessors(self._fmu, o.version)
         self._instantiate()
         self._initialize(start_time)
@@ -245,7 +254,10 @@ class FmuBase(Slave):
                 self._fmu.instantiate(loggingOn=self.params.logging, logMessage=self._log3)
         except Exception as exc:
             self._fmu.component = None
-            raise FmuError(f"{self.where}: failed to instantiate{self._last_message()}") from exc
+            why = self._last_message() or (
+                f" (the FMU gave no reason; was its binary built for this modelDescription.xml, GUID {o.md.guid}?)"
+            )
+            raise FmuError(f"{self.where}: failed to instantiate{why}") from exc
 
     def _initialize(self, start_time: float) -> None:
         """Start values, initialization mode, then :meth:`_enter_step_mode`."""
@@ -372,4 +384,15 @@ class FmuBase(Slave):
         self.log.log(_LEVELS[status] if 0 <= status < len(_LEVELS) else logging.ERROR, "[%s] %s", cat, text)
 
     def _last_message(self) -> str:
-        return f" (the FMU says: {self.messages[-1]})" if self.messages else ""
+        return f" (the FMU says: {' '.join(self.messages[-1].split())})" if self.messages else ""
+
+
+def _load_failure(exc: Exception, unzipdir) -> str:
+    """fmpy's "Failed to load shared library /tmp/x/binaries/p/m.so. /tmp/x/binaries/p/m.so: why" as
+    ``binaries/p/m.so: why``: the path inside the FMU, once (the folder it was extracted to is temporary)."""
+    text = " ".join(str(exc).split()).replace(f"{unzipdir}{os.sep}", "")
+    head, sep, why = text.partition(". ")
+    if head.startswith("Failed to load shared library ") and sep:
+        library = head.removeprefix("Failed to load shared library ")
+        return why if why.startswith(f"{library}: ") else f"{library}: {why}"
+    return text

@@ -4,8 +4,14 @@ The FMU integrates itself; ``step(t, dt)`` is its ``doStep``, called through
 the raw function bound once after initialization (no fmpy wrapper per step).
 ``fmi2Discard`` / ``fmi3Discard`` (or an FMI 3 early return before ``t + dt``)
 become :data:`~astrobaby.cosim.slave.StepStatus.DISCARD`: the master may roll
-back and retry with a smaller step.  An FMU asking to terminate, or failing,
-is an :class:`~astrobaby.cosim.errors.FmuError` naming the FMU and the time.
+back and retry with a smaller step.  An FMU that asks to end the simulation --
+FMI 2: ``fmi2Discard`` and then ``fmi2GetBooleanStatus(fmi2Terminated)`` true;
+FMI 3: ``terminateSimulation`` set by ``fmi3DoStep`` -- ends the run normally:
+the step returns :data:`~astrobaby.cosim.slave.StepStatus.TERMINATE`, the
+FMU's outputs are read as it left them and the run ends at the end of this step
+(also when the FMU stopped inside it, at an earlier last successful time: the
+master's clock has whole steps only).  An FMU failing is an
+:class:`~astrobaby.cosim.errors.FmuError` naming the FMU and the time.
 """
 
 from __future__ import annotations
@@ -66,24 +72,21 @@ class FmuSlave(FmuBase):
             if self.opened.version == 2:
                 return StepStatus.OK
         except FMICallException as exc:
-            if exc.status == 2 and not self._terminated():
-                return StepStatus.DISCARD
+            if exc.status == 2:
+                return StepStatus.TERMINATE if self._terminated() else StepStatus.DISCARD
             raise FmuError(
                 f"{self.where}: doStep at t={t:.6g} failed with status {exc.status}{self._last_message()}"
             ) from exc
         if self._term.value:
-            raise FmuError(f"{self.where}: the FMU asked to terminate at t={t:.6g}{self._last_message()}")
+            return StepStatus.TERMINATE
         if self._early.value and self._last.value < t + dt:
             return StepStatus.DISCARD
         return StepStatus.OK
 
     def _terminated(self) -> bool:
-        """After a discard: did an FMI 2 FMU also terminate (``fmi2Terminated``)?"""
+        """After a discard: does the FMU ask to end the simulation (FMI 2 ``fmi2Terminated``)?"""
         if self.opened.version == 3:
-            return False
+            return bool(self._term.value)
         flag = ctypes.c_int(0)
-        try:
-            self._fmu.fmi2GetBooleanStatus(self._fmu.component, _FMI2_TERMINATED, ctypes.byref(flag))
-        except FMICallException:
-            return False
-        return bool(flag.value)
+        status = self._fmu._functions["fmi2GetBooleanStatus"](self._fmu.component, _FMI2_TERMINATED, ctypes.byref(flag))
+        return status <= 1 and bool(flag.value)

@@ -11,6 +11,7 @@ import re
 from collections.abc import Mapping
 from typing import Any
 
+import numpy as np
 from fmpy.model_description import ModelVariable
 
 from ..errors import ParameterError
@@ -70,7 +71,32 @@ def convert_start(value: Any, kind: str, v: ModelVariable, where: str) -> Any:
         )
     if kind == "real" and not math.isfinite(value):
         raise ParameterError(f"{where}: start value of {v.name} must be finite, got {value!r}", ("start", v.name))
+    if kind == "integer":
+        low, high = _INT_RANGE.get(v.type, _INT_RANGE["Integer"])
+        if not low <= value <= high:
+            raise ParameterError(
+                f"{where}: start value of {v.name} must be in {low}..{high} ({v.type}), got {value!r}",
+                ("start", v.name),
+            )
     return float(value) if kind == "real" else value
+
+
+#: the values of each FMI integer type (FMI 2 Integer and Enumeration are C ints)
+_INT_RANGE = {
+    t: (int(np.iinfo(d).min), int(np.iinfo(d).max))
+    for t, d in {
+        "Integer": np.int32,
+        "Enumeration": np.int32,
+        "Int8": np.int8,
+        "UInt8": np.uint8,
+        "Int16": np.int16,
+        "UInt16": np.uint16,
+        "Int32": np.int32,
+        "UInt32": np.uint32,
+        "Int64": np.int64,
+        "UInt64": np.uint64,
+    }.items()
+}
 
 
 class _Scalar:

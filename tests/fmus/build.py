@@ -42,7 +42,13 @@ VARIANTS = (
     "not_a_zip",
     "fmi1",
     "model_exchange_only",  # FMI 2 + ode only
+    "garbage_binary",
+    "wrong_identifier",
+    "terminate",
 )
+
+#: steps after which the ``terminate`` variant asks to end the simulation
+TERMINATE_AFTER = 10
 
 
 # --------------------------------------------------------------------------- model specs
@@ -484,6 +490,8 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
         xml_guid = f"{{{uuid.uuid5(uuid.NAMESPACE_URL, f'https://astrobaby/tests/fmus/{name}/wrong')}}}"
     elif variant == "fail_instantiate":
         defines = ("FAIL_INSTANTIATE",)
+    elif variant == "terminate":
+        defines = (f"TERMINATE_AFTER={TERMINATE_AFTER}",)
 
     if variant == "fmi1":
         xml = _fmi1_xml(m, g, model_name)
@@ -498,16 +506,20 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
         root.mkdir()
         if variant != "no_model_description":
             (root / "modelDescription.xml").write_text(xml, encoding="utf-8")
+        platform = fmpy.platform if variant == "fmi1" else binary_platform(fmi)
         if variant == "no_binary":
             other = "win64" if fmi == 2 else "x86_64-windows"
             (root / "binaries" / other).mkdir(parents=True)
             (root / "binaries" / other / "dummy.dll").write_text("placeholder, not a real binary\n")
+        elif variant == "garbage_binary":
+            (root / "binaries" / platform).mkdir(parents=True)
+            (root / "binaries" / platform / f"{m.name}.so").write_bytes(bytes(range(256)) * 16)
         else:
-            platform = fmpy.platform if variant == "fmi1" else binary_platform(fmi)
+            library = f"{m.name}_renamed.so" if variant == "wrong_identifier" else f"{m.name}.so"
             compile_binary(
                 name,
                 2 if variant == "fmi1" else fmi,
-                root / "binaries" / platform / f"{m.name}.so",
+                root / "binaries" / platform / library,
                 guid_=g,
                 defines=defines,
             )

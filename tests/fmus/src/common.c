@@ -335,12 +335,24 @@ static Status do_step(Instance *c, double t, double h) {
         LOG_ERR(c, "DoStep(): currentCommunicationPoint=%.17g does not match the FMU time %.17g.", t, base->time);
         return ST_ERROR;
     }
+    if (base->terminated) {
+        LOG_ERR(c, "DoStep(): the FMU asked to terminate at t=%g; no more steps.", base->time);
+        return ST_ERROR;
+    }
     update(c);
     Status s = md_do_step(c, c->m, h);
     c->lastStepStatus = s;
     if (s == ST_OK || s == ST_WARNING) {
         base->time = t + h;
         update(c);
+        base->steps++;
+#ifdef TERMINATE_AFTER
+        /* variant terminate: the step is complete, then the FMU asks to end the simulation */
+        if (base->steps >= TERMINATE_AFTER) {
+            base->terminated = true;
+            LOG_CALL(c, "DoStep(): %lu steps done, asking to terminate at t=%g", base->steps, base->time);
+        }
+#endif
     }
     LOG_CALL(c, "DoStep(t=%g, h=%g) -> status %d", t, h, (int)s);
     return s;

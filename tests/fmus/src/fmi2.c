@@ -273,7 +273,10 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint, fm
                       fmi2Boolean noSetFMUStatePriorToCurrentCommunicationPoint) {
     INST(comp);
     (void)noSetFMUStatePriorToCurrentCommunicationPoint;
-    return (fmi2Status)do_step(c, currentCommunicationPoint, communicationStepSize);
+    Status s = do_step(c, currentCommunicationPoint, communicationStepSize);
+    /* asking to terminate: fmi2Discard, then fmi2Terminated = true and fmi2LastSuccessfulTime = t + h */
+    if (s <= ST_WARNING && BASE(c->m)->terminated) return fmi2Discard;
+    return (fmi2Status)s;
 }
 fmi2Status fmi2CancelStep(fmi2Component comp) {
     INST(comp);

@@ -53,7 +53,8 @@ typedef struct {
 
 typedef struct {
     double time;
-    bool terminated;     /* model requested termination (never set by these models) */
+    bool terminated;     /* model requested termination (only the `terminate` variant sets it) */
+    unsigned long steps; /* doSteps completed since the start */
 } Common;
 
 typedef struct ModelData ModelData;
