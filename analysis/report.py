@@ -119,7 +119,14 @@ def _what_ran(s: dict[str, Any]) -> str:
     ]
     items = {label: s[k] for k, label in keys if k in s}
     out = ["<h2>What ran</h2>", html.pairs(items)]
-    if s.get("status") not in (None, "ok"):
+    ended = s.get("terminated") if isinstance(s.get("terminated"), dict) else {}
+    if s.get("status") == "terminated":  # a component asked to end the simulation: a normal end
+        out.insert(
+            1,
+            f'<p class="note">The run ended when {html.escape(ended.get("component", "a component"))} asked to end '
+            f"the simulation, at t = {html.escape(ended.get('time', '?'))} s.</p>",
+        )
+    elif s.get("status") not in (None, "ok"):
         out.insert(1, f'<p class="error">The run did not finish: {html.escape(s.get("error", s.get("status")))}</p>')
     if isinstance(s.get("versions"), dict):
         out += ["<h3>Versions</h3>", html.pairs(s["versions"])]

@@ -195,7 +195,7 @@ def _finished(folder: Path, text: str) -> dict[str, Any] | None:
         summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError):
         return None
-    if not isinstance(summary, dict) or summary.get("status") != "ok":
+    if not isinstance(summary, dict) or summary.get("status") not in ("ok", "terminated"):  # terminated: ended normally
         return None
     from .tables import run_figures
 

@@ -2,7 +2,8 @@
 
 Columns, in this order: ``case``, ``baseline`` (empty for a case; ``random``, ``time-optimal`` or
 ``lqr`` for a baseline run), ``seed``, one column per override (its dotted path; the value as
-JSON), then :data:`FIGURES`, then ``status`` (``ok``, ``failed``), ``run`` (the run's folder,
+JSON), then :data:`FIGURES`, then ``status`` (``ok``: the run ended normally -- its steps done, its episode count
+reached, or a component ended the simulation, which its ``summary.json`` says; ``failed``), ``run`` (the run's folder,
 relative to the sweep's) and ``error``.  A figure a run cannot give (no episode reached, no
 learner, no random baseline in the sweep) is empty.
 

@@ -296,3 +296,18 @@ def test_the_sweep_files_of_the_project_load(name, cases):
     assert [c.name for c in s.cases] == cases
     assert all(c.random == "random" for c in s.cases if c.baseline is None)
     s.cleanup()
+
+
+def test_a_run_that_an_fmu_ends_is_finished_and_not_run_again(tmp_path, capsys, build_fmu):
+    """FMI termination is a normal end: the run is ok in sweep.csv, and a second sweep skips it."""
+    scenario = scenario_of_an_fmu(tmp_path, build_fmu("ode", 2, variant="terminate"))
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(f"scenario: {scenario}\nseeds: [1]\n")
+    out = tmp_path / "out"
+    argv = ["sweep", str(sweep), "-o", str(out), "--workers", "1", "--no-progress"]
+    assert main(argv) == 0
+    assert [r["status"] for r in rows(out)] == ["ok"]
+    assert json.loads((out / "runs" / "d" / "1" / "summary.json").read_text())["status"] == "terminated"
+    capsys.readouterr()
+    assert main(argv) == 0
+    assert "1 runs (0 run, 1 finished before, 0 failed)" in summary_line(capsys.readouterr().out)
