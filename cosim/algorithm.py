@@ -214,10 +214,22 @@ class FixedStepAlgorithm:
         for key, v in zip(self._read_keys[name], self.system.slaves[name].get(names)):
             if type(v) is float:
                 if not isfinite(v):
-                    raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {v}")
+                    raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {v}{self._feeds(key, v)}")
             elif type(v) is np.ndarray and v.dtype.kind == "f" and not np.isfinite(v).all():
-                raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {_shown(v)}")
+                raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {_shown(v)}{self._feeds(key, v)}")
             values[key] = v
+
+    def _feeds(self, key: tuple[str, str], v: Any) -> str:
+        """`` (feeds g.u, h.v[2])``: the inputs the non-finite output ``key`` (value ``v``) is connected to
+        -- for a vector, those its non-finite elements feed; empty when it feeds none."""
+        bad = None if np.ndim(v) == 0 else set(np.flatnonzero(~np.isfinite(np.asarray(v, dtype=float))).tolist())
+        inputs = [
+            str(c.dest)
+            for c in self.system.connections
+            if (c.source.component, c.source.variable) == key
+            and (c.source.index is None or bad is None or c.source.index in bad)
+        ]
+        return f" (feeds {', '.join(inputs)})" if inputs else ""
 
     def _source(self, src: tuple[str, str, int | None]) -> Any:
         v = self.values[(src[0], src[1])]

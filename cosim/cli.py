@@ -8,7 +8,8 @@ and import their implementation only when they run.
 Errors a user can cause (bad scenario, broken component, NaN from a slave)
 print one line, ``astrobaby: error: <file:line: what>``, and exit with code 2;
 ``--debug`` shows the traceback instead.  Whatever was written before the
-error (signals, episodes, summary) stays on disk.
+error (signals, episodes, summary) stays on disk.  ``run`` stopped by SIGINT
+or SIGTERM between steps says so in one line and exits 130 or 143.
 """
 
 from __future__ import annotations

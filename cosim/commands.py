@@ -10,6 +10,8 @@ an ``add_*`` function of their own ``commands`` module).
 from __future__ import annotations
 
 import argparse
+import signal
+import sys
 from collections.abc import Callable
 from importlib import import_module
 from importlib.metadata import entry_points
@@ -156,6 +158,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         )
     finally:
         scenario.cleanup()
+    stopped = result.get("interrupted")
+    if stopped:  # a signal stopped it between steps: one line, exit 128 + the signal's number (130, 143)
+        print(
+            f"astrobaby: interrupted by {stopped['signal']} at step {stopped['step']} (t={stopped['time']:g} s); "
+            f"results written so far are kept -> {out}/",
+            file=sys.stderr,
+        )
+        return 128 + signal.Signals[stopped["signal"]].value
     print(f"{result['steps']} steps in {result['wall_time_s']:.2f} s{outcome(result)} -> {out}/")
     return 0
 
@@ -165,7 +175,9 @@ def outcome(summary: dict) -> str:
 
     Empty for a run without episodes that ran to its end.  ``schemata``: the sum of what the components report under that
     key in their summaries (the learner does).  A run a component ended says so: `` (terminated: plant asked
-    to end the simulation at t=1 s)``.
+    to end the simulation at t=1 s)``.  Commands a component clipped to its actuators' ranges (the sum of
+    what the components report under ``commands_clipped``, per channel) are a warning: `` (…, 1234 commands
+    clipped)``.
     """
     parts = []
     if summary.get("episodes"):
@@ -179,6 +191,13 @@ def outcome(summary: dict) -> str:
     ended = summary.get("terminated")
     if ended:
         parts.append(f"terminated: {ended['component']} asked to end the simulation at t={ended['time']:g} s")
+    clipped = sum(
+        sum(c["commands_clipped"].values())
+        for c in (summary.get("components") or {}).values()
+        if isinstance(c.get("commands_clipped"), dict)
+    )
+    if clipped:
+        parts.append(f"{clipped} commands clipped")
     if not parts:
         return ""
     return f" ({', '.join(parts)})"

@@ -7,9 +7,11 @@ a running float sum.  Each step::
     algorithm.do_step(t, dt)                 # slaves step, values move
     observer.step_complete(execution)        # readers: recorder, progress
 
-The run ends after ``steps`` steps, when a manipulator says it is done, or when
+The run ends after ``steps`` steps, when a manipulator says it is done, when
 a slave asked to end the simulation (:attr:`Execution.terminated`: the step in
-which it asked is complete and observed).  Whatever happens,
+which it asked is complete and observed), or when it was asked to stop
+(:meth:`Execution.stop`, e.g. from a signal handler: between two steps,
+:attr:`Execution.interrupted`).  Whatever happens,
 :meth:`Execution.close` terminates every slave and ends every observer, so
 results written so far stay on disk.
 """
@@ -66,6 +68,10 @@ class Execution:
         self.observers = list(observers)
         self.manipulators = list(manipulators)
         self.n = 0
+        #: why the run was asked to stop (:meth:`stop`), None while it was not
+        self.stop_request: str | None = None
+        #: the stop request that ended the run before its last step; None when it ran to its end
+        self.interrupted: str | None = None
         self._closed = False
 
     @property
@@ -106,6 +112,15 @@ class Execution:
         """``(slave, time in s)`` when a slave asked to end the simulation, else None."""
         return self.algorithm.terminated
 
+    def stop(self, reason: str) -> None:
+        """Ask the run to end before its next step (``reason``: e.g. ``"SIGTERM"``); the first request counts.
+
+        Only sets a flag, so that a signal handler may call it: the step in progress completes, is
+        observed, and the run then ends through :meth:`close` as any other.
+        """
+        if self.stop_request is None:
+            self.stop_request = reason
+
     def done(self) -> bool:
         for m in self.manipulators:
             if m.done(self):
@@ -115,13 +130,18 @@ class Execution:
     def run(self, steps: int) -> int:
         """Initialize, step up to ``steps`` times (fewer if a manipulator ends the run), close.
 
-        Returns the number of steps taken.  Errors propagate after :meth:`close`.
+        Returns the number of steps taken.  A :meth:`stop` request is honoured before each
+        step (:attr:`interrupted` then holds it).  Errors propagate after :meth:`close`.
         """
         error: BaseException | None = None
         try:
             self.initialize()
-            while self.n < steps and self.step():
-                pass
+            while self.n < steps:
+                if self.stop_request is not None:
+                    self.interrupted = self.stop_request
+                    break
+                if not self.step():
+                    break
         except BaseException as exc:
             error = exc
             raise

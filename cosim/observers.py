@@ -115,7 +115,7 @@ class Progress(Observer):
 
     def simulation_ended(self, execution: Execution, error: BaseException | None) -> None:
         if self._bar is not None:
-            if error is None and self._bar.n < self.total:  # done early (an episode count): say so
+            if error is None and execution.interrupted is None and self._bar.n < self.total:  # an episode count
                 self._bar.total = self._bar.n
                 self._bar.set_postfix_str("done: episode count reached", refresh=False)
                 self._bar.refresh()

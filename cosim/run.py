@@ -3,8 +3,11 @@ then the post-run writers (figures) of the ``astrobaby.results`` entry points.""
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +17,10 @@ from .observers import Progress, Recorder
 from .results import EpisodeLog, package_versions, write_results, write_summary
 from .scenario import Scenario
 
-__all__ = ["run_scenario", "reached_last_fifth"]
+__all__ = ["run_scenario", "reached_last_fifth", "stop_on_signals", "STOP_SIGNALS"]
+
+#: the signals that stop a run between two steps
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def run_scenario(
@@ -35,7 +41,11 @@ def run_scenario(
     The summary is written whatever happens; on an error it says so
     (``status: error``) and the error propagates.  A component that asks to end the
     simulation (an FMU's FMI termination) ends the run normally: ``status: terminated``
-    and ``terminated: {component, time}``.
+    and ``terminated: {component, time}``.  ``summary.json`` is written first with
+    ``status: running``.  SIGINT and SIGTERM (in the main thread, :func:`stop_on_signals`)
+    stop the run before its next step; it then ends as any other -- the components
+    terminated (the learner commits its knowledge base), ``status: interrupted`` with
+    ``interrupted: {signal, step, time}`` -- but no figures are drawn.
     """
     spec = scenario.spec
     seed = spec.seed if seed is None else seed
@@ -63,18 +73,24 @@ def run_scenario(
         "resumed_from": str(resume) if resume is not None else None,
         "status": "running",
     }
+    write_summary(out / "summary.json", summary)  # a run that dies without a word still leaves one
     t0 = time.perf_counter()
-    interrupted = False
+    draw = True
     try:
-        execution.run(built.steps)
+        with stop_on_signals(execution.stop):
+            execution.run(built.steps)
         summary["status"] = "ok" if execution.terminated is None else "terminated"
         if execution.terminated is not None:  # a component asked to end the simulation: a normal end
             component, at = execution.terminated
             summary["terminated"] = {"component": component, "time": at}
+        if execution.interrupted is not None:
+            summary["status"] = "interrupted"
+            summary["interrupted"] = {"signal": execution.interrupted, "step": execution.n, "time": execution.time}
+            draw = False
     except BaseException as exc:
         summary["status"] = "error"
         summary["error"] = f"{type(exc).__name__}: {exc}"
-        interrupted = not isinstance(exc, Exception)
+        draw = isinstance(exc, Exception)
         raise
     finally:
         summary.update(
@@ -91,10 +107,37 @@ def run_scenario(
         )
         summary["files"] = sorted(set(summary["files"]))
         write_summary(out / "summary.json", summary)
-        if not interrupted:  # figures etc. of what was written, also after an error
+        if draw:  # figures etc. of what was written, also after an error; not after a signal
             summary["results"] = write_results(out, summary)
             write_summary(out / "summary.json", summary)
     return summary
+
+
+@contextmanager
+def stop_on_signals(stop: Callable[[str], None]) -> Iterator[None]:
+    """While inside, SIGINT and SIGTERM call ``stop(name)`` (``"SIGINT"``, ``"SIGTERM"``) instead of
+    ending the process; a second signal raises :class:`KeyboardInterrupt` where the program is.
+
+    The handlers that were there are restored on leaving.  Outside the main thread (a sweep's
+    Dask worker runs a scenario in a worker thread) no handler can be installed: nothing is done.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    asked: list[str] = []
+
+    def handler(signum: int, frame: object) -> None:
+        if asked:  # asked once already and still running (a long step): stop now
+            raise KeyboardInterrupt
+        asked.append(signal.Signals(signum).name)
+        stop(asked[0])
+
+    previous = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, signal.SIG_DFL if h is None else h)
 
 
 def reached_last_fifth(finished: Sequence[EpisodeRecord]) -> float | None:

@@ -21,16 +21,18 @@ Scenario form::
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from math import isfinite
 from typing import Any, Literal
 
 import numpy as np
 import pydantic
 
+from .errors import ParameterError
 from .params import Params, validate
 from .registry import register
 from .slave import Slave, StepStatus, Variable
 
-__all__ = ["Schedule", "ScheduleParams", "interpolate"]
+__all__ = ["Schedule", "ScheduleParams", "interpolate", "nonfinite_row"]
 
 
 class ScheduleParams(Params):
@@ -54,6 +56,39 @@ class ScheduleParams(Params):
             if arr.ndim > 2 or not np.all(np.isfinite(arr)):
                 raise ValueError(f"signals.{name}: rows must be equal-length lists of finite numbers")
         return self
+
+
+def _finite(value: Any) -> bool:
+    """False for a float NaN or inf, or a list holding one; True for anything else (checked later)."""
+    if isinstance(value, float):
+        return isfinite(value)
+    if isinstance(value, (list, tuple)):
+        return all(_finite(x) for x in value)
+    return True
+
+
+def nonfinite_row(time: Any, signals: Any) -> tuple[tuple, str] | None:
+    """The first row of a table that holds NaN or inf, as ``(path, message)``; None when there is none.
+
+    ``path`` is ``("time", i)`` or ``("signals", name, i)``; the message names the row by its index
+    and time: ``"row 2 at t=1.5 s is not finite, got [0.0, nan]"``.  Anything else that is wrong
+    with the table is left to :class:`ScheduleParams`.
+    """
+    times = time if isinstance(time, (list, tuple)) else []
+    for i, t in enumerate(times):
+        if not _finite(t):
+            after = f" (after t={times[i - 1]:g} s)" if i and _is_number(times[i - 1]) else ""
+            return ("time", i), f"row {i}{after}: the time is not finite, got {t!r}"
+    for name, rows in signals.items() if isinstance(signals, Mapping) else ():
+        for i, row in enumerate(rows if isinstance(rows, (list, tuple)) else []):
+            if not _finite(row):
+                at = f" at t={times[i]:g} s" if i < len(times) and _is_number(times[i]) else ""
+                return ("signals", name, i), f"row {i}{at} is not finite, got {row!r}"
+    return None
+
+
+def _is_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
 
 
 def interpolate(t: float, time: np.ndarray, values: np.ndarray, linear: bool) -> np.ndarray:
@@ -124,5 +159,9 @@ class Schedule(Slave):
 
 @register("schedule")
 def schedule(name: str, parameters: Mapping[str, Any]) -> Schedule:
-    """Factory of the ``schedule`` component type."""
+    """Factory of the ``schedule`` component type; a row with NaN or inf is named by its index and time."""
+    table = parameters if isinstance(parameters, Mapping) else {}
+    bad = nonfinite_row(table.get("time"), table.get("signals"))
+    if bad is not None:
+        raise ParameterError(bad[1], bad[0])
     return Schedule(name, validate(ScheduleParams, parameters))

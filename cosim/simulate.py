@@ -20,7 +20,7 @@ from .execution import Execution
 from .fmu import FmuParams, FmuSlave, open_slave
 from .observers import Progress, Recorder
 from .scenario import MAX_STEPS
-from .schedule import Schedule, ScheduleParams
+from .schedule import Schedule, ScheduleParams, nonfinite_row
 from .system import System
 from .variables import VarRef
 from .yamlsrc import loads
@@ -142,9 +142,11 @@ def _add_inputs(system: System, slave: FmuSlave, path: Path) -> None:
             raise ScenarioError(f"{path}: column {name!r} is not an input of FMU {slave.params.fmu}")
         if var.causality != "input":
             continue  # the cross-check files may list tunable parameters; they keep their start values
-        if not all(math.isfinite(v) for v in values):
-            raise ScenarioError(f"{path}: column {name!r} has non-finite values")
         groups["linear" if var.type == "real" else "step"][name] = values
+    bad = nonfinite_row(time, {**groups["linear"], **groups["step"]})
+    if bad is not None:  # named by its line, its row's index and time
+        where, row = bad
+        raise ScenarioError(f"{path}:{where[-1] + 2}: column {where[1] if len(where) > 2 else 'time'!r}: {row}")
     for kind, sig in groups.items():
         if not sig:
             continue

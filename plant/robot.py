@@ -3,7 +3,8 @@
 Variables
 ---------
 Inputs
-    ``thrust`` (n_channels,): commands, clipped to each channel's range;
+    ``thrust`` (n_channels,): commands, clipped to each channel's range (the steps in which
+    a channel's command was clipped are counted: :meth:`ExudynRobot.summary`);
     ``external_force`` (3, N, world frame): an extra force (default zero).
 Parameters (``set()`` them; they take effect at the next ``reset()``)
     ``start_position`` (m, world), ``start_rotation`` (rotation vector, rad),
@@ -76,6 +77,7 @@ class RobotState:
     starts: dict
     seed: int
     t_optimal: float
+    clipped: tuple[bool, ...] | None = None
 
 
 def _variables(n_thrust: int, n_sensors: int, channel_names: Sequence[str], sensor_names) -> list[Variable]:
@@ -126,6 +128,8 @@ class ExudynRobot(Slave):
         self._starts = {k: np.array(getattr(params, k), dtype=float) for k in START_NAMES[:-1]}
         self._starts["beacon_position"] = np.array(params.beacon.position, dtype=float)
         self._u = [0.0] * len(self.layout)  # clipped commands
+        self._clipped: list[bool] | None = None  # per channel: was the command in _u clipped; None: none was
+        self._clip_counts = [0] * len(self.layout)  # per channel: steps taken with a clipped command
         self._u_shape = (len(self.layout),)
         self._ranges = list(zip(self.layout.lo.tolist(), self.layout.hi.tolist()))
         self._f_ext = np.zeros(3)
@@ -179,8 +183,10 @@ class ExudynRobot(Slave):
                 if not (type(value) is np.ndarray and value.shape == self._u_shape):
                     value = self._vector(name, value, len(self._u))
                 # clip in plain Python (4-6 channels: faster than NumPy); NaN passes and
-                # is caught by the state check after the step
-                self._u = [lo if a < lo else (hi if a > hi else a) for a, (lo, hi) in zip(value.tolist(), self._ranges)]
+                # is caught by the state check after the step.  A clipped element is another object.
+                raw = value.tolist()
+                self._u = u = [lo if a < lo else (hi if a > hi else a) for a, (lo, hi) in zip(raw, self._ranges)]
+                self._clipped = None if u == raw else [a is not b for a, b in zip(u, raw)]
             elif name == "external_force":
                 self._f_ext[:] = self._vector(name, value, 3)
                 self._world_dirty = True
@@ -209,6 +215,11 @@ class ExudynRobot(Slave):
                 f"{self.name}: non-finite state (or solver failure) in the step from t={t} s to {t + dt} s; thrust={u}"
             )
         self._time = t + dt
+        if self._clipped is not None:
+            counts = self._clip_counts
+            for j, c in enumerate(self._clipped):
+                if c:
+                    counts[j] += 1
         if self._world_changes:
             self._update_world(qs)
         self._qs, self._vs = qs, vs
@@ -249,6 +260,7 @@ class ExudynRobot(Slave):
             starts={k: s.copy() for k, s in self._starts.items()},
             seed=self._seed,
             t_optimal=self._t_optimal,
+            clipped=None if self._clipped is None else tuple(self._clipped),
         )
 
     def set_state(self, state: RobotState) -> None:
@@ -269,6 +281,7 @@ class ExudynRobot(Slave):
         self._beacon_l = self._beacon.tolist()
         self._beacon_motion.position = state.beacon_start.copy()
         self._u = state.thrust.tolist()
+        self._clipped = None if state.clipped is None else list(state.clipped)
         self._f_ext[:] = state.external_force
         self._F, self._T = state.force.tolist(), state.torque.tolist()
         self._starts = {k: s.copy() for k, s in state.starts.items()}
@@ -281,6 +294,11 @@ class ExudynRobot(Slave):
             self._q = self._v = None
             self._model.close()
             self._model = None
+
+    def summary(self) -> dict[str, Any]:
+        """For the run's summary.json: ``commands_clipped``, per thrust channel, the steps in which its
+        command lay outside the channel's range and was clipped to it."""
+        return {"commands_clipped": dict(zip(self.layout.names, self._clip_counts))}
 
     # -- helpers ----------------------------------------------------------------------
     def _require_setup(self, what: str) -> None:

@@ -118,6 +118,34 @@ def test_a_non_finite_vector_is_shown_on_one_line():
     assert str(info.value).endswith(f"bad: bad.x is not finite at t=0.3: [{', '.join(['nan'] * 12)}, ...]")
 
 
+def test_a_non_finite_output_names_the_inputs_it_feeds():
+    s = System()
+    s.add_slave(integrator("bad", {"nan_at": 0.3}))
+    s.add_slave(integrator("g", {}))
+    s.add_slave(integrator("h", {"size": 2}))
+    s.add_slave(integrator("quiet", {}))
+    s.connect(*parse_connection("g.u <- bad.x"))
+    s.connect(*parse_connection("h.u[1] <- bad.x"))
+    alg = FixedStepAlgorithm(s, order=["bad", "g", "h", "quiet"], read=[parse_ref("quiet.x")])
+    with pytest.raises(SlaveError) as info:
+        Execution(alg, DT).run(10)
+    assert str(info.value).endswith("bad: bad.x is not finite at t=0.3: nan (feeds g.u, h.u[1])")
+
+
+def test_a_non_finite_vector_names_the_inputs_its_non_finite_elements_feed():
+    s = System()
+    s.add_slave(integrator("src", {"size": 3}))
+    s.add_slave(integrator("g", {}))
+    s.add_slave(integrator("h", {}))
+    s.connect(*parse_connection("g.u <- src.x[0]"))
+    s.connect(*parse_connection("h.u <- src.x[2]"))
+    alg = FixedStepAlgorithm(s)
+    alg.initialize(0.0)
+    s.slaves["src"].x = np.array([0.0, 0.0, np.inf])
+    with pytest.raises(SlaveError, match=r"^src\.x is not finite at t=0\.1: \[0, 0, inf\] \(feeds h\.u\)$"):
+        alg.read_outputs("src", 0.1)
+
+
 @pytest.mark.parametrize("kind", ["gauss-seidel", "jacobi"])
 def test_every_slave_failing_in_a_step_is_named_in_one_error(kind):
     s = System()

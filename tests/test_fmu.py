@@ -72,6 +72,22 @@ def test_input_csv_drives_the_fmu(build_fmu, tmp_path, fmi):
     assert float(last["x"]) == pytest.approx(1 - math.exp(-2.0), rel=1e-9)  # x' = -x + 1
 
 
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("time,u\n0,1\n0.5,nan\n1,2\n", "in.csv:3: column 'u': row 1 at t=0.5 s is not finite, got nan"),
+        ("time,u\n0,1\nnan,3\n1,2\n", "in.csv:3: column 'time': row 1 (after t=0 s): the time is not finite, got nan"),
+    ],
+)
+def test_a_non_finite_input_row_is_named_by_its_line_index_and_time(build_fmu, tmp_path, capsys, text, message):
+    inp = tmp_path / "in.csv"
+    inp.write_text(text)
+    argv = ["simulate", str(build_fmu("ode", 2)), "--input", str(inp), "-o", str(tmp_path / "o.csv"), "--no-progress"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.endswith(f"{message}\n") and err.count("\n") == 1, err
+
+
 def test_fmi2_feedthrough_every_type(build_fmu):
     s = make_fmu("f", {"fmu": str(build_fmu("feedthrough", 2))})
     s.setup(0.0)

@@ -119,6 +119,18 @@ def test_commands_are_clipped(robot):
     assert_allclose(F, 0.0) and assert_allclose(T, [0.2, -0.2, 0.1]) is None
 
 
+def test_the_steps_with_a_clipped_command_are_counted_per_channel(robot):
+    assert robot.summary() == {"commands_clipped": {"main": 0, "roll": 0, "pitch": 0, "yaw": 0}}
+    run(robot, 3, thrust=np.array([-3.0, 5.0, -1.0, 0.5]))  # -1.0: at the bound, not clipped
+    state = robot.get_state()
+    run(robot, 2, thrust=[0.0, 1.0, -1.0, 0.5], t0=3 * DT)
+    robot.set_state(state)  # the clipped command of the state is back, and held
+    robot.step(3 * DT, DT)
+    assert robot.summary() == {"commands_clipped": {"main": 4, "roll": 4, "pitch": 0, "yaw": 0}}
+    robot.set({"thrust": np.array([np.nan, 0.0, 0.0, 2.0])})  # NaN is not clipped (the step refuses it)
+    assert robot._clipped == [False, False, False, True]
+
+
 def test_sensors_equal_independent_geometry():
     r = make(
         start_position=(1.0, -2.0, 0.5),

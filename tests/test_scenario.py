@@ -318,9 +318,10 @@ def test_a_run_s_last_line_says_what_it_achieved(tmp_path, capsys):
     tail = reached[-max(1, len(reached) // 5) :]
     summary = json.loads((out / "summary.json").read_text())
     schemata = summary["components"]["learner"]["schemata"]
+    clipped = sum(summary["components"]["robot"]["commands_clipped"].values())  # the learner's main < 0
     assert (
         f"({len(rows)} episodes, {100 * sum(tail) / len(tail):.0f} % reached in the last fifth, "
-        f"{schemata:.0f} schemata) -> {out}/" in line
+        f"{schemata:.0f} schemata{f', {clipped} commands clipped' if clipped else ''}) -> {out}/" in line
     ), line
     assert summary["reached_last_fifth"] == sum(tail) / len(tail)
 
@@ -330,6 +331,24 @@ def test_a_run_s_last_line_says_what_it_achieved(tmp_path, capsys):
     )
     slew = capsys.readouterr().out.strip().splitlines()[-1]
     assert re.fullmatch(rf"200 steps in [0-9.]+ s -> {re.escape(str(tmp_path / 'slew'))}/", slew), slew
+
+
+def test_commands_clipped_are_counted_per_channel_and_the_last_line_warns(tmp_path, capsys):
+    """The slew's schedule beyond the ranges of two channels (main: [0, 1], yaw: [-1, 1]) from t=1 s on."""
+    text = (ROOT / "scenarios" / "open_loop_slew.yaml").read_text()
+    text = text.replace("time: [0.0]", "time: [0.0, 1.0]").replace(
+        "u: [[0.0, 0.0, 0.0, 1.0]]", "u: [[0.0, 0.0, 0.0, 1.0], [-0.5, 0.0, 0.0, 3.0]]"
+    )
+    path = tmp_path / "slew.yaml"
+    path.write_text(text)
+    out = tmp_path / "slew"
+    assert main(["run", str(path), "-o", str(out), "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    clipped = summary["components"]["robot"]["commands_clipped"]
+    # the steps from t=0.99 s to 2 s: the schedule steps first, the robot's step to t=1 s takes its row of t=1 s
+    assert clipped == {"main": 101, "roll": 0, "pitch": 0, "yaw": 101}
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert re.fullmatch(rf"200 steps in [0-9.]+ s \(202 commands clipped\) -> {re.escape(str(out))}/", line), line
 
 
 # -- numbers a run can honour: strict types, finite floats, bounded counts (issue 16, point 3) -------------

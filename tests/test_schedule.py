@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from astrobaby.cosim.errors import ParameterError
-from astrobaby.cosim.schedule import interpolate, schedule
+from astrobaby.cosim.schedule import interpolate, nonfinite_row, schedule
 from astrobaby.cosim.testing import check_slave
 
 T = np.array([0.0, 1.0, 1.0, 3.0])
@@ -37,3 +37,43 @@ def test_bad_tables_are_refused(params, path):
     with pytest.raises(ParameterError) as info:
         schedule("s", params)
     assert info.value.path == path
+
+
+@pytest.mark.parametrize(
+    ("params", "path", "message"),
+    [
+        (
+            {"time": [0, 1, 2], "signals": {"k": [0.0, 1.0, 2.0], "u": [[0, 0], [0, float("nan")], [1, 1]]}},
+            ("signals", "u", 1),
+            "row 1 at t=1 s is not finite, got [0, nan]",
+        ),
+        ({"time": [0, 0.5], "signals": {"k": [0.0, float("-inf")]}}, ("signals", "k", 1), "row 1 at t=0.5 s"),
+        ({"time": [0, float("nan")], "signals": {"k": [0.0, 1.0]}}, ("time", 1), "row 1 (after t=0 s): the time"),
+    ],
+)
+def test_a_non_finite_row_is_named_by_its_index_and_time(params, path, message):
+    with pytest.raises(ParameterError) as info:
+        schedule("s", params)
+    assert info.value.path == path
+    assert str(info.value).startswith(message)
+
+
+def test_nonfinite_row_leaves_other_faults_to_the_model():
+    assert nonfinite_row([0, 1], {"u": [1.0, 2.0]}) is None
+    assert nonfinite_row("x", {"u": "y"}) is None
+    assert nonfinite_row([0, "a"], {"u": [1.0, float("nan")]}) == (("signals", "u", 1), "row 1 is not finite, got nan")
+
+
+def test_a_non_finite_row_in_a_scenario_is_named_at_its_line(tmp_path, capsys):
+    from astrobaby.cosim.cli import main
+
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        "name: t\nstep: 0.1\nstop: {steps: 10}\ncomponents:\n  sched:\n    type: schedule\n    parameters:\n"
+        "      time: [0, 1, 2]\n      signals:\n        u:\n          - [0, 0]\n          - [0, .nan]\n          - [1, 1]\n"
+    )
+    assert main(["validate", str(path)]) == 2
+    assert capsys.readouterr().err == (
+        f"astrobaby: error: {path}:12: components.sched.parameters.signals.u[1]: row 1 at t=1 s is not finite, "
+        "got [0, nan]\n"
+    )
