@@ -83,7 +83,7 @@ def run_sweep(
             todo.append(j)
     n_workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     where = (scheduler or f"LocalCluster({n_workers} workers)") if todo else "none (every run had finished)"
-    meta = _meta(sweep, out, where, n_workers if todo else 0)
+    meta = _meta(sweep, out, where, None if scheduler else n_workers if todo else 0)  # None: the cluster's own
     _write_json(out / "sweep.json", meta)
     bar = _bar(sweep, sum(steps.values()), sum(steps[j] for j in rows), len(rows), len(jobs), progress)
     try:
@@ -234,7 +234,7 @@ def _with_ratios(sweep: Sweep, rows: list[dict[str, Any]]) -> list[dict[str, Any
     return out
 
 
-def _meta(sweep: Sweep, out: Path, where: str, n_workers: int) -> dict[str, Any]:
+def _meta(sweep: Sweep, out: Path, where: str, n_workers: int | None) -> dict[str, Any]:
     """What ``sweep.json`` says; ``started`` is kept from an earlier run of the same sweep file into ``out``."""
     started = _now()
     try:
