@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from .tables import FIGURES
+from .tables import FIGURES, read_typed_csv
 
 __all__ = [
     "CONFIDENCE",
@@ -111,13 +111,4 @@ def write_summary_csv(path: Path, rows: Sequence[dict[str, Any]]) -> list[dict[s
 
 def read_summary_csv(path: Path) -> list[dict[str, Any]]:
     """``summary.csv`` as dicts: ``n`` an int, the statistics floats (None when empty), the rest text."""
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.DictReader(f))
-    out = []
-    for row in rows:
-        parsed: dict[str, Any] = dict(row)
-        parsed["n"] = int(row["n"])
-        for name in _NUMBERS:
-            parsed[name] = float(row[name]) if row.get(name) else None
-        out.append(parsed)
-    return out
+    return read_typed_csv(path, ints=("n",), floats=_NUMBERS)

@@ -34,7 +34,7 @@ import numpy as np
 
 from astrobaby.analysis.rundir import read_episodes, read_summary
 
-__all__ = ["FIGURES", "run_figures", "last_fifth", "write_sweep_csv", "read_sweep_csv", "columns"]
+__all__ = ["FIGURES", "run_figures", "last_fifth", "write_sweep_csv", "read_sweep_csv", "read_typed_csv", "columns"]
 
 FIGURES = (
     "episodes",
@@ -118,13 +118,20 @@ def _cell(value: Any) -> str:
 
 def read_sweep_csv(path: Path) -> list[dict[str, Any]]:
     """``sweep.csv`` as dicts: figures as floats (None when empty), ``seed`` an int, the rest text."""
+    return read_typed_csv(path, ints=("seed",), floats=FIGURES)
+
+
+def read_typed_csv(path: Path, ints: Sequence[str], floats: Sequence[str]) -> list[dict[str, Any]]:
+    """A CSV file with a header as dicts: the ``ints`` columns as ints, the ``floats`` as floats (None
+    when empty), the rest text (``sweep.csv``, ``summary.csv``)."""
     with open(path, newline="", encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     out = []
     for row in rows:
         parsed: dict[str, Any] = dict(row)
-        parsed["seed"] = int(row["seed"])
-        for name in FIGURES:
+        for name in ints:
+            parsed[name] = int(row[name])
+        for name in floats:
             parsed[name] = float(row[name]) if row.get(name) else None
         out.append(parsed)
     return out
