@@ -15,7 +15,6 @@ end on values the seeds gave.
 
 from __future__ import annotations
 
-import csv
 import inspect
 from collections.abc import Sequence
 from pathlib import Path
@@ -23,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .tables import FIGURES, read_typed_csv
+from .tables import FIGURES, read_typed_csv, write_table
 
 __all__ = [
     "CONFIDENCE",
@@ -96,16 +95,7 @@ def median_interval(values: np.ndarray) -> tuple[float | None, float | None]:
 def write_summary_csv(path: Path, rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """Write ``summary.csv`` for the rows of ``sweep.csv`` atomically; returns the summary's rows."""
     summary = summarize(rows)
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(COLUMNS)
-        for row in summary:
-            w.writerow(
-                ["" if row[c] is None else repr(row[c]) if isinstance(row[c], float) else row[c] for c in COLUMNS]
-            )
-    tmp.replace(path)
+    write_table(path, COLUMNS, [[row[c] for c in COLUMNS] for row in summary])
     return summary
 
 

@@ -34,7 +34,16 @@ import numpy as np
 
 from astrobaby.analysis.rundir import read_episodes, read_summary
 
-__all__ = ["FIGURES", "run_figures", "last_fifth", "write_sweep_csv", "read_sweep_csv", "read_typed_csv", "columns"]
+__all__ = [
+    "FIGURES",
+    "run_figures",
+    "last_fifth",
+    "write_sweep_csv",
+    "read_sweep_csv",
+    "read_typed_csv",
+    "write_table",
+    "columns",
+]
 
 FIGURES = (
     "episodes",
@@ -92,19 +101,27 @@ def columns(override_paths: Sequence[str]) -> list[str]:
 def write_sweep_csv(path: Path, rows: Sequence[dict[str, Any]], override_paths: Sequence[str]) -> None:
     """Write ``rows`` (dicts with the keys of :func:`columns`; overrides under ``"overrides"``) atomically."""
     header = columns(override_paths)
+    cells = []
+    for row in rows:
+        overrides = row.get("overrides") or {}
+        cells.append(
+            [
+                (json.dumps(overrides[name]) if name in overrides else "") if name in override_paths else row.get(name)
+                for name in header
+            ]
+        )
+    write_table(path, header, cells)
+
+
+def write_table(path: Path, header: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:
+    """A CSV file written atomically (a temporary file, then renamed): floats as ``repr``, None and
+    non-finite numbers empty."""
+    path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "w", newline="", encoding="utf-8") as f:
         w = csv.writer(f)
         w.writerow(header)
-        for row in rows:
-            overrides = row.get("overrides") or {}
-            cells = []
-            for name in header:
-                if name in override_paths:
-                    cells.append(json.dumps(overrides[name]) if name in overrides else "")
-                else:
-                    cells.append(_cell(row.get(name)))
-            w.writerow(cells)
+        w.writerows([_cell(v) for v in row] for row in rows)
     tmp.replace(path)
 
 
