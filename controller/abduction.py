@@ -33,7 +33,9 @@ class Abduction:
         self, params: LearnerParams, grid: np.ndarray, perception: Perception, events: Events, clock: Callable[[], int]
     ):
         self.p, self.grid, self.perception, self.events, self.clock = params, grid, perception, events, clock
-        self.pruning = BayesPruning(params.bayes_pruning, params.kill_threshold, params.promote, params.min_trials)
+        self.pruning = BayesPruning(
+            params.pruning.bayes, params.pruning.kill_threshold, params.pruning.promote, params.pruning.min_trials
+        )
         self.next_id = 1
         self.created = 0
         self.killed = 0
@@ -50,7 +52,7 @@ class Abduction:
     ) -> None:
         """One experience: the statistics of every level of ``chain``; then, at ``level`` (the one
         pursuing, Δgoodness ``dg`` there), refine the schema that acted, or abduce a baby schema
-        from a random move.  ``explored``: the channels the random signal gave (``focus_explored``)."""
+        from a random move.  ``explored``: the channels the random signal gave (``attention.explored``)."""
         levels = command_levels(self.grid, e.action)
         for lv, d in zip(chain, e.dgoodness):
             key = self.perception.key(e.percept, e.context, lv.channels, lv.fine)
@@ -61,18 +63,18 @@ class Abduction:
         if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
             acted.refine(e.percept, e.context, dg)
             self.judge(acted, level)
-        elif acted is None and abs(dg) > self.p.desired:
+        elif acted is None and abs(dg) > self.p.abduction.desired:
             self.abduce(level, e, dg)
-        elif acted is not None and self.p.reencounter:
+        elif acted is not None and self.p.abduction.reencounter:
             self.abduce(level, e, dg, create=False)
 
     def abduce(self, level: Level, e: Experience, dg: float, create: bool = True) -> None:
         """IF (percept(n-1) ∧ percept(n) ∧ Δgoodness desired) THEN action -- or refine its twin
         (the schema of this situation and action, met again).  Its situation is the cell
-        ``schema_scale`` nested scales coarser than the level's finest."""
+        ``abduction.schema_scale`` nested scales coarser than the level's finest."""
         key = self.perception.key(e.percept, e.context, level.channels, level.fine)
-        if self.p.schema_scale:
-            key = tuple(k >> self.p.schema_scale for k in key)
+        if self.p.abduction.schema_scale:
+            key = tuple(k >> self.p.abduction.schema_scale for k in key)
         for s in level.index.exact(key):
             if np.array_equal(s.action, e.action):
                 if not s.killed:
@@ -89,11 +91,11 @@ class Abduction:
             e.percept.copy(),
             e.context.copy(),
             self.clock(),
-            desired=self.p.desired,
+            desired=self.p.abduction.desired,
         )
         self.next_id += 1
         self.created += 1
-        s.stats.add(dg, self.p.desired)
+        s.stats.add(dg, self.p.abduction.desired)
         level.schemata.append(s)
         level.index.add(s)
 

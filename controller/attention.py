@@ -2,11 +2,12 @@
 
 Once the goal is passed, each level commands the channels that matter most to its goal: those whose
 relevance (:meth:`~astrobaby.controller.situations.TypicalActions.relevance`, a z-score of how much
-a channel's command changes the level's Δgoodness) is at least ``focus`` of the most relevant one's.
-With ``focus_explored`` the relevance is read from the random signal's experiences only, and a level's
-channels are set once its best z-score reaches :data:`Attention.FOCUS_Z`; with ``parallel`` a channel
-wanted by several levels goes to the one for which it is most relevant relative to that level's best
-channel (the levels act at once, so a channel can serve one of them only).
+a channel's command changes the level's Δgoodness) is at least ``attention.focus`` of the most
+relevant one's.  With ``attention.explored`` the relevance is read from the random signal's
+experiences only, and a level's channels are set once its best z-score reaches
+:data:`Attention.FOCUS_Z`; with ``decomposition.mode`` ``parallel`` a channel wanted by several
+levels goes to the one for which it is most relevant relative to that level's best channel (the
+levels act at once, so a channel can serve one of them only).
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ __all__ = ["Attention"]
 class Attention:
     """Sets ``Level.commands`` of every level of a chain (see the module docstring)."""
 
-    #: with ``focus_explored``, a level's channels are chosen once the most relevant one's z-score is this high
+    #: with ``attention.explored``, a level's channels are chosen once the most relevant one's z-score
+    #: is this high
     FOCUS_Z = 3.0
 
     def __init__(self, focus: float | None, explored: bool, parallel: bool):

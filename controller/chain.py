@@ -4,10 +4,9 @@ The chain runs from the coarsest level to the actuator level (the last).  Level 
 creator's goal.  When the correlation engine finds a feature the good schemata keep constant, the
 actuator level becomes the coarse level "IF <empty> ∧ goal THEN make f = c" -- it keeps its
 number, goal and schemata and now holds the plan -- and the plan's sub-goal "make f = c" is passed
-down to a new, finer actuator level (with ``sequence``, one level per sub-goal of the plan's
-string).  A plan met with a good Δgoodness is refined; with ``refine_goals`` its sub-goals follow
-the refined c; with ``extend_plans`` a plan gains conjuncts from the evidence of its met
-experiences.
+down to a new, finer actuator level (with ``decomposition.mode`` ``string`` or ``parallel``, one
+level per sub-goal of the plan's string).  A plan met with a good Δgoodness is refined; with
+``decomposition.refine_goals`` its sub-goals follow the refined c.
 """
 
 from __future__ import annotations
@@ -42,7 +41,7 @@ class Chain:
     ):
         self.p, self.perception, self.events, self.clock, self.trials = params, perception, events, clock, trials
         self.levels_per_channel = levels_per_channel
-        self.levels = [self.level(1, Goal((), params.target, anticipation=params.goal_anticipation), 0)]
+        self.levels = [self.level(1, Goal((), params.target, anticipation=params.decomposition.goal_anticipation), 0)]
         self.next_level = 2  # levels count from 1: level 1 pursues the creator's goal
 
     def level(
@@ -54,11 +53,16 @@ class Chain:
             id_,
             goal,
             step,
-            index=NestedIndex(p.scales, p.min_depth),
+            index=NestedIndex(p.perception.scales, p.perception.min_depth),
             channels=channels,
             fine=fine,
             typical=TypicalActions(
-                p.action_size, self.levels_per_channel, p.scales, p.min_depth, p.min_evidence, p.significance
+                p.action_size,
+                self.levels_per_channel,
+                p.perception.scales,
+                p.perception.min_depth,
+                p.decision.min_evidence,
+                p.decision.significance,
             ),
         )
 
@@ -77,17 +81,13 @@ class Chain:
     # -- plans --------------------------------------------------------------------------
 
     def refine_plans(self, e: Experience) -> None:
-        """Each level whose plan the experience met: its evidence, and its plan refined when good."""
+        """Each level whose plan the experience met: its plan refined when the experience was good."""
         p = self.p
         for lv, dgl in zip(self.levels, e.dgoodness):
             if lv.plan is not None and lv.plan.met(e.percept, e.context):
-                if p.extend_plans:
-                    lv.evidence.append((e.percept, e.context, dgl, e.action))
-                    if len(lv.evidence) > p.evidence:
-                        del lv.evidence[: len(lv.evidence) - p.evidence]
-                if dgl > p.desired:
+                if dgl > p.abduction.desired:
                     lv.plan.refine(lv.plan.values(e.percept, e.context), e.action)
-                    if p.refine_goals:
+                    if p.decomposition.refine_goals:
                         self.refine_goals(lv.plan)
 
     def refine_goals(self, plan: Plan) -> None:
@@ -106,7 +106,7 @@ class Chain:
         inside = np.ones(len(alive), dtype=bool)
         for f, c, b in zip(finding.features, finding.c, finding.band):
             inside &= np.abs(f.values(x, k) - c) <= b
-        good = (g > self.p.desired) & inside
+        good = (g > self.p.abduction.desired) & inside
         pool = [s.action for s, ok in zip(alive, good) if ok] or [s.action for s in alive]
         plan = Plan(
             finding.features, np.array(finding.c), np.array(finding.band), np.mean(pool, axis=0), len(pool)
@@ -119,18 +119,18 @@ class Chain:
         coarse.scale, coarse.seen = old.scale, old.seen
         self.levels[-1:] = [coarse]
         self.events.found(coarse.id, finding)
-        p = self.p
-        goals = plan.subgoals(p.anticipation) if p.sequence else [plan.subgoal(p.anticipation)]
+        d = self.p.decomposition
+        goals = plan.subgoals(d.anticipation) if d.sequence else [plan.subgoal(d.anticipation)]
         for goal in goals:
             self.sub_level(coarse, goal)
 
     def sub_level(self, coarse: Level, goal: Goal) -> Level:
         """A new finer actuator level at the end of the chain, pursuing ``goal`` for ``coarse``."""
         channels = tuple(sorted({i for f in goal.features for i in f.channels}))
-        fine = self.level(self.next_level, goal, self.clock(), channels, coarse.fine * self.p.refine)
+        fine = self.level(self.next_level, goal, self.clock(), channels, coarse.fine * self.p.perception.refine)
         self.next_level += 1
         self.levels.append(fine)
-        if self.p.focus_explored:  # what the random signal's trials did to this goal, at once
+        if self.p.attention.explored:  # what the random signal's trials did to this goal, at once
             for percept, context, levels, random, dg in replay(fine, self.trials):
                 fine.typical.explore(self.perception.key(percept, context, channels, fine.fine), levels, dg, random)
         self.events("level created", fine.id, None, goal=goal.describe())
@@ -148,39 +148,3 @@ class Chain:
             }
             for lv in self.levels
         ]
-
-    def extend_plans(self, correlate: Callable) -> bool:
-        """The first plan (coarsest first) that gains a conjunct (:meth:`extend`); False if none."""
-        return any(self.extend(lv, correlate) for lv in [lv for lv in self.levels if lv.plan is not None])
-
-    def extend(self, level: Level, correlate: Callable) -> bool:
-        """More features kept constant among the good experiences with the plan met: a conjunct."""
-        p = self.p
-        if len(level.evidence) < p.min_schemata:
-            return False
-        x = np.array([e[0] for e in level.evidence])
-        k = np.array([e[1] for e in level.evidence])
-        g = np.array([e[2] for e in level.evidence])
-        finding = correlate(x, k, g, exclude=level.plan.features)
-        if finding is None:
-            return False
-        start = len(level.plan.features)
-        level.plan.extend(finding.features, np.array(finding.c), np.array(finding.band))
-        level.evidence.clear()
-        self.events.found(level.id, finding)
-        if p.sequence:  # the string of sub-goals grows: one more level per conjunct
-            for goal in level.plan.subgoals(p.anticipation, start):
-                self.sub_level(level, goal)
-            return True
-        i = self.levels.index(level)
-        finer = self.levels[i + 1]
-        goal = level.plan.subgoal(p.anticipation)
-        if finer is self.actuator:
-            self.levels[-1] = self.level(self.next_level, goal, self.clock(), level.plan.channels())
-            self.next_level += 1
-            finer = self.levels[-1]
-            self.events("level created", finer.id, None, goal=goal.describe())
-        else:
-            finer.goal = goal
-        self.events("goal passed", finer.id, None, coarse=level.id, goal=goal.describe())
-        return True

@@ -4,8 +4,9 @@ Sec. II-B(2)(c), *Task decomposition*: "actions of a lower resolution level can
 be decomposed into sub-tasks that are goals for higher levels of resolution" --
 deciding descends the chain of levels (:mod:`~astrobaby.controller.levels`),
 each level commanding the actuator channels it knows a rule for.  With
-``sequence``, a plan is "a string of subgoals ... to be reached before the final
-goal is achieved" (Sec. II-B(1)), pursued one at a time.
+``decomposition.mode`` ``string``, a plan is "a string of subgoals ... to be
+reached before the final goal is achieved" (Sec. II-B(1)), pursued one at a time
+(``parallel``: all at once, each on its own channels).
 
 Sec. III, the bootstrap: "IF <no rule for this situation> THEN <give random
 signal to actuators>" (:class:`RandomSignal`) -- what no level commands gets it.
@@ -40,7 +41,9 @@ def pursuing(
     """The level whose goal is being pursued: the actuator level (the chain's last), or -- with
     ``sequence`` -- the first level of the string of sub-goals (Sec. II-B(1): "action is a string
     of subgoals ... to be reached before the final goal is achieved") whose sub-goal is not met
-    (within ``met_fraction`` of its band) yet; None when every one is met."""
+    (within ``met_fraction`` of its band) yet; None when every one is met.  The learner passes
+    ``decomposition.sequence`` (``decomposition.mode`` ``string`` or ``parallel``) and
+    ``decomposition.met_fraction``."""
     if not sequence:
         return chain[-1]
     for lv in sub_goal_levels(chain):
@@ -51,7 +54,7 @@ def pursuing(
 
 class RandomSignal:
     """The bootstrap's random signal (Sec. III): a random command to the actuators, held for
-    ``hold`` steps.
+    ``hold`` steps (``bootstrap.explore`` and ``bootstrap.hold``).
 
     Parameters
     ----------
@@ -112,8 +115,10 @@ class Decision:
     grid : ndarray, shape (channels, levels)
         The action set.
     params : LearnerParams
-        ``sequence`` chooses the policy; ``parallel``, ``pursue_met``, ``quiet``,
-        ``met_fraction``, ``level_bootstrap``, ``desired`` / ``typical_desired`` tune it.
+        ``decomposition.mode`` chooses the policy (``goal``: one goal; ``string`` or
+        ``parallel``: a string of sub-goals); ``decomposition.pursue_met``,
+        ``decomposition.others``, ``decomposition.met_fraction``, ``bootstrap.per_level``,
+        ``abduction.desired`` / ``decision.typical_desired`` tune it.
     perception : Perception
         The situation keys of the levels' typical actions.
     signal : RandomSignal
@@ -122,13 +127,15 @@ class Decision:
 
     def __init__(self, grid: np.ndarray, params, perception, signal: RandomSignal):
         self.grid, self.p, self.perception, self.signal = grid, params, perception, signal
-        self._typical = params.desired if params.typical_desired is None else params.typical_desired
+        self._typical = (
+            params.abduction.desired if params.decision.typical_desired is None else params.decision.typical_desired
+        )
         m = grid.shape[0]
         self.acted: Level | None = None
         self.explored = np.ones(m, dtype=bool)
         self.source = np.full(m, -1.0)
         #: ``decide(chain, percept, context) -> action``, the policy chosen once
-        self.decide = self._sequence if params.sequence else self._decomposition
+        self.decide = self._sequence if params.decomposition.sequence else self._decomposition
 
     def random(self) -> np.ndarray:
         """The bootstrap alone (no situation yet): the random signal to every channel."""
@@ -172,13 +179,14 @@ class Decision:
                 self.acted = self.acted or lv
                 break
             self._fill(lv, action, percept, context)
-            if self.p.level_bootstrap and lv is actuator and len(chain) > 1:
+            if self.p.bootstrap.per_level and lv is actuator and len(chain) > 1:
                 self._bootstrap(lv, action, noise)
         return self._finish(action, noise)
 
     def _sequence(self, chain: list[Level], percept: np.ndarray, context: np.ndarray) -> np.ndarray:
         """The plan as a string of sub-goals: the first one not met is pursued by its level (with
-        ``parallel``: while one is not met, every sub-goal's level acts on its own channels).
+        ``decomposition.mode`` ``parallel``: while one is not met, every sub-goal's level acts on its
+        own channels).
 
         Once every sub-goal of a plan is met, its level serves its own goal: its
         typical actions in the channels it commands, then the plan's action (G
@@ -186,18 +194,18 @@ class Decision:
         What no level commands gets the bootstrap's random signal.
         """
         action, noise = self._begin()
-        p = self.p
-        target = pursuing(chain, percept, context, p.sequence, p.met_fraction)
+        d = self.p.decomposition
+        target = pursuing(chain, percept, context, d.sequence, d.met_fraction)
         if target is not None:
-            if p.parallel:  # every sub-goal at once, each on its own channels
+            if d.mode == "parallel":  # every sub-goal at once, each on its own channels
                 for lv in sub_goal_levels(chain):
                     self._act(lv, action, percept, context, noise)
             else:
                 self._act(target, action, percept, context, noise)
-            if p.quiet:
+            if d.others != "random":
                 self._quiet(chain, target, action)
         else:
-            if p.pursue_met:  # at their own resolution the sub-goals are not met yet
+            if d.pursue_met:  # at their own resolution the sub-goals are not met yet
                 for lv in sub_goal_levels(chain):
                     self._act(lv, action, percept, context, noise)
             for lv in reversed(chain):
@@ -234,10 +242,10 @@ class Decision:
             self.acted = self.acted or lv
 
     def _act(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray, noise: np.ndarray) -> None:
-        """``lv``'s typical commands in the open channels; with ``level_bootstrap``, the bootstrap's
-        random signal in those of its channels it has no rule for."""
+        """``lv``'s typical commands in the open channels; with ``bootstrap.per_level``, the
+        bootstrap's random signal in those of its channels it has no rule for."""
         self._fill(lv, action, percept, context)
-        if self.p.level_bootstrap:
+        if self.p.bootstrap.per_level:
             self._bootstrap(lv, action, noise)
 
     def _bootstrap(self, lv: Level, action: np.ndarray, noise: np.ndarray) -> None:
@@ -249,14 +257,20 @@ class Decision:
         self.explored |= own
 
     def _quiet(self, chain: list[Level], target: Level, action: np.ndarray) -> None:
-        """While ``target`` works on its sub-goal, the open channels take the quiet command of the
-        goal the sub-goal serves (:meth:`TypicalActions.quiet`: the command that changed its goodness
-        least) -- the plan is "first make f = c", so the coarser goal is left undisturbed meanwhile."""
+        """While ``target`` works on its sub-goal, the open channels take, with
+        ``decomposition.others`` ``quiet``, the quiet command of the goal the sub-goal serves
+        (:meth:`TypicalActions.quiet`: the command that changed its goodness least), with ``mid`` the
+        mid-range command -- the plan is "first make f = c", so the coarser goal is left undisturbed
+        meanwhile."""
         coarse = chain[0]
         for lv in chain[: chain.index(target)]:
             if lv.plan is not None:
                 coarse = lv
-        q = np.full(self.grid.shape[0], self.grid.shape[1] // 2) if self.p.quiet == "mid" else coarse.typical.quiet()
+        q = (
+            np.full(self.grid.shape[0], self.grid.shape[1] // 2)
+            if self.p.decomposition.others == "mid"
+            else coarse.typical.quiet()
+        )
         fill = np.isnan(action) & (q >= 0)
         action[fill] = self.grid[np.arange(len(q)), np.maximum(q, 0)][fill]
         self.source[fill] = coarse.id

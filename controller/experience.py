@@ -17,7 +17,7 @@ step, g_t = c_{t−1} − c_t; the *Δgoodness* of an experience is its change,
 g_t − g_{t−1} -- what the action added to the rate of improvement, so that an
 action is credited with what it did rather than with the motion it inherited.
 Δgoodness is expressed in units of its own running mean magnitude at that
-level, so that the user's desired threshold is dimensionless.
+level, so that the user's desired threshold (``abduction.desired``) is dimensionless.
 """
 
 from __future__ import annotations
@@ -103,8 +103,9 @@ class Goodness:
 
 def replay(level, trials):
     """The remembered trials judged by ``level``'s goal, as if it had been there: for each step
-    ``(percept, context, levels, random)`` of ``trials`` (None where an episode restarted), the
-    same with the Δgoodness it earned for this goal (in the level's units, whose scale warms up).
+    ``(percept, context, levels, random)`` of ``trials`` (the last ``attention.trials`` steps; None
+    where an episode restarted), the same with the Δgoodness it earned for this goal (in the
+    level's units, whose scale warms up).
 
     A new level's goal is judged over what the robot already did -- "by trial and error, the
     space robot learns the function of its actuators" (Sec. I) -- without redoing the trials.

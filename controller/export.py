@@ -25,7 +25,7 @@ from pathlib import Path
 
 from astrobaby.cosim.errors import ParameterError
 from astrobaby.cosim.export import ExportError, export_fmu, parse_params
-from astrobaby.cosim.params import validate
+from astrobaby.cosim.params import merged, validate
 
 from .knowledge import check_file, connect_read_only
 from .parameters import LearnerParams
@@ -81,7 +81,7 @@ def learner_parameters(kb: Path, scenario: Path | None, component: str | None, o
                 f"knowledge base {kb}: it does not say its channel counts and there is no "
                 "scenario to take them from; give --scenario"
             )
-    raw.update(overrides)
+    raw = merged(raw, overrides)
     for key in ("run_dir", "resume", "frozen"):
         raw.pop(key, None)
     try:

@@ -15,7 +15,7 @@ constant c of a found feature, and the action of the new schema, are plain
 means over the good schemata.
 
 Features are numbers computed from a schema's mean percept ``x`` and context
-``k`` (the same percept ``lag`` steps before): ``x[i]``, ``x[i]+x[j]``,
+``k`` (the same percept ``perception.lag`` steps before): ``x[i]``, ``x[i]+x[j]``,
 ``x[i]-x[j]``, ``x[i]*x[j]``, ``x[i]/x[j]``, and the delta ``x[i]-k[i]``.
 Nothing here knows what a channel means.
 """
@@ -143,7 +143,8 @@ def correlate(
     qualifying single channel within ``simplicity`` of the best score is kept
     (the paper's first stage nulls several channels at once); a compound
     feature (a delta or a pair) only when it beats every single channel by
-    ``simplicity``.
+    ``simplicity``.  The learner passes the ``generalization`` settings of the
+    same names (``generalization.fuzzy``, ``generalization.share``, ...).
 
     Parameters
     ----------
@@ -198,15 +199,16 @@ def correlate(
 
 
 class Generalization:
-    """The correlation engine with a learner's settings, and when it runs: every ``generalize_every``
-    steps after the first ``random_moves``, over the live schemata of the actuator level once there
-    are ``min_schemata`` of them and fewer than ``max_levels`` levels."""
+    """The correlation engine with a learner's ``generalization`` settings, and when it runs: every
+    ``generalization.every`` steps after the first ``generalization.random_moves``, over the live
+    schemata of the actuator level once there are ``generalization.min_schemata`` of them and fewer
+    than ``generalization.max_levels`` levels."""
 
     def __init__(self, params):
         self.p = params
 
     def due(self, step: int) -> bool:
-        return step > self.p.random_moves and step % self.p.generalize_every == 0
+        return step > self.p.random_moves and step % self.p.every == 0
 
     def correlate(self, x: np.ndarray, k: np.ndarray, g: np.ndarray, exclude=()) -> Finding | None:
         """The correlation engine (Sec. II-B(3)) with these settings."""

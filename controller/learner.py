@@ -7,7 +7,7 @@ experience (Δgoodness), abduction (baby schemata and their refinement), general
 correlation engine), the chain of levels and goal passing, attention (which channels a level
 commands), the decision policy and the bootstrap, events, and the store (the semantic network in
 SQLite, records out and records in).  One step: perceive -> learn from the last step's experience ->
-generalize (every ``generalize_every`` steps after ``random_moves``) -> decide.
+generalize (every ``generalization.every`` steps after ``generalization.random_moves``) -> decide.
 """
 
 from __future__ import annotations
@@ -52,18 +52,18 @@ class SchemaLearner(Slave):
         return self._vars
 
     def setup(self, start_time: float) -> None:
-        p = self.p
+        p, q = self.p, self.p.perception
         self.step_count = 0
         clock = lambda: self.step_count  # noqa: E731  (every part stamps with the learner's step)
-        self.perception = Perception(p.percept_size, p.bins, p.lag, p.calibration_steps, p.context_change)
-        signal = RandomSignal(self.grid, np.random.default_rng(p.seed), p.explore, p.hold)
+        self.perception = Perception(p.percept_size, q.bins, q.lag, q.calibration_steps, q.context_change)
+        signal = RandomSignal(self.grid, np.random.default_rng(p.seed), p.bootstrap.explore, p.bootstrap.hold)
         self.decision = Decision(self.grid, p, self.perception, signal)  # the policy is chosen here, once
         self.events = Events(clock)
-        self.trials: deque = deque(maxlen=p.trials)  # recent steps, for a new level's relevance
+        self.trials: deque = deque(maxlen=p.attention.trials)  # recent steps, for a new level's relevance
         self.chain = Chain(p, self.grid.shape[1], self.perception, self.events, clock, self.trials)
         self.abduction = Abduction(p, self.grid, self.perception, self.events, clock)
-        self.generalization = Generalization(p)
-        self.attention = Attention(p.focus, p.focus_explored, p.parallel)
+        self.generalization = Generalization(p.generalization)
+        self.attention = Attention(p.attention.focus, p.attention.explored, p.decomposition.mode == "parallel")
         self.goodness = Goodness()
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
@@ -102,7 +102,7 @@ class SchemaLearner(Slave):
         else:
             self.action = self.decision.random()
         self.goodness.remember(per.percept, context, self.action, self.decision.acted)
-        if self.p.focus_explored and context is not None:
+        if self.p.attention.explored and context is not None:
             levels = command_levels(self.grid, self.action)
             self.trials.append((per.percept.copy(), context.copy(), levels, self.decision.explored.copy()))
         return StepStatus.OK
@@ -110,18 +110,18 @@ class SchemaLearner(Slave):
     def _learn(self, e: Experience) -> None:
         """Refine the schema that acted, or abduce a baby schema from a random move; refine the plans met."""
         levels = self.chain.levels
-        level = pursuing(levels, e.percept, e.context, self.p.sequence, self.p.met_fraction) or self.chain.actuator
-        explored = self.decision.explored if self.p.focus_explored else None
+        level = (
+            pursuing(levels, e.percept, e.context, self.p.decomposition.sequence, self.p.decomposition.met_fraction)
+            or self.chain.actuator
+        )
+        explored = self.decision.explored if self.p.attention.explored else None
         self.abduction.learn(levels, level, e, e.dgoodness[levels.index(level)], explored)
         self.chain.refine_plans(e)
 
     def _generalize(self) -> None:
-        """The correlation engine: first over the plans' evidence, then the actuator level's schemata."""
+        """The correlation engine over the actuator level's schemata (and each level's channels)."""
         chain, attention = self.chain, self.attention
         attention(chain.levels)
-        if self.p.extend_plans and chain.extend_plans(self.generalization.correlate):
-            self.goodness.restart()
-            return
         found = self.generalization.of_schemata(chain.actuator.schemata, chain.depth())
         if found is not None:
             chain.pass_goal(*found)

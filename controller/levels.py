@@ -44,6 +44,7 @@ class Goal:
     target: tuple[float, ...] | float = 0.0
     band: tuple[float, ...] = ()
     #: steps ahead the value is judged, extrapolated with its change over the lag
+    #: (``decomposition.anticipation`` for a passed goal, ``decomposition.goal_anticipation`` for the creator's)
     anticipation: float = 0.0
 
     def cost(self, percept: np.ndarray, context: np.ndarray, goal: float, goal_before: float | None = None) -> float:
@@ -98,12 +99,6 @@ class Plan:
         self.c += (values - self.c) / self.n
         self.action += (action - self.action) / self.n
 
-    def extend(self, features, c, band) -> None:
-        """Add conjuncts found later: "make f1 = c1 and f2 = c2"."""
-        self.features = self.features + tuple(features)
-        self.c = np.concatenate([self.c, c])
-        self.band = np.concatenate([self.band, band])
-
     def channels(self) -> tuple[int, ...]:
         """The percept channels the plan's features are made of."""
         return tuple(sorted({i for f in self.features for i in f.channels}))
@@ -113,7 +108,8 @@ class Plan:
         return Goal(self.features, tuple(float(c) for c in self.c), tuple(float(b) for b in self.band), anticipation)
 
     def subgoals(self, anticipation: float = 0.0, start: int = 0) -> list[Goal]:
-        """The plan as a string of sub-goals, one per feature from ``start`` on: "make f_i = c_i"."""
+        """The plan as a string of sub-goals, one per feature from ``start`` on: "make f_i = c_i"
+        (``decomposition.mode`` ``string`` or ``parallel``)."""
         return [
             Goal((f,), (float(c),), (float(b),), anticipation)
             for f, c, b in list(zip(self.features, self.c, self.band))[start:]
@@ -141,9 +137,9 @@ class Level:
     seen: int = 0
     #: the percept channels its situations are made of (None: all)
     channels: tuple[int, ...] | None = None
-    #: its spatial resolution relative to the first level's (finer levels: > 1)
+    #: its spatial resolution relative to the first level's (finer levels: > 1, ``perception.refine``
+    #: times their parent's)
     fine: float = 1.0
-    #: the actuator channels it commands (None: every channel it has a typical command for)
+    #: the actuator channels it commands (None: every channel it has a typical command for; set with
+    #: ``attention.focus``)
     commands: np.ndarray | None = None
-    #: recent experiences with the plan met: (percept, context, Δgoodness, action), for extending it
-    evidence: list = field(default_factory=list)

@@ -1,5 +1,14 @@
 """Parameters of the ``schema-learner`` component (validated pydantic models).
 
+The defaults are the configuration that learns (learner v2): a scenario's learner
+block gives the channel counts, the action bounds and the target, and changes a
+setting only where its task differs (each such key with a comment saying why).
+The options are grouped by the mechanism they belong to, one model each:
+``perception``, ``bootstrap``, ``abduction``, ``decision``, ``generalization``,
+``decomposition``, ``attention`` and ``pruning``.  An older configuration that a
+scenario still wants is a named, versioned preset (``preset: plane-v1``): its
+values replace the defaults, and the block's own keys go on top.
+
 Every threshold on Δgoodness is dimensionless: in units of the running mean
 |Δgoodness| of the level it applies to, because the learner does not know the
 units of its goal (metres, radians, or anything else).
@@ -7,14 +16,29 @@ units of its goal (metres, radians, or anything else).
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from collections.abc import Mapping
+from typing import Annotated, Any, ClassVar, Literal
 
 import pydantic
 from pydantic import Field
 
-from astrobaby.cosim.params import Params
+from astrobaby.cosim.params import Params, merged
 
-__all__ = ["ActionParams", "LearnerParams"]
+from .presets import MOVED, PRESETS
+
+__all__ = [
+    "ActionParams",
+    "PerceptionParams",
+    "BootstrapParams",
+    "AbductionParams",
+    "DecisionParams",
+    "GeneralizationParams",
+    "DecompositionParams",
+    "AttentionParams",
+    "PruningParams",
+    "LearnerParams",
+    "PRESETS",
+]
 
 PosInt = Annotated[int, Field(gt=0)]
 Fraction = Annotated[float, Field(gt=0, le=1)]
@@ -41,30 +65,27 @@ class ActionParams(Params):
     )
 
 
-class LearnerParams(Params):
-    """Parameters of the multiresolutional schema learner (see the module docstrings of controller/).
+class PerceptionParams(Params):
+    """How percepts become situations: quanta, the time lag, nested resolutions (controller/perception.py)."""
 
-    Each field's ``description`` is documentation (docs/learner.md's option reference is generated from them).
-    """
-
-    percept_size: PosInt = Field(
-        description="Channels of the ``percept`` input (numbers whose meaning the learner is not told)."
-    )
-    action_size: PosInt = Field(description="Channels of the ``action`` output (actuator commands).")
-    action: ActionParams = Field(ActionParams(), description="Bounds and command levels of the actuator channels.")
-    target: float = Field(
-        0.0,
-        description="The value the ``goal`` input is to be brought to: the creator's cost is ``|goal - target|`` "
-        "(in the goal's unit).",
-    )
-    # perception (resolution rho: quanta per standard deviation, time lag, nesting)
     bins: Annotated[float, Field(gt=0)] = Field(
         1.0,
         description="Quanta per standard deviation of a percept channel: a channel's quantum is its spread over "
-        "the calibration steps divided by ``bins`` (the first level's spatial resolution).",
+        "the calibration steps divided by ``bins`` (the first level's spatial resolution). Assumes the "
+        "bootstrap's random signal moves each channel over a range like the one that matters.",
     )
     lag: PosInt = Field(
         1, description="Steps: the context is the percept this many steps ago (the time part of the resolution)."
+    )
+    context_change: bool = Field(
+        True,
+        description="The context enters a situation as the change ``percept - context`` over the lag, on quanta "
+        "calibrated from the change's own spread, instead of as the old percept on the percept's quanta.",
+    )
+    calibration_steps: PosInt = Field(
+        100,
+        description="Steps whose percepts set the quanta; until they are over the learner gives the bootstrap's "
+        "random signal and learns nothing (the ``random-policy`` component type gives that signal for ever).",
     )
     scales: Annotated[int, Field(ge=1, le=8)] = Field(
         4,
@@ -72,27 +93,44 @@ class LearnerParams(Params):
         "channel; a search descends from the coarsest to the finest.",
     )
     min_depth: Annotated[int, Field(ge=0)] = Field(
-        1, description="Coarsest scale (0 = the coarsest) whose cells may answer a situation search; below ``scales``."
+        2,
+        description="Coarsest scale (0 = the coarsest) whose cells may answer a situation search; below "
+        "``scales`` (2 of 4: answers come from the two finest scales).",
     )
-    calibration_steps: PosInt = Field(
-        100,
-        description="Steps whose percepts set the quanta; until they are over the learner gives the bootstrap's "
-        "random signal and learns nothing (the ``random-policy`` component type gives that signal for ever).",
+    refine: Annotated[float, Field(ge=1)] = Field(
+        4.0,
+        description="A new finer level's spatial resolution relative to its parent's (its quanta are divided by this).",
     )
-    context_change: bool = Field(
-        False,
-        description="The context enters a situation as the change ``percept - context`` over the lag, on quanta "
-        "calibrated from the change's own spread, instead of as the old percept on the percept's "
-        "quanta.",
-    )
-    # bootstrap and baby schemata
-    hold: PosInt = Field(2, description="Steps each command of the bootstrap's random signal is held.")
+
+    @pydantic.model_validator(mode="after")
+    def _depth(self) -> PerceptionParams:
+        if self.min_depth >= self.scales:
+            raise ValueError(f"min_depth must be < scales ({self.scales})")
+        return self
+
+
+class BootstrapParams(Params):
+    """The bootstrap: the random signal a robot that knows nothing gives its actuators (controller/decision.py)."""
+
+    hold: PosInt = Field(1, description="Steps each command of the bootstrap's random signal is held.")
     explore: Literal["all", "one", "doublet"] = Field(
         "all",
         description="The bootstrap's random signal: ``all``, a random command to every channel; ``one``, to one "
         "channel at a time, the others at mid-range; ``doublet``, as ``one``, then its mirror about "
-        "mid-range, so that it sums to nothing.",
+        "mid-range, so that it sums to nothing (``one`` and ``doublet`` assume the mid-range command "
+        "is a rest command).",
     )
+    per_level: bool = Field(
+        True,
+        description="Each acting level gives the bootstrap's random signal to its own channels where it has no "
+        'rule, also where a coarser plan is met (the finer level "starts again to give random '
+        'commands", Sec. III).',
+    )
+
+
+class AbductionParams(Params):
+    """Baby schemata: made from the random moves that changed goodness, and refined (controller/abduction.py)."""
+
     desired: Annotated[float, Field(ge=0)] = Field(
         0.5,
         description="The user's threshold on Δgoodness, in units of the level's running mean |Δgoodness|: a "
@@ -109,53 +147,46 @@ class LearnerParams(Params):
         description="A schema is refined whenever its situation and action recur, also when a level's rule chose "
         "the action (otherwise only when the bootstrap's random signal repeats it).",
     )
-    anticipation: Annotated[float, Field(ge=0)] = Field(
-        0.0,
-        description='Lags ahead a passed goal\'s value ("make f = c") is judged, extrapolated from its change '
-        "over the lag: v + h (v - v_lag); damps the commands.",
-    )
-    goal_anticipation: Annotated[float, Field(ge=0)] = Field(
-        0.0, description="Lags ahead the creator's goal is judged, as ``anticipation`` for passed goals."
-    )
-    refine: Annotated[float, Field(ge=1)] = Field(
-        8.0,
-        description="A new finer level's spatial resolution relative to its parent's (its quanta are divided by this).",
-    )
+
+
+class DecisionParams(Params):
+    """The typical command of a situation: the decision policy's statistics (controller/situations.py)."""
+
     min_evidence: PosInt = Field(
         2,
         description="Experiences of a command level in a situation cell before that cell can name the channel's "
         "typical command (at least two command levels must have them).",
     )
     significance: Annotated[float, Field(ge=0)] = Field(
-        0.0,
+        1.0,
         description="Standard errors by which a typical command's mean Δgoodness must beat the channel's pooled "
         "mean in its cell (0: no such test).",
     )
     typical_desired: float | None = Field(
-        None, description="Mean Δgoodness a typical command needs, in the level's units (None: ``desired``)."
+        0.0,
+        description="Mean Δgoodness a typical command needs, in the level's units (0: the best command that "
+        "improves at all; null: ``abduction.desired``).",
     )
-    level_bootstrap: bool = Field(
-        False,
-        description="Each acting level gives the bootstrap's random signal to its own channels where it has no "
-        'rule, also where a coarser plan is met (the finer level "starts again to give random '
-        'commands", Sec. III).',
-    )
-    # generalization
+
+
+class GeneralizationParams(Params):
+    """The correlation engine: from the good and bad baby schemata to a plan (controller/generalization.py)."""
+
     random_moves: Annotated[int, Field(ge=0)] = Field(
         0, description="Steps before the correlation engine first runs (the paper's case 2: 1000 random moves first)."
     )
-    generalize_every: PosInt = Field(
+    every: PosInt = Field(
         100,
-        description="Steps between runs of the correlation engine (and, with ``focus``, of the choice of each "
-        "level's channels).",
+        description="Steps between runs of the correlation engine (and, with ``attention.focus``, of the choice "
+        "of each level's channels).",
     )
     min_schemata: PosInt = Field(
-        600,
+        3000,
         description="Live baby schemata the actuator level needs before the correlation engine looks at them "
-        "(with ``extend_plans``, also the evidence a plan needs before it is extended).",
+        "(3000: a steadier c than 600 where two features are found).",
     )
     fuzzy: Annotated[float, Field(gt=0)] = Field(
-        0.6,
+        0.7,
         description="A feature is kept constant when its fuzzy band is at most this fraction of its standard "
         "deviation over all schemata.",
     )
@@ -175,7 +206,7 @@ class LearnerParams(Params):
         "inside its band.",
     )
     simplicity: Annotated[float, Field(ge=0)] = Field(
-        0.15,
+        0.5,
         description="Score margin (fraction of the good schemata inside the band minus fraction of the bad): "
         "every single channel within it of the best channel's score is kept; a compound feature (a "
         "delta or a pair) only when it beats every channel by it.",
@@ -183,83 +214,149 @@ class LearnerParams(Params):
     max_levels: Annotated[int, Field(ge=1)] = Field(
         2,
         description="Depth of the plan hierarchy: the correlation engine makes a new plan from the baby schemata "
-        "while there are fewer than ``max_levels - 1`` plans (2: one generalization).",
+        "while there are fewer than ``max_levels - 1`` plans (2: one generalization; 1: none).",
     )
-    sequence: bool = Field(
-        False,
-        description="A plan's sub-goals (one per feature) are pursued as a string, one at a time in order, each "
-        'by its own level, instead of as one goal "make f = c" of the next finer level.',
-    )
-    focus: Fraction | None = Field(
-        None,
-        description="Each level commands only the channels whose relevance (a z-score of how much the command "
-        "explains Δgoodness) is at least this share of its most relevant channel's (None: every "
-        "channel it has a typical command for).",
-    )
-    focus_explored: bool = Field(
-        False,
-        description="Relevance for ``focus`` judged only from the experiences whose command was the random "
-        "signal; a level's channels are set once its best z-score reaches 3, and a new level judges "
-        "the last ``trials`` steps at once. Needs ``focus``.",
-    )
-    trials: PosInt = Field(
-        5000,
-        description="With ``focus_explored``: the recent steps kept, and replayed to judge a new level's relevance.",
-    )
-    parallel: bool = Field(
-        False,
-        description="With ``sequence``: every sub-goal of a plan pursued at once, each by its level on the "
-        "channels that matter most to it (with ``focus``: a channel wanted by several levels goes to "
-        "the one it matters most to, relative to that level's most relevant channel); the plan's "
-        "level acts once all are met.",
+
+
+class DecompositionParams(Params):
+    """How a plan's features become goals of finer levels, and how they are pursued (controller/decision.py,
+    controller/chain.py).  ``pursue_met``, ``others`` and ``met_fraction`` apply to the modes ``string`` and
+    ``parallel``."""
+
+    mode: Literal["goal", "string", "parallel"] = Field(
+        "parallel",
+        description='``goal``: the plan is one goal "make f = c" of the next finer level; ``string``: one '
+        "sub-goal per feature, pursued one at a time in order, each by its own level; ``parallel``: "
+        "every sub-goal pursued at once, each by its level on the channels that matter most to it (a "
+        "channel wanted by several levels goes to the one it matters most to, relative to that "
+        "level's most relevant channel); the plan's level acts once all are met.",
     )
     met_fraction: Fraction = Field(
-        1.0,
-        description="With ``sequence``: a sub-goal counts as met within this fraction of its band (the plan's "
-        "level acts only once its sub-goals are met).",
+        0.2,
+        description="A sub-goal counts as met within this fraction of its band (the plan's level acts only once "
+        "its sub-goals are met: 0.2, it acts only within a fifth of its bands).",
     )
     pursue_met: bool = Field(
-        False,
-        description="With ``sequence``: a sub-goal's level keeps commanding its channels where the sub-goal is "
-        "met (at its own, finer resolution |f - c| is not 0 there); the plan's level fills the "
-        "others.",
+        True,
+        description="A sub-goal's level keeps commanding its channels where the sub-goal is met (at its own, "
+        "finer resolution |f - c| is not 0 there); the plan's level fills the others.",
     )
-    quiet: bool | Literal["mid"] = Field(
-        False,
-        description="With ``sequence``: while a sub-goal is pursued, the channels its level does not command take "
-        'the command that disturbed the coarser goal least (its "quiet" command), not a random '
-        "signal (``mid``: the mid-range command, the rest command of ``explore: one``).",
+    others: Literal["random", "quiet", "mid"] = Field(
+        "mid",
+        description="While a sub-goal is pursued, the channels its level does not command take: ``random``, the "
+        "bootstrap's random signal; ``quiet``, the command that disturbed the coarser goal least, as "
+        "learned (its smallest mean squared Δgoodness); ``mid``, the mid-range command. ``mid`` "
+        "assumes that the mid-range command is a rest command, one that moves nothing: true of an "
+        "actuator symmetric about 0, not of a one-way actuator whose mid-range is half its output "
+        "(use ``quiet``, or bounds that put its rest at mid-range).",
     )
     refine_goals: bool = Field(
-        False,
+        True,
         description="A passed goal's c follows its plan's c, which is refined by averaging over the good "
         "experiences with the plan met.",
     )
-    extend_plans: bool = Field(
-        False,
-        description="Look for further conjuncts of a plan (the correlation engine over its recent ``evidence``); "
-        "a conjunct becomes one more sub-goal.",
+    anticipation: Annotated[float, Field(ge=0)] = Field(
+        6.0,
+        description='Lags ahead a passed goal\'s value ("make f = c") is judged, extrapolated from its change '
+        "over the lag: v + h (v - v_lag); damps the commands.",
     )
-    evidence: PosInt = Field(
-        3000,
-        description="With ``extend_plans``: the recent experiences with a plan met that are kept for extending it.",
+    goal_anticipation: Annotated[float, Field(ge=0)] = Field(
+        0.0, description="Lags ahead the creator's goal is judged, as ``anticipation`` for passed goals."
     )
-    # Bayes-estimator pruning and promotion
-    bayes_pruning: bool = Field(
+
+    @property
+    def sequence(self) -> bool:
+        """Sub-goals, one per feature (``string`` or ``parallel``), rather than one goal."""
+        return self.mode != "goal"
+
+
+class AttentionParams(Params):
+    """Which channels each level commands (controller/attention.py)."""
+
+    focus: Fraction | None = Field(
+        0.5,
+        description="Each level commands only the channels whose relevance (a z-score of how much the command "
+        "explains Δgoodness) is at least this share of its most relevant channel's (null: every "
+        "channel it has a typical command for).",
+    )
+    explored: bool = Field(
+        True,
+        description="Relevance judged only from the experiences whose command was the random signal; a level's "
+        "channels are set once its best z-score reaches 3, and a new level judges the last ``trials`` "
+        "steps at once. Needs ``focus``.",
+    )
+    trials: PosInt = Field(
+        5000, description="With ``explored``: the recent steps kept, and replayed to judge a new level's relevance."
+    )
+
+    @pydantic.model_validator(mode="after")
+    def _explored(self) -> AttentionParams:
+        if self.focus is None and self.explored:
+            if "explored" in self.model_fields_set:
+                raise ValueError("explored needs focus (it says how the channels a level commands are judged)")
+            return self.model_copy(update={"explored": False})
+        return self
+
+
+class PruningParams(Params):
+    """Bayes-estimator pruning and promotion of schemata (controller/pruning.py)."""
+
+    bayes: bool = Field(
         False,
         description="Kill schemata whose Bayes estimate of success, (successes + 1) / (uses + 2), is below "
         "``kill_threshold`` (the paper's case 3); promotion happens either way.",
     )
     kill_threshold: Fraction = Field(
         0.35,
-        description="With ``bayes_pruning``: the Bayes estimate of success below which a schema with "
-        "``min_trials`` uses is killed.",
+        description="With ``bayes``: the Bayes estimate of success below which a schema with ``min_trials`` uses "
+        "is killed.",
     )
     promote: Fraction = Field(
         0.7, description="The Bayes estimate of success at or above which a baby schema is promoted."
     )
     min_trials: PosInt = Field(5, description="Uses of a schema before it is judged (killed or promoted).")
-    # knowledge base
+
+
+class LearnerParams(Params):
+    """Parameters of the multiresolutional schema learner (see the module docstrings of controller/).
+
+    Each field's ``description`` is documentation (docs/learner.md's option reference is generated from them).
+    """
+
+    #: learner v1's flat names: an unknown-field error says where each went (cosim/params.py)
+    moved: ClassVar[dict[str, str]] = MOVED
+
+    percept_size: PosInt = Field(
+        description="Channels of the ``percept`` input (numbers whose meaning the learner is not told)."
+    )
+    action_size: PosInt = Field(description="Channels of the ``action`` output (actuator commands).")
+    action: ActionParams = Field(ActionParams(), description="Bounds and command levels of the actuator channels.")
+    target: float = Field(
+        0.0,
+        description="The value the ``goal`` input is to be brought to: the creator's cost is ``|goal - target|`` "
+        "(in the goal's unit).",
+    )
+    preset: Literal["goal-v0", "plane-v1", "space-v1"] | None = Field(
+        None,
+        description="A named, versioned older configuration whose values replace the defaults (the block's own "
+        "keys go on top): ``goal-v0``, the first round's defaults; ``plane-v1``, the plane's settings "
+        "of 2026-12-13; ``space-v1``, the earlier 3-D settings (docs/learner.md lists their values).",
+    )
+    perception: PerceptionParams = Field(PerceptionParams(), description="Quanta, time lag and nested resolutions.")
+    bootstrap: BootstrapParams = Field(
+        BootstrapParams(), description="The random signal of a robot that knows nothing."
+    )
+    abduction: AbductionParams = Field(AbductionParams(), description="Baby schemata: made and refined.")
+    decision: DecisionParams = Field(DecisionParams(), description="The typical command of a situation.")
+    generalization: GeneralizationParams = Field(
+        GeneralizationParams(), description="The correlation engine that turns baby schemata into a plan."
+    )
+    decomposition: DecompositionParams = Field(
+        DecompositionParams(), description="A plan's features as goals of finer levels, and how they are pursued."
+    )
+    attention: AttentionParams = Field(AttentionParams(), description="Which channels each level commands.")
+    pruning: PruningParams = Field(PruningParams(), description="Bayes-estimator pruning and promotion of schemata.")
+    # the run: set by the master (run_dir, resume, seed) or by astrobaby export-controller (frozen)
     knowledge_base: str = Field(
         "kb.sqlite", description="File name of the knowledge base (SQLite) in the run's folder."
     )
@@ -285,17 +382,17 @@ class LearnerParams(Params):
         "the component's name unless it is given.",
     )
 
+    @pydantic.model_validator(mode="before")
+    @classmethod
+    def _preset(cls, data: Any) -> Any:
+        if isinstance(data, Mapping) and isinstance(data.get("preset"), str) and data["preset"] in PRESETS:
+            return merged(PRESETS[data["preset"]], data)
+        return data
+
     @pydantic.model_validator(mode="after")
     def _bounds(self) -> LearnerParams:
         for name in ("low", "high"):
             v = getattr(self.action, name)
             if isinstance(v, list) and len(v) != self.action_size:
                 raise ValueError(f"action.{name}: {len(v)} values for action_size {self.action_size}")
-        for name in ("pursue_met", "quiet", "parallel"):
-            if getattr(self, name) and not self.sequence:
-                raise ValueError(f"{name} needs sequence: true (it acts on a plan's string of sub-goals)")
-        if self.focus_explored and self.focus is None:
-            raise ValueError("focus_explored needs focus (it says how the channels a level commands are judged)")
-        if self.min_depth >= self.scales:
-            raise ValueError(f"min_depth must be < scales ({self.scales})")
         return self

@@ -8,11 +8,13 @@ channel (space) and a lag in steps (time):
 * the *percept* π_i is "a set of information delivered from the sensors",
   quantized: ``floor(x / quantum)``;
 * the *context* κ_i is "a set of information delivered from the sensors at
-  time t − ρ_i": the percept ``lag`` steps ago, quantized the same way.
+  time t − ρ_i": the percept ``perception.lag`` steps ago, quantized the same way
+  (with ``perception.context_change``, the change over the lag, on quanta of its own).
 
 The learner knows nothing of its channels, not even their scale: the quantum
-of each channel is calibrated from its own spread during the first steps (the
-random moves of the bootstrap) and then frozen, ``quantum = std / bins``.
+of each channel is calibrated from its own spread during the first
+``perception.calibration_steps`` steps (the random moves of the bootstrap) and
+then frozen, ``quantum = std / bins`` (``perception.bins``).
 
 Nested resolutions (Sec. II-B(2)(a), search time): coarser cells are exact
 unions of finer ones -- the cell at scale ``2^k`` is ``floor(key / 2^k)`` of
@@ -57,15 +59,17 @@ class Perception:
     n : int
         Number of percept channels.
     bins : float
-        Quanta per standard deviation of a channel (the finest resolution).
+        Quanta per standard deviation of a channel (the finest resolution; ``perception.bins``).
     lag : int
-        Time part of the resolution: the context is the percept this many steps ago.
+        Time part of the resolution: the context is the percept this many steps ago
+        (``perception.lag``).
     calibration_steps : int
-        Steps whose percepts set the quanta.
+        Steps whose percepts set the quanta (``perception.calibration_steps``).
     change : bool
         The context enters a situation as the change ``percept − context``, quantized by the
         change's own calibrated spread, instead of as the old percept on the percept's quanta
-        (the same information; the change gets a resolution of its own).
+        (the same information; the change gets a resolution of its own;
+        ``perception.context_change``).
     """
 
     def __init__(self, n: int, bins: float, lag: int, calibration_steps: int, change: bool = False):

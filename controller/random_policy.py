@@ -3,8 +3,8 @@ figure is compared with.
 
 It takes a ``schema-learner``'s parameters unchanged (so that a scenario's learner becomes the random
 policy by its ``type:`` alone, keeping its name, connections and seed) and uses only those of the
-bootstrap: the action grid (``action_size``, ``action``) and the random signal (``explore``,
-``hold``, ``seed``).  Every step it gives the random signal
+bootstrap: the action grid (``action_size``, ``action``) and the random signal
+(``bootstrap.explore``, ``bootstrap.hold``, ``seed``).  Every step it gives the random signal
 (:class:`~astrobaby.controller.decision.RandomSignal`, Sec. III: "IF <no rule for this situation>
 THEN <give random signal to actuators>"), drawn anew at each episode start -- exactly what a
 learner that never ends its calibration gives.  It learns nothing and keeps no knowledge base; its
@@ -26,10 +26,19 @@ from .decision import RandomSignal
 from .interface import action_grid, learner_variables
 from .parameters import LearnerParams
 
-__all__ = ["RandomPolicy", "USES", "random_policy"]
+__all__ = ["RandomPolicy", "USES", "bootstrap_parameters", "random_policy"]
 
-#: the learner parameters the random policy reads (the others are accepted and ignored)
-USES = ("percept_size", "action_size", "action", "explore", "hold", "seed")
+#: the learner parameters the random policy reads, besides the bootstrap's (the others are accepted and ignored)
+USES = ("percept_size", "action_size", "action", "seed")
+
+
+def bootstrap_parameters(parameters: Mapping[str, Any]) -> dict[str, Any]:
+    """A learner's ``parameters`` cut to what its random policy reads: :data:`USES` and the
+    bootstrap's ``explore`` and ``hold`` as the learner has them (its preset resolved), so that
+    learners that differ elsewhere share one random baseline."""
+    bootstrap = validate(LearnerParams, parameters).bootstrap
+    out = {k: v for k, v in parameters.items() if k in USES}
+    return {**out, "bootstrap": {"explore": bootstrap.explore, "hold": bootstrap.hold}}
 
 
 class RandomPolicy(Slave):
@@ -46,7 +55,7 @@ class RandomPolicy(Slave):
 
     def setup(self, start_time: float) -> None:
         p = self.p
-        self.signal = RandomSignal(self.grid, np.random.default_rng(p.seed), p.explore, p.hold)
+        self.signal = RandomSignal(self.grid, np.random.default_rng(p.seed), p.bootstrap.explore, p.bootstrap.hold)
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
 
     def set(self, values: Mapping[str, Any]) -> None:

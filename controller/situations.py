@@ -51,9 +51,10 @@ class NestedIndex:
     ----------
     scales : int
         Number of nested resolutions; the coarsest cells are ``2^(scales-1)``
-        finest cells wide in every dimension.
+        finest cells wide in every dimension (``perception.scales``).
     min_depth : int
-        Coarsest scale (0 = the coarsest) whose cells may answer a search.
+        Coarsest scale (0 = the coarsest) whose cells may answer a search
+        (``perception.min_depth``).
     """
 
     def __init__(self, scales: int = 4, min_depth: int = 1):
@@ -180,6 +181,8 @@ class TypicalActions:
     descends coarse to fine and answers each channel from the deepest cell that
     has ``min_evidence`` experiences of it -- the same nested search as
     :class:`NestedIndex`, its cost independent of how many situations are stored.
+    The learner gives it ``perception.scales``, ``perception.min_depth``,
+    ``decision.min_evidence`` and ``decision.significance``.
     """
 
     def __init__(
@@ -192,8 +195,8 @@ class TypicalActions:
         self.root.sq = [[0.0] * levels for _ in range(channels)]
         self.cells = 0
         #: the experiences whose command was the bootstrap's random signal, per channel, in the cells of
-        #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (the policy's own choices
-        #: say which commands it preferred where, not what a command does)
+        #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (``attention.explored``;
+        #: the policy's own choices say which commands it preferred where, not what a command does)
         self.explored: dict[tuple[int, ...], _StatsNode] = {}
         #: finest cells changed since :meth:`rows` last reported them (for the knowledge base)
         self.dirty: set[tuple[int, ...]] = set()
@@ -292,7 +295,8 @@ class TypicalActions:
 
     def quiet(self) -> np.ndarray:
         """Per channel: the command level that changed this goal's goodness least (the smallest mean
-        squared Δgoodness over every situation), -1 while fewer than two levels have ``min_evidence``."""
+        squared Δgoodness over every situation), -1 while fewer than two levels have ``min_evidence``
+        (the command of the channels no level commands, with ``decomposition.others`` ``quiet``)."""
         out = []
         for ns, sq in zip(self.root.n, self.root.sq):
             known = [(sq[lv] / n, lv) for lv, n in enumerate(ns) if n >= self.min_evidence]
@@ -366,7 +370,8 @@ class TypicalActions:
                 take = compared >= 2 and top_value > desired
                 if take and sig > 0:
                     # the command matters here: it beats the channel's pooled mean by more than
-                    # `significance` standard errors (Δgoodness is in units of its own typical size)
+                    # `significance` standard errors (``decision.significance``; Δgoodness is in units of
+                    # its own typical size)
                     pooled = sum(ts) / max(sum(ns), 1)
                     take = top_value - pooled > sig / math.sqrt(max(ns[top], 1))
                 if take:

@@ -83,8 +83,9 @@ def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -
 
 def _passed_by(chain, pos: int):
     """The level that passed ``chain[pos]`` its goal ("make f = c"): the nearest coarser level whose
-    plan holds every feature of that goal (with ``sequence`` each sub-goal of a plan has a level of
-    its own, all of them linked to the plan's level); None for the creator's goal."""
+    plan holds every feature of that goal (with ``decomposition.mode`` ``string`` or ``parallel``
+    each sub-goal of a plan has a level of its own, all of them linked to the plan's level); None
+    for the creator's goal."""
     wanted = {f.name for f in chain[pos].goal.features}
     if not wanted:
         return None
@@ -221,9 +222,9 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
             )
         features, target = parse_feature(r["goal_features"]), json.loads(r["goal_target"])
         goal = (
-            Goal(features, tuple(target), tuple(json.loads(r["goal_band"])), p.anticipation)
+            Goal(features, tuple(target), tuple(json.loads(r["goal_band"])), p.decomposition.anticipation)
             if features
-            else Goal((), target[0], anticipation=p.goal_anticipation)
+            else Goal((), target[0], anticipation=p.decomposition.goal_anticipation)
         )
         lv = Level(r["id"], goal, r["created"], plan=plan)
         lv.scale = float(scales.get(str(r["id"]), 0.0))
@@ -261,7 +262,7 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
             Statistics(r["n"], r["mean"], r["successes"]),
             bool(r["promoted"]),
             bool(r["killed"]),
-            desired=p.desired,
+            desired=p.abduction.desired,
         )
         lv.schemata.append(s)
         if lv.index is not None:

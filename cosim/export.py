@@ -27,6 +27,7 @@ from xml.etree import ElementTree as ET
 
 from . import registry
 from .errors import AstrobabyError, ParameterError, ScenarioError
+from .params import merged
 from .pyfmu import CONFIG
 from .yamlsrc import loads
 
@@ -50,16 +51,23 @@ class ExportError(AstrobabyError, ValueError):
 
 
 def parse_params(items: Sequence[str]) -> dict[str, Any]:
-    """``["mass=12", "inertia=[1, 2, 2]"]`` -> ``{"mass": 12, "inertia": [1, 2, 2]}`` (values as YAML)."""
-    out = {}
+    """``["mass=12", "inertia=[1, 2, 2]"]`` -> ``{"mass": 12, "inertia": [1, 2, 2]}`` (values as YAML);
+    a dotted name sets a field of a nested model: ``perception.bins=2`` -> ``{"perception": {"bins": 2}}``."""
+    out: dict[str, Any] = {}
     for item in items:
         name, sep, text = item.partition("=")
         if not sep or not name.strip():
             raise ExportError(f"--param {item!r}: give NAME=VALUE")
         try:
-            out[name.strip()] = loads(text, "--param")[0]  # as in a scenario file: 1e-4 is a float
+            value = loads(text, "--param")[0]  # as in a scenario file: 1e-4 is a float
         except ScenarioError as exc:
             raise ExportError(f"--param {item!r}: the value is not YAML ({str(exc).partition(': ')[2]})") from None
+        *groups, last = [part.strip() for part in name.split(".")]
+        if not all(groups) or not last:
+            raise ExportError(f"--param {item!r}: give NAME=VALUE, NAME a field or group.field")
+        for group in reversed(groups):
+            value, last = {last: value}, group
+        out = merged(out, {last: value})
     return out
 
 

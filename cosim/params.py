@@ -26,7 +26,7 @@ import pydantic
 
 from .errors import ParameterError
 
-__all__ = ["Params", "validate", "first_error", "field_names", "fields_at", "strict_numbers", "INT_LIMIT"]
+__all__ = ["Params", "merged", "validate", "first_error", "field_names", "fields_at", "strict_numbers", "INT_LIMIT"]
 
 M = TypeVar("M", bound=pydantic.BaseModel)
 
@@ -68,6 +68,18 @@ class Params(pydantic.BaseModel):
         schema = handler(source)
         strict_numbers(schema)
         return schema
+
+
+def merged(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` with ``top`` on top, nested mappings merged key by key (a preset under a block,
+    ``--param perception.bins=2`` over a scenario's parameters)."""
+    out = dict(base)
+    for key, value in top.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = merged(out[key], value)
+        else:
+            out[key] = value
+    return out
 
 
 def field_names(model: type[pydantic.BaseModel], seen: set | None = None) -> set[str]:
@@ -167,6 +179,13 @@ def _is_union_tag(part, classes: set[str]) -> bool:
     return isinstance(part, str) and (part in classes or bool(_UNION_TAG.match(part)))
 
 
+def _moved(model: type[pydantic.BaseModel] | None, path: tuple) -> str | None:
+    """Where a top-level field of an older version of ``model`` went (its ``moved`` class mapping)."""
+    if model is None or len(path) != 1:
+        return None
+    return getattr(model, "moved", {}).get(path[0])
+
+
 def first_error(exc: pydantic.ValidationError, model: type[pydantic.BaseModel] | None = None) -> tuple[str, tuple]:
     """The first error of a pydantic validation as ``(message, path)``.
 
@@ -189,6 +208,9 @@ def first_error(exc: pydantic.ValidationError, model: type[pydantic.BaseModel] |
             known = sorted(fields_at(model, tuple(err.get("loc", ()))))
             close = difflib.get_close_matches(str(path[-1]), known, n=2)
             hint = f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
+        moved = _moved(model, path)
+        if moved:
+            return f"unknown field: moved to {moved}", path
         return f"unknown field{hint}", path
     msg = err.get("msg", "invalid value")
     msg = msg.removeprefix("Value error, ")

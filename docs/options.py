@@ -30,13 +30,14 @@ from astrobaby.controller import parameters as learner_parameters
 from astrobaby.cosim.params import Params
 from astrobaby.plant import parameters as plant_parameters
 
-__all__ = ["MODULES", "DOCS", "models", "table", "render", "main"]
+__all__ = ["MODULES", "DOCS", "models", "table", "presets", "render", "main"]
 
 HERE = Path(__file__).resolve().parent
 #: the modules whose models are documented, and the page their tables are on
 MODULES = (learner_parameters, plant_parameters)
 DOCS = (HERE / "learner.md", HERE / "plant.md")
 BLOCK = re.compile(r"(<!-- options: (\w+) -->\n)(.*?)(<!-- /options -->)", re.S)
+PRESETS = re.compile(r"(<!-- presets -->\n)(.*?)(<!-- /presets -->)", re.S)
 
 
 def models() -> dict[str, type[Params]]:
@@ -165,7 +166,19 @@ def render(text: str) -> str:
             raise KeyError(f"options block for {name!r}: no such model in {[mod.__name__ for mod in MODULES]}")
         return m.group(1) + table(known[name]) + m.group(4)
 
-    return BLOCK.sub(block, text)
+    return PRESETS.sub(lambda m: m.group(1) + presets() + m.group(3), BLOCK.sub(block, text))
+
+
+def presets() -> str:
+    """The learner's presets as a Markdown table: name, then each group's values as YAML."""
+    rows = ["| preset | values over the defaults |", "| --- | --- |"]
+    for name, groups in learner_parameters.PRESETS.items():
+        values = "<br>".join(
+            f"`{group}: {{" + ", ".join(f"{k}: {_yaml(v)}" for k, v in fields.items()) + "}`"
+            for group, fields in groups.items()
+        )
+        rows.append(f"| `{name}` | {values} |")
+    return "\n".join(rows) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:

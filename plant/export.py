@@ -19,7 +19,7 @@ from pathlib import Path
 
 from astrobaby.cosim.errors import ParameterError
 from astrobaby.cosim.export import ExportError, export_fmu, parse_params
-from astrobaby.cosim.params import validate
+from astrobaby.cosim.params import merged, validate
 
 from .parameters import RobotParams
 from .robot import START_NAMES
@@ -63,7 +63,7 @@ def robot_parameters(scenario: Path | None, component: str | None, overrides: di
         where = f"{scenario}: components.{name}"
     elif component is not None:
         raise ExportError("--component needs a scenario")
-    raw.update(overrides)
+    raw = merged(raw, overrides)
     try:
         return validate(RobotParams, raw), where
     except ParameterError as exc:

@@ -42,29 +42,6 @@ components:
       action_size: 4
       action: {low: -1.0, high: 1.0, levels: 5}
       target: 0.0
-      random_moves: 0
-      bayes_pruning: false
-      # as in the plane (beacon_planar.yaml)
-      hold: 1               # a random signal is held one step
-      anticipation: 6       # a passed goal is judged 6 lags ahead (damping)
-      significance: 1       # a typical command must win by one standard error
-      refine: 4             # the attitude levels' resolution: 4x the first level's
-      min_depth: 2          # answers come from the two finest of the four nested scales
-      context_change: true  # the context as the change over the lag, on its own (finer) quanta
-      typical_desired: 0    # a typical command: the best that improves at all (and wins by significance)
-      sequence: true        # the plan as sub-goals, each pursued by its own level
-      focus: 0.5            # each level commands the channels that explain its goodness
-      pursue_met: true      # the sub-goals' levels keep pursuing where the plan calls them met
-      level_bootstrap: true # a level with no rule for a situation explores there (the bootstrap)
-      # what 3-D adds
-      min_schemata: 3000    # the first generalization over 3000 baby schemata (a steadier c)
-      fuzzy: 0.7            # a feature is kept constant when its band is under 0.7 of its spread
-      simplicity: 0.5       # every angle within 0.5 of the best score becomes a sub-goal
-      parallel: true        # the sub-goals pursued at once, a channel to the level it matters most to
-      focus_explored: true  # relevance judged from the random signal's trials (replayed for a new level)
-      quiet: mid            # channels no level commands meanwhile: mid-range (no torque, no thrust)
-      met_fraction: 0.2     # the plan thrusts only within a fifth of its bands
-      refine_goals: true    # the sub-goals' c follow the plan's refined c
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

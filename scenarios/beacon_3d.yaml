@@ -34,26 +34,7 @@ components:
       action_size: 4
       action: {low: -1.0, high: 1.0, levels: 5}
       target: 0.0
-      random_moves: 0
-      bayes_pruning: false
-      # what makes the 3-D attitude level learn (docs/notebook.md, 2026-12-13): the random signal as
-      # doublets to one channel at a time (no lasting spin), the context as the reading 4 steps
-      # ago, a passed goal judged 3 lags ahead, each level commanding only the channels that
-      # matter to its goal, and a plan pursued as a string of sub-goals
-      hold: 1
-      explore: doublet
-      calibration_steps: 2000
-      bins: 2
-      lag: 4
-      anticipation: 3
-      refine: 8
-      min_depth: 2
-      significance: 2
-      typical_desired: 0.0
-      sequence: true
-      met_fraction: 0.2
-      focus: 0.6
-      reencounter: true
+      preset: space-v1      # the earlier 3-D settings this scenario documents (docs/experiments.md)
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

@@ -43,18 +43,7 @@ components:
     parameters:
       percept_size: 3
       action_size: 2
-      hold: 1               # a random signal is held one step
-      anticipation: 6       # a passed goal is judged 6 lags ahead (damping)
-      significance: 1       # a typical command must win by one standard error
-      refine: 4             # the attitude level's resolution: 4x the first level's
-      min_depth: 2          # answers come from the two finest of the four nested scales
-      context_change: true  # the context as the change over the lag, on its own (finer) quanta
-      typical_desired: 0    # a typical command: the best that improves at all (and wins by significance)
-      sequence: true        # the plan as a string of sub-goals, each pursued by its own level
-      focus: 0.5            # each level commands the channels that explain its goodness
-      pursue_met: true      # the sub-goal's level keeps pursuing where the plan calls it met
-      quiet: true           # meanwhile the other channels are held at the coarser goal's quiet command
-      level_bootstrap: true # a level with no rule for a situation explores there (the bootstrap)
+      preset: plane-v1      # the plane's settings of 2026-12-13 (docs/learner.md)
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

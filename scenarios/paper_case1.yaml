@@ -2,7 +2,7 @@
 # (the correlation engine, operator G) may start from the first schemata.  The
 # robot and learner are beacon_planar.yaml's (a main engine and one couple, in the
 # plane), so the three cases differ only in
-# random_moves and bayes_pruning -- except min_schemata, 100 in all three cases
+# generalization.random_moves and pruning.bayes -- except min_schemata, 100 in all three cases
 # instead of beacon_planar's 600: 600 baby schemata take about 1200 steps to
 # collect, which would hold generalization back longer than case 2's 1000 random
 # moves and make cases 1 and 2 the same run.
@@ -17,7 +17,7 @@
 # of the last two thirds of the episodes (case 2: 93, 84, 63 %): its stage 1 found biased
 # headings, and on seed 1 a spurious conjunct.
 name: paper_case1
-description: the paper's learning-curve case 1 in the plane (random_moves 0, bayes_pruning false)
+description: the paper's learning-curve case 1 in the plane (generalization.random_moves 0, pruning.bayes false)
 seed: 1
 step: 0.2
 stop: {steps: 30000}
@@ -46,21 +46,8 @@ components:
     parameters:
       percept_size: 3
       action_size: 2
-      hold: 1               # a random signal is held one step
-      anticipation: 6       # a passed goal is judged 6 lags ahead (damping)
-      significance: 1       # a typical command must win by one standard error
-      refine: 4             # the attitude level's resolution: 4x the first level's
-      min_depth: 2          # answers come from the two finest of the four nested scales
-      context_change: true  # the context as the change over the lag, on its own (finer) quanta
-      typical_desired: 0    # a typical command: the best that improves at all (and wins by significance)
-      sequence: true        # the plan as a string of sub-goals, each pursued by its own level
-      focus: 0.5            # each level commands the channels that explain its goodness
-      pursue_met: true      # the sub-goal's level keeps pursuing where the plan calls it met
-      quiet: true           # meanwhile the other channels are held at the coarser goal's quiet command
-      level_bootstrap: true # a level with no rule for a situation explores there (the bootstrap)
-      min_schemata: 100     # generalize once 100 baby schemata exist (beacon_planar: 600)
-      random_moves: 0       # random moves before generalization starts
-      bayes_pruning: false  # kill schemata with a low Bayes estimate of success
+      preset: plane-v1      # the plane's settings of 2026-12-13 (docs/learner.md)
+      generalization: {min_schemata: 100, random_moves: 0}   # the case: generalize from the start, once 100 baby schemata exist
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

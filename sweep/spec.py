@@ -7,11 +7,11 @@
     seeds: {from: 1, to: 10}            # or a list: [1, 2, 5]
     steps: 20000                        # optional: every run's steps (else the scenario's stop)
     grid:                               # every combination of these values
-      components.learner.parameters.min_schemata: [1000, 3000]
-      components.learner.parameters.fuzzy: [0.5, 0.7]
+      components.learner.parameters.generalization.min_schemata: [1000, 3000]
+      components.learner.parameters.generalization.fuzzy: [0.5, 0.7]
     zip:                                # varied together (lists of one length)
       episodes.max_steps: [300, 400]
-      components.learner.parameters.hold: [1, 2]
+      components.learner.parameters.bootstrap.hold: [1, 2]
     baselines: [random, time-optimal, lqr]
     controller: learner                 # the component a baseline replaces (default: the schema-learner)
     window: 2000                        # steps per window of the learning-curve figure
@@ -20,14 +20,14 @@ or named cases, each with its own scenario and overrides (grid and zip then appl
 
     cases:
       case1: {scenario: ../paper_case1.yaml}
-      case2: {scenario: ../paper_case1.yaml, overrides: {components.learner.parameters.random_moves: 1000}}
+      case2: {scenario: ../paper_case1.yaml, overrides: {components.learner.parameters.generalization.random_moves: 1000}}
 
 An override names a scenario field by its dotted path (``[i]`` or ``.i`` for a list element); the
 component it names must exist in the scenario, the fields on the way are made when the file leaves
 them out (``components.d.parameters.start.h_max``), and the scenario's schema says whether they may
 be there.  Each case's effective scenario is validated -- and its
 components built -- like ``astrobaby validate`` does, and an error in an overridden value names the
-line of the sweep file: ``sweeps/x.yaml:7: components.learner.parameters.fuzzy: Input should be
+line of the sweep file: ``sweeps/x.yaml:7: components.learner.parameters.generalization.fuzzy: Input should be
 less than or equal to 1``.
 
 Baselines run on the same seeds as the cases, so that each sees the same episode starts:
@@ -462,9 +462,9 @@ def _baseline_data(case: Case, controller: str, law: str, at: str) -> dict[str, 
                 f"{at}: random replaces a schema-learner by its bootstrap; {controller} of case {case.name} "
                 f"is of type {comp.get('type')}"
             )
-        from astrobaby.controller.random_policy import USES
+        from astrobaby.controller.random_policy import bootstrap_parameters
 
-        params = {k: v for k, v in (comp.get("parameters") or {}).items() if k in USES}
+        params = bootstrap_parameters(comp.get("parameters") or {})
         data["components"][controller] = {**comp, "type": "random-policy", "parameters": params}
         return data
     from astrobaby.analysis.attitude import scenario_plant

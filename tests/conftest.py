@@ -7,6 +7,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import slaves  # noqa: E402,F401  (registers the test-* component types)
+from policies import with_learner  # noqa: E402
 
 
 @pytest.fixture
@@ -18,13 +19,13 @@ def root() -> Path:
 def quick_3d_run(tmp_path_factory) -> Path:
     """A results folder of beacon.yaml with its first generalization over 600 schemata (not 3000), 1800
     steps: at step 1200 the learner finds both angles (x1 yaw, x2 pitch) and passes each to a finer level
-    of its own (``sequence``, ``parallel``).  Read it, do not write into it (copy it first)."""
+    of its own (``decomposition.mode: parallel``).  Read it, do not write into it (copy it first)."""
     from astrobaby.cosim.cli import main
 
     tmp = tmp_path_factory.mktemp("quick3d")
     scenario = tmp / "beacon.yaml"
     scenario.write_text(
-        (ROOT / "scenarios" / "beacon.yaml").read_text().replace("min_schemata: 3000", "min_schemata: 600")
+        with_learner((ROOT / "scenarios" / "beacon.yaml").read_text(), "generalization: {min_schemata: 600}")
     )
     out = tmp / "run"
     assert main(["run", str(scenario), "-o", str(out), "--steps", "1800", "--no-progress"]) == 0

@@ -1,6 +1,8 @@
 """The learner's mechanisms, each on its own: perception, situation search, the
 correlation engine, Bayes pruning, goals and plans."""
 
+import re
+
 import numpy as np
 import pytest
 
@@ -225,31 +227,53 @@ def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
 @pytest.mark.parametrize(
     "options, words",
     [
-        ({"parallel": True}, "parallel needs sequence"),
-        ({"quiet": "mid"}, "quiet needs sequence"),
-        ({"focus_explored": True}, "focus_explored needs focus"),
+        ({"sequence": True}, r"sequence: unknown field: moved to decomposition.mode \(string\)"),
+        ({"bins": 2.0}, "bins: unknown field: moved to perception.bins"),
+        ({"level_bootstrap": True}, "moved to bootstrap.per_level"),
+        ({"extend_plans": True}, "extend_plans: unknown field: moved to nowhere: deleted"),
+        ({"attention": {"focus": None, "explored": True}}, "explored needs focus"),
+        ({"decomposition": {"others": "loud"}}, "decomposition.others"),
+        ({"perception": {"scales": 2, "min_depth": 2}}, r"min_depth must be < scales \(2\)"),
+        ({"preset": "plane-v9"}, "preset: Input should be 'goal-v0', 'plane-v1' or 'space-v1'"),
     ],
 )
-def test_options_that_need_another_are_refused(options, words):
+def test_learner_v1_names_and_bad_combinations_are_refused_with_where_to_look(options, words):
     from astrobaby.controller.parameters import LearnerParams
+    from astrobaby.cosim.params import validate
 
-    with pytest.raises(ValueError, match=words):
-        LearnerParams(percept_size=2, action_size=2, **options)
+    with pytest.raises(ValueError) as err:
+        validate(LearnerParams, {"percept_size": 2, "action_size": 2, **options})
+    assert re.search(words, f"{'.'.join(map(str, err.value.path))}: {err.value.message}"), err.value
 
 
-def test_quiet_is_a_switch_or_mid():
-    from astrobaby.controller.parameters import LearnerParams
+def test_a_preset_replaces_the_defaults_and_the_blocks_own_keys_go_on_top():
+    from astrobaby.controller.parameters import PRESETS, LearnerParams
 
-    assert LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="mid").quiet == "mid"
-    with pytest.raises(ValueError, match="quiet"):
-        LearnerParams(percept_size=2, action_size=2, sequence=True, quiet="loud")
+    default = LearnerParams(percept_size=2, action_size=2)
+    plane = LearnerParams(percept_size=2, action_size=2, preset="plane-v1")
+    assert default.decomposition.mode == "parallel" and plane.decomposition.mode == "string"
+    assert plane.generalization.min_schemata == PRESETS["plane-v1"]["generalization"]["min_schemata"]
+    mine = LearnerParams(
+        percept_size=2, action_size=2, preset="plane-v1", generalization={"min_schemata": 100}, decomposition={}
+    )
+    assert mine.generalization.min_schemata == 100  # the block's key on top
+    assert mine.generalization.fuzzy == plane.generalization.fuzzy  # the preset's others kept (merged, not replaced)
+    assert mine.decomposition == plane.decomposition
+    # focus off: explored, on by default, goes with it
+    assert LearnerParams(percept_size=2, action_size=2, attention={"focus": None}).attention.explored is False
 
 
 def exploring_learner(explore):
     from astrobaby.controller import schema_learner
 
     learner = schema_learner(
-        "l", {"percept_size": 1, "action_size": 3, "calibration_steps": 10**9, "hold": 1, "explore": explore}
+        "l",
+        {
+            "percept_size": 1,
+            "action_size": 3,
+            "perception": {"calibration_steps": 10**9},
+            "bootstrap": {"hold": 1, "explore": explore},
+        },
     )
     learner.setup(0.0)
     out = []
@@ -298,15 +322,9 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
     params = {
         "percept_size": 2,
         "action_size": 2,
-        "calibration_steps": 50,
-        "min_schemata": 60,
-        "generalize_every": 50,
-        "sequence": True,
-        "focus": 0.5,
-        "quiet": True,
-        "pursue_met": True,
-        "level_bootstrap": True,
-        "context_change": True,
+        "preset": "plane-v1",
+        "perception": {"calibration_steps": 50},
+        "generalization": {"min_schemata": 60, "every": 50},
         "run_dir": str(tmp_path),
         "seed": 3,
     }
@@ -338,3 +356,15 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
         assert sq1 == sq0
         assert (c0 is None and c1 is None) or np.array_equal(c0, c1)
     assert [lv.typical.quiet().tolist() for lv in frozen.chain.levels] == quiet
+
+
+def test_every_preset_is_valid_and_differs_from_the_defaults_in_every_value_it_names():
+    from astrobaby.controller.parameters import PRESETS, LearnerParams
+
+    default = LearnerParams(percept_size=2, action_size=2)
+    for name, groups in PRESETS.items():
+        p = LearnerParams(percept_size=2, action_size=2, preset=name)
+        for group, fields in groups.items():
+            for field, value in fields.items():
+                assert getattr(getattr(p, group), field) == value, (name, group, field)
+                assert getattr(getattr(default, group), field) != value, f"{name}: {group}.{field} is the default"

@@ -57,8 +57,12 @@ def test_a_table_lists_every_field_with_type_default_and_description():
     assert [r.split("|")[1].strip().strip("`") for r in rows] == list(LearnerParams.model_fields)
     percept = next(r for r in rows if r.startswith("| `percept_size` "))
     assert "| int > 0 | required |" in percept
-    quiet = next(r for r in rows if r.startswith("| `quiet` "))
-    assert '| bool or "mid" | `false` |' in quiet
+    group = next(r for r in rows if r.startswith("| `decomposition` "))
+    assert "| DecompositionParams | `{}` |" in group
+    from astrobaby.controller.parameters import DecompositionParams
+
+    others = next(r for r in options.table(DecompositionParams).splitlines() if r.startswith("| `others` "))
+    assert '| "random" or "quiet" or "mid" | `mid` |' in others
 
 
 def test_render_refuses_a_block_for_an_unknown_model():

@@ -391,8 +391,8 @@ def test_a_knowledge_base_that_does_not_fit_the_learner_is_one_line(trained, tmp
     )
     one_line_error(
         capsys,
-        ["export", "controller", "--kb", kb, "--param", "bins=-1", "-o", out],
-        "parameters.bins",
+        ["export", "controller", "--kb", kb, "--param", "perception.bins=-1", "-o", out],
+        "parameters.perception.bins",
         "greater than 0",
     )
     no_learner = str(ROOT / "scenarios" / "open_loop_slew.yaml")
@@ -468,7 +468,7 @@ def fmu_scenario(plant_fmu: Path, out: Path, random: bool = False) -> Path:
     spec = yaml.safe_load((ROOT / "scenarios" / "plant_fmu.yaml").read_text())
     spec["components"]["plant"]["parameters"]["fmu"] = str(plant_fmu)
     if random:
-        spec["components"]["learner"]["parameters"]["calibration_steps"] = 10**9
+        spec["components"]["learner"]["parameters"].setdefault("perception", {})["calibration_steps"] = 10**9
     path = out / ("plant_fmu_random.yaml" if random else "plant_fmu.yaml")
     path.write_text(yaml.safe_dump(spec, sort_keys=False))
     return path

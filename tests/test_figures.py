@@ -22,7 +22,7 @@ def tiny_scenario(tmp_path: Path, steps: int = 400, max_steps: int = 40) -> Path
     spec = yaml.safe_load((ROOT / "scenarios" / "paper_case3.yaml").read_text())
     spec["stop"] = {"steps": steps}
     spec["episodes"]["max_steps"] = max_steps
-    spec["components"]["learner"]["parameters"]["random_moves"] = 100
+    spec["components"]["learner"]["parameters"]["generalization"]["random_moves"] = 100
     path = tmp_path / "tiny.yaml"
     path.write_text(yaml.safe_dump(spec))
     return path

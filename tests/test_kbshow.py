@@ -119,7 +119,7 @@ components:
     parameters: {nan_at: 30.0}
   learner:
     type: schema-learner
-    parameters: {percept_size: 1, action_size: 1, calibration_steps: 10}
+    parameters: {percept_size: 1, action_size: 1, perception: {calibration_steps: 10}}
 connections:
   - learner.percept[0] <- integ.x
   - learner.goal <- integ.x

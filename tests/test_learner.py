@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from policies import random_policy
+from policies import random_policy, with_learner
 
 from astrobaby.controller import schema_learner
 from astrobaby.cosim.cli import main
@@ -24,7 +24,7 @@ ANGLE_CHANNELS = {1, 2}  # plant sensor channels: [distance, yaw, pitch]
 
 
 def test_the_learner_is_a_slave():
-    params = {"percept_size": 3, "action_size": 2, "calibration_steps": 3}
+    params = {"percept_size": 3, "action_size": 2, "perception": {"calibration_steps": 3}}
     check_slave(
         lambda: schema_learner("l", params), inputs={"percept": np.array([1.0, 2.0, 3.0]), "goal": 1.0}, steps=8
     )
@@ -36,7 +36,7 @@ def test_its_commands_take_the_levels_of_its_action_set():
         {
             "percept_size": 2,
             "action_size": 3,
-            "calibration_steps": 2,
+            "perception": {"calibration_steps": 2},
             "action": {"low": [-1, 0, -2], "high": [1, 1, 2], "levels": 5},
         },
     )
@@ -130,7 +130,7 @@ def test_episodes_csv_has_the_paper_columns(tmp_path):
 
 def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path, capsys):
     quick = tmp_path / "quick.yaml"  # the first generalization over 600 schemata, not 3000
-    quick.write_text(BEACON.read_text().replace("min_schemata: 3000", "min_schemata: 600"))
+    quick.write_text(with_learner(BEACON.read_text(), "generalization: {min_schemata: 600}"))
     first, _ = run(tmp_path, "first", "--steps", "2000", scenario=quick)
     db = sqlite3.connect(first / "kb.sqlite")
     assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
@@ -265,8 +265,9 @@ components:
   plant: {{type: test-double-integrator}}
   learner:
     type: schema-learner
-    parameters: {{percept_size: 1, action_size: 1, bins: 4, hold: 1, goal_anticipation: 6, max_levels: 1,
-                 calibration_steps: {calibration}}}
+    parameters: {{percept_size: 1, action_size: 1, preset: goal-v0, bootstrap: {{hold: 1}},
+                 perception: {{bins: 4, calibration_steps: {calibration}}}, decomposition: {{goal_anticipation: 6}},
+                 generalization: {{max_levels: 1}}}}
 connections:
   - learner.percept <- plant.y
   - learner.goal <- plant.y[0]
@@ -422,10 +423,11 @@ def test_case_3_bayes_pruning_keeps_the_number_of_schemata_bounded(tmp_path):
     the last quarter of 16 000 steps the count grows < 10 % and schemata are killed.  Seed 1
     (seed 3 holds too; with seed 2 stage 1 finds x1/x0, the finer level perceives the distance
     channel as well, and the count keeps growing)."""
-    text = (
-        BEACON_3D.read_text()
-        .replace("random_moves: 0", "random_moves: 1000")
-        .replace("bayes_pruning: false", "bayes_pruning: true\n      schema_scale: 2")
+    text = with_learner(
+        BEACON_3D.read_text(),
+        "generalization: {random_moves: 1000}",
+        "pruning: {bayes: true}",
+        "abduction: {schema_scale: 2}",
     )
     scenario = tmp_path / "case3.yaml"
     scenario.write_text(text)

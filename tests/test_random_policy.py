@@ -3,7 +3,7 @@
 from pathlib import Path
 
 import pytest
-from policies import random_policy
+from policies import random_policy, with_learner
 
 from astrobaby.cosim.cli import main
 from astrobaby.cosim.scenario import scenario_from_text
@@ -14,17 +14,17 @@ ROOT = Path(__file__).resolve().parent.parent
 @pytest.mark.parametrize(
     ("scenario", "steps", "line"),
     [
-        ("beacon_planar.yaml", 4000, "      hold: 1 "),  # explore: one, 2 channels
-        ("beacon.yaml", 2000, "      random_moves: 0\n"),  # 3-D: explore doublet, 4 channels
+        ("beacon_planar.yaml", 4000, "      preset: plane-v1 "),  # 2 channels
+        ("beacon.yaml", 2000, "      target: 0.0\n"),  # 3-D: 4 channels
     ],
 )
 def test_the_random_policy_gives_what_a_learner_that_never_ends_its_calibration_gives(tmp_path, scenario, steps, line):
     """Same name, parameters and seed: the episodes are byte-identical to the learner's with
-    ``calibration_steps: 1000000000`` (which only ever gives the bootstrap's random signal)."""
+    ``perception: {calibration_steps: 1000000000}`` (which only ever gives the bootstrap's random signal)."""
     text = (ROOT / "scenarios" / scenario).read_text()
     assert text.count(line) == 1
     calibrating = tmp_path / "calibrating.yaml"
-    calibrating.write_text(text.replace(line, "      calibration_steps: 1000000000\n" + line, 1))
+    calibrating.write_text(text.replace(line, "      perception: {calibration_steps: 1000000000}\n" + line, 1))
     policy = tmp_path / "random.yaml"
     policy.write_text(random_policy(text))
     for path in (calibrating, policy):
@@ -38,6 +38,6 @@ def test_the_random_policy_gives_what_a_learner_that_never_ends_its_calibration_
 def test_the_random_policy_validates_the_learners_parameters():
     text = random_policy((ROOT / "scenarios" / "beacon_planar.yaml").read_text())
     scenario_from_text(text).build()  # every connection of the learner resolves
-    bad = text.replace("      hold: 1 ", "      hold: 0 ", 1)
-    with pytest.raises(ValueError, match=r"hold: Input should be greater than 0"):
+    bad = with_learner(text, "bootstrap: {hold: 0}")
+    with pytest.raises(ValueError, match=r"bootstrap.hold: Input should be greater than 0"):
         scenario_from_text(bad, "x.yaml").build()

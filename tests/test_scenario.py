@@ -395,7 +395,7 @@ UNRUNNABLE = {
     ),
     "a bool where a count belongs": (
         ("max_steps: 400", "max_steps: false"),
-        65,
+        54,
         "episodes.max_steps",
         "Input should be a valid integer, got False",
     ),
@@ -413,17 +413,17 @@ UNRUNNABLE = {
     ),
     "an infinite reset bound": (
         ("low: [-1, -1, 0]", "low: [-1, -1, -.inf]"),
-        59,
+        48,
         "episodes.reset.start_position.low[2]",
         "Input should be a finite number, got -inf",
     ),
     "a reset range no draw can span": (
         ("low: [-12, -12, 0], high: [12, 12, 0]", "low: [-1.0e+308, -12, 0], high: [1.0e+308, 12, 0]"),
-        61,
+        50,
         "episodes.reset.beacon_position",
         "high - low must be a finite number",
     ),
-    "a nan radius": (("radius: 1.0", "radius: .nan"), 64, "episodes.reach.radius", "finite number, got nan"),
+    "a nan radius": (("radius: 1.0", "radius: .nan"), 53, "episodes.reach.radius", "finite number, got nan"),
     "an infinite parameter": (("max: 4.0", "max: .inf"), 21, "components.robot.parameters.channels[0]", "finite"),
     "an integer beyond int64": (("seed: 1", "seed: 9223372036854775808"), 9, "seed", "less than 9223372036854775808"),
 }

@@ -84,8 +84,9 @@ def test_the_paper_cases_differ_from_beacon_planar_only_in_their_knobs(name):
     case, planar = spec(name), spec("beacon_planar")
     random_moves, pruning = PAPER_CASES[name]
     learner = case["components"]["learner"]["parameters"]
-    assert learner.pop("random_moves") == random_moves and learner.pop("bayes_pruning") is pruning
-    assert learner.pop("min_schemata") == 100  # else beacon_planar's 600 outlast case 2's random moves
+    assert learner.pop("generalization") == {"random_moves": random_moves, "min_schemata": 100}  # 100: else
+    # beacon_planar's 600 outlast case 2's random moves
+    assert learner.pop("pruning", {"bayes": False}) == {"bayes": pruning}
     assert learner == planar["components"]["learner"]["parameters"]
     for key in ("components", "name", "description"):
         case.pop(key), planar.pop(key)

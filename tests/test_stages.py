@@ -2,9 +2,11 @@
 attitude commands are bang-bang -- read off a run with the analysis (analysis/bangbang.py), as
 `astrobaby analyze` reads it."""
 
+import re
 from pathlib import Path
 
 import numpy as np
+from policies import with_learner
 
 from astrobaby.analysis.attitude import robot_plant
 from astrobaby.analysis.bangbang import attitude_levels, characterise
@@ -15,8 +17,16 @@ from astrobaby.cosim.cli import main
 PLANAR = Path(__file__).resolve().parent.parent / "scenarios" / "beacon_planar.yaml"
 
 
-#: beacon_planar.yaml's options by which a finer level also acts where the plan calls its sub-goal met
-FINE_INSIDE = ("context_change", "typical_desired", "sequence", "focus", "pursue_met", "quiet", "level_bootstrap")
+#: the settings by which a finer level also acts where the plan calls its sub-goal met, set back to
+#: learner v1's defaults over the plane's settings (preset plane-v1)
+WITHOUT_FINE_INSIDE = (
+    "preset: plane-v1",
+    "perception: {context_change: false}",
+    "decision: {typical_desired: null}",
+    "decomposition: {mode: goal, pursue_met: false, others: random}",
+    "attention: {focus: null}",
+    "bootstrap: {per_level: false}",
+)
 
 
 def test_in_the_plane_the_attitude_level_commands_bang_bang_after_the_goal_is_passed(tmp_path):
@@ -26,11 +36,9 @@ def test_in_the_plane_the_attitude_level_commands_bang_bang_after_the_goal_is_pa
     episodes at least 90 % of the attitude level's non-zero commands sit at a bound (stage 2), while
     over all its channels the action set offers 5 levels, not 2.  With them (the scenario as
     shipped) the swing is smaller and 80-93 % of those commands sit at a bound (docs/notebook.md)."""
-    lines = PLANAR.read_text().splitlines(keepends=True)
-    kept = [ln for ln in lines if ln.strip().split(":")[0] not in FINE_INSIDE]
-    assert len(lines) - len(kept) == len(FINE_INSIDE)
+    text = re.sub(r"\n      preset: .*", "", PLANAR.read_text())
     scenario = tmp_path / "stage2.yaml"
-    scenario.write_text("".join(kept))
+    scenario.write_text(with_learner(text, *WITHOUT_FINE_INSIDE))
     out = tmp_path / "run"
     assert main(["run", str(scenario), "-o", str(out), "--steps", "12000", "--no-progress"]) == 0
     run = load_run(out)

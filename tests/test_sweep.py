@@ -118,12 +118,12 @@ def test_a_failing_run_is_listed_and_the_others_go_on_and_a_second_sweep_runs_on
             4,
             "has no component 'lerner' (it has: robot, learner)",
         ),
-        ("grid:\n  components.learner.parameters.min_schemata: [100, abc]\n", 4, "valid integer"),
-        ("grid:\n  components.learner.parameters.kill_threshold: [0.5, 2]\n", 4, "less than or equal to 1"),
-        ("zip:\n  components.learner.parameters.fuzy: [0.5]\n", 4, "fuzy"),
+        ("grid:\n  components.learner.parameters.generalization.min_schemata: [100, abc]\n", 4, "valid integer"),
+        ("grid:\n  components.learner.parameters.pruning.kill_threshold: [0.5, 2]\n", 4, "less than or equal to 1"),
+        ("zip:\n  components.learner.parameters.generalization.fuzy: [0.5]\n", 4, "fuzy"),
         ("baselines: [random, randm]\n", 3, "'random', 'time-optimal' or 'lqr'"),
         ("zip:\n  episodes.max_steps: [1, 2]\n  seed: [1]\n", 3, "of one length"),
-        ("grid:\n  components.learner.parameters.min_schemata: []\n", 4, "at least one value"),
+        ("grid:\n  components.learner.parameters.generalization.min_schemata: []\n", 4, "at least one value"),
     ],
 )
 def test_a_bad_sweep_file_is_one_line_with_its_place_and_nothing_runs(tmp_path, capsys, text, line, message):
@@ -229,9 +229,9 @@ def test_cases_grid_and_zip_make_the_cases_and_cases_share_a_baseline_that_would
   two: {{scenario: {ROOT}/scenarios/paper_case2.yaml, overrides: {{components.robot.parameters.mass: 12.0}}}}
 seeds: {{from: 2, to: 4}}
 grid:
-  components.learner.parameters.min_schemata: [100, 200]
+  components.learner.parameters.generalization.min_schemata: [100, 200]
 zip:
-  components.learner.parameters.hold: [1, 2]
+  components.learner.parameters.bootstrap.hold: [1, 2]
   episodes.max_steps: [300, 400]
 baselines: [random, lqr]
 """
@@ -262,8 +262,8 @@ baselines: [random, lqr]
     two = s.case("two+min_schemata=200+hold=2+max_steps=400")
     assert two.overrides == {
         "components.robot.parameters.mass": 12.0,
-        "components.learner.parameters.min_schemata": 200,
-        "components.learner.parameters.hold": 2,
+        "components.learner.parameters.generalization.min_schemata": 200,
+        "components.learner.parameters.bootstrap.hold": 2,
         "episodes.max_steps": 400,
     }
     assert two.scenario.spec.components["robot"].parameters["mass"] == 12.0
@@ -311,3 +311,17 @@ def test_a_run_that_an_fmu_ends_is_finished_and_not_run_again(tmp_path, capsys, 
     capsys.readouterr()
     assert main(argv) == 0
     assert "1 runs (0 run, 1 finished before, 0 failed)" in summary_line(capsys.readouterr().out)
+
+
+def test_a_random_baseline_keeps_the_learners_bootstrap_with_its_preset_resolved(tmp_path):
+    """beacon_3d.yaml's preset (space-v1) explores with doublets: so does its random baseline, which
+    keeps no other learner setting (cases that differ elsewhere share it)."""
+    from astrobaby.sweep.spec import load_sweep
+
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(f"scenario: {ROOT}/scenarios/beacon_3d.yaml\nseeds: [1]\nbaselines: [random]\n")
+    s = load_sweep(sweep)
+    (random,) = [c for c in s.cases if c.baseline == "random"]
+    params = random.data["components"]["learner"]["parameters"]
+    assert params["bootstrap"] == {"explore": "doublet", "hold": 1}
+    assert "preset" not in params and "perception" not in params

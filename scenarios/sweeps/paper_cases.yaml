@@ -1,6 +1,6 @@
 # The paper's three learning-curve cases (in the plane: scenarios/paper_case1-3.yaml) over seeds 1-10,
 # with the random policy on the same seeds.  The three cases differ only in the learner's
-# random_moves and bayes_pruning, so they share one random baseline.
+# generalization.random_moves and pruning.bayes, so they share one random baseline.
 #
 #   astrobaby sweep scenarios/sweeps/paper_cases.yaml -o runs/sweeps/paper_cases
 #
