@@ -17,6 +17,9 @@ least one), as ``astrobaby run``'s last line counts them:
 * ``ratio_to_random`` -- that mean over the random baseline's on the same seed;
 * ``steps_over_t_optimal`` -- median ``steps / t_optimal`` of the reached episodes (1 is the
   rest-to-rest time-optimal bound);
+* ``steps_to_half_reach`` -- over all the episodes: the run's steps until the end of the first
+  :data:`COMPETENCE_WINDOW` consecutive episodes of which at least half reached (how long learning
+  takes; empty if no such window);
 * ``n_schemata``, ``n_killed`` -- schemata alive and killed at the end (what the components'
   summaries report as ``schemata`` and ``killed``);
 * ``wall_time_s`` -- the run's wall time.
@@ -38,6 +41,7 @@ __all__ = [
     "FIGURES",
     "run_figures",
     "last_fifth",
+    "steps_to_half_reach",
     "write_sweep_csv",
     "read_sweep_csv",
     "read_typed_csv",
@@ -51,10 +55,13 @@ FIGURES = (
     "distance_per_step_last_fifth",
     "ratio_to_random",
     "steps_over_t_optimal",
+    "steps_to_half_reach",
     "n_schemata",
     "n_killed",
     "wall_time_s",
 )
+#: episodes in the window of ``steps_to_half_reach``
+COMPETENCE_WINDOW = 20
 _HEAD = ("case", "baseline", "seed")
 _TAIL = ("status", "run", "error")
 
@@ -82,6 +89,8 @@ def run_figures(run: Path) -> dict[str, Any]:
     out["episodes"] = n
     if "reached" in episodes:
         out["reached_last_fifth"] = float(np.mean(episodes["reached"][tail] > 0.5))
+        if "steps" in episodes:
+            out["steps_to_half_reach"] = steps_to_half_reach(episodes["reached"] > 0.5, episodes["steps"])
     if "distance_per_step" in episodes:
         out["distance_per_step_last_fifth"] = float(np.mean(episodes["distance_per_step"][tail]))
     if "t_optimal" in episodes and "reached" in episodes:
@@ -91,6 +100,16 @@ def run_figures(run: Path) -> dict[str, Any]:
                 np.median(episodes["steps"][tail][ok] / episodes["t_optimal"][tail][ok])
             )
     return out
+
+
+def steps_to_half_reach(reached: np.ndarray, steps: np.ndarray, window: int = COMPETENCE_WINDOW) -> float | None:
+    """Steps (summed over the episodes) until the end of the first ``window`` consecutive episodes
+    of which at least half reached; None if there is no such window."""
+    if len(reached) < window:
+        return None
+    counts = np.convolve(np.asarray(reached, dtype=float), np.ones(window), mode="valid")
+    hits = np.flatnonzero(counts >= window / 2)
+    return float(np.sum(steps[: hits[0] + window])) if hits.size else None
 
 
 def columns(override_paths: Sequence[str]) -> list[str]:

@@ -119,6 +119,18 @@ def test_run_figures_are_over_the_last_fifth_of_the_episodes(tmp_path):
     assert got["ratio_to_random"] is None
 
 
+def test_steps_to_half_reach_ends_at_the_first_window_of_episodes_half_reached():
+    from astrobaby.sweep.tables import steps_to_half_reach
+
+    reached = np.array([0, 0, 1, 0, 1, 1, 0, 1], dtype=bool)
+    steps = np.arange(1.0, 9.0)  # episode i took i + 1 steps
+    assert steps_to_half_reach(reached, steps, window=4) == 1 + 2 + 3 + 4 + 5  # episodes 1-4 are the
+    # first 4 of which 2 reached; the window ends with episode 4 (index 4)
+    assert steps_to_half_reach(reached, steps, window=2) == 1 + 2 + 3
+    assert steps_to_half_reach(np.zeros(8, dtype=bool), steps, window=4) is None
+    assert steps_to_half_reach(reached[:3], steps[:3], window=4) is None  # fewer episodes than the window
+
+
 def test_run_figures_of_a_run_without_episodes(tmp_path):
     run = write_run(tmp_path / "run", [])  # a header only: no episode finished
     got = run_figures(run)
