@@ -336,10 +336,10 @@ class LearnerParams(Params):
         description="The value the ``goal`` input is to be brought to: the creator's cost is ``|goal - target|`` "
         "(in the goal's unit).",
     )
-    preset: Literal["goal-v0", "plane-v1", "space-v1"] | None = Field(
+    preset: Literal["defaults-v1", "plane-v1", "space-v1"] | None = Field(
         None,
         description="A named, versioned older configuration whose values replace the defaults (the block's own "
-        "keys go on top): ``goal-v0``, the first round's defaults; ``plane-v1``, the plane's settings "
+        "keys go on top): ``defaults-v1``, learner v1's defaults (with a v1 scenario's keys regrouped, it runs as it did); ``plane-v1``, the plane's settings "
         "of 2026-12-13; ``space-v1``, the earlier 3-D settings (docs/learner.md lists their values).",
     )
     perception: PerceptionParams = Field(PerceptionParams(), description="Quanta, time lag and nested resolutions.")

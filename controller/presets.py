@@ -15,9 +15,9 @@ __all__ = ["PRESETS", "MOVED"]
 
 #: named, versioned configurations older than the defaults, by name: nested values over the defaults
 PRESETS: dict[str, dict[str, dict[str, Any]]] = {
-    # the first round's defaults (one goal per level, no attention), which the 1-D double integrator
-    # and the oscillator were tuned on
-    "goal-v0": {
+    # learner v1's defaults (one goal per level, no attention): with it, and its keys regrouped, a
+    # learner v1 scenario runs as it did
+    "defaults-v1": {
         "perception": {"context_change": False, "min_depth": 1, "refine": 8.0},
         "bootstrap": {"hold": 2, "per_level": False},
         "decision": {"significance": 0.0, "typical_desired": None},

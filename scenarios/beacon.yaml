@@ -7,13 +7,14 @@
 # direction in the body's x-y and x-z planes -- though it is not told so) and
 # the goal percept (the measured distance, to be brought to 0); it drives the
 # four thrust channels [main, roll, pitch, yaw] with commands in [-1, 1].
-# Its settings are those of the plane (beacon_planar.yaml) plus what 3-D needs
-# (docs/notebook.md, 2026-12-14): both angles as sub-goals pursued at once, each
-# level on the channel its random trials showed to matter, and the rest at mid-range.
-# Measured 2026-12-14 (last fifth of the episodes, mean distance_per_step against a
-# random policy on the same seed): 3.6 / 3.6 / 4.9x for seeds 1-3, on which the
-# settings were chosen (beacon reached in 98 / 100 / 96 %); 1.8-3.1x for seeds 4-9
-# (42-94 %).  Median over seeds 1-9: 2.9x, reached 93 %.  See docs/experiments.md.
+# Its learner block gives the sizes, the action bounds and the target only: the defaults
+# (learner v2) are the settings under which this scenario learned -- both angles as
+# sub-goals pursued at once, each level on the channel its random trials showed to
+# matter, and the rest at mid-range (docs/learner.md, docs/notebook.md).
+# Measured 2026-12-15 with scenarios/sweeps/beacon_seeds.yaml (last fifth of the
+# episodes, mean distance_per_step against a random policy on the same seed), seeds 1-20:
+# median 2.9x (1.0-4.9x), beacon reached in a median 88 % (14-100 %); the settings were
+# chosen on seeds 1-3.  See README.md and docs/experiments.md.
 name: beacon
 description: learn to fly to a beacon from no knowledge (the paper's protocol)
 seed: 1

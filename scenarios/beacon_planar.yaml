@@ -1,9 +1,10 @@
 # The paper's protocol in the plane: the same robot with a main engine and one
 # couple about its vertical axis, beacon and starts in the horizontal plane -- the
 # planar counterpart of beacon.yaml (3-D), and the robot and learner of the paper's
-# cases and the dynamic worlds.  Measured 2026-12-13 (docs/experiments.md): over the
-# last two thirds of a 30 000-step run the beacon is reached in 64-93 % of the episodes
-# (seeds 1-5), against 4-8 % for a random policy.
+# cases and the dynamic worlds.  The learner's block gives its sizes only: the defaults
+# (learner v2).  Measured 2026-12-15 (development seeds 1-20, last fifth of 30 000
+# steps): the beacon reached in a median 100 % of the episodes (69-100 %; with the
+# plane's earlier settings, preset plane-v1, a median 65 %, 0-92 %); docs/notebook.md.
 name: beacon_planar
 description: learn to fly to a beacon in the plane (main engine + one couple)
 seed: 1
@@ -34,7 +35,6 @@ components:
     parameters:
       percept_size: 3
       action_size: 2
-      preset: plane-v1      # the plane's settings of 2026-12-13 (docs/learner.md)
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

@@ -33,7 +33,6 @@ components:
     parameters:
       percept_size: 3
       action_size: 3
-      preset: plane-v1      # the plane's settings of 2026-12-13 (docs/learner.md)
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

@@ -22,12 +22,9 @@ components:
       action_size: 1        # f[0]
       action: {low: -2.0, high: 2.0, levels: 9}   # steps of 0.5: holding 1.0 needs f = 1 on average
       target: 1.0           # the setpoint of x[0]
-      preset: goal-v0       # the first round's settings, which this plant was tuned on
-      perception: {bins: 4, calibration_steps: 300}   # 4 quanta per standard deviation; 300 random
-                            # moves set them (100 is seed-sensitive here)
-      abduction: {desired: 0.1}   # near the setpoint every command's Δgoodness is small: 0.5 leaves it to chance
-      generalization: {max_levels: 1}   # one level: no plan
-      decomposition: {goal_anticipation: 3}   # the goal judged 3 lags ahead (damping)
+      decomposition: {goal_anticipation: 6}   # the goal is a position the command accelerates: judged
+                            # 6 lags ahead, which damps the commands (the beacon's distance is judged
+                            # as it is: ahead, there the learner does not learn; docs/notebook.md)
 connections:
   - learner.percept[0] <- plant.x[0]
   - learner.percept[1] <- plant.v[0]

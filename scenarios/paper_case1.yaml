@@ -1,11 +1,10 @@
 # The paper's "LEARNING CURVES", case 1: no initial random moves -- generalization
 # (the correlation engine, operator G) may start from the first schemata.  The
-# robot and learner are beacon_planar.yaml's (a main engine and one couple, in the
-# plane), so the three cases differ only in
-# generalization.random_moves and pruning.bayes -- except min_schemata, 100 in all three cases
-# instead of beacon_planar's 600: 600 baby schemata take about 1200 steps to
-# collect, which would hold generalization back longer than case 2's 1000 random
-# moves and make cases 1 and 2 the same run.
+# robot is beacon_planar.yaml's (a main engine and one couple, in the plane), and so
+# is the learner, but for the plane's earlier settings (preset plane-v1) and
+# min_schemata 100 instead of 3000 (3000 baby schemata take far longer to collect
+# than case 2's 1000 random moves, which would make cases 1 and 2 the same run); the
+# three cases differ only in generalization.random_moves and pruning.bayes.
 #
 # What it tests: how the learning curve rises when generalization starts early.
 # How to read it: DIR/figures/learning_curve.png (distance_per_step per episode and
@@ -46,7 +45,8 @@ components:
     parameters:
       percept_size: 3
       action_size: 2
-      preset: plane-v1      # the plane's settings of 2026-12-13 (docs/learner.md)
+      preset: plane-v1      # the plane's settings of 2026-12-13: from 100 schemata the defaults learn
+                            # less here (docs/notebook.md, 2026-12-15)
       generalization: {min_schemata: 100, random_moves: 0}   # the case: generalize from the start, once 100 baby schemata exist
 connections:
   - learner.percept <- robot.sensors

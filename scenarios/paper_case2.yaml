@@ -1,6 +1,6 @@
 # The paper's "LEARNING CURVES", case 2: 1000 random moves before generalization
 # starts -- the correlation engine first gets a broad sample of baby schemata.
-# Robot and learner as in paper_case1.yaml (beacon_planar.yaml's, min_schemata
+# Robot and learner as in paper_case1.yaml (preset plane-v1, min_schemata
 # 100); only generalization.random_moves differs from paper_case1.yaml.
 #
 # What it tests: whether a broad initial sample makes learning steadier.
@@ -38,7 +38,8 @@ components:
     parameters:
       percept_size: 3
       action_size: 2
-      preset: plane-v1      # the plane's settings of 2026-12-13 (docs/learner.md)
+      preset: plane-v1      # the plane's settings of 2026-12-13: from 100 schemata the defaults learn
+                            # less here (docs/notebook.md, 2026-12-15)
       generalization: {min_schemata: 100, random_moves: 1000}   # the case: 1000 random moves first
 connections:
   - learner.percept <- robot.sensors

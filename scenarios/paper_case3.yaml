@@ -1,7 +1,7 @@
 # The paper's "LEARNING CURVES", case 3: as case 2 (1000 random moves before
 # generalization), plus Bayes-estimator pruning: a schema whose estimated success
 # probability (s + 1)/(n + 2) falls below kill_threshold after min_trials uses is
-# killed.  Robot and learner as in paper_case1.yaml (beacon_planar.yaml's,
+# killed.  Robot and learner as in paper_case1.yaml (preset plane-v1,
 # min_schemata 100).
 #
 # What it tests: whether pruning bad schemata keeps the schema count flat and the
@@ -41,7 +41,8 @@ components:
     parameters:
       percept_size: 3
       action_size: 2
-      preset: plane-v1      # the plane's settings of 2026-12-13 (docs/learner.md)
+      preset: plane-v1      # the plane's settings of 2026-12-13: from 100 schemata the defaults learn
+                            # less here (docs/notebook.md, 2026-12-15)
       generalization: {min_schemata: 100, random_moves: 1000}   # the case: 1000 random moves first
       pruning: {bayes: true}   # the case: kill schemata with a low Bayes estimate of success
 connections:

@@ -22,7 +22,6 @@ components:
     parameters:
       percept_size: 3       # distance, yaw, pitch
       action_size: 2        # main, yaw
-      preset: plane-v1      # the plane's settings of 2026-12-13 (docs/learner.md)
 connections:
   - learner.percept <- plant.sensors
   - learner.goal <- plant.sensors[0]

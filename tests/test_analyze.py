@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from policies import with_learner
 
 from astrobaby.analysis.baselines import lqr_baseline, time_optimal_baseline
 from astrobaby.analysis.runs import read_events
@@ -20,14 +21,14 @@ SECTIONS = ["run", "stages", "bangbang", "describing_function", "phase_plane", "
 
 @pytest.fixture(scope="session")
 def planar_run(tmp_path_factory) -> Path:
-    """A short beacon_planar run (the learner passes its first goal at step 1200)."""
-    out = tmp_path_factory.mktemp("planar") / "run"
-    assert (
-        main(
-            ["run", str(ROOT / "scenarios" / "beacon_planar.yaml"), "-o", str(out), "--steps", "2500", "--no-progress"]
-        )
-        == 0
-    )
+    """A short beacon_planar run with the plane's earlier settings (preset plane-v1: the first
+    generalization over 600 schemata, the attitude level's swing wide enough for every section):
+    the learner passes its first goal at step 1200."""
+    tmp = tmp_path_factory.mktemp("planar")
+    scenario = tmp / "beacon_planar.yaml"
+    scenario.write_text(with_learner((ROOT / "scenarios" / "beacon_planar.yaml").read_text(), "preset: plane-v1"))
+    out = tmp / "run"
+    assert main(["run", str(scenario), "-o", str(out), "--steps", "2500", "--no-progress"]) == 0
     return out
 
 

@@ -234,7 +234,7 @@ def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
         ({"attention": {"focus": None, "explored": True}}, "explored needs focus"),
         ({"decomposition": {"others": "loud"}}, "decomposition.others"),
         ({"perception": {"scales": 2, "min_depth": 2}}, r"min_depth must be < scales \(2\)"),
-        ({"preset": "plane-v9"}, "preset: Input should be 'goal-v0', 'plane-v1' or 'space-v1'"),
+        ({"preset": "plane-v9"}, "preset: Input should be 'defaults-v1', 'plane-v1' or 'space-v1'"),
     ],
 )
 def test_learner_v1_names_and_bad_combinations_are_refused_with_where_to_look(options, words):

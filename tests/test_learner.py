@@ -265,9 +265,8 @@ components:
   plant: {{type: test-double-integrator}}
   learner:
     type: schema-learner
-    parameters: {{percept_size: 1, action_size: 1, preset: goal-v0, bootstrap: {{hold: 1}},
-                 perception: {{bins: 4, calibration_steps: {calibration}}}, decomposition: {{goal_anticipation: 6}},
-                 generalization: {{max_levels: 1}}}}
+    parameters: {{percept_size: 1, action_size: 1, decomposition: {{goal_anticipation: 6}},
+                 perception: {{calibration_steps: {calibration}}}}}
 connections:
   - learner.percept <- plant.y
   - learner.goal <- plant.y[0]

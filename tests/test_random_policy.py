@@ -11,20 +11,13 @@ from astrobaby.cosim.scenario import scenario_from_text
 ROOT = Path(__file__).resolve().parent.parent
 
 
-@pytest.mark.parametrize(
-    ("scenario", "steps", "line"),
-    [
-        ("beacon_planar.yaml", 4000, "      preset: plane-v1 "),  # 2 channels
-        ("beacon.yaml", 2000, "      target: 0.0\n"),  # 3-D: 4 channels
-    ],
-)
-def test_the_random_policy_gives_what_a_learner_that_never_ends_its_calibration_gives(tmp_path, scenario, steps, line):
+@pytest.mark.parametrize(("scenario", "steps"), [("beacon_planar.yaml", 4000), ("beacon.yaml", 2000)])
+def test_the_random_policy_gives_what_a_learner_that_never_ends_its_calibration_gives(tmp_path, scenario, steps):
     """Same name, parameters and seed: the episodes are byte-identical to the learner's with
     ``perception: {calibration_steps: 1000000000}`` (which only ever gives the bootstrap's random signal)."""
     text = (ROOT / "scenarios" / scenario).read_text()
-    assert text.count(line) == 1
     calibrating = tmp_path / "calibrating.yaml"
-    calibrating.write_text(text.replace(line, "      perception: {calibration_steps: 1000000000}\n" + line, 1))
+    calibrating.write_text(with_learner(text, "perception: {calibration_steps: 1000000000}"))
     policy = tmp_path / "random.yaml"
     policy.write_text(random_policy(text))
     for path in (calibrating, policy):

@@ -355,85 +355,98 @@ def test_commands_clipped_are_counted_per_channel_and_the_last_line_warns(tmp_pa
 
 PLANAR = (ROOT / "scenarios" / "beacon_planar.yaml").read_text()
 
-# (replace this, with that) in scenarios/beacon_planar.yaml -> (line, field, message)
+# (replace this, with that) in scenarios/beacon_planar.yaml -> (the line the error names: the first to start
+# with this, field, message)
 UNRUNNABLE = {
     "a stop time of more steps than a run takes": (
         ("stop: {steps: 30000}", "stop: {time: 1.0e+308}"),
-        11,
+        "stop:",
         "stop.time",
         "1e+308 s in steps of 0.2 s is more than 2147483647 steps, the most a run takes",
     ),
     "a step so small the steps overflow": (
         ("step: 0.2\nstop: {steps: 30000}", "step: 1.0e-320\nstop: {time: 1.0}"),
-        11,
+        "stop:",
         "stop.time",
         "1.0 s in steps of 1e-320 s is more than 2147483647 steps",
     ),
     "more steps than a run takes": (
         ("stop: {steps: 30000}", "stop: {steps: 2147483648}"),
-        11,
+        "stop:",
         "stop.steps",
         "less than or equal to 2147483647",
     ),
     "a run that ends at an infinite time": (
         ("step: 0.2", "step: 1.0e+305"),
-        11,
+        "stop:",
         "stop.steps",
         "30000 steps of 1e+305 s from t=0.0 end at t=inf, not a finite time",
     ),
     "a string where a number belongs": (
         ("stop: {steps: 30000}", "stop: {steps: '5'}"),
-        11,
+        "stop:",
         "stop.steps",
         "Input should be a valid integer, got '5'",
     ),
     "a bool where a number belongs": (
         ("mass: 10.0", "mass: true"),
-        17,
+        "mass:",
         "components.robot.parameters.mass",
         "Input should be a valid number, got True",
     ),
     "a bool where a count belongs": (
         ("max_steps: 400", "max_steps: false"),
-        54,
+        "max_steps:",
         "episodes.max_steps",
         "Input should be a valid integer, got False",
     ),
     "a float where an int belongs": (
         ("substeps: 4", "substeps: 4.0"),
-        27,
+        "substeps:",
         "components.robot.parameters.substeps",
         "Input should be a valid integer, got 4.0",
     ),
     "substeps a run cannot take": (
         ("substeps: 4", "substeps: 18446744073709551616"),
-        27,
+        "substeps:",
         "components.robot.parameters.substeps",
         "less than or equal to 10000",
     ),
     "an infinite reset bound": (
         ("low: [-1, -1, 0]", "low: [-1, -1, -.inf]"),
-        48,
+        "start_position:",
         "episodes.reset.start_position.low[2]",
         "Input should be a finite number, got -inf",
     ),
     "a reset range no draw can span": (
         ("low: [-12, -12, 0], high: [12, 12, 0]", "low: [-1.0e+308, -12, 0], high: [1.0e+308, 12, 0]"),
-        50,
+        "beacon_position:",
         "episodes.reset.beacon_position",
         "high - low must be a finite number",
     ),
-    "a nan radius": (("radius: 1.0", "radius: .nan"), 53, "episodes.reach.radius", "finite number, got nan"),
-    "an infinite parameter": (("max: 4.0", "max: .inf"), 21, "components.robot.parameters.channels[0]", "finite"),
-    "an integer beyond int64": (("seed: 1", "seed: 9223372036854775808"), 9, "seed", "less than 9223372036854775808"),
+    "a nan radius": (("radius: 1.0", "radius: .nan"), "radius:", "episodes.reach.radius", "finite number, got nan"),
+    "an infinite parameter": (
+        ("max: 4.0", "max: .inf"),
+        "- {name: main",
+        "components.robot.parameters.channels[0]",
+        "finite",
+    ),
+    "an integer beyond int64": (
+        ("seed: 1", "seed: 9223372036854775808"),
+        "seed:",
+        "seed",
+        "less than 9223372036854775808",
+    ),
 }
 
 
 @pytest.mark.parametrize("case", sorted(UNRUNNABLE))
 def test_validate_refuses_what_a_run_cannot_honour(tmp_path, capsys, case):
-    (old, new), line, field, message = UNRUNNABLE[case]
+    (old, new), mark, field, message = UNRUNNABLE[case]
     assert PLANAR.count(old) == 1
-    path = write(tmp_path, PLANAR.replace(old, new))
+    text = PLANAR.replace(old, new)
+    line = next(i for i, ln in enumerate(text.splitlines(), 1) if ln.strip().startswith(mark))  # where it is
+    path = write(tmp_path, text)
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err, err

@@ -85,7 +85,8 @@ def test_the_paper_cases_differ_from_beacon_planar_only_in_their_knobs(name):
     random_moves, pruning = PAPER_CASES[name]
     learner = case["components"]["learner"]["parameters"]
     assert learner.pop("generalization") == {"random_moves": random_moves, "min_schemata": 100}  # 100: else
-    # beacon_planar's 600 outlast case 2's random moves
+    # the first generalization would wait longer than case 2's random moves
+    assert learner.pop("preset") == "plane-v1"  # from 100 schemata the defaults learn less (docs/notebook.md)
     assert learner.pop("pruning", {"bayes": False}) == {"bayes": pruning}
     assert learner == planar["components"]["learner"]["parameters"]
     for key in ("components", "name", "description"):
