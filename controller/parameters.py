@@ -339,8 +339,9 @@ class LearnerParams(Params):
     preset: Literal["defaults-v1", "plane-v1", "space-v1"] | None = Field(
         None,
         description="A named, versioned older configuration whose values replace the defaults (the block's own "
-        "keys go on top): ``defaults-v1``, learner v1's defaults (with a v1 scenario's keys regrouped, it runs as it did); ``plane-v1``, the plane's settings "
-        "of 2026-12-13; ``space-v1``, the earlier 3-D settings (docs/learner.md lists their values).",
+        "keys go on top): ``defaults-v1``, learner v1's defaults (with a v1 scenario's keys regrouped, it "
+        "runs as it did); ``plane-v1``, the plane's settings of 2026-12-13; ``space-v1``, the earlier 3-D "
+        "settings (docs/learner.md lists their values).",
     )
     perception: PerceptionParams = Field(PerceptionParams(), description="Quanta, time lag and nested resolutions.")
     bootstrap: BootstrapParams = Field(
@@ -356,7 +357,7 @@ class LearnerParams(Params):
     )
     attention: AttentionParams = Field(AttentionParams(), description="Which channels each level commands.")
     pruning: PruningParams = Field(PruningParams(), description="Bayes-estimator pruning and promotion of schemata.")
-    # the run: set by the master (run_dir, resume, seed) or by astrobaby export-controller (frozen)
+    # the run: set by the master (run_dir, resume, seed) or by astrobaby export controller (frozen)
     knowledge_base: str = Field(
         "kb.sqlite", description="File name of the knowledge base (SQLite) in the run's folder."
     )

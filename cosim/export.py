@@ -31,7 +31,7 @@ from .params import merged
 from .pyfmu import CONFIG
 from .yamlsrc import loads
 
-__all__ = ["export_fmu", "fix_model_structure", "parse_params", "ExportError"]
+__all__ = ["export_fmu", "fix_model_structure", "installed_builder", "parse_params", "ExportError"]
 
 #: the FMU's entry module: pythonfmu's loader looks for the text "class X(Fmi2Slave):"
 ENTRY = '''"""Entry module of an astrobaby FMU; the model class is astrobaby.cosim.pyfmu.SlaveFmu."""
@@ -71,6 +71,25 @@ def parse_params(items: Sequence[str]) -> dict[str, Any]:
     return out
 
 
+def installed_builder():
+    """pythonfmu's ``FmuBuilder``, refused (:class:`ExportError`) when the ``pythonfmu`` imported in
+    this process is not the installed one: a pythonfmu FMU loaded in this process by other means
+    than astrobaby's master (which imports the installed pythonfmu first) imports the copy in its
+    resources, which has no binaries, and a builder from it writes FMUs without any."""
+    from importlib import metadata
+
+    from pythonfmu import FmuBuilder
+
+    home = Path(metadata.distribution("pythonfmu").locate_file("pythonfmu")).resolve()
+    loaded = Path(sys.modules["pythonfmu"].__file__).resolve().parent
+    if loaded != home:
+        raise ExportError(
+            f"pythonfmu was imported from {loaded}, not from its installation {home} (an FMU run in "
+            "this process loaded its own copy): export in a fresh process"
+        )
+    return FmuBuilder
+
+
 def export_fmu(
     out: Path,
     model_name: str,
@@ -102,8 +121,7 @@ def export_fmu(
     can_get_state : bool
         The slave implements ``get_state`` / ``set_state``.
     """
-    from pythonfmu import FmuBuilder
-
+    FmuBuilder = installed_builder()
     parameters = dict(parameters)
     slave = _probe(model_name, component_type, parameters, where)
     config = {

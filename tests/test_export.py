@@ -33,6 +33,49 @@ def plant_fmu(tmp_path_factory) -> Path:
     return out
 
 
+def test_an_export_after_a_pythonfmu_fmu_ran_in_this_process_still_carries_its_binaries(
+    plant_fmu, tmp_path, monkeypatch, capsys
+):
+    """A pythonfmu FMU's slave imports the pythonfmu copy in its resources (no binaries) when
+    pythonfmu is not imported yet; an export made after it in the same process (a test session, a
+    notebook) once built an FMU without binaries.  The master imports the installed one first; an
+    FMU loaded by bare fmpy before that makes the export refuse, in one line."""
+    import sys
+    import zipfile
+
+    import fmpy
+
+    def fresh():  # as in a new process: no pythonfmu imported (nor our module built on it)
+        ours = ("astrobaby.cosim.pyfmu", "astrobaby_fmu")  # the FMUs' entry module, made by earlier exports
+        for name in [n for n in sys.modules if n.split(".")[0] == "pythonfmu" or n in ours]:
+            monkeypatch.delitem(sys.modules, name)
+
+    fresh()
+    slave = fmu_slave("p", {"fmu": str(plant_fmu)})
+    slave.setup(0.0)
+    try:
+        assert main(["export", "plant", str(PLANAR), "-o", str(tmp_path / "again.fmu")]) == 0
+    finally:
+        slave.terminate()
+    names = zipfile.ZipFile(tmp_path / "again.fmu").namelist()
+    assert f"binaries/{fmpy.platform}/AstroBabyPlant.so" in names
+
+    fresh()
+    unzipped = fmpy.extract(str(plant_fmu))
+    md = fmpy.read_model_description(str(plant_fmu))
+    bare = fmpy.fmi2.FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="AstroBabyPlant")
+    bare.instantiate()
+    try:
+        capsys.readouterr()
+        assert main(["export", "plant", str(PLANAR), "-o", str(tmp_path / "refused.fmu")]) == 2
+    finally:
+        bare.terminate()
+        bare.freeInstance()
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "export in a fresh process" in err, err
+    assert not (tmp_path / "refused.fmu").exists()
+
+
 def scalars(names_shapes):
     return [f"{n}[{k}]" if shape else n for n, shape in names_shapes for k in range(shape or 1)]
 

@@ -236,6 +236,7 @@ class FmuBase(Slave):
 
     def _instantiate(self) -> None:
         o = self.opened
+        _import_installed_pythonfmu()
         try:
             if o.version == 2:
                 cb = fmi2CallbackFunctions()
@@ -396,3 +397,14 @@ def _load_failure(exc: Exception, unzipdir) -> str:
         library = head.removeprefix("Failed to load shared library ")
         return why if why.startswith(f"{library}: ") else f"{library}: {why}"
     return text
+
+
+def _import_installed_pythonfmu() -> None:
+    """Import the installed pythonfmu (if there is one) before an FMU runs in this process: a
+    pythonfmu FMU's slave imports ``pythonfmu`` and, when it is not imported yet, takes the copy
+    in its own resources folder, which has no binaries -- an ``astrobaby export`` later in the
+    same process would then build FMUs without any (:func:`astrobaby.cosim.export.installed_builder`)."""
+    try:
+        import pythonfmu  # noqa: F401
+    except ImportError:
+        pass
