@@ -180,10 +180,11 @@ def _is_union_tag(part, classes: set[str]) -> bool:
 
 
 def _moved(model: type[pydantic.BaseModel] | None, path: tuple) -> str | None:
-    """Where a top-level field of an older version of ``model`` went (its ``moved`` class mapping)."""
-    if model is None or len(path) != 1:
+    """Where the flat field name at the end of ``path``, of an older version of ``model``, lives
+    now (the model's ``moved`` class mapping), or None."""
+    if model is None or not path or not isinstance(path[-1], str):
         return None
-    return getattr(model, "moved", {}).get(path[0])
+    return getattr(model, "moved", {}).get(path[-1])
 
 
 def first_error(exc: pydantic.ValidationError, model: type[pydantic.BaseModel] | None = None) -> tuple[str, tuple]:
@@ -209,8 +210,10 @@ def first_error(exc: pydantic.ValidationError, model: type[pydantic.BaseModel] |
             close = difflib.get_close_matches(str(path[-1]), known, n=2)
             hint = f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
         moved = _moved(model, path)
-        if moved:
+        if moved and len(path) == 1:
             return f"unknown field: moved to {moved}", path
+        if moved and not hint and not moved.startswith("nowhere"):  # a field put into another group
+            hint = f" (it is {moved.split(' ')[0]})"
         return f"unknown field{hint}", path
     msg = err.get("msg", "invalid value")
     msg = msg.removeprefix("Value error, ")
