@@ -10,6 +10,8 @@ an ``add_*`` function of their own ``commands`` module).
 from __future__ import annotations
 
 import argparse
+import json
+import shutil
 import signal
 import sys
 from collections.abc import Callable
@@ -45,6 +47,11 @@ def add_commands(sub) -> None:
         type=Path,
         metavar="DIR",
         help="continue from what the components of the run in DIR wrote (the learner's knowledge)",
+    )
+    run.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the earlier run's files in the results folder (otherwise a folder that holds a run is refused)",
     )
     run.add_argument("--stop-time", type=float, help="SSP only: stop time (default: DefaultExperiment)")
     run.add_argument("--step-size", type=float, help="SSP only: communication step (default: stop time / 500)")
@@ -152,6 +159,16 @@ def cmd_run(args: argparse.Namespace) -> int:
             )
         scenario = load_scenario(args.scenario)
     out = args.output or Path("runs") / scenario.spec.name
+    earlier = [n for n in earlier_run(out) if (Path(out) / n).resolve() != args.scenario.resolve()]
+    continues = args.resume is not None and Path(args.resume).resolve() == Path(out).resolve()
+    if earlier and not continues:
+        if not args.overwrite:
+            scenario.cleanup()
+            raise ScenarioError(
+                f"{out}: holds an earlier run ({', '.join(earlier)}); give --overwrite to replace it, another -o, "
+                f"or --resume {out} to continue from it"
+            )
+        remove_run(out, earlier)
     try:
         result = run_scenario(
             scenario, out, seed=args.seed, steps=args.steps, progress=not args.no_progress, resume=args.resume
@@ -168,6 +185,36 @@ def cmd_run(args: argparse.Namespace) -> int:
         return 128 + signal.Signals[stopped["signal"]].value
     print(f"{result['steps']} steps in {result['wall_time_s']:.2f} s{outcome(result)} -> {out}/")
     return 0
+
+
+#: what a run writes into its folder (besides the files its summary lists): what --overwrite removes
+RUN_FILES = ("summary.json", "episodes.csv", "signals.csv", "analysis.json", "report.html", "figures")
+
+
+def earlier_run(out: Path) -> list[str]:
+    """The files of an earlier run in ``out`` (empty when there is none: no ``summary.json``)."""
+    out = Path(out)
+    summary = out / "summary.json"
+    if not summary.is_file():
+        return []
+    try:
+        listed = json.loads(summary.read_text(encoding="utf-8")).get("files") or []
+    except (json.JSONDecodeError, UnicodeDecodeError, AttributeError):
+        listed = []
+    names = {n for n in listed if isinstance(n, str) and Path(n).name == n} | set(RUN_FILES)
+    for name in list(names):  # a SQLite file's journal and WAL files go with it
+        names |= {name + "-wal", name + "-shm", name + "-journal"}
+    return sorted(n for n in names if (out / n).exists())
+
+
+def remove_run(out: Path, names: list[str]) -> None:
+    """Remove the earlier run's files ``names`` (from :func:`earlier_run`) from ``out``; nothing else."""
+    for name in names:
+        path = Path(out) / name
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        else:
+            path.unlink()
 
 
 def outcome(summary: dict) -> str:

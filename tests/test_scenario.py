@@ -187,7 +187,7 @@ def test_a_nan_mid_run_exits_2_and_keeps_what_was_written(tmp_path, capsys):
     text = GOOD.replace("parameters: {size: 2}", "parameters: {size: 2, nan_at: 0.5}")
     path = write(tmp_path, text)
     out = tmp_path / "out"
-    assert main(["run", str(path), "-o", str(out), "--no-progress"]) == 2
+    assert main(["run", str(path), "-o", str(out), "--no-progress", "--steps", "20"]) == 2
     err = capsys.readouterr().err
     assert "integ.x is not finite at t=0.5" in err and err.count("\n") == 1
     rows = (out / "signals.csv").read_text().splitlines()
@@ -250,9 +250,30 @@ def test_a_reach_on_a_setpoint_error_must_hold(tmp_path):
     assert [float(r[4]) for r in rows] == pytest.approx([0.2, 0.2])  # |x0 - target|
     assert [float(r[5]) for r in rows] == pytest.approx([0.1, 0.1])
     held = text.replace("hold: 3", "hold: 4")  # inside 3 steps only
-    assert main(["run", str(write(tmp_path, held)), "-o", str(out), "--no-progress", "--steps", "12"]) == 0
+    assert (
+        main(["run", str(write(tmp_path, held)), "-o", str(out), "--no-progress", "--steps", "12", "--overwrite"]) == 0
+    )
     rows = [r.split(",") for r in (out / "episodes.csv").read_text().splitlines()[1:]]
     assert [r[:4] for r in rows] == [["0", "0", "5", "0"], ["1", "5", "5", "0"]]
+
+
+def test_a_run_into_a_folder_that_holds_a_run_is_refused_unless_overwrite(tmp_path, capsys):
+    """One line, exit 2, nothing touched; --overwrite removes the earlier run's files (and only
+    those) first; --resume into the folder itself continues from it."""
+    path = write(tmp_path, EPISODES.replace("radius: -100", "radius: 1e-9"))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "-o", str(out), "--no-progress", "--steps", "20"]) == 0
+    (out / "notes.txt").write_text("mine")
+    before = {p.name: p.stat().st_mtime_ns for p in out.iterdir()}
+    capsys.readouterr()
+    assert main(["run", str(path), "-o", str(out), "--no-progress", "--steps", "20"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "holds an earlier run (episodes.csv" in err and "--overwrite" in err, err
+    assert {p.name: p.stat().st_mtime_ns for p in out.iterdir()} == before
+    (out / "figures" / "old.png").write_bytes(b"x")  # a figure the new run would not draw
+    assert main(["run", str(path), "-o", str(out), "--no-progress", "--steps", "20", "--overwrite"]) == 0
+    assert (out / "notes.txt").read_text() == "mine" and not (out / "figures" / "old.png").exists()
+    assert json.loads((out / "summary.json").read_text())["status"] == "ok"
 
 
 def test_an_output_without_a_start_value_cannot_be_reset(tmp_path, capsys):
