@@ -17,8 +17,9 @@ import sys
 import time
 from pathlib import Path
 
+from test_interrupt import SCENARIO, assert_resumes
+
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIO = ROOT / "scenarios" / "beacon_planar.yaml"
 KILLS = 10  # half of them during a resumed run
 
 
@@ -71,13 +72,4 @@ def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resume
             check_killed(out)
         source = out
     assert killed >= KILLS - 2  # a kill that came after the run ended is not a test of anything
-    resumed = subprocess.run(
-        [sys.executable, "-m", "astrobaby", "run", str(SCENARIO), "--no-progress", "--steps", "50"]
-        + ["--resume", str(source), "-o", str(tmp_path / "last")],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        timeout=300,
-    )
-    assert resumed.returncode == 0, resumed.stderr
-    assert json.loads((tmp_path / "last" / "summary.json").read_text())["status"] == "ok"
+    assert_resumes(source, tmp_path / "last", 50)

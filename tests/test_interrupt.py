@@ -80,16 +80,21 @@ def test_a_signal_stops_the_run_between_steps_and_it_says_so(tmp_path, sig, code
     assert kb_step == summary["steps"]  # committed when the learner terminated, at the last step
     assert int(rows[-1]["start_step"]) + int(rows[-1]["steps"]) <= kb_step
 
+    assert_resumes(out, tmp_path / "resumed", 20)
+
+
+def assert_resumes(source: Path, out: Path, steps: int) -> None:
+    """``astrobaby run --resume source`` into ``out`` runs ``steps`` steps and ends ok."""
     resumed = subprocess.run(
-        [sys.executable, "-m", "astrobaby", "run", str(SCENARIO), "--no-progress", "--steps", "20"]
-        + ["--resume", str(out), "-o", str(tmp_path / "resumed")],
+        [sys.executable, "-m", "astrobaby", "run", str(SCENARIO), "--no-progress", "--steps", str(steps)]
+        + ["--resume", str(source), "-o", str(out)],
         capture_output=True,
         text=True,
         cwd=ROOT,
         timeout=300,
     )
     assert resumed.returncode == 0, resumed.stderr
-    assert json.loads((tmp_path / "resumed" / "summary.json").read_text())["status"] == "ok"
+    assert json.loads((out / "summary.json").read_text())["status"] == "ok"
 
 
 class _Counting:
