@@ -130,7 +130,6 @@ def correlate(
     cover: float,
     max_bad_inside: float,
     simplicity: float,
-    exclude: tuple[Feature, ...] = (),
 ) -> Finding | None:
     """Look for features kept constant in the good schemata and not in the bad ones.
 
@@ -139,7 +138,7 @@ def correlate(
     around ``c``.  The feature is *kept constant* when that band is narrow --
     at most ``fuzzy`` times the feature's standard deviation over all schemata
     -- and a good characteristic when at most ``max_bad_inside`` of the bad
-    schemata fall inside it (features in ``exclude`` are not looked at).  Every
+    schemata fall inside it.  Every
     qualifying single channel within ``simplicity`` of the best score is kept
     (the paper's first stage nulls several channels at once); a compound
     feature (a delta or a pair) only when it beats every single channel by
@@ -161,8 +160,6 @@ def correlate(
     good, bad = order[:m], order[-m:]
     found: list[_Candidate] = []
     for f in features(x.shape[1]):
-        if f in exclude:
-            continue
         v = f.values(x, k)
         if not np.all(np.isfinite(v)):
             continue
@@ -210,7 +207,7 @@ class Generalization:
     def due(self, step: int) -> bool:
         return step > self.p.random_moves and step % self.p.every == 0
 
-    def correlate(self, x: np.ndarray, k: np.ndarray, g: np.ndarray, exclude=()) -> Finding | None:
+    def correlate(self, x: np.ndarray, k: np.ndarray, g: np.ndarray) -> Finding | None:
         """The correlation engine (Sec. II-B(3)) with these settings."""
         p = self.p
         return correlate(
@@ -222,7 +219,6 @@ class Generalization:
             cover=p.cover,
             max_bad_inside=p.max_bad_inside,
             simplicity=p.simplicity,
-            exclude=exclude,
         )
 
     def of_schemata(self, schemata: list, depth: int):

@@ -310,26 +310,8 @@ def test_a_start_value_of_the_wrong_type(build_fmu, tmp_path, capsys):
     assert "start value of a must be a Real (Float64), got 'fast'" in err and "FMU " in err
 
 
-def test_a_start_value_of_the_wrong_type_in_a_scenario_names_file_and_line(build_fmu, tmp_path, capsys):
-    text = f"""\
-        name: bad
-        step: 0.1
-        stop: {{steps: 1}}
-        components:
-          m:
-            type: fmu
-            parameters:
-              fmu: {build_fmu("feedthrough", 2)}
-              start: {{int_in: 2.5}}
-        """
-    assert main(["validate", str(scenario(tmp_path, text))]) == 2
-    err = capsys.readouterr().err
-    assert ":9: components.m.parameters.start.int_in: FMU " in err and "must be an Integer" in err
-
-
-@pytest.mark.parametrize("fmi, value", [(2, 2**31), (2, -(2**31) - 1), (3, 2**31)])
-def test_an_integer_start_value_beyond_its_type_is_refused_at_validate(build_fmu, tmp_path, capsys, fmi, value):
-    """Before a run: an Int32 that does not fit would overflow when set (issue 16, point 3)."""
+def feedthrough_with_start(build_fmu, tmp_path, fmi: int, start: str) -> Path:
+    """A scenario of the feedthrough test FMU (FMI ``fmi``) with ``start`` (YAML) on line 9."""
     text = f"""\
         name: bad
         step: 0.1
@@ -339,9 +321,21 @@ def test_an_integer_start_value_beyond_its_type_is_refused_at_validate(build_fmu
             type: fmu
             parameters:
               fmu: {build_fmu("feedthrough", fmi)}
-              start: {{int_in: {value}}}
+              start: {start}
         """
-    assert main(["validate", str(scenario(tmp_path, text))]) == 2
+    return scenario(tmp_path, text)
+
+
+def test_a_start_value_of_the_wrong_type_in_a_scenario_names_file_and_line(build_fmu, tmp_path, capsys):
+    assert main(["validate", str(feedthrough_with_start(build_fmu, tmp_path, 2, "{int_in: 2.5}"))]) == 2
+    err = capsys.readouterr().err
+    assert ":9: components.m.parameters.start.int_in: FMU " in err and "must be an Integer" in err
+
+
+@pytest.mark.parametrize("fmi, value", [(2, 2**31), (2, -(2**31) - 1), (3, 2**31)])
+def test_an_integer_start_value_beyond_its_type_is_refused_at_validate(build_fmu, tmp_path, capsys, fmi, value):
+    """Before a run: an Int32 that does not fit would overflow when set (issue 16, point 3)."""
+    assert main(["validate", str(feedthrough_with_start(build_fmu, tmp_path, fmi, f"{{int_in: {value}}}"))]) == 2
     err = capsys.readouterr().err
     kind = "Integer" if fmi == 2 else "Int32"
     assert ":9: components.m.parameters.start.int_in: FMU " in err, err
