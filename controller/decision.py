@@ -131,18 +131,25 @@ class Decision:
             params.abduction.desired if params.decision.typical_desired is None else params.decision.typical_desired
         )
         m = grid.shape[0]
+        # A decision works on plain lists (a command per channel, None while open): a handful of
+        # numbers per step, where NumPy's per-call cost would dominate; the values are the grid's.
+        self._grid = grid.tolist()
+        self._mid = [grid.shape[1] // 2] * m
         self.acted: Level | None = None
         self.explored = np.ones(m, dtype=bool)
         self.source = np.full(m, -1.0)
+        self._explored: list[bool] = [True] * m
+        self._source: list[float] = [-1.0] * m
         #: ``decide(chain, percept, context) -> action``, the policy chosen once
         self.decide = self._sequence if params.decomposition.sequence else self._decomposition
 
     def random(self) -> np.ndarray:
         """The bootstrap alone (no situation yet): the random signal to every channel."""
         action = self.signal()
+        m = len(action)
         self.acted = None
-        self.explored[:] = True
-        self.source[:] = -1.0
+        self.explored = np.ones(m, dtype=bool)
+        self.source = np.full(m, -1.0)
         return action
 
     def restart(self) -> None:
@@ -150,13 +157,13 @@ class Decision:
         self.acted = None
         self.signal.restart()
 
-    def _begin(self) -> tuple[np.ndarray, np.ndarray]:
-        action = np.full(self.grid.shape[0], np.nan)
-        noise = self.signal()
+    def _begin(self) -> tuple[list, list]:
+        noise = self.signal().tolist()
+        m = len(noise)
         self.acted = None
-        self.explored[:] = False
-        self.source[:] = -1.0
-        return action, noise
+        self._explored = [False] * m
+        self._source = [-1.0] * m
+        return [None] * m, noise
 
     def _decomposition(self, chain: list[Level], percept: np.ndarray, context: np.ndarray) -> np.ndarray:
         """Task decomposition, finest level first: each level commands the channels it knows.
@@ -170,12 +177,10 @@ class Decision:
         action, noise = self._begin()
         actuator = chain[-1]
         for lv in reversed(chain):
-            open_ = np.isnan(action)
-            if not open_.any():
+            if None not in action:
                 break
             if lv.plan is not None and lv.plan.met(percept, context):
-                action[open_] = lv.plan.action[open_]
-                self.source[open_] = lv.id
+                self._put(lv.plan.action.tolist(), action, lv.id)
                 self.acted = self.acted or lv
                 break
             self._fill(lv, action, percept, context)
@@ -211,52 +216,68 @@ class Decision:
             for lv in reversed(chain):
                 if lv.plan is not None and lv.plan.met(percept, context):
                     self._act(lv, action, percept, context, noise)
-                    open_ = np.isnan(action)
-                    planned = self.grid[np.arange(len(action)), command_levels(self.grid, lv.plan.action)]
-                    action[open_] = planned[open_]
-                    self.source[open_] = lv.id
+                    grid = self._grid
+                    planned = command_levels(self.grid, lv.plan.action).tolist()
+                    self._put([grid[ch][c] for ch, c in enumerate(planned)], action, lv.id)
                     self.acted = self.acted or lv
                     break
         if target is None and not chain[0].goal.features and chain[0].plan is None:
             self._fill(chain[0], action, percept, context)  # no plan yet: the baby schemata
         return self._finish(action, noise)
 
-    def _finish(self, action: np.ndarray, noise: np.ndarray) -> np.ndarray:
-        """What no level commands gets the bootstrap's random signal (noted in ``explored``)."""
-        open_ = np.isnan(action)
-        self.explored |= open_
-        return np.where(open_, noise, action)
+    def _put(self, commands: list[float], action: list, source: float) -> None:
+        """``commands`` into the open channels of ``action``, from level ``source``."""
+        src = self._source
+        for ch, a in enumerate(action):
+            if a is None:
+                action[ch] = commands[ch]
+                src[ch] = source
 
-    def _fill(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray) -> None:
+    def _finish(self, action: list, noise: list) -> np.ndarray:
+        """What no level commands gets the bootstrap's random signal (noted in ``explored``)."""
+        explored = self._explored
+        for ch, a in enumerate(action):
+            if a is None:
+                action[ch] = noise[ch]
+                explored[ch] = True
+        self.explored = np.array(explored)
+        self.source = np.array(self._source, dtype=float)
+        return np.array(action)
+
+    def _fill(self, lv: Level, action: list, percept: np.ndarray, context: np.ndarray) -> None:
         """The open channels of ``action`` that ``lv`` has a typical command for (and commands)."""
-        open_ = np.isnan(action)
-        if not open_.any():
+        if None not in action:
             return
         best, _ = lv.typical.search(self.perception.key(percept, context, lv.channels, lv.fine), self._typical)
-        fill = open_ & (best >= 0)
-        if lv.commands is not None:
-            fill &= lv.commands
-        if fill.any():
-            action[fill] = self.grid[np.arange(len(best)), np.maximum(best, 0)][fill]
-            self.source[fill] = lv.id
+        commands = None if lv.commands is None else lv.commands.tolist()
+        grid, src, filled = self._grid, self._source, False
+        for ch, b in enumerate(best):
+            if b >= 0 and action[ch] is None and (commands is None or commands[ch]):
+                action[ch] = grid[ch][b]
+                src[ch] = lv.id
+                filled = True
+        if filled:
             self.acted = self.acted or lv
 
-    def _act(self, lv: Level, action: np.ndarray, percept: np.ndarray, context: np.ndarray, noise: np.ndarray) -> None:
+    def _act(self, lv: Level, action: list, percept: np.ndarray, context: np.ndarray, noise: list) -> None:
         """``lv``'s typical commands in the open channels; with ``bootstrap.per_level``, the
         bootstrap's random signal in those of its channels it has no rule for."""
         self._fill(lv, action, percept, context)
         if self.p.bootstrap.per_level:
             self._bootstrap(lv, action, noise)
 
-    def _bootstrap(self, lv: Level, action: np.ndarray, noise: np.ndarray) -> None:
+    def _bootstrap(self, lv: Level, action: list, noise: list) -> None:
         """The bootstrap at one level: "IF <no rule for this situation> THEN <random signal>" to the
         open channels ``lv`` commands -- so that a level with no rule where a coarser plan is met
         explores there instead of leaving its channels to the plan (which would never teach it)."""
-        own = np.isnan(action) if lv.commands is None else np.isnan(action) & lv.commands
-        action[own] = noise[own]
-        self.explored |= own
+        commands = None if lv.commands is None else lv.commands.tolist()
+        explored = self._explored
+        for ch, a in enumerate(action):
+            if a is None and (commands is None or commands[ch]):
+                action[ch] = noise[ch]
+                explored[ch] = True
 
-    def _quiet(self, chain: list[Level], target: Level, action: np.ndarray) -> None:
+    def _quiet(self, chain: list[Level], target: Level, action: list) -> None:
         """While ``target`` works on its sub-goal, the open channels take, with
         ``decomposition.others`` ``quiet``, the quiet command of the goal the sub-goal serves
         (:meth:`TypicalActions.quiet`: the command that changed its goodness least), with ``mid`` the
@@ -266,11 +287,9 @@ class Decision:
         for lv in chain[: chain.index(target)]:
             if lv.plan is not None:
                 coarse = lv
-        q = (
-            np.full(self.grid.shape[0], self.grid.shape[1] // 2)
-            if self.p.decomposition.others == "mid"
-            else coarse.typical.quiet()
-        )
-        fill = np.isnan(action) & (q >= 0)
-        action[fill] = self.grid[np.arange(len(q)), np.maximum(q, 0)][fill]
-        self.source[fill] = coarse.id
+        q = self._mid if self.p.decomposition.others == "mid" else coarse.typical.quiet().tolist()
+        grid, src = self._grid, self._source
+        for ch, a in enumerate(action):
+            if a is None and q[ch] >= 0:
+                action[ch] = grid[ch][q[ch]]
+                src[ch] = coarse.id

@@ -22,6 +22,7 @@ Nothing here knows what a channel means.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -72,7 +73,22 @@ class Feature:
             return np.where(np.abs(b) > 1e-12, a / np.where(b == 0, 1.0, b), np.nan)
 
     def value(self, x: np.ndarray, k: np.ndarray) -> float:
-        return float(self.values(x[None, :], k[None, :])[0])
+        """The feature of one percept ``x`` and context ``k`` (1-D arrays): :meth:`values` of one row,
+        in plain floats (the same IEEE arithmetic; this is on the learner's hot path)."""
+        i, kind = self.channels, self.kind
+        a = float(x[i[0]])
+        if kind == "channel":
+            return a
+        if kind == "delta":
+            return a - float(k[i[0]])
+        b = float(x[i[1]])
+        if kind == "sum":
+            return a + b
+        if kind == "difference":
+            return a - b
+        if kind == "product":
+            return a * b
+        return a / b if abs(b) > 1e-12 else math.nan
 
 
 def features(n: int) -> list[Feature]:

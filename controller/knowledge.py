@@ -90,6 +90,9 @@ class KnowledgeBase:
         # one learner uses it at a time, but an FMU master may call it from several threads (libcosim)
         self.db = sqlite3.connect(self.path, check_same_thread=False)
         self.db.execute("PRAGMA journal_mode=WAL")
+        # a commit reaches the WAL file without an fsync each time: a killed process loses nothing
+        # committed and the file stays whole; only a power cut can lose the last commits
+        self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.executescript(_SCHEMA)
         self.db.executemany("INSERT OR IGNORE INTO meta VALUES (?, ?)", [("format", FORMAT), ("version", str(VERSION))])
         self.db.commit()

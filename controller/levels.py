@@ -92,7 +92,11 @@ class Plan:
         return np.array([f.value(percept, context) for f in self.features])
 
     def met(self, percept: np.ndarray, context: np.ndarray) -> bool:
-        return bool(np.all(np.abs(self.values(percept, context) - self.c) <= self.band))
+        """Every |f − c| within its band (in plain floats: asked several times a step)."""
+        return all(
+            abs(f.value(percept, context) - c) <= b
+            for f, c, b in zip(self.features, self.c.tolist(), self.band.tolist())
+        )
 
     def refine(self, values: np.ndarray, action: np.ndarray) -> None:
         self.n += 1

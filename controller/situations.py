@@ -194,6 +194,11 @@ class TypicalActions:
         self.root = _StatsNode(channels, levels)
         self.root.sq = [[0.0] * levels for _ in range(channels)]
         self.cells = 0
+        #: the nodes of each finest cell met, coarsest first (a step's cell is met again and again:
+        #: its path is walked once)
+        self._nodes: dict[tuple[int, ...], list[_StatsNode]] = {}
+        #: the explored statistics of each finest cell's coarsest cell
+        self._explored_of: dict[tuple[int, ...], _StatsNode] = {}
         #: the experiences whose command was the bootstrap's random signal, per channel, in the cells of
         #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (``attention.explored``;
         #: the policy's own choices say which commands it preferred where, not what a command does)
@@ -215,12 +220,7 @@ class TypicalActions:
         for ch, lv in pairs:
             n[ch][lv] += count
             sq[ch][lv] += power
-        channels, levels_ = self.channels, self.levels
-        for cell in self._path(key):  # coarsest first, made where missing
-            child = node.children.get(cell)
-            if child is None:
-                child = node.children[cell] = _StatsNode(channels, levels_)
-            node = child
+        for node in self._made(key):  # coarsest first
             node.count += count
             n, total = node.n, node.total
             for ch, lv in pairs:
@@ -232,11 +232,14 @@ class TypicalActions:
 
     def explore(self, key: tuple[int, ...], levels, dgoodness: float, random) -> None:
         """An experience in situation ``key`` whose channels ``random`` (a mask) had the random signal."""
-        shift = self.scales - 1
-        cell = tuple([k >> shift for k in key])
-        node = self.explored.get(cell)
+        node = self._explored_of.get(key)
         if node is None:
-            node = self.explored[cell] = _StatsNode(self.channels, self.levels)
+            shift = self.scales - 1
+            cell = tuple([k >> shift for k in key])
+            node = self.explored.get(cell)
+            if node is None:
+                node = self.explored[cell] = _StatsNode(self.channels, self.levels)
+            self._explored_of[key] = node
         node.count += 1
         n, total = node.n, node.total
         levels = levels.tolist() if isinstance(levels, np.ndarray) else [int(v) for v in levels]
@@ -245,21 +248,19 @@ class TypicalActions:
                 n[ch][lv] += 1
                 total[ch][lv] += dgoodness
 
-    def _descend(self, key: tuple[int, ...]):
+    def _made(self, key: tuple[int, ...]) -> list[_StatsNode]:
         """The nodes of ``key``'s cells, coarsest first, made where missing."""
-        node = self.root
-        for cell in self._path(key):
-            child = node.children.get(cell)
-            if child is None:
-                child = node.children[cell] = _StatsNode(self.channels, self.levels)
-            node = child
-            yield node
-
-    def _finest(self, key: tuple[int, ...]) -> _StatsNode:
-        node = self.root
-        for cell in self._path(key):
-            node = node.children[cell]
-        return node
+        nodes = self._nodes.get(key)
+        if nodes is None:
+            nodes, node = [], self.root
+            for cell in self._path(key):
+                child = node.children.get(cell)
+                if child is None:
+                    child = node.children[cell] = _StatsNode(self.channels, self.levels)
+                nodes.append(child)
+                node = child
+            self._nodes[key] = nodes
+        return nodes
 
     def rows(self, everything: bool = False) -> list[tuple[tuple[int, ...], list, list]]:
         """``(key, n, total)`` of the finest cells changed since the last call (all of them with
@@ -276,7 +277,7 @@ class TypicalActions:
         else:
             keys = sorted(self.dirty)
         self.dirty = set()
-        nodes = [self._finest(k) for k in keys]
+        nodes = [self._made(k)[-1] for k in keys]
         return [(k, node.n, node.total) for k, node in zip(keys, nodes)]
 
     def load(self, key: tuple[int, ...], n: list, total: list) -> None:
@@ -286,7 +287,7 @@ class TypicalActions:
         self.root.count += count
         for ch, lv in pairs:
             self.root.n[ch][lv] += n[ch][lv]
-        for node in self._descend(key):
+        for node in self._made(key):
             node.count += count
             for ch, lv in pairs:
                 node.n[ch][lv] += n[ch][lv]
@@ -337,18 +338,20 @@ class TypicalActions:
                 df += d
         return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
 
-    def search(self, key: tuple[int, ...], desired: float) -> tuple[np.ndarray, np.ndarray]:
+    def search(self, key: tuple[int, ...], desired: float) -> tuple[list[int], list[float]]:
         """Per channel: the typical level index (-1: none known) and its mean Δgoodness.
 
         The deepest cell on the way down that knows a channel answers for it.
         """
-        nodes, node = [], self.root
-        for depth, cell in enumerate(self._path(key)):
-            node = node.children.get(cell)
-            if node is None:
-                break
-            if depth >= self.min_depth:
+        nodes = self._nodes.get(key)
+        if nodes is None:  # a cell not met yet: the part of its path that exists
+            nodes, node = [], self.root
+            for cell in self._path(key):
+                node = node.children.get(cell)
+                if node is None:
+                    break
                 nodes.append(node)
+        nodes = nodes[self.min_depth :]
         best = [-1] * self.channels
         value = [-math.inf] * self.channels
         missing = list(range(self.channels))
@@ -381,4 +384,4 @@ class TypicalActions:
             missing = still
             if not missing:
                 break
-        return np.array(best), np.array(value)
+        return best, value

@@ -41,7 +41,14 @@ def parse_feature(text: str) -> tuple[Feature, ...]:
 
 
 def _vec(a) -> str:
-    return json.dumps([float(x) for x in np.asarray(a).ravel()])
+    return json.dumps(np.asarray(a, dtype=float).ravel().tolist())
+
+
+def _numbers(values: list) -> str:
+    """A (nested) list of finite numbers as JSON: ``str`` writes the same text as ``json.dumps``
+    (``repr`` of each float), several times faster -- a snapshot writes thousands of these."""
+    text = str(values)
+    return json.dumps(values) if "n" in text else text  # inf, nan: JSON's own spelling
 
 
 def open_knowledge(p) -> KnowledgeBase | None:
@@ -166,7 +173,7 @@ def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params) -> None:
     kb.save_levels(levels, links)
     kb.save_typical(
         [
-            (lv.id, json.dumps(list(key)), json.dumps(n), json.dumps(total))
+            (lv.id, _numbers(list(key)), _numbers(n), _numbers(total))
             for lv in chain
             for key, n, total in lv.typical.rows(everything=whole)
         ],

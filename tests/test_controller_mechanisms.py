@@ -84,7 +84,7 @@ def test_typical_actions_average_experiences_per_channel_and_level():
     best, value = ta.search((0, 0), desired=1.0)
     assert best[0] == 2 and value[0] > 1.5
     assert best[1] == -1  # every level of the noise channel averages ~2/3 < 1
-    assert ta.search((9, 9), desired=1.0)[0].tolist() == [-1, -1]
+    assert ta.search((9, 9), desired=1.0)[0] == [-1, -1]
 
 
 def test_features_cover_channels_deltas_and_pairs():
