@@ -14,7 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .decision import command_levels
+from .decision import CommandLevels
 from .events import Events
 from .experience import Experience
 from .levels import Level
@@ -36,6 +36,7 @@ class Abduction:
         self.pruning = BayesPruning(
             params.pruning.bayes, params.pruning.kill_threshold, params.pruning.promote, params.pruning.min_trials
         )
+        self.command_levels = CommandLevels(grid)
         self.next_id = 1
         self.created = 0
         self.killed = 0
@@ -53,7 +54,7 @@ class Abduction:
         """One experience: the statistics of every level of ``chain``; then, at ``level`` (the one
         pursuing, Δgoodness ``dg`` there), refine the schema that acted, or abduce a baby schema
         from a random move.  ``explored``: the channels the random signal gave (``attention.explored``)."""
-        levels = command_levels(self.grid, e.action)
+        levels = self.command_levels(e.action)
         for lv, d in zip(chain, e.dgoodness):
             key = self.perception.key(e.percept, e.context, lv.channels, lv.fine)
             lv.typical.add(key, levels, d)

@@ -22,12 +22,31 @@ import numpy as np
 
 from .levels import Level
 
-__all__ = ["Decision", "RandomSignal", "command_levels", "sub_goal_levels", "pursuing"]
+__all__ = ["Decision", "RandomSignal", "CommandLevels", "command_levels", "sub_goal_levels", "pursuing"]
 
 
 def command_levels(grid: np.ndarray, action: np.ndarray) -> np.ndarray:
     """The column of ``grid`` (``(channels, levels)``) nearest each channel's command in ``action``."""
     return np.abs(grid - action[:, None]).argmin(axis=1)
+
+
+class CommandLevels:
+    """:func:`command_levels` of one grid as a list, by a look-up where every command is one of the
+    grid's values (as the decision's are; the nearest column is then the one equal to it), else by
+    distance."""
+
+    def __init__(self, grid: np.ndarray):
+        self.grid = grid
+        self._column = [{v: i for i, v in reversed(list(enumerate(row)))} for row in grid.tolist()]
+
+    def __call__(self, action: np.ndarray) -> list[int]:
+        out = []
+        for column, a in zip(self._column, action.tolist()):
+            c = column.get(a)
+            if c is None:  # between the grid's values: the nearest
+                return command_levels(self.grid, action).tolist()
+            out.append(c)
+        return out
 
 
 def sub_goal_levels(chain: list[Level]) -> list[Level]:

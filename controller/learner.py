@@ -23,7 +23,7 @@ from astrobaby.cosim.slave import Slave, StepStatus, Variable
 from .abduction import Abduction
 from .attention import Attention
 from .chain import Chain
-from .decision import Decision, RandomSignal, command_levels, pursuing
+from .decision import Decision, RandomSignal, pursuing
 from .events import Events
 from .experience import Experience, Goodness
 from .generalization import Generalization
@@ -103,7 +103,7 @@ class SchemaLearner(Slave):
             self.action = self.decision.random()
         self.goodness.remember(per.percept, context, self.action, self.decision.acted)
         if self.p.attention.explored and context is not None:
-            levels = command_levels(self.grid, self.action)
+            levels = self.abduction.command_levels(self.action)
             self.trials.append((per.percept.copy(), context.copy(), levels, self.decision.explored.copy()))
         return StepStatus.OK
 

@@ -197,8 +197,13 @@ class TypicalActions:
         #: the nodes of each finest cell met, coarsest first (a step's cell is met again and again:
         #: its path is walked once)
         self._nodes: dict[tuple[int, ...], list[_StatsNode]] = {}
-        #: the explored statistics of each finest cell's coarsest cell
-        self._explored_of: dict[tuple[int, ...], _StatsNode] = {}
+        #: the explored statistics of each finest cell's coarsest cell, and its row in the arrays
+        #: :meth:`relevance` reads (kept up to date for the rows changed since it last read them)
+        self._explored_of: dict[tuple[int, ...], tuple[_StatsNode, int]] = {}
+        self._explored_rows: list[_StatsNode] = []
+        self._explored_row: dict[tuple[int, ...], int] = {}
+        self._explored_changed: set[int] = set()
+        self._explored_arrays = (np.zeros((0, channels, levels)), np.zeros((0, channels, levels)))
         #: the experiences whose command was the bootstrap's random signal, per channel, in the cells of
         #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (``attention.explored``;
         #: the policy's own choices say which commands it preferred where, not what a command does)
@@ -212,7 +217,11 @@ class TypicalActions:
     def add(self, key: tuple[int, ...], levels, dgoodness: float, count: int = 1) -> None:
         """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
         command ``levels`` (indices)."""
-        pairs = list(enumerate(levels.tolist() if isinstance(levels, np.ndarray) else [int(v) for v in levels]))
+        if isinstance(levels, np.ndarray):
+            levels = levels.tolist()
+        elif type(levels) is not list:
+            levels = [int(v) for v in levels]
+        pairs = list(enumerate(levels))
         gain, power = dgoodness * count, dgoodness * dgoodness * count
         node = self.root
         node.count += count
@@ -232,17 +241,24 @@ class TypicalActions:
 
     def explore(self, key: tuple[int, ...], levels, dgoodness: float, random) -> None:
         """An experience in situation ``key`` whose channels ``random`` (a mask) had the random signal."""
-        node = self._explored_of.get(key)
-        if node is None:
+        known = self._explored_of.get(key)
+        if known is None:
             shift = self.scales - 1
             cell = tuple([k >> shift for k in key])
             node = self.explored.get(cell)
             if node is None:
                 node = self.explored[cell] = _StatsNode(self.channels, self.levels)
-            self._explored_of[key] = node
+                self._explored_row[cell] = len(self._explored_rows)
+                self._explored_rows.append(node)
+            known = self._explored_of[key] = (node, self._explored_row[cell])
+        node, row = known
+        self._explored_changed.add(row)
         node.count += 1
         n, total = node.n, node.total
-        levels = levels.tolist() if isinstance(levels, np.ndarray) else [int(v) for v in levels]
+        if isinstance(levels, np.ndarray):
+            levels = levels.tolist()
+        elif type(levels) is not list:
+            levels = [int(v) for v in levels]
         for ch, (lv, r) in enumerate(zip(levels, random.tolist() if isinstance(random, np.ndarray) else random)):
             if r:
                 n[ch][lv] += 1
@@ -315,15 +331,15 @@ class TypicalActions:
         first when the command does not matter; the result is its z-score.
         """
         if explored:
-            nodes = list(self.explored.values())
+            node_n, node_total = self._explored_stats()
         else:
             nodes = [self.root]
             for _ in range(depth + 1):
                 nodes = [c for n in nodes for c in n.children.values()]
+            node_n = np.array([node.n for node in nodes], dtype=float).reshape(-1, self.channels, self.levels)
+            node_total = np.array([node.total for node in nodes], dtype=float).reshape(node_n.shape)
         chi2, df = np.zeros(self.channels), np.zeros(self.channels)
-        if nodes:  # every cell at once: (cells, channels, levels)
-            node_n = np.array([node.n for node in nodes], dtype=float)
-            node_total = np.array([node.total for node in nodes], dtype=float)
+        if len(node_n):  # every cell at once: (cells, channels, levels)
             ok = node_n >= min_evidence
             n = np.where(ok, node_n, 0.0)
             tot = np.where(ok, node_total, 0.0)
@@ -333,10 +349,27 @@ class TypicalActions:
             counted = ok.sum(axis=2) >= 2
             terms = np.where(counted, (n * (mean - mean0[:, :, None]) ** 2).sum(axis=2), 0.0) / (np.pi / 2)
             dfs = np.where(counted, ok.sum(axis=2) - 1, 0)
-            for term, d in zip(terms, dfs):  # summed cell by cell, in order, as a running total
-                chi2 += term
-                df += d
+            # summed cell by cell, in order, as a running total from zero (accumulate is sequential)
+            chi2 = np.add.accumulate(np.concatenate([chi2[None, :], terms]), axis=0)[-1]
+            df = dfs.sum(axis=0).astype(float)
         return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
+
+    def _explored_stats(self) -> tuple[np.ndarray, np.ndarray]:
+        """The explored cells' ``n`` and ``total`` as arrays (cells in the order met, channels, levels):
+        the cells met since the last call appended, the changed ones copied in."""
+        n, total = self._explored_arrays
+        rows, changed, known = self._explored_rows, self._explored_changed, len(n)
+        if len(rows) > known:
+            new = rows[known:]
+            shape = (len(new), self.channels, self.levels)
+            n = np.concatenate([n, np.array([r.n for r in new], dtype=float).reshape(shape)])
+            total = np.concatenate([total, np.array([r.total for r in new], dtype=float).reshape(shape)])
+        for i in changed:
+            if i < known:
+                n[i], total[i] = rows[i].n, rows[i].total
+        changed.clear()
+        self._explored_arrays = (n, total)
+        return n, total
 
     def search(self, key: tuple[int, ...], desired: float) -> tuple[list[int], list[float]]:
         """Per channel: the typical level index (-1: none known) and its mean Δgoodness.
