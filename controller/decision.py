@@ -32,8 +32,8 @@ def command_levels(grid: np.ndarray, action: np.ndarray) -> np.ndarray:
 
 class CommandLevels:
     """:func:`command_levels` of one grid as a list, by a look-up where every command is one of the
-    grid's values (as the decision's are; the nearest column is then the one equal to it), else by
-    distance."""
+    grid's values (as the decision's are; the nearest column is then the one equal to it), else the
+    nearest column."""
 
     def __init__(self, grid: np.ndarray):
         self.grid = grid
