@@ -384,33 +384,31 @@ class TypicalActions:
                 if node is None:
                     break
                 nodes.append(node)
-        nodes = nodes[self.min_depth :]
         best = [-1] * self.channels
         value = [-math.inf] * self.channels
-        missing = list(range(self.channels))
+        missing = range(self.channels)
         need, sig = self.min_evidence, self.significance
-        levels = range(self.levels)
-        for node in reversed(nodes):
+        for node in reversed(nodes[self.min_depth :]):
             still = []
             node_n, node_total = node.n, node.total
             for ch in missing:
                 ns, ts = node_n[ch], node_total[ch]
-                top, top_value, compared = -1, -math.inf, 0
-                for lv in levels:
-                    n = ns[lv]
+                top, top_value, compared, lv = -1, -math.inf, 0, -1
+                for n, t in zip(ns, ts):
+                    lv += 1
                     if n >= need:
                         compared += 1
-                        m = ts[lv] / n
+                        m = t / n
                         if m > top_value:
                             top, top_value = lv, m
-                take = compared >= 2 and top_value > desired
-                if take and sig > 0:
-                    # the command matters here: it beats the channel's pooled mean by more than
-                    # `significance` standard errors (``decision.significance``; Δgoodness is in units of
-                    # its own typical size)
-                    pooled = sum(ts) / max(sum(ns), 1)
-                    take = top_value - pooled > sig / math.sqrt(max(ns[top], 1))
-                if take:
+                # with `significance`, the command must matter here: beat the channel's pooled mean by
+                # more than `significance` standard errors (``decision.significance``; Δgoodness is in
+                # units of its own typical size)
+                if (
+                    compared >= 2
+                    and top_value > desired
+                    and (sig <= 0 or top_value - sum(ts) / max(sum(ns), 1) > sig / math.sqrt(max(ns[top], 1)))
+                ):
                     best[ch], value[ch] = top, top_value
                 else:
                     still.append(ch)
