@@ -33,6 +33,9 @@ GENERATION_TOOL = "astrobaby tests/fmus/build.py"
 
 MODELS = ("ode", "feedthrough", "discard", "loop_a", "loop_b")
 
+#: working variants whose doStep after ``CRASH_AFTER`` steps ends the process or never returns
+CRASHES = ("segfault", "abort", "exit", "hang")
+
 #: broken variants; all of them can be built from any model, but the tests use ``ode``
 VARIANTS = (
     "guid_mismatch",
@@ -45,10 +48,13 @@ VARIANTS = (
     "garbage_binary",
     "wrong_identifier",
     "terminate",
+    *CRASHES,
 )
 
 #: steps after which the ``terminate`` variant asks to end the simulation
 TERMINATE_AFTER = 10
+#: completed steps after which the crash variants' next doStep crashes (or hangs)
+CRASH_AFTER = 3
 
 
 # --------------------------------------------------------------------------- model specs
@@ -492,6 +498,8 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
         defines = ("FAIL_INSTANTIATE",)
     elif variant == "terminate":
         defines = (f"TERMINATE_AFTER={TERMINATE_AFTER}",)
+    elif variant in CRASHES:
+        defines = (f"CRASH_AFTER={CRASH_AFTER}", f"CRASH_{variant.upper()}")
 
     if variant == "fmi1":
         xml = _fmi1_xml(m, g, model_name)

@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include "model.h"
 
 typedef enum {
@@ -327,6 +328,24 @@ static Status get_state(Instance *c, void **state) {
 
 /* ---- co-simulation step ---- */
 
+#ifdef CRASH_AFTER
+/* How the crash variants end: a real invalid write, abort(), exit(3), or sleep for ever. */
+static void crash(void) {
+#if defined(CRASH_SEGFAULT)
+    volatile int *volatile nowhere = NULL; /* volatile twice: the store is neither dropped nor a trap */
+    *nowhere = 1;
+#elif defined(CRASH_ABORT)
+    abort();
+#elif defined(CRASH_EXIT)
+    exit(3);
+#elif defined(CRASH_HANG)
+    for (;;) sleep(3600);
+#else
+#error "CRASH_AFTER needs one of CRASH_SEGFAULT, CRASH_ABORT, CRASH_EXIT, CRASH_HANG"
+#endif
+}
+#endif
+
 static Status do_step(Instance *c, double t, double h) {
     if (!mode_in(c, "DoStep", B(M_STEP))) return ST_ERROR;
     Common *base = BASE(c->m);
@@ -339,6 +358,10 @@ static Status do_step(Instance *c, double t, double h) {
         LOG_ERR(c, "DoStep(): the FMU asked to terminate at t=%g; no more steps.", base->time);
         return ST_ERROR;
     }
+#ifdef CRASH_AFTER
+    /* variants segfault, abort, exit, hang: the doStep after CRASH_AFTER completed steps never returns */
+    if (base->steps >= CRASH_AFTER) crash();
+#endif
     update(c);
     Status s = md_do_step(c, c->m, h);
     c->lastStepStatus = s;
