@@ -16,6 +16,7 @@ __all__ = [
     "SlaveError",
     "StepError",
     "FmuError",
+    "StepInterrupted",
 ]
 
 
@@ -58,3 +59,12 @@ class FmuError(SlaveError):
 
 class StepError(SlaveError):
     """One or more slaves failed to complete a step; names each of them."""
+
+
+class StepInterrupted(BaseException):
+    """A slave's call abandoned because the run was asked to stop (:meth:`~astrobaby.cosim.slave.Slave.interrupt`).
+
+    Not an error: the execution ends the run as interrupted.  A ``BaseException``, as
+    ``KeyboardInterrupt``, so that the algorithm, which collects the exceptions of every
+    slave of a step into one :class:`StepError`, lets it through at once.
+    """

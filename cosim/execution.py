@@ -11,7 +11,8 @@ The run ends after ``steps`` steps, when a manipulator says it is done, when
 a slave asked to end the simulation (:attr:`Execution.terminated`: the step in
 which it asked is complete and observed), or when it was asked to stop
 (:meth:`Execution.stop`, e.g. from a signal handler: between two steps,
-:attr:`Execution.interrupted`).  Whatever happens,
+:attr:`Execution.interrupted`; or inside one, when a slave abandons a call that does not
+return, :class:`~astrobaby.cosim.errors.StepInterrupted`: that step is not taken).  Whatever happens,
 :meth:`Execution.close` terminates every slave and ends every observer, so
 results written so far stay on disk.
 """
@@ -22,7 +23,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from .algorithm import FixedStepAlgorithm
-from .errors import SlaveError
+from .errors import SlaveError, StepInterrupted
 
 __all__ = ["Execution", "Observer", "Manipulator"]
 
@@ -116,10 +117,13 @@ class Execution:
         """Ask the run to end before its next step (``reason``: e.g. ``"SIGTERM"``); the first request counts.
 
         Only sets a flag, so that a signal handler may call it: the step in progress completes, is
-        observed, and the run then ends through :meth:`close` as any other.
+        observed, and the run then ends through :meth:`close` as any other.  Every slave is told
+        (:meth:`~astrobaby.cosim.slave.Slave.interrupt`): one whose call does not return may abandon it.
         """
         if self.stop_request is None:
             self.stop_request = reason
+            for slave in self.system.slaves.values():
+                slave.interrupt()
 
     def done(self) -> bool:
         for m in self.manipulators:
@@ -131,7 +135,8 @@ class Execution:
         """Initialize, step up to ``steps`` times (fewer if a manipulator ends the run), close.
 
         Returns the number of steps taken.  A :meth:`stop` request is honoured before each
-        step (:attr:`interrupted` then holds it).  Errors propagate after :meth:`close`.
+        step (:attr:`interrupted` then holds it), and ends a step whose slave abandons a call after it
+        (:class:`~astrobaby.cosim.errors.StepInterrupted`).  Errors propagate after :meth:`close`.
         """
         error: BaseException | None = None
         try:
@@ -142,6 +147,8 @@ class Execution:
                     break
                 if not self.step():
                     break
+        except StepInterrupted:  # a slave abandoned a call after the stop request: the step is not taken
+            self.interrupted = self.stop_request
         except BaseException as exc:
             error = exc
             raise

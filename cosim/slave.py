@@ -24,6 +24,13 @@ slave that asks to end the simulation (an FMU's ``fmi2Terminated`` or
 an error -- its outputs are read, the run ends after this step and every slave
 is terminated.
 
+Stopping: when the run is asked to stop (SIGINT, SIGTERM), the master calls
+``interrupt()`` on every slave, maybe from a signal handler while one of its
+calls is in progress; it may only take note.  A slave whose call can block for
+long (an FMU in a child process that hangs) may then abandon that call by
+raising :class:`~astrobaby.cosim.errors.StepInterrupted`: the run ends as
+interrupted, not failed, and the master calls ``terminate()`` on every slave.
+
 Values
 ------
 A variable has a ``shape``: ``()`` for a scalar (a Python ``float``/``int``/
@@ -168,6 +175,9 @@ class Slave(abc.ABC):
 
     def terminate(self) -> None:  # noqa: B027  (optional hook: most slaves have nothing to release)
         """Release resources.  Called exactly once, also after an error."""
+
+    def interrupt(self) -> None:  # noqa: B027  (optional hook: most slaves' calls end soon anyway)
+        """The run was asked to stop; maybe called from a signal handler (see the module docstring)."""
 
     def variable(self, name: str) -> Variable:
         """The :class:`Variable` called ``name``; ``KeyError`` if there is none."""

@@ -10,7 +10,10 @@ siblings over :class:`~astrobaby.cosim.fmu.base.FmuBase`, as fmpy's
 - :mod:`~astrobaby.cosim.fmu.params` -- :class:`FmuParams`, FMUs installed by Python packages;
 - :mod:`~astrobaby.cosim.fmu.description` -- FMI 2 scalars as vectors, start values;
 - :mod:`~astrobaby.cosim.fmu.base` -- what both interfaces share;
-- :mod:`~astrobaby.cosim.fmu.cs`, :mod:`~astrobaby.cosim.fmu.me` -- each interface's life cycle.
+- :mod:`~astrobaby.cosim.fmu.cs`, :mod:`~astrobaby.cosim.fmu.me` -- each interface's life cycle;
+- :mod:`~astrobaby.cosim.fmu.isolated` (the proxy), :mod:`~astrobaby.cosim.fmu.child` (the process),
+  :mod:`~astrobaby.cosim.fmu.protocol` (the pipe between them) -- ``isolate: true``: either slave in a
+  child process of its own, so that a crash or a hang there ends the run with one line.
 
 FMI 3 arrays are vectors (flattened row-major); structural parameters are set
 in configuration mode.  FMI 2 has no arrays: scalars named ``x[0]`` ...
@@ -43,6 +46,8 @@ Scenario form::
         build_command: python fmus/thruster/build.py   # named in the error if the file is missing
         logging: false
         interface: cs                    # or me; default: cs when the FMU has it
+        isolate: true                    # in a child process of its own (default false)
+        step_timeout: 5.0                # s, any one FMI call of an isolated FMU (default: no bound)
 """
 
 from __future__ import annotations
@@ -52,12 +57,14 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import FmuError
-from ..fmi import open_fmu
+from ..fmi import OpenedFmu, open_fmu
 from ..params import validate
 from ..registry import register
+from ..slave import Slave
 from .base import FmuBase, FmuState
 from .cs import FmuSlave
 from .description import scalar_vectors
+from .isolated import IsolatedFmu
 from .me import MeFmuSlave
 from .params import FmuParams, package_file
 
@@ -65,6 +72,7 @@ __all__ = [
     "FmuBase",
     "FmuSlave",
     "MeFmuSlave",
+    "IsolatedFmu",
     "FmuParams",
     "FmuState",
     "open_slave",
@@ -74,19 +82,28 @@ __all__ = [
 ]
 
 
-def open_slave(name: str, params: FmuParams) -> FmuBase:
-    """The slave for an FMU: co-simulation when it has it (or ``interface`` says so), else model exchange."""
-    try:
-        opened = open_fmu(params.fmu, params.interface)
-    except FmuError as exc:
-        if params.build_command and not Path(params.fmu).exists():
-            raise FmuError(f"{exc}; build it first: {params.build_command}") from None
-        raise
+def open_slave(name: str, params: FmuParams, opened: OpenedFmu | None = None) -> FmuBase:
+    """The slave for an FMU: co-simulation when it has it (or ``interface`` says so), else model exchange.
+
+    ``opened``: the FMU already extracted (an isolated FMU's child takes its proxy's), else it is opened here.
+    """
+    if opened is None:
+        try:
+            opened = open_fmu(params.fmu, params.interface)
+        except FmuError as exc:
+            if params.build_command and not Path(params.fmu).exists():
+                raise FmuError(f"{exc}; build it first: {params.build_command}") from None
+            raise
     cls = MeFmuSlave if opened.kind == "me" else FmuSlave
     return cls(name, params, opened)
 
 
 @register("fmu", paths=("fmu",))
-def fmu(name: str, parameters: Mapping[str, Any]) -> FmuBase:
-    """Factory of the ``fmu`` component type: a :class:`FmuSlave`, or a :class:`MeFmuSlave` for model exchange."""
-    return open_slave(name, validate(FmuParams, parameters))
+def fmu(name: str, parameters: Mapping[str, Any]) -> Slave:
+    """Factory of the ``fmu`` component type: a :class:`FmuSlave`, or a :class:`MeFmuSlave` for model
+    exchange; with ``isolate: true`` an :class:`IsolatedFmu`, which runs one of them in a child process."""
+    params = validate(FmuParams, parameters)
+    if not params.isolate:
+        return open_slave(name, params)
+    in_process = params.model_copy(update={"isolate": False, "step_timeout": None})  # what the child runs
+    return IsolatedFmu(open_slave(name, in_process), params.step_timeout)

@@ -211,6 +211,11 @@ class FmuBase(Slave):
             out[name] = convert_start(value, value_type(v), v, self.where)
         return out
 
+    def fmi_type(self, name: str) -> str:
+        """The FMI type of variable ``name`` as the model description has it (``Real``, ``Float64``, ...)."""
+        v = self._vectors[name][0] if name in self._vectors else self._md_vars[name]
+        return v.type
+
     # -- Slave ----------------------------------------------------------------
 
     def variables(self) -> Sequence[Variable]:

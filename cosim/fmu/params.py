@@ -15,7 +15,16 @@ __all__ = ["FmuParams", "package_file"]
 
 
 class FmuParams(Params):
-    """Parameters of an ``fmu`` component (see :mod:`astrobaby.cosim.fmu`)."""
+    """Parameters of an ``fmu`` component (see :mod:`astrobaby.cosim.fmu`).
+
+    ``isolate: true`` runs the FMU in a child process of its own
+    (:mod:`astrobaby.cosim.fmu.isolated`): a crash or a hang there ends the run with one
+    line instead of taking the master down.  ``step_timeout`` (s, isolated FMUs only)
+    bounds every FMI call of that process -- setup (loading the binary, instantiation,
+    initialization), each step, each get and set; None, the default, waits as long as a
+    call takes, since only the scenario's author knows how long a correct call of a
+    given FMU may take (SIGINT and SIGTERM stop a run whose FMU hangs either way).
+    """
 
     fmu: str
     start: dict[str, Any] = {}
@@ -24,6 +33,15 @@ class FmuParams(Params):
     logging: bool = False
     tolerance: float | None = None
     interface: Literal["cs", "me"] | None = None
+    isolate: bool = False
+    step_timeout: float | None = pydantic.Field(None, gt=0)
+
+    @pydantic.field_validator("step_timeout")
+    @classmethod
+    def _timeout_needs_isolation(cls, value: float | None, info: pydantic.ValidationInfo) -> float | None:
+        if value is not None and not info.data.get("isolate"):
+            raise ValueError("needs isolate: true (an FMU in the master's process cannot be stopped)")
+        return value
 
     @pydantic.field_validator("fmu", mode="before")
     @classmethod

@@ -1,0 +1,214 @@
+"""The process an isolated FMU runs in: one in-process FMU slave, driven over a pipe by its proxy.
+
+Started by :class:`~astrobaby.cosim.fmu.isolated.IsolatedFmu` as::
+
+    python -m astrobaby.cosim.fmu.child COMMANDS ANSWERS STAGE PARENT
+
+(file descriptors of the command pipe, the answer pipe and the shared stage bytes, and the
+parent's pid).  The FMU is loaded and run by the same slave classes as in-process
+(:func:`~astrobaby.cosim.fmu.open_slave`: fmpy, co-simulation or model exchange); this module
+only moves calls and values (:mod:`~astrobaby.cosim.fmu.protocol`).  Before each call it writes
+the operation into the stage bytes, so that the proxy can name the call it died in.
+
+The child ignores SIGINT and SIGTERM -- the parent alone decides when it ends (a Ctrl-C reaches
+the whole process group) -- and asks Linux to kill it when its parent dies
+(``PR_SET_PDEATHSIG``), so that it cannot outlive a master killed by SIGKILL.  It exits when the
+command pipe closes or after ``TERMINATE``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import mmap
+import os
+import pickle
+import signal
+import struct
+import sys
+from typing import Any
+
+from ..slave import Slave, StepStatus
+from . import open_slave
+from .protocol import (
+    ERROR,
+    HEADER,
+    OK,
+    PLAN,
+    STAGE_SIZE,
+    STATE,
+    STATUSES,
+    STEP,
+    TIME,
+    Codec,
+    Op,
+    dump_error,
+    frame,
+    spec_of,
+)
+
+__all__ = ["main"]
+
+_PR_SET_PDEATHSIG = 1
+_CODES = {status: bytes([k]) for k, status in enumerate(STATUSES)}  # a status as its answer byte
+_PACKING = (struct.error, TypeError, AttributeError, ValueError)  # values that do not fit a codec
+
+
+class _Plan:
+    """A list of variable names the proxy sets or gets, and the codec of its values (None: pickled)."""
+
+    __slots__ = ("names", "codec", "tried")
+
+    def __init__(self, names: list[str], codec: Codec | None):
+        self.names, self.codec, self.tried = names, codec, codec is not None
+
+
+class _Child:
+    """Serves the proxy's operations on one slave."""
+
+    def __init__(self, commands: int, answers: int, stage: mmap.mmap):
+        self.reader = os.fdopen(commands, "rb", buffering=1 << 16)
+        self.answers = answers
+        self.stage = stage
+        self.slave: Slave | None = None
+        self.sets: dict[int, _Plan] = {}
+        self.gets: dict[int, _Plan] = {}
+        self.states: dict[int, Any] = {}
+        self.next_state = 0
+        self.failed: BaseException | None = None  # a set that failed: the answer to the next call
+        self.answered = {
+            Op.OPEN: self.open,
+            Op.SETUP: lambda p: self.slave.setup(TIME.unpack(p)[0]),
+            Op.GET: lambda p: self.get(PLAN.unpack(p)[0]),
+            Op.STEP: self.step,
+            Op.GET_STATE: self.get_state,
+            Op.SET_STATE: lambda p: self.slave.set_state(self.states[STATE.unpack(p)[0]]),
+            Op.RESET: lambda p: self.slave.reset(TIME.unpack(p)[0]),
+            Op.TERMINATE: lambda p: self.slave.terminate() if self.slave is not None else None,
+        }
+        self.silent = {
+            Op.SET_PLAN: self.set_plan,
+            Op.SET: self.set,
+            Op.GET_PLAN: self.get_plan,
+            Op.FREE_STATES: self.free_states,
+        }
+
+    def serve(self) -> None:
+        """Until ``TERMINATE`` is answered or the command pipe closes (the parent is gone)."""
+        read = self.reader.read
+        while True:
+            head = read(HEADER.size)
+            if len(head) < HEADER.size:
+                return
+            n, op = HEADER.unpack(head)
+            payload = read(n) if n else b""
+            self.stage[0] = op
+            if op in self.silent:
+                try:
+                    self.silent[op](payload)
+                except Exception as exc:
+                    self.failed = self.failed or exc
+            else:
+                self.answer(op, payload)
+                if op == Op.TERMINATE:
+                    return
+            self.stage[0] = 0
+
+    def answer(self, op: int, payload: bytes) -> None:
+        if self.failed is not None and op != Op.TERMINATE:  # the slave is broken: say why, do nothing
+            exc, self.failed = self.failed, None
+            self.write(frame(ERROR, dump_error(exc)))
+            return
+        try:
+            result = self.answered[op](payload)
+        except Exception as exc:
+            self.write(frame(ERROR, dump_error(exc)))
+            return
+        self.write(frame(OK, result if isinstance(result, bytes) else b""))
+
+    def write(self, data: bytes) -> None:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(self.answers, view) :]
+
+    # -- operations ---------------------------------------------------------------------
+
+    def open(self, payload: bytes) -> None:
+        name, params, opened = pickle.loads(payload)
+        self.slave = open_slave(name, params, opened)
+
+    def set_plan(self, payload: bytes) -> None:
+        pid, names, spec = pickle.loads(payload)
+        self.sets[pid] = _Plan(names, Codec(spec) if spec is not None else None)
+
+    def set(self, payload: bytes) -> None:
+        (pid,) = PLAN.unpack_from(payload)
+        plan = self.sets[pid]
+        packed = payload[PLAN.size] == 0
+        values = plan.codec.unpack(payload, PLAN.size + 1) if packed else pickle.loads(payload[PLAN.size + 1 :])
+        self.slave.set(dict(zip(plan.names, values)))
+
+    def get_plan(self, payload: bytes) -> None:
+        pid, names = pickle.loads(payload)
+        self.gets[pid] = _Plan(names, None)
+
+    def get(self, pid: int) -> bytes:
+        """A get part: 0 and packed values, 1 and pickled ``(spec or None, values)``, 2 and an error."""
+        plan = self.gets[pid]
+        try:
+            values = self.slave.get(plan.names)
+        except Exception as exc:
+            return b"\x02" + dump_error(exc)
+        if plan.codec is not None:
+            try:
+                return b"\x00" + plan.codec.pack(values)
+            except _PACKING:
+                return b"\x01" + pickle.dumps((None, values))
+        spec = None
+        if not plan.tried:
+            plan.tried = True
+            spec = spec_of(values)
+            plan.codec = Codec(spec) if spec is not None else None
+        return b"\x01" + pickle.dumps((spec, values))
+
+    def step(self, payload: bytes) -> bytes:
+        t, dt, pid = STEP.unpack(payload)
+        status = self.slave.step(t, dt)
+        code = _CODES[status]
+        if pid < 0 or status is StepStatus.DISCARD:  # outputs are read after a completed step only
+            return code
+        self.stage[0] = Op.GET
+        return code + self.get(pid)
+
+    def get_state(self, payload: bytes) -> bytes:
+        sid, self.next_state = self.next_state, self.next_state + 1
+        self.states[sid] = self.slave.get_state()
+        return STATE.pack(sid)
+
+    def free_states(self, payload: bytes) -> None:
+        for (sid,) in STATE.iter_unpack(payload):
+            self.states.pop(sid, None)
+
+
+def _die_with(parent: int) -> None:
+    """Be killed when the parent dies (Linux ``PR_SET_PDEATHSIG``); exit if it is gone already."""
+    try:
+        ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):  # not Linux: the child still ends when the command pipe closes
+        pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def main(argv: list[str]) -> int:
+    commands, answers, stage_fd, parent = map(int, argv)
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, signal.SIG_IGN)
+    _die_with(parent)
+    stage = mmap.mmap(stage_fd, STAGE_SIZE)
+    os.close(stage_fd)
+    _Child(commands, answers, stage).serve()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

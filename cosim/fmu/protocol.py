@@ -1,0 +1,170 @@
+"""The wire between an isolated FMU's proxy and its child process: frames, operations, value codecs.
+
+Both ends are :mod:`~astrobaby.cosim.fmu.isolated` (the proxy, in the master's process) and
+:mod:`~astrobaby.cosim.fmu.child` (the process that runs the FMU).  Two pipes, one each way.  A
+frame is a 5-byte header -- the payload's length (uint32) and an :class:`Op` (or, from the
+child, :data:`OK` / :data:`ERROR`) -- then the payload.  The proxy sends the operations that
+need no answer (``SET``, the plans, ``FREE_STATES``) with the next one that does, so that a
+step of the master -- inputs, ``doStep``, outputs -- is one write and one read each way: the
+child answers ``STEP`` with the outputs the proxy asked for last (``get`` then costs nothing).
+
+Values go as struct-packed bytes when a list of them has a fixed layout (floats, ints, bools,
+1-D numeric arrays: a :class:`Codec`), else pickled.  Unpacked values have the types the
+in-process slave gives and takes (a Python ``float`` for a scalar, a NumPy array for a vector),
+and the same bits: isolated and in-process runs give the same results.
+"""
+
+from __future__ import annotations
+
+import enum
+import pickle
+import struct
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .. import errors
+from ..errors import SlaveError
+from ..slave import StepStatus
+
+__all__ = [
+    "Op",
+    "HEADER",
+    "OK",
+    "ERROR",
+    "STEP",
+    "TIME",
+    "PLAN",
+    "STATE",
+    "STATUSES",
+    "STAGE_SIZE",
+    "Codec",
+    "spec_of",
+    "frame",
+    "dump_error",
+    "load_error",
+]
+
+
+class Op(enum.IntEnum):
+    """What the proxy asks of the child (the payload in parentheses)."""
+
+    OPEN = 1  #: make the in-process slave (pickled name, parameters, opened FMU); answered
+    SETUP = 2  #: ``setup`` (:data:`TIME`); answered
+    SET_PLAN = 3  #: a list of input names and its codec spec (pickled id, names, spec)
+    SET = 4  #: ``set`` (:data:`PLAN` id, then 0 and packed values, or 1 and pickled values)
+    GET_PLAN = 5  #: a list of output names (pickled id, names)
+    GET = 6  #: ``get`` (:data:`PLAN` id); answered with a get part
+    STEP = 7  #: ``step`` (:data:`STEP`); answered with a status byte and, for plan id >= 0, a get part
+    GET_STATE = 8  #: answered with a :data:`STATE` id
+    SET_STATE = 9  #: (:data:`STATE` id); answered
+    FREE_STATES = 10  #: (:data:`STATE` ids)
+    RESET = 11  #: ``reset`` (:data:`TIME`); answered
+    TERMINATE = 12  #: ``terminate``; answered, then the child exits
+
+
+HEADER = struct.Struct("<IB")
+OK, ERROR = 0, 1  # the child's answer: done (payload: the result), or failed (payload: :func:`dump_error`)
+STEP = struct.Struct("<ddi")  # t, dt, the get plan whose values come with the answer (-1: none)
+TIME = struct.Struct("<d")
+PLAN = struct.Struct("<H")
+STATE = struct.Struct("<I")
+STATUSES = list(StepStatus)  # a status byte is an index into this list
+STAGE_SIZE = 8  # shared bytes: [0] is the Op the child is in (0: between calls), for the message if it dies
+
+#: NumPy dtype (without byte order) -> struct format character
+_CHARS = {
+    "f8": "d",
+    "f4": "f",
+    "i1": "b",
+    "u1": "B",
+    "i2": "h",
+    "u2": "H",
+    "i4": "i",
+    "u4": "I",
+    "i8": "q",
+    "u8": "Q",
+    "b1": "?",
+}
+
+
+def frame(op: int, payload: bytes = b"") -> bytes:
+    """One frame: the header, then ``payload``."""
+    return HEADER.pack(len(payload), op) + payload
+
+
+def spec_of(values: Sequence[Any]) -> list | None:
+    """The codec spec of a list of values, None when one of them has no fixed layout (a string).
+
+    Per value: ``"d"`` (a float), ``"q"`` (an int), ``"?"`` (a bool), or ``(dtype, n)`` for a
+    1-D NumPy array of ``n`` numbers.
+    """
+    spec: list = []
+    for v in values:
+        if type(v) is float:
+            spec.append("d")
+        elif type(v) is bool:
+            spec.append("?")
+        elif type(v) is int:
+            spec.append("q")
+        elif isinstance(v, np.ndarray) and v.ndim == 1 and v.dtype.str[1:] in _CHARS:
+            spec.append((v.dtype.str, v.size))
+        else:
+            return None
+    return spec
+
+
+class Codec:
+    """Packs and unpacks a list of values of one fixed layout (a :func:`spec_of` spec) with one ``struct``.
+
+    ``pack`` raises ``struct.error`` (or ``TypeError``, ``AttributeError``) for values that do not
+    fit the layout -- an int beyond int64, a list where an array was -- and the caller pickles them.
+    """
+
+    def __init__(self, spec: list):
+        self.spec = spec
+        self._arrays = any(not isinstance(s, str) for s in spec)
+        fmt = "".join(s if isinstance(s, str) else f"{s[1]}{_CHARS[s[0][1:]]}" for s in spec)
+        self.struct = struct.Struct("<" + fmt)
+
+    def pack(self, values: Sequence[Any]) -> bytes:
+        if not self._arrays:
+            return self.struct.pack(*values)
+        flat: list = []
+        for s, v in zip(self.spec, values):
+            if isinstance(s, str):
+                flat.append(v)
+            else:
+                flat.extend(v.tolist())
+        return self.struct.pack(*flat)
+
+    def unpack(self, data: bytes, offset: int = 0) -> list:
+        flat = self.struct.unpack_from(data, offset)
+        if not self._arrays:
+            return list(flat)
+        out, k = [], 0
+        for s in self.spec:
+            if isinstance(s, str):
+                out.append(flat[k])
+                k += 1
+            else:
+                out.append(np.array(flat[k : k + s[1]], dtype=s[0]))
+                k += s[1]
+        return out
+
+
+def dump_error(exc: BaseException) -> bytes:
+    """An exception of the child as the payload of an :data:`ERROR` answer: its class name and message."""
+    return pickle.dumps((type(exc).__name__, str(exc)))
+
+
+def load_error(payload: bytes) -> Exception:
+    """The exception for an :data:`ERROR` answer: the project's error of that name with the same message
+    (an :class:`~astrobaby.cosim.errors.FmuError` stays one), any other as a
+    :class:`~astrobaby.cosim.errors.SlaveError` ``"ValueError: ..."``, as the master names it in-process."""
+    name, message = pickle.loads(payload)
+    cls = getattr(errors, name, None)
+    if isinstance(cls, type) and issubclass(cls, errors.AstrobabyError):
+        return cls(message)
+    return SlaveError(f"{name}: {message}")

@@ -1,0 +1,251 @@
+"""FMUs out of process (``isolate: true``): a crash or a hang of the FMU ends the run with one line,
+exit 2, status ``error``, files and knowledge base intact, no process left behind; a signal stops a run
+whose isolated FMU hangs; isolated and in-process runs give the same results."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+from astrobaby.cosim.cli import main
+from astrobaby.cosim.fmu import fmu
+from astrobaby.cosim.slave import StepStatus
+from astrobaby.cosim.testing import check_slave
+
+ROOT = Path(__file__).resolve().parents[1]
+CRASH_AFTER = 3  # tests/fmus/build.py: the crash variants' doStep after 3 completed steps
+MULTIPLE = 40  # the FMU steps every 40th base step: it crashes in base step 120, after 4 episodes
+BASE_STEP = 0.2
+CRASH_STEP = CRASH_AFTER * MULTIPLE  # base steps completed before the one the FMU crashes in
+CRASH_TIME = CRASH_STEP * BASE_STEP
+
+
+def scenario(
+    tmp_path: Path, path: Path, *, isolate: bool = True, timeout: float | None = None, multiple: int = MULTIPLE
+) -> Path:
+    """The planar robot and the learner (episodes of at most 30 steps) next to the FMU at ``path``,
+    fed by the robot's distance and stepping every ``multiple`` steps; 400 steps of 0.2 s."""
+    options = ", isolate: true" if isolate else ""
+    options += f", step_timeout: {timeout}" if timeout is not None else ""
+    text = textwrap.dedent(
+        f"""\
+        name: isolation
+        seed: 1
+        step: {BASE_STEP}
+        stop: {{steps: 400}}
+        order: [learner, robot, m]
+        components:
+          robot:
+            type: exudyn-robot
+            parameters:
+              mass: 10.0
+              inertia: [1.0, 2.0, 2.0]
+              layout: custom
+              channels:
+                - {{name: main, range: [0, 1], nozzles: [{{position: [-0.5, 0, 0], direction: [1, 0, 0], max: 4.0}}]}}
+                - name: yaw
+                  range: [-1, 1]
+                  nozzles:
+                    - {{position: [0.5, 0, 0], direction: [0, 1, 0], max: 0.4}}
+                    - {{position: [-0.5, 0, 0], direction: [0, -1, 0], max: 0.4}}
+              substeps: 2
+              sensors: {{off_axis: false}}
+          learner: {{type: schema-learner, parameters: {{percept_size: 3, action_size: 2}}}}
+          m: {{type: fmu, step_multiple: {multiple}, parameters: {{fmu: '{path}'{options}}}}}
+        connections:
+          - learner.percept <- robot.sensors
+          - learner.goal <- robot.sensors[0]
+          - robot.thrust <- learner.action
+          - m.u <- robot.sensors[0]
+        record: [robot.distance, robot.thrust, m.x, m.y]
+        episodes:
+          component: robot
+          notify: [learner]
+          reset:
+            start_position: {{low: [-1, -1, 0], high: [1, 1, 0]}}
+            start_rotation: {{low: [0, 0, -3.1], high: [0, 0, 3.1]}}
+            beacon_position: {{low: [-12, -12, 0], high: [12, 12, 0]}}
+          reach: {{signal: robot.distance, radius: 1.0}}
+          max_steps: 30
+        """
+    )
+    out = tmp_path / ("isolated.yaml" if isolate else "in_process.yaml")
+    out.write_text(text)
+    return out
+
+
+def children() -> list[psutil.Process]:
+    """This process's descendants still there (a zombie counts: it was not reaped)."""
+    return psutil.Process().children(recursive=True)
+
+
+def rows(path: Path) -> list[dict[str, str]]:
+    text = path.read_text()
+    assert text.endswith("\n")  # whole rows only
+    return list(csv.DictReader(text.splitlines()))
+
+
+def kb_step(out: Path) -> int:
+    kb = sqlite3.connect(f"file:{out / 'kb.sqlite'}?mode=ro", uri=True)
+    try:
+        assert kb.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+        return int(kb.execute("SELECT value FROM meta WHERE key = 'step'").fetchone()[0])
+    finally:
+        kb.close()
+
+
+def assert_sound(out: Path, summary: dict) -> None:
+    """The files a run stopped in step ``CRASH_STEP + 1`` leaves: whole, with their headers, the KB committed."""
+    signals = rows(out / "signals.csv")
+    assert list(signals[0])[:3] == ["time", "robot.distance", "robot.thrust[0]"] and "m.x" in signals[0]
+    assert len(signals) == summary["steps"] + 1 == CRASH_STEP + 1  # after setup and after each complete step
+    episodes = rows(out / "episodes.csv")
+    assert list(episodes[0])[:3] == ["episode", "start_step", "steps"]
+    assert len(episodes) == summary["episodes"] >= 3
+    assert [int(r["episode"]) for r in episodes] == list(range(len(episodes)))
+    # the learner stepped in the failed step before the FMU did; terminated (committed) after it
+    assert kb_step(out) in (CRASH_STEP, CRASH_STEP + 1)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize(
+    ("variant", "how"), [("segfault", "died of SIGSEGV"), ("abort", "died of SIGABRT"), ("exit", "exited with code 3")]
+)
+def test_a_crashing_isolated_fmu_ends_the_run_in_one_line(build_fmu, tmp_path, capfd, variant, how, fmi):
+    path = build_fmu("ode", fmi, variant)
+    out = tmp_path / "run"
+    assert main(["run", str(scenario(tmp_path, path)), "-o", str(out), "--no-progress"]) == 2
+    err = capfd.readouterr().err  # the file descriptor: the child's own output would show too
+    assert err.count("\n") == 1, err
+    assert err.startswith("astrobaby: error: step at t=24 with dt=0.2 failed: m: ")
+    assert err.endswith(f"the process of isolated component m {how} in fmi{fmi}DoStep at t={CRASH_TIME:g}\n")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "error" and "isolated component m " in summary["error"]
+    assert_sound(out, summary)
+    assert children() == []
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_hung_isolated_fmu_is_killed_after_its_step_timeout(build_fmu, tmp_path, capfd, fmi):
+    out = tmp_path / "run"
+    start = time.monotonic()
+    code = main(["run", str(scenario(tmp_path, build_fmu("ode", fmi, "hang"), timeout=0.5)), "-o", str(out)])
+    assert code == 2 and time.monotonic() - start < 30
+    err = capfd.readouterr().err.splitlines()[-1]  # the progress bar writes to stderr before it
+    assert err.endswith(
+        f"m: FMU {build_fmu('ode', fmi, 'hang')}: fmi{fmi}DoStep of isolated component m at t={CRASH_TIME:g} did "
+        "not return within step_timeout 0.5 s; its process was killed"
+    ), err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "error" and "step_timeout 0.5 s" in summary["error"]
+    assert_sound(out, summary)
+    assert children() == []
+
+
+def fmu_process(run: psutil.Process, timeout: float = 60.0) -> psutil.Process:
+    """The FMU's child process of ``run``, once it is inside its endless sleep (``clock_nanosleep``)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        assert run.is_running() and run.status() != psutil.STATUS_ZOMBIE, "the run ended before the hang"
+        for child in run.children():
+            try:
+                if Path(f"/proc/{child.pid}/syscall").read_text().split()[0] in ("35", "230"):  # nanosleep
+                    return child
+            except (OSError, IndexError):
+                pass
+        time.sleep(0.05)
+    raise AssertionError(f"the FMU did not hang within {timeout} s")
+
+
+def test_sigterm_stops_a_run_whose_isolated_fmu_hangs(build_fmu, tmp_path):
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "astrobaby", "run", str(scenario(tmp_path, build_fmu("ode", 2, "hang")))]
+        + ["-o", str(out), "--no-progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
+    try:
+        hung = fmu_process(psutil.Process(proc.pid))
+        proc.send_signal(signal.SIGTERM)
+        stdout, stderr = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143
+    assert stderr == f"astrobaby: interrupted by SIGTERM at step {CRASH_STEP} (t={CRASH_TIME:g} s); " + (
+        f"results written so far are kept -> {out}/\n"
+    )
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    assert summary["interrupted"] == {"signal": "SIGTERM", "step": CRASH_STEP, "time": pytest.approx(CRASH_TIME)}
+    assert_sound(out, summary)
+    assert not psutil.pid_exists(hung.pid)
+
+
+def test_isolated_and_in_process_runs_write_the_same_files(build_fmu, tmp_path):
+    path = build_fmu("ode", 2)
+    out = {}
+    for isolate in (False, True):
+        out[isolate] = tmp_path / f"run_{isolate}"
+        text = scenario(tmp_path, path, isolate=isolate, multiple=1)
+        args = ["run", str(text), "-o", str(out[isolate]), "--no-progress"]
+        assert main(args) == 0
+    for name in ("signals.csv", "episodes.csv"):
+        assert (out[True] / name).read_bytes() == (out[False] / name).read_bytes(), name
+    assert len(rows(out[True] / "signals.csv")) == 401 and len(rows(out[True] / "episodes.csv")) >= 10
+    assert children() == []
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_an_isolated_fmu_is_a_slave_like_any_other(build_fmu, fmi):
+    """The conformance test, state and reset included; then the values equal the in-process slave's."""
+    path = str(build_fmu("ode", fmi))
+    check_slave(lambda: fmu("m", {"fmu": path, "isolate": True}), inputs={"u": 0.5}, dt=0.1)
+    both = [fmu("m", {"fmu": path, "start": {"a": 0.3}}), fmu("m", {"fmu": path, "start": {"a": 0.3}, "isolate": True})]
+    traces = []
+    for slave in both:
+        slave.setup(0.0)
+        try:
+            trace = [slave.get(["x", "y"])]
+            for k in range(20):
+                slave.set({"u": 0.1 * k})
+                assert slave.step(0.1 * k, 0.1) is StepStatus.OK
+                trace.append(slave.get(["x", "y"]))
+            traces.append(trace)
+        finally:
+            slave.terminate()
+    assert traces[0] == traces[1]
+    assert children() == []
+
+
+def test_step_timeout_needs_isolation(build_fmu, tmp_path, capsys):
+    path = tmp_path / "s.yaml"
+    path.write_text(
+        f"name: t\nstep: 0.1\nstop: {{steps: 2}}\n"
+        f"components:\n  m: {{type: fmu, parameters: {{fmu: '{build_fmu('ode', 2)}', step_timeout: 1.0}}}}\n"
+    )
+    assert main(["validate", str(path)]) == 2
+    assert capsys.readouterr().err == (
+        f"astrobaby: error: {path}:5: components.m.parameters.step_timeout: needs isolate: true "
+        "(an FMU in the master's process cannot be stopped), got 1.0\n"
+    )
+    assert children() == []
+
+
+def test_validate_starts_no_process(build_fmu, tmp_path, capsys):
+    assert main(["validate", str(scenario(tmp_path, build_fmu("ode", 2, "segfault")))]) == 0
+    assert children() == []
+    assert os.path.exists(build_fmu("ode", 2, "segfault"))
