@@ -24,7 +24,16 @@ from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
 from .schema import Schema, Statistics
 
-__all__ = ["Knowledge", "open_knowledge", "snapshot", "restore", "take_knowledge", "feature_text", "parse_feature"]
+__all__ = [
+    "Knowledge",
+    "open_knowledge",
+    "snapshot",
+    "restore",
+    "take_knowledge",
+    "kept_run_state",
+    "feature_text",
+    "parse_feature",
+]
 
 
 def feature_text(features) -> str:
@@ -81,6 +90,22 @@ def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -
         b.close()
 
 
+def kept_run_state(path: str | Path) -> dict | None:
+    """The master's run record the knowledge base at ``path`` keeps (:func:`snapshot`), or None:
+    none kept (made before records were), or not a knowledge base (the learner says so when it
+    opens it)."""
+    try:
+        kb = KnowledgeBase(path, fresh=False, read_only=True)
+    except ParameterError:
+        return None
+    try:
+        return kb.meta().get("run_state")
+    except sqlite3.DatabaseError:
+        return None
+    finally:
+        kb.close()
+
+
 def _passed_by(chain, pos: int):
     """The level that passed ``chain[pos]`` its goal ("make f = c"): the nearest coarser level whose
     plan holds every feature of that goal (with ``decomposition.mode`` ``string`` or ``parallel``
@@ -98,7 +123,8 @@ def _passed_by(chain, pos: int):
 @dataclass
 class Knowledge:
     """What a knowledge base keeps of a learner, as records: the chain of levels (with their plans,
-    schemata and experience statistics), the numbering of levels and schemata, the quanta, the step."""
+    schemata and experience statistics), the numbering of levels and schemata, the quanta, the step,
+    and the state of the bootstrap's random generator (None: not kept)."""
 
     levels: list[Level]
     next_level: int
@@ -106,13 +132,15 @@ class Knowledge:
     quanta: np.ndarray | None
     change_quanta: np.ndarray | None
     step: int
+    rng: dict | None = None
 
 
-def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params) -> None:
+def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params, run_state: dict | None = None) -> None:
     """Write the semantic network and commit (once per episode, and at the end).
 
     Levels and links are rewritten; schemata only when they changed since the last
-    snapshot (all of them when the chain of levels changed).
+    snapshot (all of them when the chain of levels changed).  ``run_state``: the
+    master's record of the run at this moment (opaque here), kept in the same commit.
     """
     chain = knowledge.levels
     shape = tuple(lv.id for lv in chain)
@@ -190,7 +218,10 @@ def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params) -> None:
         fine={str(lv.id): lv.fine for lv in chain},
         commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands] for lv in chain},
         quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain},
+        signal_rng=k.rng,
     )
+    if run_state is not None:
+        kb.set_meta(run_state=run_state)
     kb.commit()
 
 
@@ -282,4 +313,5 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         None if quanta is None else np.array(quanta),
         None if change is None else np.array(change),
         int(meta.get("step", 0)),
+        meta.get("signal_rng"),
     )

@@ -175,6 +175,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         )
     finally:
         scenario.cleanup()
+    if args.resume is not None and result.get("first_step") is None:
+        print(
+            f"astrobaby: note: --resume {args.resume}: its files keep no run state (kept before runs were): "
+            "the knowledge continues, the episodes, steps and random streams start again",
+            file=sys.stderr,
+        )
     stopped = result.get("interrupted")
     if stopped:  # a signal stopped it between steps: one line, exit 128 + the signal's number (130, 143)
         print(
@@ -183,7 +189,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 128 + signal.Signals[stopped["signal"]].value
-    print(f"{result['steps']} steps in {result['wall_time_s']:.2f} s{outcome(result)} -> {out}/")
+    first = result.get("first_step") or 0
+    since = f" from step {first}" if first else ""
+    print(f"{result['steps'] - first} steps{since} in {result['wall_time_s']:.2f} s{outcome(result)} -> {out}/")
     return 0
 
 

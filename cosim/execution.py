@@ -1,7 +1,8 @@
 """An execution: the clock, the hooks and the error rule around an algorithm.
 
 Time is ``start_time + n * step_size`` with an integer step count ``n``, never
-a running float sum.  Each step::
+a running float sum; a run that continues an earlier one starts at that run's
+step (``first_step``).  Each step::
 
     manipulator.step_commencing(execution)   # writers: episode resets, events
     algorithm.do_step(t, dt)                 # slaves step, values move
@@ -12,7 +13,8 @@ a slave asked to end the simulation (:attr:`Execution.terminated`: the step in
 which it asked is complete and observed), or when it was asked to stop
 (:meth:`Execution.stop`, e.g. from a signal handler: between two steps,
 :attr:`Execution.interrupted`).  Whatever happens,
-:meth:`Execution.close` terminates every slave and ends every observer, so
+:meth:`Execution.close` tells every manipulator the run ends (the last moment it
+sees the slaves), then terminates every slave and ends every observer, so
 results written so far stay on disk.
 """
 
@@ -48,9 +50,14 @@ class Manipulator:
         """True to end the run (e.g. all episodes are over)."""
         return False
 
+    def simulation_ending(self, execution: Execution, error: BaseException | None) -> None:
+        """The run ends (``error``: why, or None), before any slave is terminated."""
+
 
 class Execution:
-    """Runs an algorithm from ``start_time`` with a fixed ``step_size`` (s)."""
+    """Runs an algorithm from ``start_time`` with a fixed ``step_size`` (s), from step ``first_step``
+    (0, or the step at which the run it continues was cut: the clock then starts at
+    ``start_time + first_step * step_size``)."""
 
     def __init__(
         self,
@@ -59,6 +66,7 @@ class Execution:
         start_time: float = 0.0,
         observers: Sequence[Observer] = (),
         manipulators: Sequence[Manipulator] = (),
+        first_step: int = 0,
     ):
         if not step_size > 0:
             raise ValueError(f"step size must be > 0, got {step_size}")
@@ -67,7 +75,8 @@ class Execution:
         self.start_time = float(start_time)
         self.observers = list(observers)
         self.manipulators = list(manipulators)
-        self.n = 0
+        self.first_step = int(first_step)
+        self.n = self.first_step
         #: why the run was asked to stop (:meth:`stop`), None while it was not
         self.stop_request: str | None = None
         #: the stop request that ended the run before its last step; None when it ran to its end
@@ -87,7 +96,7 @@ class Execution:
         return self.algorithm.value(ref)
 
     def initialize(self) -> None:
-        self.algorithm.initialize(self.start_time)
+        self.algorithm.initialize(self.time)
         for m in self.manipulators:
             m.simulation_initialized(self)
         for o in self.observers:
@@ -130,13 +139,13 @@ class Execution:
     def run(self, steps: int) -> int:
         """Initialize, step up to ``steps`` times (fewer if a manipulator ends the run), close.
 
-        Returns the number of steps taken.  A :meth:`stop` request is honoured before each
+        Returns the step count reached (``first_step`` + the steps taken).  A :meth:`stop` request is honoured before each
         step (:attr:`interrupted` then holds it).  Errors propagate after :meth:`close`.
         """
         error: BaseException | None = None
         try:
             self.initialize()
-            while self.n < steps:
+            while self.n < self.first_step + steps:
                 if self.stop_request is not None:
                     self.interrupted = self.stop_request
                     break
@@ -155,6 +164,11 @@ class Execution:
             return
         self._closed = True
         problems = []
+        for m in self.manipulators:
+            try:
+                m.simulation_ending(self, error)
+            except Exception as exc:  # it must not keep the slaves from being terminated
+                problems.append(f"{type(m).__name__}: {exc}")
         for name, slave in self.system.slaves.items():
             try:
                 slave.terminate()

@@ -38,7 +38,9 @@ class Recorder(Observer):
     """Writes ``time`` and the values of ``refs`` after setup and after every ``interval``-th step.
 
     ``bare_names``: columns without the component prefix (``x`` rather than
-    ``fmu.x``), as fmi-cross-check results of a single FMU.
+    ``fmu.x``), as fmi-cross-check results of a single FMU.  ``continued``: the run
+    continues an earlier one, whose last row is the state it continues from: no row
+    after setup; ``append``: and its rows go on in that run's file (the header is there).
     """
 
     def __init__(
@@ -48,25 +50,39 @@ class Recorder(Observer):
         interval: int = 1,
         flush_every: int = 200,
         bare_names: bool = False,
+        continued: bool = False,
+        append: bool = False,
     ):
         self.path = Path(path)
         self.refs = list(refs)
         self.bare_names = bare_names
         self.interval = int(interval)
         self.flush_every = int(flush_every)
+        self.continued, self.append = continued, append
         self.rows = 0
         self._file = None
         self._writer = None
 
-    def simulation_initialized(self, execution: Execution) -> None:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, "w", newline="", encoding="utf-8")
-        self._writer = csv.writer(self._file)
-        cols = record_columns(execution, self.refs)
+    def header(self, system) -> list[str]:
+        """The first row of the file, for the components of ``system``."""
+        cols = record_columns(system, self.refs)
         if self.bare_names:  # one component: its variable names as the FMU has them
             cols = [c.split(".", 1)[1] for c in cols]
-        self._writer.writerow(["time", *cols])
-        self._write(execution)
+        return ["time", *cols]
+
+    def simulation_initialized(self, execution: Execution) -> None:
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, "a" if self.append else "w", newline="", encoding="utf-8")
+        self._writer = csv.writer(self._file)
+        if not self.append:
+            self._writer.writerow(self.header(execution))
+        if not self.continued:
+            self._write(execution)
+
+    def flush(self) -> None:
+        """Put the rows so far into the file."""
+        if self._file is not None:
+            self._file.flush()
 
     def step_complete(self, execution: Execution) -> None:
         if execution.n % self.interval == 0:

@@ -70,21 +70,29 @@ class EpisodeLog(Observer):
     (the distance to the beacon in the paper's protocol) and
     ``distance_per_step`` the paper's learning-curve value, start distance / steps
     -- then the scenario's ``episodes.log`` columns (e.g. ``t_optimal``, ``n_schemata``).
+    ``append``: add the rows to the file's (a run continued in its own folder; the header is
+    there already).
     """
 
     COLUMNS = ("episode", "start_step", "steps", "reached", "start_distance", "end_distance", "distance_per_step")
 
-    def __init__(self, path: Path, episodes: Episodes):
+    def __init__(self, path: Path, episodes: Episodes, append: bool = False):
         self.path = Path(path)
         self.episodes = episodes
+        self.append = append
         self._written = 0
         self._file = None
 
+    def header(self) -> list[str]:
+        """The first row of the file."""
+        return [*self.COLUMNS, *self.episodes.log]
+
     def simulation_initialized(self, execution: Execution) -> None:
-        self._file = open(self.path, "w", newline="", encoding="utf-8")
+        self._file = open(self.path, "a" if self.append else "w", newline="", encoding="utf-8")
         self._writer = csv.writer(self._file)
         self._extra = list(self.episodes.log)
-        self._writer.writerow([*self.COLUMNS, *self._extra])
+        if not self.append:
+            self._writer.writerow(self.header())
 
     def step_complete(self, execution: Execution) -> None:
         finished = self.episodes.finished

@@ -11,13 +11,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from .continuation import Continuation, last_episode, read_record, trim_csv
 from .execution import Execution, Observer
 from .manipulators import EpisodeRecord
 from .observers import Progress, Recorder
 from .results import EpisodeLog, package_versions, write_results, write_summary
-from .scenario import Scenario
+from .scenario import MAX_STEPS, Built, Scenario
 
-__all__ = ["run_scenario", "reached_last_fifth", "stop_on_signals", "STOP_SIGNALS"]
+__all__ = ["run_scenario", "continued_record", "reached_last_fifth", "stop_on_signals", "STOP_SIGNALS"]
 
 #: the signals that stop a run between two steps
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -52,16 +53,30 @@ def run_scenario(
     out = Path(out).resolve()  # every file of the run, whatever the components do with the working directory
     built = scenario.build(seed=seed, steps=steps, run_dir=out, resume=None if resume is None else Path(resume))
     out.mkdir(parents=True, exist_ok=True)
-    observers = [
-        Recorder(out / "signals.csv", built.record, spec.record_interval),
-        Progress(built.steps, spec.name, enabled=progress),
-        *observers,
-    ]
-    manipulators = []
+    record = None if resume is None else continued_record(built, Path(resume))
+    in_place = record is not None and Path(resume).resolve() == out
+    recorder = Recorder(out / "signals.csv", built.record, spec.record_interval, continued=record is not None)
+    log = None if built.episodes is None else EpisodeLog(out / "episodes.csv", built.episodes)
+    first = 0 if record is None else record["step"]
+    carry = False
+    if record is not None:
+        cut = spec.start_time + first * spec.step  # the time of the source's last row to keep
+        recorder.append = in_place and _trim(out / "signals.csv", recorder.header(built.system), 0, cut)
+        if log is not None:
+            episode = (record["episodes"] or {}).get("episode", 0)
+            log.append = in_place and _trim(out / "episodes.csv", log.header(), None, episode)
+            last = (record["episodes"] or {}).get("last")
+            written = last_episode(Path(resume) / "episodes.csv")
+            carry = last is not None and (written is None or written < last.get("episode", 0))
+    continuation = Continuation(built.keepers, built.episodes, record, carry)
+    observers = [recorder, Progress(built.steps, spec.name, enabled=progress), *observers]
+    manipulators = [continuation]
     if built.episodes is not None:
         manipulators.append(built.episodes)
-        observers.append(EpisodeLog(out / "episodes.csv", built.episodes))
-    execution = Execution(built.algorithm, spec.step, spec.start_time, observers, manipulators)
+        observers.append(log)
+        # at an episode's end: the signals so far on disk, the record kept (with the knowledge), its row written
+        built.episodes.boundaries += [lambda _: recorder.flush(), continuation.keep, log.step_complete]
+    execution = Execution(built.algorithm, spec.step, spec.start_time, observers, manipulators, first)
     summary: dict[str, Any] = {
         "scenario": spec.name,
         "scenario_file": str(Path(scenario.path).resolve()) if scenario.path else None,
@@ -71,6 +86,7 @@ def run_scenario(
         "order": built.algorithm.order,
         "channel_permutation": built.permutations or None,
         "resumed_from": str(resume) if resume is not None else None,
+        "first_step": None if record is None else first,
         "status": "running",
     }
     write_summary(out / "summary.json", summary)  # a run that dies without a word still leaves one
@@ -111,6 +127,29 @@ def run_scenario(
             summary["results"] = write_results(out, summary)
             write_summary(out / "summary.json", summary)
     return summary
+
+
+def continued_record(built: Built, resume: Path) -> dict | None:
+    """The record of the run in ``resume`` that the first keeper of ``built`` gives back, checked
+    (:func:`read_record`); None when none holds one (files kept before records were)."""
+    for name in built.keepers:
+        record = built.system.slaves[name].kept_run_state()
+        if record is not None:
+            return read_record(record, resume, built.steps, MAX_STEPS)
+    return None
+
+
+def _trim(path: Path, header: list[str], column: int | None, cut: float) -> bool:
+    """Cut the continued file ``path`` to its rows up to the cut -- those of time (``column`` 0) at
+    most ``cut``, or (``column`` None, ``episodes.csv``) of an episode before ``cut`` -- and say
+    whether the run appends to it (False: there is no such file; it is written anew)."""
+    if not path.is_file():
+        return False
+    if column is None:
+        trim_csv(path, header, lambda row: int(row[0]) < cut)
+    else:
+        trim_csv(path, header, lambda row: float(row[column]) <= cut)
+    return True
 
 
 @contextmanager

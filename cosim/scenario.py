@@ -148,7 +148,8 @@ def component_seed(seed: int, name: str) -> int:
 
 @dataclass
 class Built:
-    """What a scenario builds: the system, its algorithm, what to record, the manipulators."""
+    """What a scenario builds: the system, its algorithm, what to record, the manipulators, and the
+    components that keep files of their own (``run_dir`` types, in the order of the scenario)."""
 
     system: System
     algorithm: FixedStepAlgorithm
@@ -156,6 +157,7 @@ class Built:
     episodes: Episodes | None
     steps: int
     permutations: dict
+    keepers: list[str]
 
 
 class Scenario:
@@ -238,7 +240,8 @@ class Scenario:
             algorithm = FixedStepAlgorithm(system, spec.algorithm, order, read, self._options())
         except StepError as exc:
             raise self.error(("step_rejection",), str(exc)) from None
-        return Built(system, algorithm, record, episodes, self.steps(steps), permutations)
+        keepers = [n for n, c in spec.components.items() if registry.info(c.type).run_dir]
+        return Built(system, algorithm, record, episodes, self.steps(steps), permutations, keepers)
 
     def _permute(
         self, system: System, connections: list, order: list[str] | None, seed: int, out: dict

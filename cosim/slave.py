@@ -51,6 +51,17 @@ place and must not destroy them).  What it cannot resume from it reports as a
 :class:`~astrobaby.cosim.errors.ParameterError` with path ``("resume",)``; the
 scenario turns that into ``--resume DIR: <message>``.  The master never reads,
 copies or names a component's files.
+
+Continuing a run.  What a component needs besides its files to continue a run
+exactly (its random generators' states) it gives as JSON-able data,
+:meth:`Slave.run_state`, and takes back, after ``setup``, through
+:meth:`Slave.continue_run`.  The master gathers these with its own state (the
+step, the episodes) into one record at each episode boundary and at the end, and
+hands it to each component that keeps files (:meth:`Slave.keep_run_state`),
+which keeps it with them in the same commit; a component made with ``resume``
+gives back the record its files held (:meth:`Slave.kept_run_state`).  The
+component does not look inside the record; the master does not know where it is
+kept.
 """
 
 from __future__ import annotations
@@ -165,6 +176,24 @@ class Slave(abc.ABC):
         episode resets; the next step is ``step(start_time, dt)``.
         """
         raise NotImplementedError(f"{self.name}: this slave cannot reset")
+
+    def run_state(self) -> Any:
+        """JSON-able data this slave needs, besides its files, to continue the run exactly from here
+        (between two steps: its random generators' states); None when it needs nothing."""
+        return None
+
+    def continue_run(self, state: Any) -> None:  # noqa: B027  (optional hook: most slaves draw nothing)
+        """Take up ``state``, what :meth:`run_state` gave in the run being continued (after ``setup``,
+        before anything else)."""
+
+    def keep_run_state(self, record: Mapping[str, Any]) -> None:  # noqa: B027  (for types that keep files)
+        """A type with ``run_dir``: keep the master's ``record`` (JSON-able) with this component's own
+        files, committed with them at once, so that a run resumed from them continues from here."""
+
+    def kept_run_state(self) -> Mapping[str, Any] | None:
+        """A type with ``run_dir`` made with ``resume``: the record its files held (:meth:`keep_run_state`);
+        None when they hold none."""
+        return None
 
     def terminate(self) -> None:  # noqa: B027  (optional hook: most slaves have nothing to release)
         """Release resources.  Called exactly once, also after an error."""

@@ -11,7 +11,8 @@ Parameters (``set()`` them; they take effect at the next ``reset()``)
     ``start_velocity`` (m/s, world), ``start_angular_velocity`` (rad/s, body),
     ``beacon_position`` (m, world; static and constant-velocity beacons).
     The sensor noise generator is seeded from the ``seed`` parameter at setup
-    and runs on across resets, so every episode sees fresh noise.
+    and runs on across resets, so every episode sees fresh noise; a run that
+    continues an earlier one continues it (``run_state`` / ``continue_run``).
 Outputs (values at the end of the last step)
     ``sensors``: the sensor vector (see :class:`astrobaby.plant.parameters.SensorParams`),
     the only output with noise and dropout; noise-free geometry: ``distance``
@@ -288,6 +289,21 @@ class ExudynRobot(Slave):
         self._seed = state.seed
         self._t_optimal = state.t_optimal
         self._world_dirty = True
+
+    def run_state(self) -> dict[str, Any]:
+        """The sensor noise generator's state (a run continued from here draws on from it)."""
+        self._require_setup("run_state")
+        return {"noise": self._rng.bit_generator.state}
+
+    def continue_run(self, state: Any) -> None:
+        """Take up the noise generator's state of :meth:`run_state` (after setup)."""
+        self._require_setup("continue_run")
+        try:
+            self._rng.bit_generator.state = state["noise"]
+        except (KeyError, TypeError, ValueError) as exc:
+            raise SlaveError(
+                f"{self.name}: the noise generator's state to continue from is not readable ({exc})"
+            ) from None
 
     def terminate(self) -> None:
         if self._model is not None:

@@ -1,9 +1,12 @@
 """Crash safety: ``astrobaby run`` killed with SIGKILL at random moments, fresh and resumed (issue 16,
-point 8, without the KB-episode cross-check, which needs the episode count kept in the KB).
+point 8).
 
 Each time: ``summary.json`` says the run was ``running`` (nothing after the kill could say more), the
-knowledge base passes SQLite's ``integrity_check``, ``episodes.csv`` holds whole rows numbered from 0
-with no gap and no duplicate, and ``--resume`` from the killed folder starts and finishes."""
+knowledge base passes SQLite's ``integrity_check``, ``episodes.csv`` holds whole rows numbered on from
+where the run began (0, or the episode the run it resumed was cut at) with no gap and no duplicate,
+and agrees with the run state the knowledge base keeps: its next episode and its step are those
+after the file's last row.  ``--resume`` from the killed folder starts and finishes, into another
+folder and into the folder itself."""
 
 from __future__ import annotations
 
@@ -45,31 +48,57 @@ def kill_under_way(proc: subprocess.Popen, out: Path, delay: float) -> bool:
     return True
 
 
-def check_killed(out: Path) -> None:
-    assert json.loads((out / "summary.json").read_text())["status"] == "running"
+def kept(out: Path) -> dict | None:
+    """The run state the knowledge base in ``out`` keeps (None: none yet), after its integrity check."""
     kb = sqlite3.connect(f"file:{out / 'kb.sqlite'}?mode=ro", uri=True)
     try:
         assert kb.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
+        row = kb.execute("SELECT value FROM meta WHERE key = 'run_state'").fetchone()
     finally:
         kb.close()
-    if (out / "episodes.csv").is_file():
-        text = (out / "episodes.csv").read_text()
-        rows = list(csv.DictReader(text.splitlines()))
-        assert not rows or text.endswith("\n")  # whole rows only
-        assert [int(r["episode"]) for r in rows] == list(range(len(rows)))
-        for before, after in zip(rows, rows[1:]):  # no gap, no duplicate
-            assert int(after["start_step"]) == int(before["start_step"]) + int(before["steps"])
+    return None if row is None else json.loads(row[0])
+
+
+def begins(record: dict | None) -> tuple[int, int]:
+    """The episode and the step a run resumed from ``record`` begins at."""
+    return (0, 0) if record is None else (record["episodes"]["episode"], record["step"])
+
+
+def check_episodes(out: Path, first: tuple[int, int], killed: bool = True) -> None:
+    """``episodes.csv`` in ``out``: whole rows from episode and step ``first`` on, with no gap and no
+    duplicate, ending where the knowledge base's run state says the run goes on -- at the step after
+    the last row when the run was killed (the state is kept at each episode's end), at the run's
+    last step when it ended (the episode in progress is lost)."""
+    text = (out / "episodes.csv").read_text() if (out / "episodes.csv").is_file() else ""
+    rows = list(csv.DictReader(text.splitlines()))
+    assert not rows or text.endswith("\n")  # whole rows only
+    assert [int(r["episode"]) for r in rows] == list(range(first[0], first[0] + len(rows)))
+    ends = first[1]
+    for r in rows:  # no gap, no duplicate
+        assert int(r["start_step"]) == ends
+        ends += int(r["steps"])
+    episode, step = begins(kept(out))
+    assert episode == first[0] + len(rows)
+    if killed:
+        assert step == ends
+    else:
+        assert step == json.loads((out / "summary.json").read_text())["steps"] >= ends
 
 
 def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resumes(tmp_path):
     rng = random.Random(16)
-    killed, source = 0, None
+    killed, source, first = 0, None, (0, 0)
     for n in range(KILLS):
         out = tmp_path / f"run{n}"
         resume = source if n % 2 else None  # fresh, then a resume of it, and so on
+        first = begins(kept(resume)) if resume else (0, 0)
         if kill_under_way(start(out, resume), out, rng.uniform(0.2, 2.0)):
             killed += 1
-            check_killed(out)
+            assert json.loads((out / "summary.json").read_text())["status"] == "running"
+            check_episodes(out, first)
         source = out
     assert killed >= KILLS - 2  # a kill that came after the run ended is not a test of anything
     assert_resumes(source, tmp_path / "last", 50)
+    check_episodes(tmp_path / "last", begins(kept(source)), killed=False)
+    assert_resumes(source, source, 50)  # in place: the rows after the cut removed, the new ones appended
+    check_episodes(source, first, killed=False)
