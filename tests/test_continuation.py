@@ -1,0 +1,162 @@
+"""A resumed run continues the one it resumes: N steps and a resume for M more give the rows of one
+run of N + M when the cut falls at an episode's end; in its own folder it appends (the rows after
+the cut removed first); files kept before runs kept their state still resume, with a note."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from astrobaby.controller.knowledge import KnowledgeBase
+from astrobaby.cosim.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+PLANAR = ROOT / "scenarios" / "beacon_planar.yaml"
+CUT = 865  # beacon_planar, seed 1: episode 2 reaches the beacon and ends at step 865
+TOTAL = 1700
+
+
+def run(out: Path, steps: int, *more: str, scenario: Path = PLANAR) -> int:
+    return main(["run", str(scenario), "-o", str(out), "--steps", str(steps), "--no-progress", *more])
+
+
+def rows(path: Path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def kb_meta(folder: Path) -> dict:
+    kb = KnowledgeBase(folder / "kb.sqlite", fresh=False, read_only=True)
+    try:
+        return kb.meta()
+    finally:
+        kb.close()
+
+
+@pytest.fixture(scope="module")
+def whole(tmp_path_factory) -> Path:
+    """One run of TOTAL steps."""
+    out = tmp_path_factory.mktemp("whole") / "run"
+    assert run(out, TOTAL) == 0
+    assert CUT in {int(r["start_step"]) for r in rows(out / "episodes.csv")}  # the cut is an episode's end
+    return out
+
+
+def test_a_run_cut_at_an_episode_end_and_resumed_in_its_folder_gives_the_rows_of_one_run(whole, tmp_path, capsys):
+    out = tmp_path / "cut"
+    assert run(out, CUT) == 0
+    assert max(int(r["episode"]) for r in rows(out / "episodes.csv")) == 1  # episode 2 ended at the last step
+    state = kb_meta(out)["run_state"]
+    assert state["step"] == CUT and state["episodes"]["episode"] == 3 and state["episodes"]["last"]["episode"] == 2
+    assert set(state["components"]) == {"robot"} and kb_meta(out)["signal_rng"]["bit_generator"] == "PCG64"
+    # a run killed after its last record leaves rows beyond it, the last one cut short: they go
+    after = (whole / "signals.csv").read_text().splitlines(keepends=True)[CUT + 2 : CUT + 40]
+    with open(out / "signals.csv", "a") as f:
+        f.write("".join(after) + after[0][:7])
+    capsys.readouterr()
+    assert run(out, TOTAL - CUT, "--resume", str(out)) == 0
+    assert capsys.readouterr().out.startswith(f"{TOTAL - CUT} steps from step {CUT} in ")
+    assert (out / "episodes.csv").read_bytes() == (whole / "episodes.csv").read_bytes()
+    assert (out / "signals.csv").read_bytes() == (whole / "signals.csv").read_bytes()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["first_step"] == CUT and summary["steps"] == TOTAL and summary["status"] == "ok"
+    assert kb_meta(out)["step"] == kb_meta(whole)["step"] == TOTAL
+
+
+def test_resumed_into_another_folder_its_rows_follow_those_of_the_run_it_resumes(whole, tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    assert run(first, CUT) == 0
+    assert run(second, TOTAL - CUT, "--resume", str(first)) == 0
+    episodes = (second / "episodes.csv").read_text().splitlines(keepends=True)
+    assert episodes[1].startswith(f"2,800,{CUT - 800},1,")  # the episode the cut ended, which the first did not write
+    assert (first / "episodes.csv").read_text() + "".join(episodes[1:]) == (whole / "episodes.csv").read_text()
+    signals = (second / "signals.csv").read_text().splitlines(keepends=True)
+    assert (first / "signals.csv").read_text() + "".join(signals[1:]) == (whole / "signals.csv").read_text()
+    assert kb_meta(first)["step"] == CUT  # the source is not touched
+
+
+def test_a_run_cut_within_an_episode_loses_that_episode_and_goes_on_from_the_cut(tmp_path):
+    out = tmp_path / "run"
+    assert run(out, 1000) == 0  # episode 3 began at 865: cut short
+    assert run(out, 500, "--resume", str(out)) == 0
+    got = rows(out / "episodes.csv")
+    assert [int(r["episode"]) for r in got] == list(range(len(got)))
+    at = [int(r["start_step"]) for r in got].index(1000)
+    assert got[at]["episode"] == "3" and int(got[at - 1]["start_step"]) + int(got[at - 1]["steps"]) == CUT
+    assert kb_meta(out)["step"] == kb_meta(out)["run_state"]["step"] == 1500
+
+
+def test_files_kept_before_runs_kept_their_state_still_resume_with_a_note(tmp_path, capsys):
+    old, out = tmp_path / "old", tmp_path / "new"
+    assert run(old, CUT) == 0
+    db = sqlite3.connect(old / "kb.sqlite")
+    db.execute("DELETE FROM meta WHERE key IN ('run_state', 'signal_rng')")
+    db.commit()
+    db.close()
+    capsys.readouterr()
+    assert run(out, 500, "--resume", str(old)) == 0
+    err = capsys.readouterr().err
+    assert err == (
+        f"astrobaby: note: --resume {old}: its files keep no run state (kept before runs were): the knowledge "
+        "continues, the episodes, steps and random streams start again\n"
+    )
+    assert rows(out / "episodes.csv")[0]["start_step"] == "0"
+    assert kb_meta(out)["step"] == CUT + 500  # the learner's own count goes on
+    assert json.loads((out / "summary.json").read_text())["first_step"] is None
+
+
+@pytest.mark.parametrize(
+    "state, message",
+    [
+        ('"garbage"', "the run state its files keep is not readable (not a run state of format 1)"),
+        ('{"format": 1, "step": -5, "components": {}}', "the run state its files keep is not readable (step -5)"),
+        ('{"format": 1, "step": 2147483000, "components": {}, "episodes": null}', "pass 2147483647"),
+    ],
+)
+def test_a_run_state_that_cannot_be_continued_is_one_line(tmp_path, capsys, state, message):
+    old = tmp_path / "old"
+    assert run(old, 50) == 0
+    db = sqlite3.connect(old / "kb.sqlite")
+    db.execute("INSERT OR REPLACE INTO meta VALUES ('run_state', ?)", (state,))
+    db.commit()
+    db.close()
+    before = (old / "episodes.csv").read_bytes(), (old / "signals.csv").read_bytes()
+    capsys.readouterr()
+    assert run(old, 1000, "--resume", str(old)) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"--resume {old}: " in err and message in err, err
+    assert ((old / "episodes.csv").read_bytes(), (old / "signals.csv").read_bytes()) == before
+
+
+def test_a_folder_whose_files_have_other_columns_is_not_appended_to(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert run(out, CUT) == 0
+    other = tmp_path / "other.yaml"
+    other.write_text(PLANAR.read_text().replace("record: [robot.distance, ", "record: ["))
+    before = (out / "signals.csv").read_bytes()
+    capsys.readouterr()
+    assert run(out, 100, "--resume", str(out), scenario=other) == 2
+    err = capsys.readouterr().err
+    assert (
+        err
+        == f"astrobaby: error: {out / 'signals.csv'}: its columns are not this run's; it cannot be continued (give another -o)\n"
+    )
+    assert (out / "signals.csv").read_bytes() == before
+
+
+def test_the_learner_continues_exactly_after_its_goal_was_passed(tmp_path):
+    """Cut at 6908 (an episode's end), after the first generalization made a second level; the stored
+    knowledge is all the planar learner's state that matters here.  (In beacon.yaml, 3-D, the
+    statistics ``attention.explored`` judges from are not stored, and a resumed run drifts: see
+    docs/reliability.md.)"""
+    whole, out = tmp_path / "whole", tmp_path / "cut"
+    assert run(whole, 7200) == 0
+    assert run(out, 6908) == 0
+    assert kb_meta(out)["next_level"] == 3  # two levels: the goal was passed
+    assert run(out, 292, "--resume", str(out)) == 0
+    assert (out / "episodes.csv").read_bytes() == (whole / "episodes.csv").read_bytes()
+    assert (out / "signals.csv").read_bytes() == (whole / "signals.csv").read_bytes()
