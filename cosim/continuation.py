@@ -69,7 +69,7 @@ class Continuation(Manipulator):
         if self.episodes is not None and self.record["episodes"] is not None:
             try:
                 self.episodes.continue_run(self.record["episodes"], self.carry)
-            except (KeyError, TypeError, ValueError) as exc:
+            except (AttributeError, KeyError, TypeError, ValueError) as exc:
                 raise ScenarioError(f"the episodes' state of the run continued is not readable ({exc})") from None
 
     def keep(self, execution: Execution) -> None:
@@ -116,14 +116,16 @@ def read_record(record: Any, source: Path, steps: int, most: int) -> dict:
         raise bad("no components")
     episodes = record.get("episodes")
     if episodes is not None:
-        last = episodes.get("last") if isinstance(episodes, dict) else None
-        if type(episodes.get("episode") if isinstance(episodes, dict) else None) is not int or not (
-            last is None or (isinstance(last, dict) and type(last.get("episode")) is int)
-        ):
+        if not _numbered(episodes) or not (episodes.get("last") is None or _numbered(episodes["last"])):
             raise bad("episodes")
     if step + steps > most:
         raise ScenarioError(f"--resume {source}: step {step} and {steps} more pass {most}, the most a run takes")
     return record
+
+
+def _numbered(episode: Any) -> bool:
+    """A mapping with an integer ``episode``."""
+    return isinstance(episode, dict) and type(episode.get("episode")) is int
 
 
 def trim_csv(path: Path, header: list[str], keep: Callable[[list[str]], bool]) -> list[str] | None:

@@ -18,7 +18,14 @@ from .observers import Progress, Recorder
 from .results import EpisodeLog, package_versions, write_results, write_summary
 from .scenario import MAX_STEPS, Built, Scenario
 
-__all__ = ["run_scenario", "continued_record", "reached_last_fifth", "stop_on_signals", "STOP_SIGNALS"]
+__all__ = [
+    "run_scenario",
+    "continued_record",
+    "continue_files",
+    "reached_last_fifth",
+    "stop_on_signals",
+    "STOP_SIGNALS",
+]
 
 #: the signals that stop a run between two steps
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -54,20 +61,10 @@ def run_scenario(
     built = scenario.build(seed=seed, steps=steps, run_dir=out, resume=None if resume is None else Path(resume))
     out.mkdir(parents=True, exist_ok=True)
     record = None if resume is None else continued_record(built, Path(resume))
-    in_place = record is not None and Path(resume).resolve() == out
     recorder = Recorder(out / "signals.csv", built.record, spec.record_interval, continued=record is not None)
     log = None if built.episodes is None else EpisodeLog(out / "episodes.csv", built.episodes)
     first = 0 if record is None else record["step"]
-    carry = False
-    if record is not None:
-        cut = spec.start_time + first * spec.step  # the time of the source's last row to keep
-        recorder.append = in_place and _trim(out / "signals.csv", recorder.header(built.system), 0, cut)
-        if log is not None:
-            episode = (record["episodes"] or {}).get("episode", 0)
-            log.append = in_place and _trim(out / "episodes.csv", log.header(), None, episode)
-            last = (record["episodes"] or {}).get("last")
-            written = last_episode(Path(resume) / "episodes.csv")
-            carry = last is not None and (written is None or written < last.get("episode", 0))
+    carry = record is not None and continue_files(record, Path(resume), out, spec, built, recorder, log)
     continuation = Continuation(built.keepers, built.episodes, record, carry)
     observers = [recorder, Progress(built.steps, spec.name, enabled=progress), *observers]
     manipulators = [continuation]
@@ -139,17 +136,28 @@ def continued_record(built: Built, resume: Path) -> dict | None:
     return None
 
 
-def _trim(path: Path, header: list[str], column: int | None, cut: float) -> bool:
-    """Cut the continued file ``path`` to its rows up to the cut -- those of time (``column`` 0) at
-    most ``cut``, or (``column`` None, ``episodes.csv``) of an episode before ``cut`` -- and say
-    whether the run appends to it (False: there is no such file; it is written anew)."""
-    if not path.is_file():
+def continue_files(
+    record: dict, resume: Path, out: Path, spec, built: Built, recorder: Recorder, log: EpisodeLog | None
+) -> bool:
+    """Ready the files of a run that continues ``record``, the run in ``resume``: into that folder
+    itself (``out``), ``recorder`` and ``log`` append to its files, cut first to their rows up to the
+    cut (of a time up to the record's, of an episode before its next).  Returns whether the record's
+    last finished episode is to be this run's first row (the run in ``resume`` did not write it)."""
+    in_place = resume.resolve() == out
+    signals, rows = out / "signals.csv", out / "episodes.csv"
+    cut = spec.start_time + record["step"] * spec.step  # the time of the last row to keep
+    recorder.append = in_place and signals.is_file()
+    if recorder.append:
+        trim_csv(signals, recorder.header(built.system), lambda row: float(row[0]) <= cut)
+    episodes = record["episodes"]
+    if log is None or episodes is None:
         return False
-    if column is None:
-        trim_csv(path, header, lambda row: int(row[0]) < cut)
-    else:
-        trim_csv(path, header, lambda row: float(row[column]) <= cut)
-    return True
+    log.append = in_place and rows.is_file()
+    if log.append:
+        trim_csv(rows, log.header(), lambda row: int(row[0]) < episodes["episode"])
+    written = last_episode(resume / "episodes.csv")
+    last = episodes["last"]
+    return last is not None and (written is None or written < last["episode"])
 
 
 @contextmanager
