@@ -77,6 +77,8 @@ class KnowledgeBase:
         self.read_only = read_only
         #: the chain of levels (their ids) whose schemata were last written whole
         self.chain_saved: tuple[int, ...] | None = None
+        #: the learner's step at the last snapshot (None: none yet)
+        self.step_saved: int | None = None
         if read_only:
             check_file(self.path)
             self.db = connect_read_only(self.path)

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -33,12 +32,12 @@ from .knowledge import KnowledgeBase
 from .levels import Level
 from .parameters import LearnerParams
 from .perception import Perception
-from .store import Knowledge, kept_run_state, open_knowledge, restore, snapshot, take_knowledge
+from .store import Knowledge, RunRecords, open_knowledge, restore, snapshot, take_knowledge
 
 __all__ = ["SchemaLearner"]
 
 
-class SchemaLearner(Slave):
+class SchemaLearner(RunRecords, Slave):
     """The learner.  See the module docstring."""
 
     def __init__(self, name: str, params: LearnerParams):
@@ -46,11 +45,8 @@ class SchemaLearner(Slave):
         self.grid = action_grid(params)  # (channels, levels): the values each channel can take
         self._vars = learner_variables(params)
         self.kb: KnowledgeBase | None = None
-        self._kept: dict | None = None  # the master's record the knowledge resumed from keeps
-        self._saved_step: int | None = None  # the step of the last snapshot
         if params.resume is not None:  # the earlier run's knowledge, into this run's folder
             take_knowledge(params.resume, params.run_dir, params.knowledge_base)
-            self._kept = kept_run_state(Path(params.run_dir) / params.knowledge_base)
 
     def variables(self) -> Sequence[Variable]:
         return self._vars
@@ -72,10 +68,8 @@ class SchemaLearner(Slave):
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
         self.kb = open_knowledge(p)
-        self._saved_step = None
         if self.kb is not None and (p.resume is not None or p.frozen):
             self._load(restore(self.kb, p, self.grid, self.chain.level))
-            self._saved_step = self.step_count
         if self.kb is not None and p.frozen:  # frozen: it reads its knowledge, never writes it
             self.kb.close()
             self.kb = None
@@ -162,7 +156,7 @@ class SchemaLearner(Slave):
     def terminate(self) -> None:
         if self.kb is not None:
             try:
-                self._snapshot()
+                snapshot(self.kb, self.knowledge(), self.p)
             finally:
                 self.kb.close()
                 self.kb = self.events.kb = None
@@ -183,33 +177,16 @@ class SchemaLearner(Slave):
         self.goodness.restart()
         self.decision.restart()
         self.trials.append(None)
-        if self.step_count:
-            self._snapshot()
-
-    def _snapshot(self, run_state: dict | None = None) -> None:
-        """Save the knowledge and commit, unless it is saved at this step already (the master kept
-        its record with it just before the episode's reset)."""
-        if self.kb is not None and (run_state is not None or self._saved_step != self.step_count):
-            snapshot(self.kb, self.knowledge(), self.p, run_state)
-            self._saved_step = self.step_count
-
-    # -- the run: records out, records in (see astrobaby.cosim.slave, "Continuing a run") --
-
-    def keep_run_state(self, record: Mapping[str, Any]) -> None:
-        """Keep the master's ``record`` in the knowledge base, committed with the knowledge."""
-        self._snapshot(dict(record))
-
-    def kept_run_state(self) -> dict | None:
-        return self._kept
+        if self.kb is not None and self.step_count:
+            snapshot(self.kb, self.knowledge(), self.p)
 
     # -- knowledge: records out, records in ----------------------------------------------
 
     def knowledge(self) -> Knowledge:
         """What the knowledge base keeps of this learner."""
-        c, per = self.chain, self.perception
-        rng = self.decision.signal.rng.bit_generator.state
+        c, per, rng = self.chain, self.perception, self.decision.signal.rng.bit_generator
         return Knowledge(
-            c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count, rng
+            c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count, rng.state
         )
 
     def _load(self, k: Knowledge | None) -> None:
@@ -219,5 +196,5 @@ class SchemaLearner(Slave):
         self.abduction.load_counts(**k.counts)
         self.perception.load(k.quanta, k.change_quanta)
         self.step_count = k.step
-        if k.rng is not None and self.p.resume is not None:  # a resumed run's random signal goes on
+        if k.rng is not None:  # a resumed learner's random signal goes on
             self.decision.signal.rng.bit_generator.state = k.rng

@@ -26,6 +26,7 @@ from .schema import Schema, Statistics
 
 __all__ = [
     "Knowledge",
+    "RunRecords",
     "open_knowledge",
     "snapshot",
     "restore",
@@ -90,12 +91,14 @@ def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -
         b.close()
 
 
-def kept_run_state(path: str | Path) -> dict | None:
-    """The master's run record the knowledge base at ``path`` keeps (:func:`snapshot`), or None:
-    none kept (made before records were), or not a knowledge base (the learner says so when it
-    opens it)."""
+def kept_run_state(p) -> dict | None:
+    """The master's run record kept (:func:`snapshot`) in the knowledge base a learner with
+    parameters ``p`` resumes from, or None: not resuming, none kept (made before records were),
+    or not a knowledge base (the learner says so when it opens it)."""
+    if p.resume is None or p.run_dir is None:
+        return None
     try:
-        kb = KnowledgeBase(path, fresh=False, read_only=True)
+        kb = KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=False, read_only=True)
     except ParameterError:
         return None
     try:
@@ -104,6 +107,18 @@ def kept_run_state(path: str | Path) -> dict | None:
         return None
     finally:
         kb.close()
+
+
+class RunRecords:
+    """The master's run record kept with a learner's knowledge (see :mod:`astrobaby.cosim.slave`,
+    "Continuing a run"), for a learner with ``kb``, ``p`` and ``knowledge()``: it keeps the record
+    in the commit that saves its knowledge, and gives back the one its knowledge base resumed from."""
+
+    def keep_run_state(self, record) -> None:
+        snapshot(self.kb, self.knowledge(), self.p, dict(record))
+
+    def kept_run_state(self) -> dict | None:
+        return kept_run_state(self.p)
 
 
 def _passed_by(chain, pos: int):
@@ -135,13 +150,17 @@ class Knowledge:
     rng: dict | None = None
 
 
-def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params, run_state: dict | None = None) -> None:
+def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: dict | None = None) -> None:
     """Write the semantic network and commit (once per episode, and at the end).
 
     Levels and links are rewritten; schemata only when they changed since the last
-    snapshot (all of them when the chain of levels changed).  ``run_state``: the
+    snapshot (all of them when the chain of levels changed); nothing when the knowledge is
+    saved at its step already (the master kept its record with it just before an episode's
+    reset), or without a knowledge base (None: frozen, or no run folder).  ``run_state``: the
     master's record of the run at this moment (opaque here), kept in the same commit.
     """
+    if kb is None or run_state is None and kb.step_saved == knowledge.step:
+        return
     chain = knowledge.levels
     shape = tuple(lv.id for lv in chain)
     whole = kb.chain_saved != shape
@@ -223,6 +242,7 @@ def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params, run_state: dict | 
     if run_state is not None:
         kb.set_meta(run_state=run_state)
     kb.commit()
+    kb.step_saved = knowledge.step
 
 
 def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Level]) -> Knowledge | None:
@@ -236,6 +256,7 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
             f"{p.percept_size} and {p.action_size}",
             ("knowledge_base",),
         )
+    kb.step_saved = meta.get("step")
     rows = kb.rows("levels", "position")
     if not rows:
         return None
@@ -313,5 +334,5 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         None if quanta is None else np.array(quanta),
         None if change is None else np.array(change),
         int(meta.get("step", 0)),
-        meta.get("signal_rng"),
+        meta.get("signal_rng") if p.resume is not None and not p.frozen else None,  # a stream goes on when resumed
     )

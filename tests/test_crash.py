@@ -67,8 +67,9 @@ def begins(record: dict | None) -> tuple[int, int]:
 def check_episodes(out: Path, first: tuple[int, int], killed: bool = True) -> None:
     """``episodes.csv`` in ``out``: whole rows from episode and step ``first`` on, with no gap and no
     duplicate, ending where the knowledge base's run state says the run goes on -- at the step after
-    the last row when the run was killed (the state is kept at each episode's end), at the run's
-    last step when it ended (the episode in progress is lost)."""
+    the last row when the run was killed (the state is kept at each episode's end; a kill between its
+    commit and the row's write leaves that row to the record), at the run's last step when it ended
+    (the episode in progress is lost)."""
     text = (out / "episodes.csv").read_text() if (out / "episodes.csv").is_file() else ""
     rows = list(csv.DictReader(text.splitlines()))
     assert not rows or text.endswith("\n")  # whole rows only
@@ -77,8 +78,14 @@ def check_episodes(out: Path, first: tuple[int, int], killed: bool = True) -> No
     for r in rows:  # no gap, no duplicate
         assert int(r["start_step"]) == ends
         ends += int(r["steps"])
-    episode, step = begins(kept(out))
-    assert episode == first[0] + len(rows)
+    record = kept(out)
+    episode, step = begins(record)
+    if killed and episode == first[0] + len(rows) + 1:  # killed after the commit, before the row's write
+        last = record["episodes"]["last"]  # ... which the record holds: the run resumed from it writes it
+        assert (last["episode"], last["start_step"]) == (episode - 1, ends)
+        ends += last["steps"]
+    else:
+        assert episode == first[0] + len(rows)
     if killed:
         assert step == ends
     else:
