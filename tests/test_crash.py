@@ -60,8 +60,20 @@ def kept(out: Path) -> dict | None:
 
 
 def begins(record: dict | None) -> tuple[int, int]:
-    """The episode and the step a run resumed from ``record`` begins at."""
+    """The episode and the step after those ``record`` has seen."""
     return (0, 0) if record is None else (record["episodes"]["episode"], record["step"])
+
+
+def resumed_from(source: Path) -> tuple[int, int]:
+    """The episode and the step of the first row of a run resumed from ``source``: those after the
+    record's, or its last episode when ``source``'s ``episodes.csv`` lacks it (the resumed run writes it)."""
+    record = kept(source)
+    path = source / "episodes.csv"
+    numbers = [int(r["episode"]) for r in csv.DictReader(path.read_text().splitlines())] if path.is_file() else []
+    last = record and record["episodes"]["last"]
+    if last and (not numbers or numbers[-1] < last["episode"]):
+        return last["episode"], last["start_step"]
+    return begins(record)
 
 
 def check_episodes(out: Path, first: tuple[int, int], killed: bool = True) -> None:
@@ -98,7 +110,7 @@ def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resume
     for n in range(KILLS):
         out = tmp_path / f"run{n}"
         resume = source if n % 2 else None  # fresh, then a resume of it, and so on
-        first = begins(kept(resume)) if resume else (0, 0)
+        first = resumed_from(resume) if resume else (0, 0)
         if kill_under_way(start(out, resume), out, rng.uniform(0.2, 2.0)):
             killed += 1
             assert json.loads((out / "summary.json").read_text())["status"] == "running"
@@ -106,6 +118,6 @@ def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resume
         source = out
     assert killed >= KILLS - 2  # a kill that came after the run ended is not a test of anything
     assert_resumes(source, tmp_path / "last", 50)
-    check_episodes(tmp_path / "last", begins(kept(source)), killed=False)
+    check_episodes(tmp_path / "last", resumed_from(source), killed=False)
     assert_resumes(source, source, 50)  # in place: the rows after the cut removed, the new ones appended
     check_episodes(source, first, killed=False)
