@@ -32,12 +32,12 @@ from .knowledge import KnowledgeBase
 from .levels import Level
 from .parameters import LearnerParams
 from .perception import Perception
-from .store import Knowledge, open_knowledge, restore, snapshot, take_knowledge
+from .store import Knowledge, RunRecords, open_knowledge, restore, snapshot, take_knowledge
 
 __all__ = ["SchemaLearner"]
 
 
-class SchemaLearner(Slave):
+class SchemaLearner(RunRecords, Slave):
     """The learner.  See the module docstring."""
 
     def __init__(self, name: str, params: LearnerParams):
@@ -184,9 +184,9 @@ class SchemaLearner(Slave):
 
     def knowledge(self) -> Knowledge:
         """What the knowledge base keeps of this learner."""
-        c, per = self.chain, self.perception
+        c, per, rng = self.chain, self.perception, self.decision.signal.rng.bit_generator
         return Knowledge(
-            c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count
+            c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count, rng.state
         )
 
     def _load(self, k: Knowledge | None) -> None:
@@ -196,3 +196,5 @@ class SchemaLearner(Slave):
         self.abduction.load_counts(**k.counts)
         self.perception.load(k.quanta, k.change_quanta)
         self.step_count = k.step
+        if k.rng is not None:  # a resumed learner's random signal goes on
+            self.decision.signal.rng.bit_generator.state = k.rng

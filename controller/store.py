@@ -24,7 +24,17 @@ from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
 from .schema import Schema, Statistics
 
-__all__ = ["Knowledge", "open_knowledge", "snapshot", "restore", "take_knowledge", "feature_text", "parse_feature"]
+__all__ = [
+    "Knowledge",
+    "RunRecords",
+    "open_knowledge",
+    "snapshot",
+    "restore",
+    "take_knowledge",
+    "kept_run_state",
+    "feature_text",
+    "parse_feature",
+]
 
 
 def feature_text(features) -> str:
@@ -88,6 +98,36 @@ def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -
         b.close()
 
 
+def kept_run_state(p) -> dict | None:
+    """The master's run record kept (:func:`snapshot`) in the knowledge base a learner with
+    parameters ``p`` resumes from, or None: not resuming, none kept (made before records were),
+    or not a knowledge base (the learner says so when it opens it)."""
+    if p.resume is None or p.run_dir is None:
+        return None
+    try:
+        kb = KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=False, read_only=True)
+    except ParameterError:
+        return None
+    try:
+        return kb.meta().get("run_state")
+    except sqlite3.DatabaseError:
+        return None
+    finally:
+        kb.close()
+
+
+class RunRecords:
+    """The master's run record kept with a learner's knowledge (see :mod:`astrobaby.cosim.slave`,
+    "Continuing a run"), for a learner with ``kb``, ``p`` and ``knowledge()``: it keeps the record
+    in the commit that saves its knowledge, and gives back the one its knowledge base resumed from."""
+
+    def keep_run_state(self, record) -> None:
+        snapshot(self.kb, self.knowledge(), self.p, dict(record))
+
+    def kept_run_state(self) -> dict | None:
+        return kept_run_state(self.p)
+
+
 def _passed_by(chain, pos: int):
     """The level that passed ``chain[pos]`` its goal ("make f = c"): the nearest coarser level whose
     plan holds every feature of that goal (with ``decomposition.mode`` ``string`` or ``parallel``
@@ -105,7 +145,8 @@ def _passed_by(chain, pos: int):
 @dataclass
 class Knowledge:
     """What a knowledge base keeps of a learner, as records: the chain of levels (with their plans,
-    schemata and experience statistics), the numbering of levels and schemata, the quanta, the step."""
+    schemata and experience statistics), the numbering of levels and schemata, the quanta, the step,
+    and the state of the bootstrap's random generator (None: not kept)."""
 
     levels: list[Level]
     next_level: int
@@ -113,14 +154,20 @@ class Knowledge:
     quanta: np.ndarray | None
     change_quanta: np.ndarray | None
     step: int
+    rng: dict | None = None
 
 
-def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params) -> None:
+def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: dict | None = None) -> None:
     """Write the semantic network and commit (once per episode, and at the end).
 
     Levels and links are rewritten; schemata only when they changed since the last
-    snapshot (all of them when the chain of levels changed).
+    snapshot (all of them when the chain of levels changed); nothing when the knowledge is
+    saved at its step already (the master kept its record with it just before an episode's
+    reset), or without a knowledge base (None: frozen, or no run folder).  ``run_state``: the
+    master's record of the run at this moment (opaque here), kept in the same commit.
     """
+    if kb is None or run_state is None and kb.step_saved == knowledge.step:
+        return
     chain = knowledge.levels
     shape = tuple(lv.id for lv in chain)
     whole = kb.chain_saved != shape
@@ -197,8 +244,12 @@ def snapshot(kb: KnowledgeBase, knowledge: Knowledge, params) -> None:
         fine={str(lv.id): lv.fine for lv in chain},
         commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands] for lv in chain},
         quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain},
+        signal_rng=k.rng,
     )
+    if run_state is not None:
+        kb.set_meta(run_state=run_state)
     kb.commit()
+    kb.step_saved = knowledge.step
 
 
 def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Level]) -> Knowledge | None:
@@ -212,6 +263,7 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
             f"{p.percept_size} and {p.action_size}",
             ("knowledge_base",),
         )
+    kb.step_saved = meta.get("step")
     rows = kb.rows("levels", "position")
     if not rows:
         return None
@@ -289,4 +341,5 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         None if quanta is None else np.array(quanta),
         None if change is None else np.array(change),
         int(meta.get("step", 0)),
+        meta.get("signal_rng") if p.resume is not None and not p.frozen else None,  # a stream goes on when resumed
     )

@@ -11,13 +11,21 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from .continuation import Continuation, last_episode, read_record, trim_csv
 from .execution import Execution, Observer
 from .manipulators import EpisodeRecord
 from .observers import Progress, Recorder
 from .results import EpisodeLog, package_versions, write_results, write_summary
-from .scenario import Scenario
+from .scenario import MAX_STEPS, Built, Scenario
 
-__all__ = ["run_scenario", "reached_last_fifth", "stop_on_signals", "STOP_SIGNALS"]
+__all__ = [
+    "run_scenario",
+    "continued_record",
+    "continue_files",
+    "reached_last_fifth",
+    "stop_on_signals",
+    "STOP_SIGNALS",
+]
 
 #: the signals that stop a run between two steps
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -52,16 +60,20 @@ def run_scenario(
     out = Path(out).resolve()  # every file of the run, whatever the components do with the working directory
     built = scenario.build(seed=seed, steps=steps, run_dir=out, resume=None if resume is None else Path(resume))
     out.mkdir(parents=True, exist_ok=True)
-    observers = [
-        Recorder(out / "signals.csv", built.record, spec.record_interval),
-        Progress(built.steps, spec.name, enabled=progress),
-        *observers,
-    ]
-    manipulators = []
+    record = None if resume is None else continued_record(built, Path(resume))
+    recorder = Recorder(out / "signals.csv", built.record, spec.record_interval, continued=record is not None)
+    log = None if built.episodes is None else EpisodeLog(out / "episodes.csv", built.episodes)
+    first = 0 if record is None else record["step"]
+    carry = record is not None and continue_files(record, Path(resume), out, spec, built, recorder, log)
+    continuation = Continuation(built.keepers, built.episodes, record, carry)
+    observers = [recorder, Progress(built.steps, spec.name, enabled=progress), *observers]
+    manipulators = [continuation]
     if built.episodes is not None:
         manipulators.append(built.episodes)
-        observers.append(EpisodeLog(out / "episodes.csv", built.episodes))
-    execution = Execution(built.algorithm, spec.step, spec.start_time, observers, manipulators)
+        observers.append(log)
+        # at an episode's end: the signals so far on disk, the record kept (with the knowledge), its row written
+        built.episodes.boundaries += [lambda _: recorder.flush(), continuation.keep, log.step_complete]
+    execution = Execution(built.algorithm, spec.step, spec.start_time, observers, manipulators, first)
     summary: dict[str, Any] = {
         "scenario": spec.name,
         "scenario_file": str(Path(scenario.path).resolve()) if scenario.path else None,
@@ -71,6 +83,7 @@ def run_scenario(
         "order": built.algorithm.order,
         "channel_permutation": built.permutations or None,
         "resumed_from": str(resume) if resume is not None else None,
+        "first_step": None if record is None else first,
         "status": "running",
     }
     write_summary(out / "summary.json", summary)  # a run that dies without a word still leaves one
@@ -111,6 +124,40 @@ def run_scenario(
             summary["results"] = write_results(out, summary)
             write_summary(out / "summary.json", summary)
     return summary
+
+
+def continued_record(built: Built, resume: Path) -> dict | None:
+    """The record of the run in ``resume`` that the first keeper of ``built`` gives back, checked
+    (:func:`read_record`); None when none holds one (files kept before records were)."""
+    for name in built.keepers:
+        record = built.system.slaves[name].kept_run_state()
+        if record is not None:
+            return read_record(record, resume, built.steps, MAX_STEPS)
+    return None
+
+
+def continue_files(
+    record: dict, resume: Path, out: Path, spec, built: Built, recorder: Recorder, log: EpisodeLog | None
+) -> bool:
+    """Ready the files of a run that continues ``record``, the run in ``resume``: into that folder
+    itself (``out``), ``recorder`` and ``log`` append to its files, cut first to their rows up to the
+    cut (of a time up to the record's, of an episode before its next).  Returns whether the record's
+    last finished episode is to be this run's first row (the run in ``resume`` did not write it)."""
+    in_place = resume.resolve() == out
+    signals, rows = out / "signals.csv", out / "episodes.csv"
+    cut = spec.start_time + record["step"] * spec.step  # the time of the last row to keep
+    recorder.append = in_place and signals.is_file()
+    if recorder.append:
+        trim_csv(signals, recorder.header(built.system), lambda row: float(row[0]) <= cut)
+    episodes = record["episodes"]
+    if log is None or episodes is None:
+        return False
+    log.append = in_place and rows.is_file()
+    if log.append:
+        trim_csv(rows, log.header(), lambda row: int(row[0]) < episodes["episode"])
+    written = last_episode(resume / "episodes.csv")
+    last = episodes["last"]
+    return last is not None and (written is None or written < last["episode"])
 
 
 @contextmanager
