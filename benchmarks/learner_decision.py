@@ -6,7 +6,7 @@ search time".  Both sides answer the same question for a percept: the best
 usable schema for the deepest known class of situations around it
 (:class:`astrobaby.controller.situations.NestedIndex`) or for the nearest stored
 situation (:class:`astrobaby.controller.situations.FlatIndex`); the typical-action
-search the learner decides with (:class:`astrobaby.controller.situations.TypicalActions`)
+search the learner decides with (:class:`astrobaby.controller.typical.TypicalActions`)
 is timed too.  Situations are random 6-dimensional cells (3 channels and their
 context), as the beacon scenario's actuator level has.
 
@@ -21,7 +21,8 @@ from functools import partial
 
 import numpy as np
 
-from astrobaby.controller.situations import FlatIndex, NestedIndex, TypicalActions
+from astrobaby.controller.situations import FlatIndex, NestedIndex
+from astrobaby.controller.typical import TypicalActions
 
 
 class Stored:

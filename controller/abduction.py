@@ -4,7 +4,7 @@ Sec. III: after a random move whose Δgoodness is beyond the desired threshold, 
 percept(n) ∧ Δgoodness desired) THEN action" -- a baby schema, by abduction; a schema that acts
 again is refined by the new experience, and the Bayes estimator
 (:mod:`~astrobaby.controller.pruning`) kills or promotes it.  Every experience also adds to each
-level's typical-action statistics (:class:`~astrobaby.controller.situations.TypicalActions`), which
+level's typical-action statistics (:class:`~astrobaby.controller.typical.TypicalActions`), which
 the decision reads.
 """
 

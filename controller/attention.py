@@ -1,7 +1,7 @@
 """Attention: which actuator channels each level commands.
 
 Once the goal is passed, each level commands the channels that matter most to its goal: those whose
-relevance (:meth:`~astrobaby.controller.situations.TypicalActions.relevance`, a z-score of how much
+relevance (:meth:`~astrobaby.controller.typical.TypicalActions.relevance`, a z-score of how much
 a channel's command changes the level's Δgoodness) is at least ``attention.focus`` of the most
 relevant one's.  With ``attention.explored`` the relevance is read from the random signal's
 experiences only, and a level's channels are set once its best z-score reaches

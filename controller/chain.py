@@ -22,7 +22,8 @@ from .experience import Experience, replay
 from .levels import Goal, Level, Plan
 from .parameters import LearnerParams
 from .perception import Perception
-from .situations import NestedIndex, TypicalActions
+from .situations import NestedIndex
+from .typical import TypicalActions
 
 __all__ = ["Chain"]
 

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .generalization import Feature
-from .situations import NestedIndex, TypicalActions
+from .situations import NestedIndex
+from .typical import TypicalActions
 
 __all__ = ["Goal", "Plan", "Level"]
 

@@ -150,7 +150,7 @@ class AbductionParams(Params):
 
 
 class DecisionParams(Params):
-    """The typical command of a situation: the decision policy's statistics (controller/situations.py)."""
+    """The typical command of a situation: the decision policy's statistics (controller/typical.py)."""
 
     min_evidence: PosInt = Field(
         2,

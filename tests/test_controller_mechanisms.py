@@ -11,7 +11,8 @@ from astrobaby.controller.levels import Goal, Plan
 from astrobaby.controller.perception import Perception
 from astrobaby.controller.pruning import BayesPruning, success_estimate
 from astrobaby.controller.schema import Schema
-from astrobaby.controller.situations import FlatIndex, NestedIndex, TypicalActions
+from astrobaby.controller.situations import FlatIndex, NestedIndex
+from astrobaby.controller.typical import TypicalActions
 
 
 def test_quanta_are_calibrated_from_the_channels_own_spread_then_frozen():
