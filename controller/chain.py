@@ -11,14 +11,14 @@ level per sub-goal of the plan's string).  A plan met with a good Δgoodness is 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
 
 from .decision import sub_goal_levels
 from .events import Events
-from .experience import Experience, replay
+from .experience import Experience, Trials, replay
 from .levels import Goal, Level, Plan
 from .parameters import LearnerParams
 from .perception import Perception
@@ -38,9 +38,10 @@ class Chain:
         perception: Perception,
         events: Events,
         clock: Callable[[], int],
-        trials: Iterable,
     ):
-        self.p, self.perception, self.events, self.clock, self.trials = params, perception, events, clock, trials
+        self.p, self.perception, self.events, self.clock = params, perception, events, clock
+        #: recent steps, for a new level's relevance (``attention.explored``), kept while levels can be made
+        self.trials = Trials(params.attention.trials)
         self.levels_per_channel = levels_per_channel
         self.levels = [self.level(1, Goal((), params.target, anticipation=params.decomposition.goal_anticipation), 0)]
         self.next_level = 2  # levels count from 1: level 1 pursues the creator's goal
@@ -67,9 +68,12 @@ class Chain:
             ),
         )
 
-    def load(self, levels: list[Level], next_level: int) -> None:
-        """The chain of a knowledge base (:func:`~astrobaby.controller.store.restore`)."""
+    def load(self, levels: list[Level], next_level: int, trials: list | None = None) -> None:
+        """The chain of a knowledge base (:func:`~astrobaby.controller.store.restore`), and the trials
+        it kept."""
         self.levels, self.next_level = levels, next_level
+        if trials:
+            self.trials.load(trials)
 
     @property
     def actuator(self) -> Level:
@@ -78,6 +82,12 @@ class Chain:
     def depth(self) -> int:
         """Levels with a plan, plus the actuator level."""
         return 1 + sum(lv.plan is not None for lv in self.levels)
+
+    @property
+    def growing(self) -> bool:
+        """A goal can still be passed (fewer than ``generalization.max_levels`` levels deep): the
+        trials may still be replayed."""
+        return self.depth() < self.p.generalization.max_levels
 
     # -- plans --------------------------------------------------------------------------
 

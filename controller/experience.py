@@ -22,11 +22,12 @@ level, so that the user's desired threshold (``abduction.desired``) is dimension
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Experience", "Goodness", "replay"]
+__all__ = ["Experience", "Goodness", "Trials", "replay"]
 
 
 @dataclass(frozen=True)
@@ -124,3 +125,32 @@ def replay(level, trials):
                     yield (*prev, dg)
             rate = r
         cost, prev = c, t
+
+
+class Trials:
+    """The last ``attention.trials`` steps ``(percept, context, levels, random)`` -- None where an
+    episode restarted -- which a new level's goal judges (:func:`replay`), numbered as they came
+    (``made``: the last one's number), so that a knowledge base keeps them as they come."""
+
+    def __init__(self, size: int):
+        self.items: deque = deque(maxlen=size)
+        self.made = 0
+
+    def __iter__(self):
+        return iter(self.items)
+
+    def append(self, trial: tuple | None) -> None:
+        self.items.append(trial)
+        self.made += 1
+
+    def since(self, number: int) -> list[tuple[int, tuple | None]]:
+        """``(number, trial)`` of the trials kept that came after ``number``."""
+        first = self.made - len(self.items) + 1
+        return [(first + i, t) for i, t in enumerate(self.items) if first + i > number]
+
+    def load(self, rows: list[tuple[int, tuple | None]]) -> None:
+        """The trials :meth:`since` gave, in order (a resumed learner's)."""
+        self.items.clear()
+        for _, t in rows[-self.items.maxlen :]:
+            self.items.append(t)
+        self.made = rows[-1][0] if rows else 0

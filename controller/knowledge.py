@@ -49,6 +49,10 @@ CREATE TABLE IF NOT EXISTS schemata (
 CREATE TABLE IF NOT EXISTS typical (
     level INTEGER NOT NULL, key TEXT NOT NULL, n TEXT NOT NULL, total TEXT NOT NULL,
     PRIMARY KEY (level, key));
+CREATE TABLE IF NOT EXISTS explored (
+    level INTEGER NOT NULL, row INTEGER NOT NULL, cell TEXT NOT NULL, n TEXT NOT NULL, total TEXT NOT NULL,
+    count INTEGER NOT NULL, PRIMARY KEY (level, row));
+CREATE TABLE IF NOT EXISTS trials (seq INTEGER PRIMARY KEY, trial TEXT);
 CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, step INTEGER NOT NULL, kind TEXT NOT NULL,
     level INTEGER, schema INTEGER, detail TEXT NOT NULL);
@@ -77,6 +81,7 @@ class KnowledgeBase:
         self.read_only = read_only
         #: the chain of levels (their ids) whose schemata were last written whole
         self.chain_saved: tuple[int, ...] | None = None
+        self.trials_saved = 0  # the number of the last trial written
         #: the learner's step at the last snapshot (None: none yet)
         self.step_saved: int | None = None
         if read_only:
@@ -128,6 +133,18 @@ class KnowledgeBase:
         if whole:
             self.db.execute("DELETE FROM typical")
         self.db.executemany("INSERT OR REPLACE INTO typical VALUES (?, ?, ?, ?)", rows)
+
+    def save_explored(self, rows: list[tuple], whole: bool) -> None:
+        """``(level, row, cell, n, total, count)`` rows of the random signal's statistics (all of them
+        when ``whole``, else the changed ones)."""
+        if whole:
+            self.db.execute("DELETE FROM explored")
+        self.db.executemany("INSERT OR REPLACE INTO explored VALUES (?, ?, ?, ?, ?, ?)", rows)
+
+    def save_trials(self, rows: list[tuple[int, str | None]], first: int | None) -> None:
+        """``(seq, trial)`` rows of the recent steps; those before ``first`` are dropped (all: None)."""
+        self.db.execute("DELETE FROM trials WHERE seq < ?", (first if first is not None else 2**62,))
+        self.db.executemany("INSERT OR REPLACE INTO trials VALUES (?, ?)", rows)
 
     def commit(self) -> None:
         self.db.commit()

@@ -12,7 +12,6 @@ generalize (every ``generalization.every`` steps after ``generalization.random_m
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -59,8 +58,7 @@ class SchemaLearner(RunRecords, Slave):
         signal = RandomSignal(self.grid, np.random.default_rng(p.seed), p.bootstrap.explore, p.bootstrap.hold)
         self.decision = Decision(self.grid, p, self.perception, signal)  # the policy is chosen here, once
         self.events = Events(clock)
-        self.trials: deque = deque(maxlen=p.attention.trials)  # recent steps, for a new level's relevance
-        self.chain = Chain(p, self.grid.shape[1], self.perception, self.events, clock, self.trials)
+        self.chain = Chain(p, self.grid.shape[1], self.perception, self.events, clock)
         self.abduction = Abduction(p, self.grid, self.perception, self.events, clock)
         self.generalization = Generalization(p.generalization)
         self.attention = Attention(p.attention.focus, p.attention.explored, p.decomposition.mode == "parallel")
@@ -102,9 +100,9 @@ class SchemaLearner(RunRecords, Slave):
         else:
             self.action = self.decision.random()
         self.goodness.remember(per.percept, context, self.action, self.decision.acted)
-        if self.p.attention.explored and context is not None:
+        if self.p.attention.explored and context is not None and self.chain.growing:
             levels = self.abduction.command_levels(self.action)
-            self.trials.append((per.percept.copy(), context.copy(), levels, self.decision.explored.copy()))
+            self.chain.trials.append((per.percept.copy(), context.copy(), levels, self.decision.explored.copy()))
         return StepStatus.OK
 
     def _learn(self, e: Experience) -> None:
@@ -176,7 +174,7 @@ class SchemaLearner(RunRecords, Slave):
         self.perception.restart()
         self.goodness.restart()
         self.decision.restart()
-        self.trials.append(None)
+        self.chain.trials.append(None)
         if self.kb is not None and self.step_count:
             snapshot(self.kb, self.knowledge(), self.p)
 
@@ -185,14 +183,14 @@ class SchemaLearner(RunRecords, Slave):
     def knowledge(self) -> Knowledge:
         """What the knowledge base keeps of this learner."""
         c, per, rng = self.chain, self.perception, self.decision.signal.rng.bit_generator
-        return Knowledge(
-            c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count, rng.state
-        )
+        trials = c.trials if self.p.attention.explored and c.growing else None
+        k = (c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count)
+        return Knowledge(*k, rng.state, trials)
 
     def _load(self, k: Knowledge | None) -> None:
         if k is None:
             return
-        self.chain.load(k.levels, k.next_level)
+        self.chain.load(k.levels, k.next_level, k.trials)
         self.abduction.load_counts(**k.counts)
         self.perception.load(k.quanta, k.change_quanta)
         self.step_count = k.step

@@ -19,6 +19,7 @@ import numpy as np
 from astrobaby.cosim.errors import ParameterError
 
 from .decision import command_levels
+from .experience import Trials
 from .generalization import Feature
 from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
@@ -155,6 +156,9 @@ class Knowledge:
     change_quanta: np.ndarray | None
     step: int
     rng: dict | None = None
+    #: the recent steps a new level replays (:class:`~astrobaby.controller.experience.Trials`), while a
+    #: level can still be made; restored: their ``(number, trial)`` rows
+    trials: Trials | list | None = None
 
 
 def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: dict | None = None) -> None:
@@ -226,6 +230,15 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         ],
         whole,
     )
+    kb.save_explored(
+        [
+            (lv.id, row, _numbers(list(cell)), _numbers(n), _numbers(total), count)
+            for lv in chain
+            for row, cell, n, total, count in lv.typical.explored_rows(everything=whole)
+        ],
+        whole,
+    )
+    _save_trials(kb, knowledge.trials, whole)
     if whole:
         kb.db.execute("DELETE FROM schemata")
         kb.chain_saved = shape
@@ -241,6 +254,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         next_id=k.counts["next_id"],
         next_level=k.next_level,
         scales={str(lv.id): lv.scale for lv in chain},
+        seen={str(lv.id): lv.seen for lv in chain},
         fine={str(lv.id): lv.fine for lv in chain},
         commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands] for lv in chain},
         quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain},
@@ -250,6 +264,29 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         kb.set_meta(run_state=run_state)
     kb.commit()
     kb.step_saved = knowledge.step
+
+
+def _save_trials(kb: KnowledgeBase, trials: Trials | None, whole: bool) -> None:
+    """The trials that came since the last snapshot (all of them when ``whole``); none once no level
+    can be made any more (``trials`` None)."""
+    if trials is None:
+        if kb.trials_saved:
+            kb.save_trials([], None)
+            kb.trials_saved = 0
+        return
+    rows = [
+        (seq, None if t is None else _numbers([t[0].tolist(), t[1].tolist(), list(t[2]), t[3].astype(int).tolist()]))
+        for seq, t in trials.since(0 if whole else kb.trials_saved)
+    ]
+    kb.save_trials(rows, trials.made - len(trials.items) + 1)
+    kb.trials_saved = trials.made
+
+
+def _trial(text: str | None) -> tuple | None:
+    if text is None:
+        return None
+    p, k, levels, random = json.loads(text)
+    return np.array(p, dtype=float), np.array(k, dtype=float), levels, np.array(random, dtype=bool)
 
 
 def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Level]) -> Knowledge | None:
@@ -287,6 +324,7 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         )
         lv = Level(r["id"], goal, r["created"], plan=plan)
         lv.scale = float(scales.get(str(r["id"]), 0.0))
+        lv.seen = int((meta.get("seen") or {}).get(str(r["id"]), 0))
         lv.channels = tuple(json.loads(r["channels"])) if r["channels"] is not None else None
         lv.fine = float((meta.get("fine") or {}).get(str(r["id"]), 1.0))
         commands = (meta.get("commands") or {}).get(str(r["id"]))
@@ -306,6 +344,13 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         if lv is not None:
             lv.typical.load(tuple(json.loads(r["key"])), json.loads(r["n"]), json.loads(r["total"]))
             counted.add(lv.id)
+    for r in kb.rows("explored", "level, row"):  # the random signal's statistics, in the order met
+        lv = by_id.get(r["level"])
+        if lv is not None:
+            cell, n, total = tuple(json.loads(r["cell"])), json.loads(r["n"]), json.loads(r["total"])
+            lv.typical.load_explored(r["row"], cell, n, total, r["count"])
+    trials = [(r["seq"], _trial(r["trial"])) for r in kb.rows("trials", "seq")]
+    kb.trials_saved = trials[-1][0] if trials else 0
     for r in kb.rows("schemata"):
         lv = by_id.get(r["level"])
         if lv is None:
@@ -342,4 +387,5 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         None if change is None else np.array(change),
         int(meta.get("step", 0)),
         meta.get("signal_rng") if p.resume is not None and not p.frozen else None,  # a stream goes on when resumed
+        trials,
     )

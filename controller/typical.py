@@ -60,6 +60,7 @@ class TypicalActions:
         self._explored_rows: list[_StatsNode] = []
         self._explored_row: dict[tuple[int, ...], int] = {}
         self._explored_changed: set[int] = set()
+        self._explored_unsaved: set[int] = set()  # ... and since :meth:`explored_rows` reported them
         self._explored_arrays = (np.zeros((0, channels, levels)), np.zeros((0, channels, levels)))
         #: the experiences whose command was the bootstrap's random signal, per channel, in the cells of
         #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (``attention.explored``;
@@ -110,6 +111,7 @@ class TypicalActions:
             known = self._explored_of[key] = (node, self._explored_row[cell])
         node, row = known
         self._explored_changed.add(row)
+        self._explored_unsaved.add(row)
         node.count += 1
         n, total = node.n, node.total
         if isinstance(levels, np.ndarray):
@@ -152,6 +154,26 @@ class TypicalActions:
         self.dirty = set()
         nodes = [self._made(k)[-1] for k in keys]
         return [(k, node.n, node.total) for k, node in zip(keys, nodes)]
+
+    def explored_rows(self, everything: bool = False) -> list[tuple[int, tuple[int, ...], list, list, int]]:
+        """``(row, cell, n, total, count)`` of the explored cells changed since the last call (all of
+        them with ``everything``), in the order they were met: what :meth:`load_explored` needs."""
+        rows = range(len(self._explored_rows)) if everything else sorted(self._explored_unsaved)
+        self._explored_unsaved = set()
+        cells = list(self.explored)
+        return [
+            (i, cells[i], self._explored_rows[i].n, self._explored_rows[i].total, self._explored_rows[i].count)
+            for i in rows
+        ]
+
+    def load_explored(self, row: int, cell: tuple[int, ...], n: list, total: list, count: int) -> None:
+        """An explored cell's saved statistics (:meth:`explored_rows`), rows in order."""
+        if row != len(self._explored_rows):
+            raise ValueError(f"explored cell {row} out of order (expected {len(self._explored_rows)})")
+        node = self.explored[cell] = _StatsNode(self.channels, self.levels)
+        node.n, node.total, node.count = n, total, count
+        self._explored_row[cell] = row
+        self._explored_rows.append(node)
 
     def load(self, key: tuple[int, ...], n: list, total: list) -> None:
         """Add a finest cell's saved statistics (:meth:`rows`) back into every scale."""
