@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import sqlite3
+
+from astrobaby.cosim.errors import ParameterError
 
 from .knowledge import KnowledgeBase, check_file
 
@@ -21,12 +24,15 @@ def cmd_show(args: argparse.Namespace) -> int:
     check_file(args.kb)
     kb = KnowledgeBase(args.kb, fresh=False, read_only=True)
     try:
-        print(show(kb, args.top))
-        if args.dot:
-            args.dot.write_text(dot(kb), encoding="utf-8")
-            print(f"semantic network -> {args.dot}")
+        text, network = show(kb, args.top), dot(kb) if args.dot else None
+    except sqlite3.Error as exc:  # damage SQLite's quick check does not see: a value it cannot read as text
+        raise ParameterError(f"knowledge base {args.kb}: damaged ({' '.join(str(exc).split())})") from None
     finally:
         kb.close()
+    print(text)
+    if network is not None:
+        args.dot.write_text(network, encoding="utf-8")
+        print(f"semantic network -> {args.dot}")
     return 0
 
 
@@ -43,16 +49,16 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
             f"  level {r['id']}: goal {r['goal']}"
             + (f"\n      plan {r['plan']} [n={r['plan_n']}]" if r["plan"] else "")
         )
-        commands = (meta.get("commands") or {}).get(str(r["id"]))
         lines.append(
             f"      experience statistics in {kb.typical_cells(r['id'])} situation cells; commands "
-            + ("every channel it knows" if commands is None else f"channels {[i for i, c in enumerate(commands) if c]}")
+            + _commands(meta.get("commands"), r["id"])
         )
         count, killed = kb.schema_count(r["id"])
         lines.append(f"      {count} schemata ({killed} killed); top:")
         for sid, key, action, n, mean, promoted in kb.top_schemata(r["id"], top):
             tag = "schema" if promoted else "baby"
-            lines.append(f"        #{sid} {tag} IF {key} THEN {action}  (n={n}, mean dgoodness {mean:.3g})")
+            mean = f"{mean:.3g}" if isinstance(mean, (int, float)) else repr(mean)
+            lines.append(f"        #{sid} {tag} IF {key} THEN {action}  (n={n}, mean dgoodness {mean})")
     links = kb.rows("goal_links", "coarse")
     if links:
         lines += ["", "goal links:"] + [f"  level {r['coarse']} -> level {r['fine']}: {r['goal']}" for r in links]
@@ -60,11 +66,21 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
     for r in kb.rows("events"):
         if r["kind"] in ("schema promoted", "schema killed"):
             continue
-        lines.append(f"  step {r['step']:>7}: {r['kind']} (level {r['level']}) {_detail(r['detail'])}")
+        lines.append(f"  step {r['step']!s:>7}: {r['kind']} (level {r['level']}) {_detail(r['detail'])}")
     for kind, n in kb.event_counts().items():
         if kind.startswith("schema "):
             lines.append(f"  {n} x {kind}")
     return "\n".join(lines)
+
+
+def _commands(commands, level: int) -> str:
+    """The channels a level commands, from the ``commands`` meta record (shown as it is when damaged)."""
+    mine = commands.get(str(level)) if isinstance(commands, dict) else commands
+    if mine is None:
+        return "every channel it knows"
+    if isinstance(commands, dict) and isinstance(mine, list):
+        return f"channels {[i for i, c in enumerate(mine) if c]}"
+    return f"? (damaged: meta commands is {' '.join(json.dumps(commands).split())[:60]})"
 
 
 def _detail(text: str) -> str:

@@ -197,19 +197,33 @@ def connect_read_only(path: Path) -> sqlite3.Connection:
 
 
 def check_file(path: Path) -> None:
-    """A ParameterError (one line) unless ``path`` is an astrobaby KB of this version."""
+    """A ParameterError (one line) unless ``path`` is an astrobaby KB of this version, whole.
+
+    Whole: SQLite's ``quick_check`` finds no damage, and every table and column of the format is
+    there -- so that a damaged file is refused before anything reads or writes it (a writer would
+    otherwise create the missing tables in it).
+    """
     if not path.is_file():
         raise ParameterError(f"knowledge base {path}: no such file", ("knowledge_base",))
     try:
         db = connect_read_only(path)
         try:
-            meta = dict(db.execute("SELECT key, value FROM meta"))
+            damage = [f"SQLite's check: {r}" for (r,) in db.execute("PRAGMA quick_check(3)") if r != "ok"]
+            meta = {} if damage else dict(db.execute("SELECT key, value FROM meta"))
+            missing = [] if damage else _missing_columns(db)
         finally:
             db.close()
     except sqlite3.DatabaseError:
         raise ParameterError(
             f"knowledge base {path}: not an astrobaby knowledge base (not SQLite or no meta table)", ("knowledge_base",)
         ) from None
+    except UnicodeDecodeError:  # text SQLite gives that is not UTF-8
+        damage = ["a meta record or a table's definition is not UTF-8 text"]
+    if damage:
+        raise ParameterError(
+            f"knowledge base {path}: damaged ({' '.join('; '.join(damage).split())})",
+            ("knowledge_base",),
+        )
     if meta.get("format") != FORMAT:
         raise ParameterError(f"knowledge base {path}: not an astrobaby knowledge base", ("knowledge_base",))
     if meta.get("version") != str(VERSION):
@@ -218,3 +232,35 @@ def check_file(path: Path) -> None:
             f"(this astrobaby reads version {VERSION})",
             ("knowledge_base",),
         )
+    if missing:
+        raise ParameterError(f"knowledge base {path}: damaged ({', '.join(missing)} missing)", ("knowledge_base",))
+
+
+def _columns(db: sqlite3.Connection) -> dict[str, list[str]]:
+    tables = [t for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type='table' ORDER BY rowid")]
+    return {t: [c for (_, c, *_) in db.execute(f"PRAGMA table_info('{t}')")] for t in tables if t != "sqlite_sequence"}
+
+
+def _format_columns() -> dict[str, list[str]]:
+    """The tables of the format and their columns, as :data:`_SCHEMA` makes them."""
+    db = sqlite3.connect(":memory:")
+    try:
+        db.executescript(_SCHEMA)
+        return _columns(db)
+    finally:
+        db.close()
+
+
+_FORMAT_COLUMNS = _format_columns()
+
+
+def _missing_columns(db: sqlite3.Connection) -> list[str]:
+    """The tables (``table events``) and columns (``column schemata.key``) of the format that ``db`` lacks."""
+    have = _columns(db)
+    out = []
+    for table, columns in _FORMAT_COLUMNS.items():
+        if table not in have:
+            out.append(f"table {table}")
+        else:
+            out += [f"column {table}.{c}" for c in columns if c not in have[table]]
+    return out

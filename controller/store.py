@@ -20,8 +20,9 @@ from astrobaby.cosim.errors import ParameterError
 
 from .decision import command_levels
 from .generalization import Feature
-from .knowledge import KnowledgeBase
+from .knowledge import KnowledgeBase, connect_read_only
 from .levels import Goal, Level, Plan
+from .records import Record, check_meta
 from .schema import Schema, Statistics
 
 __all__ = ["Knowledge", "open_knowledge", "snapshot", "restore", "take_knowledge", "feature_text", "parse_feature"]
@@ -76,7 +77,7 @@ def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -
         return  # resumed into its own folder: it continues in place
     dest = run_dir / name
     run_dir.mkdir(parents=True, exist_ok=True)
-    a, b = sqlite3.connect(src), sqlite3.connect(dest)
+    a, b = connect_read_only(src), sqlite3.connect(dest)  # the earlier run's file is only read
     try:
         a.backup(b)
     except sqlite3.DatabaseError as exc:
@@ -215,60 +216,72 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
     rows = kb.rows("levels", "position")
     if not rows:
         return None
+    check_meta(meta, p.percept_size, p.action_size, grid.shape[1])
     scales = meta.get("scales") or {}
     chain = []
-    for r in rows:
+    for row in rows:
+        r = Record("levels", row)
         plan = None
-        if r["plan_features"] is not None:
+        if row["plan_features"] is not None:
+            features = r.features("plan_features", p.percept_size)
             plan = Plan(
-                parse_feature(r["plan_features"]),
-                np.array(json.loads(r["plan_c"])),
-                np.array(json.loads(r["plan_band"])),
-                np.array(json.loads(r["plan_action"])),
-                r["plan_n"],
+                features,
+                r.floats("plan_c", len(features)),
+                r.floats("plan_band", len(features)),
+                r.floats("plan_action", p.action_size),
+                r.count("plan_n"),
             )
-        features, target = parse_feature(r["goal_features"]), json.loads(r["goal_target"])
+        features = r.features("goal_features", p.percept_size)
+        target = r.floats("goal_target", len(features) or 1).tolist()
         goal = (
-            Goal(features, tuple(target), tuple(json.loads(r["goal_band"])), p.decomposition.anticipation)
+            Goal(
+                features,
+                tuple(target),
+                tuple(r.floats("goal_band", len(features)).tolist()),
+                p.decomposition.anticipation,
+            )
             if features
             else Goal((), target[0], anticipation=p.decomposition.goal_anticipation)
         )
-        lv = Level(r["id"], goal, r["created"], plan=plan)
-        lv.scale = float(scales.get(str(r["id"]), 0.0))
-        lv.channels = tuple(json.loads(r["channels"])) if r["channels"] is not None else None
-        lv.fine = float((meta.get("fine") or {}).get(str(r["id"]), 1.0))
-        commands = (meta.get("commands") or {}).get(str(r["id"]))
+        lv = Level(r.count("id"), goal, r.count("created"), plan=plan)
+        lv.scale = float(scales.get(str(lv.id), 0.0))
+        lv.channels = r.ints("channels") if row["channels"] is not None else None
+        lv.fine = float((meta.get("fine") or {}).get(str(lv.id), 1.0))
+        commands = (meta.get("commands") or {}).get(str(lv.id))
         lv.commands = None if commands is None else np.array(commands, dtype=bool)
         made = make_level(lv.id, lv.goal, lv.created, lv.channels, lv.fine)
         lv.typical = made.typical
-        sq = (meta.get("quiet_sq") or {}).get(str(r["id"]))
+        sq = (meta.get("quiet_sq") or {}).get(str(lv.id))
         if sq is not None:
             lv.typical.root.sq = sq
-        if r["plan_features"] is None:
+        if plan is None:
             lv.index = made.index
         chain.append(lv)
     by_id = {lv.id: lv for lv in chain}
     counted = set()
-    for r in kb.rows("typical", "level, key"):  # the experience statistics, exactly
-        lv = by_id.get(r["level"])
+    levels = grid.shape[1]
+    for row in kb.rows("typical", "level, key"):  # the experience statistics, exactly
+        lv = by_id.get(row["level"])
         if lv is not None:
-            lv.typical.load(tuple(json.loads(r["key"])), json.loads(r["n"]), json.loads(r["total"]))
+            r = Record("typical", row)
+            lv.typical.load(r.ints("key"), r.grid("n", p.action_size, levels), r.grid("total", p.action_size, levels))
             counted.add(lv.id)
-    for r in kb.rows("schemata"):
-        lv = by_id.get(r["level"])
+    for row in kb.rows("schemata"):
+        lv = by_id.get(row["level"])
         if lv is None:
             continue
+        r = Record("schemata", row)
         s = Schema(
-            r["id"],
-            r["level"],
-            tuple(json.loads(r["key"])),
-            np.array(json.loads(r["action"])),
-            np.array(json.loads(r["percept"])),
-            np.array(json.loads(r["context"])),
-            r["created"],
-            Statistics(r["n"], r["mean"], r["successes"]),
-            bool(r["promoted"]),
-            bool(r["killed"]),
+            r.count("id"),
+            lv.id,
+            r.ints("key"),
+            r.floats("action", p.action_size),
+            r.floats("percept", p.percept_size),
+            r.floats("context", p.percept_size),
+            r.count("created"),
+            Statistics(r.count("n"), r.number("mean"), r.count("successes")),
+            r.flag("promoted"),
+            r.flag("killed"),
             desired=p.abduction.desired,
         )
         lv.schemata.append(s)

@@ -13,6 +13,7 @@ import ctypes
 import shutil
 import tempfile
 import zipfile
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +23,7 @@ from fmpy import platform, platform_tuple, sharedLibraryExtension
 from fmpy.fmi1 import FMICallException
 from fmpy.model_description import ModelDescription, ModelVariable, read_model_description
 
+from .elf import elf_problem
 from .errors import FmuError
 
 __all__ = ["open_fmu", "OpenedFmu", "Accessor", "ValuePlan", "accessors", "kind_of", "check"]
@@ -53,8 +55,11 @@ def open_fmu(path: str | Path, kind: str | None = None) -> OpenedFmu:
         raise FmuError(f"{where}: no such file")
     if not zipfile.is_zipfile(path):
         raise FmuError(f"{where}: not an FMU (not a zip file)")
-    with zipfile.ZipFile(path) as z:
-        names = set(z.namelist())
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = set(z.namelist())
+    except (zipfile.BadZipFile, OSError, ValueError) as exc:
+        raise FmuError(f"{where}: not an FMU (a damaged zip file: {' '.join(str(exc).split())})") from exc
     if "modelDescription.xml" not in names:
         raise FmuError(f"{where}: not an FMU (no modelDescription.xml in the zip)")
     try:
@@ -85,8 +90,16 @@ def open_fmu(path: str | Path, kind: str | None = None) -> OpenedFmu:
     if lib not in names:
         raise FmuError(f"{where}: {_missing_binary(names, plat, iface.modelIdentifier)}")
     unzipdir = Path(tempfile.mkdtemp(prefix="astrobaby-fmu-"))
-    with zipfile.ZipFile(path) as z:
-        z.extractall(unzipdir)
+    try:
+        with zipfile.ZipFile(path) as z:
+            z.extractall(unzipdir)
+    except (zipfile.BadZipFile, zlib.error, OSError, EOFError, ValueError) as exc:  # a member's data is damaged
+        shutil.rmtree(unzipdir, ignore_errors=True)
+        raise FmuError(f"{where}: not an FMU (a damaged zip file: {' '.join(str(exc).split())})") from exc
+    problem = elf_problem(unzipdir / lib) if sharedLibraryExtension == ".so" else None
+    if problem:  # dlopen would map it, and a page beyond its end is a SIGBUS: no message at all
+        shutil.rmtree(unzipdir, ignore_errors=True)
+        raise FmuError(f"{where}: its binary {lib} {problem}")
     return OpenedFmu(path, md, unzipdir, version, kind)
 
 

@@ -90,7 +90,7 @@ def run_scenario(
     except BaseException as exc:
         summary["status"] = "error"
         summary["error"] = f"{type(exc).__name__}: {exc}"
-        draw = isinstance(exc, Exception)
+        draw = isinstance(exc, Exception) and execution.n > 0  # a run that never stepped has nothing to draw
         raise
     finally:
         summary.update(

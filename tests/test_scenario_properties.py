@@ -13,39 +13,20 @@ each test then draws that many, a different set for each count.
 """
 
 import collections
-import contextlib
-import io
 import json
-import os
 import re
-import resource
-import time
-import warnings
 from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
+from properties import SETTINGS, cli, examples
 
 from astrobaby.cosim import registry
-from astrobaby.cosim.cli import main
 from astrobaby.cosim.scenario import ScenarioSpec
 
 SCENARIOS = sorted(p.name for p in (Path(__file__).resolve().parent.parent / "scenarios").glob("*.yaml"))
-
-#: examples per test (the defaults keep this file under ~20 s on 2 cores)
-EXAMPLES = int(os.environ.get("ASTROBABY_FUZZ_EXAMPLES", "0")) or None
-SETTINGS = settings(
-    derandomize=True,
-    database=None,
-    deadline=5000,  # ms per example: a refused file is refused at once, a valid one builds its components
-    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
-)
-
-
-def examples(default: int) -> int:
-    return EXAMPLES or default
 
 
 @pytest.fixture(scope="module")
@@ -65,35 +46,8 @@ def folder(built_root) -> Path:
     return built_root / "scenarios"
 
 
-def cli(args: list[str], warned: list[str] | None = None) -> tuple[int, str, str]:
-    """``astrobaby ARGS`` in this process: exit code, stdout, stderr -- one line on stderr if it failed, no
-    traceback, in a few seconds and a few hundred MB; and no warning (more lines on stderr), unless
-    ``warned`` is given, which then collects them."""
-    out, err = io.StringIO(), io.StringIO()
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB
-    t0 = time.perf_counter()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), warnings.catch_warnings(record=True) as seen:
-        warnings.simplefilter("always")
-        code = main(args)
-    seconds = time.perf_counter() - t0
-    grown = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - peak) / 1024
-    out, err = out.getvalue(), err.getvalue()
-    assert code in (0, 2), (code, err)
-    if code == 2:
-        assert err.startswith("astrobaby: error: ") and err.count("\n") == 1, err
-        assert "Traceback" not in err
-    messages = [f"{Path(w.filename).name}:{w.lineno}: {w.message}" for w in seen]
-    if warned is None:
-        assert not messages, messages
-    else:
-        warned += messages
-    assert seconds < 3.0, seconds
-    assert grown < 300, f"peak memory grew by {grown:.0f} MB"
-    return code, out, err
-
-
 def validate(path: Path, raw: bytes) -> tuple[int, str, str]:
-    """``astrobaby validate`` on a file holding ``raw`` (see :func:`cli`)."""
+    """``astrobaby validate`` on a file holding ``raw`` (see :func:`properties.cli`)."""
     path.write_bytes(raw)
     code, out, err = cli(["validate", str(path)])
     assert code == 2 or (err == "" and ": ok (" in out), (out, err)

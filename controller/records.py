@@ -1,0 +1,154 @@
+"""The knowledge base's records, checked as they are read back (:func:`~astrobaby.controller.store.restore`).
+
+A knowledge base is hours of experience, and its file can be damaged (a disk, an editor, a copy cut
+short).  SQLite's own check (:func:`~astrobaby.controller.knowledge.check_file`) sees the pages and
+the tables; these see the values: every record a snapshot writes must be there, of its type and
+size, before the learner takes it.  A damaged value is refused as :class:`Damaged`, naming its
+table, row and column -- not found by the first step that uses it, nor written back by the last.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sqlite3
+from typing import Any
+
+import numpy as np
+
+from .generalization import Feature
+
+__all__ = ["Damaged", "Record", "check_meta"]
+
+#: feature kinds and how many percept channels each is made of
+_ARITY = {"channel": 1, "delta": 1, "sum": 2, "difference": 2, "product": 2, "ratio": 2}
+#: largest integer SQLite stores
+_INT_MAX = 2**63 - 1
+
+
+class Damaged(ValueError):
+    """A record that is not what a snapshot writes: ``levels 2: plan_c is "[1", not ...``."""
+
+
+def _number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _numbers(x: Any, n: int | None = None) -> bool:
+    return isinstance(x, list) and (n is None or len(x) == n) and all(map(_number, x))
+
+
+def _count(x: Any) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool) and 0 <= x <= _INT_MAX
+
+
+def _grid(x: Any, rows: int, columns: int) -> bool:
+    return isinstance(x, list) and len(x) == rows and all(_numbers(r, columns) for r in x)
+
+
+def _short(value: Any) -> str:
+    text = " ".join(json.dumps(value, default=repr).split())
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def check_meta(meta: dict[str, Any], percept_size: int, action_size: int, levels: int) -> None:
+    """:class:`Damaged` unless ``meta`` holds every record a snapshot of a learner with levels writes,
+    of its type and size (``levels``: command levels per channel)."""
+    by_level = lambda ok: lambda x: isinstance(x, dict) and all(map(ok, x.values()))  # noqa: E731
+    wanted = {
+        **dict.fromkeys(("percept_size", "action_size", "step", "killed", "next_id", "next_level"), _count),
+        **dict.fromkeys(("quanta", "change_quanta"), lambda x: x is None or _numbers(x, percept_size)),
+        "scales": by_level(_number),
+        "fine": by_level(_number),
+        "commands": by_level(
+            lambda c: (
+                c is None or (isinstance(c, list) and len(c) == action_size and all(isinstance(b, bool) for b in c))
+            )
+        ),
+        "quiet_sq": by_level(lambda sq: _grid(sq, action_size, levels)),
+    }
+    for key, ok in wanted.items():
+        if key not in meta:
+            raise Damaged(f"no meta {key}")
+        if not ok(meta[key]):
+            raise Damaged(f"meta {key} is {_short(meta[key])}")
+    if (meta["quanta"] is None) != (meta["change_quanta"] is None):  # calibration sets both at once
+        raise Damaged(f"meta quanta is {_short(meta['quanta'])}, change_quanta {_short(meta['change_quanta'])}")
+
+
+class Record:
+    """One row of a table, its columns read with their type and size checked."""
+
+    def __init__(self, table: str, row: sqlite3.Row):
+        self.row = row
+        keys = row.keys()
+        self.where = f"{table} {row['id']}" if "id" in keys else f"{table} of level {row['level']}, {row['key']}"
+
+    def _bad(self, column: str, what: str) -> Damaged:
+        return Damaged(f"{self.where}: {column} is {_short(self.row[column])}, not {what}")
+
+    def _json(self, column: str, what: str) -> Any:
+        text = self.row[column]
+        try:
+            return json.loads(text)
+        except (TypeError, ValueError):
+            raise self._bad(column, what) from None
+
+    def floats(self, column: str, n: int | None = None) -> np.ndarray:
+        """A JSON list of finite numbers (``n`` of them when given)."""
+        what = f"a list of {n} finite numbers" if n is not None else "a list of finite numbers"
+        x = self._json(column, what)
+        if not _numbers(x, n):
+            raise self._bad(column, what)
+        return np.array(x, dtype=float)
+
+    def grid(self, column: str, rows: int, columns: int) -> list[list[float]]:
+        """A JSON list of ``rows`` lists of ``columns`` finite numbers."""
+        what = f"{rows} lists of {columns} finite numbers"
+        x = self._json(column, what)
+        if not _grid(x, rows, columns):
+            raise self._bad(column, what)
+        return x
+
+    def ints(self, column: str) -> tuple[int, ...]:
+        """A JSON list of integers."""
+        x = self._json(column, "a list of integers")
+        if not (isinstance(x, list) and all(isinstance(i, int) and not isinstance(i, bool) for i in x)):
+            raise self._bad(column, "a list of integers")
+        return tuple(x)
+
+    def count(self, column: str) -> int:
+        """An integer from 0 on."""
+        if not _count(self.row[column]):
+            raise self._bad(column, "an integer from 0 on")
+        return self.row[column]
+
+    def number(self, column: str) -> float:
+        """A finite number."""
+        if not _number(self.row[column]):
+            raise self._bad(column, "a finite number")
+        return float(self.row[column])
+
+    def flag(self, column: str) -> bool:
+        """0 or 1."""
+        if self.row[column] not in (0, 1) or isinstance(self.row[column], float):
+            raise self._bad(column, "0 or 1")
+        return bool(self.row[column])
+
+    def features(self, column: str, percept_size: int) -> tuple[Feature, ...]:
+        """``["channel:1", "product:0,2"]``: features of the percept's channels."""
+        what = f"a list of features of channels 0..{percept_size - 1}"
+        items = self._json(column, what)
+        if not isinstance(items, list):
+            raise self._bad(column, what)
+        out = []
+        for item in items:
+            kind, _, chans = item.partition(":") if isinstance(item, str) else ("", "", "")
+            try:
+                channels = tuple(int(c) for c in chans.split(","))
+            except ValueError:
+                raise self._bad(column, what) from None
+            if _ARITY.get(kind) != len(channels) or not all(0 <= c < percept_size for c in channels):
+                raise self._bad(column, what)
+            out.append(Feature(kind, channels))
+        return tuple(out)

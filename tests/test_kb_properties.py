@@ -1,0 +1,247 @@
+"""Property-based tests of damaged knowledge bases (docs/reliability.md): the ``kb.sqlite`` of a short
+run (two levels, a plan, a goal link, events), damaged, given to ``astrobaby kb show`` and to
+``astrobaby run --resume DIR`` (3 steps, into another folder and into DIR itself) in this process.
+Whatever the file: exit code 0, or 2 with one line on stderr; never a traceback; and the damaged
+file left as it was -- byte for byte, by ``kb show``, by a resume into another folder, and by a
+resume in place that is refused before its first step.
+
+The damage: the file cut short; bytes overwritten at random offsets, or a page zeroed; random
+bytes, text, an empty file, another SQLite database; and through SQLite -- a table dropped or
+renamed, a column dropped or renamed, a meta record deleted or its value replaced (wrong format,
+version, type, size), a column of some rows replaced by garbled JSON, NULL, text, huge numbers or
+bytes that are not UTF-8.
+"""
+
+import collections
+import json
+import re
+import shutil
+import sqlite3
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from policies import with_learner
+from properties import SETTINGS, cli, examples
+
+ROOT = Path(__file__).resolve().parent.parent
+TABLES = ["meta", "levels", "goal_links", "schemata", "typical", "events"]
+
+
+@pytest.fixture(scope="module")
+def earlier(tmp_path_factory) -> dict:
+    """A run of beacon_planar.yaml that generalized once (1200 steps): its scenario, its KB's bytes, its
+    tables and columns and meta keys."""
+    folder = tmp_path_factory.mktemp("kb_properties")
+    scenario = folder / "bp.yaml"
+    scenario.write_text(
+        with_learner((ROOT / "scenarios" / "beacon_planar.yaml").read_text(), "generalization: {min_schemata: 300}")
+    )
+    run = folder / "earlier"
+    assert cli(["run", str(scenario), "-o", str(run), "--steps", "1200", "--no-progress"], seconds=30)[0] == 0
+    kb = run / "kb.sqlite"
+    with sqlite3.connect(f"file:{kb}?immutable=1", uri=True) as db:
+        columns = {t: [c for (_, c, *_) in db.execute(f"PRAGMA table_info({t})")] for t in TABLES}
+        keys = [k for (k,) in db.execute("SELECT key FROM meta ORDER BY key")]
+        assert db.execute("SELECT COUNT(*) FROM levels").fetchone()[0] == 2
+    return {"scenario": scenario, "folder": folder, "kb": kb.read_bytes(), "columns": columns, "keys": keys}
+
+
+# fmt: off
+GARBLED = [
+    "[", "]", "x", "", "null", "[]", "{}", "[null]", "[[1]]", "[1,", '"a"', "-1", "1e999", "[1e999]", "[NaN]",
+    '["channel:9"]', '["bogus:0"]', '["channel:x"]', '["channel:0,1"]', '{"1": 2}', "[true, false]", "[0.5, 0.5, 0.5]",
+    None, 3.5, -7, 2**63 - 1, b"\xff\xfe", "\x00",
+]
+META = [
+    "null", '"x"', "-1", "0", "1e999", "[1, 2]", "{}", '{"1": "x"}', "not json", "true", "[[1]]", "99999999999999999999",
+    '"2"', "2", "3", '"astrobaby-kb"', '{"1": [true]}', '{"1": null}', '{"1": [[0.0]]}', "[0.1, 0.2, 0.3]", "[1e999, 1, 1]",
+]
+# fmt: on
+
+
+@st.composite
+def damage(draw, earlier: dict) -> tuple:
+    """A recipe: ``("bytes", raw)`` for a file of these bytes, ``("sql", statements)`` to run on the KB."""
+    raw = earlier["kb"]
+    kind = draw(st.sampled_from(["cut", "overwritten", "other file", "sql", "sql", "sql"]))
+    if kind == "cut":
+        return kind, ("bytes", raw[: draw(st.integers(0, len(raw) - 1))])
+    if kind == "overwritten":
+        out = bytearray(raw)
+        if draw(st.booleans()):
+            page = draw(st.integers(0, len(raw) // 4096 - 1))
+            out[page * 4096 : (page + 1) * 4096] = bytes(4096)
+        for _ in range(draw(st.integers(0, 20))):
+            k = draw(st.integers(0, len(out) - 1))
+            chunk = draw(st.binary(min_size=1, max_size=16))
+            out[k : k + len(chunk)] = chunk
+        return kind, ("bytes", bytes(out[: len(raw)]))
+    if kind == "other file":
+        other = draw(st.sampled_from(["random", "text", "empty", "sqlite"]))
+        if other == "sqlite":
+            return f"{kind}: sqlite", ("sql", ["CREATE TABLE meta (key TEXT, value TEXT)"], True)
+        data = {"random": draw(st.binary(max_size=5000)), "text": b"format: astrobaby-kb\n", "empty": b""}[other]
+        return f"{kind}: {other}", ("bytes", data)
+    return draw(statements(earlier))
+
+
+@st.composite
+def statements(draw, earlier: dict) -> tuple:
+    """One to three changes through SQLite."""
+    out, names = [], []
+    for _ in range(draw(st.integers(1, 3))):
+        table = draw(st.sampled_from(TABLES))
+        column = draw(st.sampled_from(earlier["columns"][table]))
+        op = draw(
+            st.sampled_from(
+                [
+                    "drop",
+                    "rename",
+                    "drop column",
+                    "rename column",
+                    "meta",
+                    "meta",
+                    "delete meta",
+                    "rows",
+                    "rows",
+                    "rows",
+                ]
+            )
+        )
+        names.append(op)
+        if op == "drop":
+            out.append(f"DROP TABLE IF EXISTS {table}")
+        elif op == "rename":
+            out.append(f"ALTER TABLE {table} RENAME TO old_{table}")
+        elif op == "drop column":
+            out.append(f"ALTER TABLE {table} DROP COLUMN {column}")
+        elif op == "rename column":
+            out.append(f"ALTER TABLE {table} RENAME COLUMN {column} TO x_{column}")
+        elif op in ("meta", "delete meta"):
+            key = draw(st.sampled_from(earlier["keys"]))
+            value = draw(st.sampled_from(META))
+            out.append(
+                ("DELETE FROM meta WHERE key=?", (key,))
+                if op == "delete meta"
+                else ("UPDATE meta SET value=? WHERE key=?", (value, key))
+            )
+        else:
+            table = draw(st.sampled_from(["levels", "schemata", "typical", "events", "goal_links"]))
+            column = draw(st.sampled_from(earlier["columns"][table]))
+            value = draw(st.sampled_from(GARBLED))
+            limit = draw(st.sampled_from([1, 5, 10_000]))
+            out.append(
+                (
+                    f"UPDATE OR IGNORE {table} SET {column}=? WHERE rowid IN (SELECT rowid FROM {table} ORDER BY random() LIMIT ?)",
+                    (value, limit),
+                )
+            )
+    return f"sql: {', '.join(names)}", ("sql", out, False)
+
+
+def make(path: Path, earlier: dict, recipe: tuple) -> None:
+    """The damaged KB at ``path``: one file, in WAL mode as every knowledge base (SQLite removes the WAL
+    when it closes)."""
+    if recipe[0] == "bytes":
+        path.write_bytes(recipe[1])
+        return
+    _, todo, blank = recipe
+    if not blank:
+        path.write_bytes(earlier["kb"])
+    db = sqlite3.connect(path)
+    try:
+        for statement in todo:
+            sql, args = (statement, ()) if isinstance(statement, str) else statement
+            try:
+                db.execute(sql, args)
+            except sqlite3.Error:  # a statement the damage before it made impossible (a column of a dropped table)
+                pass
+        db.commit()
+    finally:
+        db.close()
+
+
+def test_the_unbroken_kb_resumes_and_shows(earlier, tmp_path):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "kb.sqlite").write_bytes(earlier["kb"])
+    assert cli(["kb", "show", str(run / "kb.sqlite")])[0] == 0
+    args = ["run", str(earlier["scenario"]), "--resume", str(run), "--steps", "3", "--no-progress"]
+    assert cli(args + ["-o", str(tmp_path / "out")])[0] == 0
+    assert (run / "kb.sqlite").read_bytes() == earlier["kb"]
+    assert cli(args + ["-o", str(run)])[0] == 0
+
+
+def test_a_kb_before_its_calibration_resumes(earlier, tmp_path):
+    """After one step the learner has its creator's level and no quanta yet (null): whole, not damaged."""
+    run = tmp_path / "run"
+    assert cli(["run", str(earlier["scenario"]), "-o", str(run), "--steps", "1", "--no-progress"])[0] == 0
+    args = ["run", str(earlier["scenario"]), "--resume", str(run), "-o", str(tmp_path / "out"), "--steps", "3"]
+    assert cli(args + ["--no-progress"])[0] == 0
+
+
+def test_kb_show_of_a_damaged_kb_gives_ok_or_one_line(earlier, tmp_path):
+    counts: collections.Counter = collections.Counter()
+
+    @settings(SETTINGS, max_examples=examples(200))
+    @given(damage(earlier))
+    def check(example):
+        kind, recipe = example
+        kb = tmp_path / "kb.sqlite"
+        make(kb, earlier, recipe)
+        before = kb.read_bytes()
+        code, _, err = cli(["kb", "show", str(kb), "--dot", str(tmp_path / "kb.dot")])
+        assert kb.read_bytes() == before
+        assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith("kb.sqlite")) == ["kb.sqlite"]
+        counts[f"{kind.split(': ')[0]}: {'shown' if code == 0 else 'refused'}"] += 1
+
+    check()
+    print(f"kb show: {sum(counts.values())} examples, {sorted(counts.items())}")
+
+
+def test_resuming_from_a_damaged_kb_gives_ok_or_one_line_and_leaves_it(earlier, tmp_path):
+    """Into another folder: the damaged file is only read.  In place: refused before the first step,
+    nothing is written into it; a resume that ran wrote its knowledge, as any run does."""
+    counts: collections.Counter = collections.Counter()
+    errors: collections.Counter = collections.Counter()
+
+    @settings(SETTINGS, max_examples=examples(30))
+    @given(damage(earlier))
+    def check(example):
+        kind, recipe = example
+        src = tmp_path / "src"
+        shutil.rmtree(src, ignore_errors=True)
+        src.mkdir()
+        make(src / "kb.sqlite", earlier, recipe)
+        before = (src / "kb.sqlite").read_bytes()
+        args = ["run", str(earlier["scenario"]), "--resume", str(src), "--steps", "3", "--no-progress"]
+        code, _, err = cli(args + ["-o", str(tmp_path / "out"), "--overwrite"], seconds=10)
+        assert (src / "kb.sqlite").read_bytes() == before
+        assert sorted(p.name for p in src.iterdir()) == ["kb.sqlite"]
+        in_place, _, _ = cli(args + ["-o", str(src)], seconds=10)
+        summary = src / "summary.json"
+        if in_place == 2 and (not summary.is_file() or json.loads(summary.read_text())["steps"] == 0):
+            assert (src / "kb.sqlite").read_bytes() == before
+        assert code == in_place, (code, in_place)
+        counts[f"{kind.split(': ')[0]}: {'resumed' if code == 0 else 'refused'}"] += 1
+        if code:
+            errors[re.sub(r"\d+", "#", err.split(": ", 2)[-1].replace(str(tmp_path), ""))[:80]] += 1
+
+    check()
+    print(f"resume: {sum(counts.values())} examples, {sorted(counts.items())}")
+    print(f"their errors: {errors.most_common(10)}")
+
+
+def test_a_resume_in_place_that_is_refused_writes_nothing(earlier, tmp_path):
+    """A KB whose schema rows are garbled: refused at restore, in one line, and left as it was (before,
+    the learner's final snapshot wrote the knowledge it had not restored over it)."""
+    src = tmp_path / "src"
+    src.mkdir()
+    make(src / "kb.sqlite", earlier, ("sql", [("UPDATE schemata SET action='[1,'", ())], False))
+    before = (src / "kb.sqlite").read_bytes()
+    args = ["run", str(earlier["scenario"]), "--resume", str(src), "-o", str(src), "--steps", "3", "--no-progress"]
+    code, _, err = cli(args)
+    assert code == 2 and "kb.sqlite: damaged (schemata 1: action is " in err, err
+    assert (src / "kb.sqlite").read_bytes() == before
