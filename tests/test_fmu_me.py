@@ -309,12 +309,18 @@ def test_time_and_state_events_inside_steps(me_fmu):
         assert x == pytest.approx(1 - (t - math.floor(t)), abs=1e-6), t
 
 
-def test_the_fmu_asking_to_terminate_is_an_error_naming_fmu_and_time(me_fmu):
-    s, real = with_model(me_fmu, SawModel(t_event=0.25, terminate=True))
+def test_the_fmu_asking_to_terminate_at_an_event_inside_a_step_ends_there(me_fmu):
+    """A time event at 0.25 s, inside the third step, where the FMU asks to end: that step returns
+    TERMINATE with the FMU left at 0.25 s (not integrated on to 0.3 s), and no step follows."""
+    model = SawModel(t_event=0.25, terminate=True)
+    s, real = with_model(me_fmu, model)
     try:
-        with pytest.raises(FmuError, match=r"FMU .*model_exchange_only.*: the FMU asked to terminate at t=0\.25"):
-            for k in range(5):
-                s.step(k * 0.1, 0.1)
+        assert [s.step(k * 0.1, 0.1) for k in range(3)] == [StepStatus.OK] * 2 + [StepStatus.TERMINATE]
+        assert model.t == pytest.approx(0.25, abs=1e-12) and model.x == pytest.approx(0.75, abs=1e-6)
+        with pytest.raises(
+            FmuError, match=r"FMU .*model_exchange_only.*: the FMU asked to terminate at t=0\.25; no more"
+        ):
+            s.step(0.3, 0.1)
     finally:
         s._fmu, s._solver = real, None
         s.terminate()

@@ -1,6 +1,8 @@
-"""FMI termination is a normal end (issue 16, point 6): a slave that asks to end the simulation -- an FMU's
-``fmi2Discard`` + ``fmi2Terminated``, FMI 3 ``terminateSimulation`` -- stops the run at that time, with its
-results, status ``terminated`` and exit 0; ``astrobaby simulate`` then gives what fmpy gives."""
+"""FMI termination is a normal end (issue 16, point 6): a slave that asks to end the simulation -- a
+co-simulation FMU's ``fmi2Discard`` + ``fmi2Terminated``, FMI 3 ``terminateSimulation``; a model-exchange
+FMU's ``terminateSimulation`` from ``fmi2CompletedIntegratorStep`` or ``fmi2NewDiscreteStates`` -- stops the
+run at that time, with its results, status ``terminated`` and exit 0; ``astrobaby simulate`` then gives
+what fmpy gives."""
 
 import csv
 import json
@@ -81,8 +83,31 @@ def test_simulate_stops_where_the_fmu_asks_and_matches_fmpy(build_fmu, tmp_path,
         np.testing.assert_allclose(ours[name], theirs[name], rtol=1e-12, atol=1e-15, err_msg=name)
 
 
-@pytest.mark.parametrize("fmi", [2, 3])
-def test_a_run_an_fmu_ends_is_terminated_not_failed(build_fmu, tmp_path, capsys, fmi):
+@pytest.mark.parametrize("variant", ["me_terminate_step", "me_terminate_event"])
+def test_simulate_stops_where_a_model_exchange_fmu_asks_and_matches_fmpy(build_fmu, tmp_path, capsys, variant):
+    """At t = 1 s the FMU asks to end from its completed integrator step, or at a time event there.  fmpy
+    records no row at the time a completed integrator step asks (it leaves its loop before it samples);
+    at a time event it has sampled that time already.  Every row fmpy has, ours has too (CVode on both
+    sides, relative tolerance 1e-10: 100x that), and ours is the exact x = e^{-t} to the last."""
+    path = build_fmu("ode", 2, variant)
+    out = tmp_path / "ours.csv"
+    assert main(["simulate", str(path), "-o", str(out), "--no-progress"]) == 0
+    assert capsys.readouterr().out.strip().splitlines()[-1] == (
+        f"{STEPS} steps of 0.1 s to t=1 s (the FMU asked to terminate at t=1 s) -> {out}"
+    )
+    ours, theirs = table(out), fmpy.simulate_fmu(str(path), output_interval=0.1)
+    assert list(ours) == list(theirs.dtype.names) == ["time", "x", "y"]
+    n = STEPS if variant == "me_terminate_step" else STEPS + 1
+    assert len(ours["time"]) == STEPS + 1 and len(theirs) == n
+    for name in ours:
+        np.testing.assert_allclose(ours[name][:n], theirs[name], rtol=0, atol=1e-8, err_msg=name)
+    np.testing.assert_allclose(ours["x"], np.exp(-ours["time"]), rtol=0, atol=1e-8)
+
+
+@pytest.mark.parametrize(
+    "fmi,variant", [(2, "terminate"), (3, "terminate"), (2, "me_terminate_step"), (2, "me_terminate_event")]
+)
+def test_a_run_an_fmu_ends_is_terminated_not_failed(build_fmu, tmp_path, capsys, fmi, variant):
     """Next to another component: the run stops at that time, results written, exit 0, status terminated."""
     scenario = tmp_path / "s.yaml"
     scenario.write_text(
@@ -93,7 +118,7 @@ def test_a_run_an_fmu_ends_is_terminated_not_failed(build_fmu, tmp_path, capsys,
             stop: {{steps: 30}}
             components:
               src: {{type: schedule, parameters: {{time: [0], signals: {{u: [0.5]}}}}}}
-              m: {{type: fmu, parameters: {{fmu: {build_fmu("ode", fmi, "terminate")}}}}}
+              m: {{type: fmu, parameters: {{fmu: {build_fmu("ode", fmi, variant)}}}}}
               sum: {{type: test-integrator}}
             connections: [m.u <- src.u, sum.u <- m.y]
             """

@@ -19,9 +19,10 @@ one vector ``x`` of shape (n,), so that ``plant.x <- ...`` connects the whole
 vector and ``plant.x[1]`` one element, as for any other slave (``vectors:
 false`` keeps the scalars; start values may name either).  ``fmi2Discard`` /
 ``fmi3Discard`` become :data:`~astrobaby.cosim.slave.StepStatus.DISCARD` (the
-master may roll back and retry with a smaller step); a co-simulation FMU asking
-to terminate (``fmi2Terminated`` after a discard, FMI 3 ``terminateSimulation``)
-ends the run normally (:data:`~astrobaby.cosim.slave.StepStatus.TERMINATE`); one
+master may roll back and retry with a smaller step); an FMU asking to terminate
+(co-simulation: ``fmi2Terminated`` after a discard, FMI 3 ``terminateSimulation``;
+model exchange: ``terminateSimulation`` of ``completedIntegratorStep`` or of the
+event iteration) ends the run normally (:data:`~astrobaby.cosim.slave.StepStatus.TERMINATE`); one
 failing is an :class:`~astrobaby.cosim.errors.FmuError`.  The FMU's log messages
 go to the Python logger ``astrobaby.fmu.<instance>`` (silent unless logging is
 configured; the last one is quoted in the error of a failed call).

@@ -16,8 +16,16 @@ whose life cycle is FMI model exchange, following fmpy's ``simulateME``:
   (``completedIntegratorStep``) run an event iteration and re-initialize the
   solver.  A changed input re-initializes it too, since a held input jumps
   at the step boundary.  Discrete inputs and parameters are set in event mode.
-- The FMU asking to terminate, or a failing FMI call or CVode, is an
-  :class:`~astrobaby.cosim.errors.FmuError` naming the FMU and the time.
+- The FMU asking to end the simulation -- ``terminateSimulation`` from
+  ``completedIntegratorStep`` or from the event iteration (FMI 2
+  ``fmi2NewDiscreteStates``, FMI 3 ``fmi3UpdateDiscreteStates``) -- is a
+  normal end: integration stops at that time, the FMU's outputs are read as it
+  left them, and the step returns
+  :data:`~astrobaby.cosim.slave.StepStatus.TERMINATE` (the run ends at the end
+  of this step: the master's clock has whole steps only).  Asked for in the
+  initial event iteration, before any step, it is an error.
+- A failing FMI call or CVode is an :class:`~astrobaby.cosim.errors.FmuError`
+  naming the FMU and the time.
 
 Scenario form: as ``type: fmu``; an FMU with only model exchange is run this
 way, one that has both needs ``interface: me``.
@@ -104,6 +112,7 @@ class MeFmuSlave(FmuBase):
         self._restart = False  # re-initialize the solver before the next step
         self._dt = None
         self._error: Exception | None = None  # raised inside a solver callback
+        self._terminated: float | None = None  # when the FMU asked to end the simulation
 
     # -- life cycle -------------------------------------------------------------
 
@@ -122,7 +131,13 @@ class MeFmuSlave(FmuBase):
         """The initial event iteration (the FMU is in event mode), continuous-time mode, a new solver."""
         fmu = self._fmu
         try:
+            self._terminated = None
             self._update_discrete(start_time)
+            if self._terminated is not None:
+                raise FmuError(
+                    f"{self.where}: the FMU asked to terminate at t={start_time:.6g}, in its initialization"
+                    f"{self._last_message()}"
+                )
             fmu.enterContinuousTimeMode()
             self._in_ct = True
             self._solver = self._new_solver(start_time)
@@ -179,12 +194,14 @@ class MeFmuSlave(FmuBase):
     # -- events -------------------------------------------------------------------
 
     def _update_discrete(self, t: float) -> None:
-        """Event iteration (the FMU is in event mode); remembers the next time event."""
+        """Event iteration (the FMU is in event mode); remembers the next time event, or that the FMU
+        asked to end the simulation (it then stays in event mode)."""
         update = self._fmu.newDiscreteStates if self.opened.version == 2 else self._fmu.updateDiscreteStates
         for _ in range(MAX_EVENT_ITERATIONS):
             need, terminate, _, _, defined, next_time = update()
             if terminate:
-                raise FmuError(f"{self.where}: the FMU asked to terminate at t={t:.6g}{self._last_message()}")
+                self._terminated = t
+                return
             if not need:
                 self._next_event = next_time if defined and next_time > t else None
                 return
@@ -197,6 +214,8 @@ class MeFmuSlave(FmuBase):
         fmu.enterEventMode()
         self._in_ct = False
         self._update_discrete(t)
+        if self._terminated is not None:
+            return
         fmu.enterContinuousTimeMode()
         self._in_ct = True
         self._solver.reset(t)
@@ -228,6 +247,8 @@ class MeFmuSlave(FmuBase):
     def step(self, t: float, dt: float) -> StepStatus:
         solver, fmu, end = self._solver, self._fmu, t + dt
         eps = 1e-12 * max(1.0, abs(end))
+        if self._terminated is not None:
+            raise FmuError(f"{self.where}: the FMU asked to terminate at t={self._terminated:.6g}; no more steps")
         try:
             if self._restart or abs(t - self._time) > eps:
                 fmu.setTime(t)
@@ -242,9 +263,11 @@ class MeFmuSlave(FmuBase):
                 target = max(self._time, min(end, ne)) if time_event else end
                 if target - self._time > eps:
                     self._integrate(target)  # may stop early at a state event
-                if time_event and target - self._time <= eps:
+                if time_event and target - self._time <= eps and self._terminated is None:
                     self._time = target
                     self._event(target)
+                if self._terminated is not None:
+                    return StepStatus.TERMINATE  # outputs as the FMU left them, at self._time
         except FMICallException as exc:
             raise FmuError(
                 f"{self.where}: step at t={self._time:.6g} failed with status {exc.status}{self._last_message()}"
@@ -274,7 +297,8 @@ class MeFmuSlave(FmuBase):
         if getattr(self.opened.md.modelExchange, "needsCompletedIntegratorStep", True):
             step_event, terminate = fmu.completedIntegratorStep(not self.can_get_state)  # rollback possible
             if terminate:
-                raise FmuError(f"{self.where}: the FMU asked to terminate at t={t:.6g}{self._last_message()}")
+                self._terminated = t
+                return
         if step_event or np.any(roots):
             self._event(t)
 

@@ -45,10 +45,17 @@ VARIANTS = (
     "garbage_binary",
     "wrong_identifier",
     "terminate",
+    "me_terminate_step",  # FMI 2 + ode only, model exchange
+    "me_terminate_event",  # FMI 2 + ode only, model exchange
 )
+
+#: the model-exchange variants (FMI 2 'ode' only)
+ME_VARIANTS = ("model_exchange_only", "me_terminate_step", "me_terminate_event")
 
 #: steps after which the ``terminate`` variant asks to end the simulation
 TERMINATE_AFTER = 10
+#: time (s) at which the ``me_terminate_*`` variants ask to end it (the 10th step's end at 0.1 s)
+TERMINATE_AT = 1.0
 
 
 # --------------------------------------------------------------------------- model specs
@@ -470,8 +477,8 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
         raise ValueError(f"fmi must be 2 or 3, not {fmi!r}")
     if variant is not None and variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r}, expected one of {VARIANTS}")
-    if variant == "model_exchange_only" and (fmi != 2 or name != "ode"):
-        raise ValueError("variant 'model_exchange_only' exists only for the FMI 2 'ode' model")
+    if variant in ME_VARIANTS and (fmi != 2 or name != "ode"):
+        raise ValueError(f"variant {variant!r} exists only for the FMI 2 'ode' model")
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -492,11 +499,15 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
         defines = ("FAIL_INSTANTIATE",)
     elif variant == "terminate":
         defines = (f"TERMINATE_AFTER={TERMINATE_AFTER}",)
+    elif variant == "me_terminate_step":
+        defines = (f"TERMINATE_AT_STEP={TERMINATE_AT}",)
+    elif variant == "me_terminate_event":
+        defines = (f"TERMINATE_AT_EVENT={TERMINATE_AT}",)
 
     if variant == "fmi1":
         xml = _fmi1_xml(m, g, model_name)
     elif fmi == 2:
-        me_only = variant == "model_exchange_only"
+        me_only = variant in ME_VARIANTS
         xml = _fmi2_xml(m, xml_guid, model_name, cs=not me_only, me=me_only)
     else:
         xml = _fmi3_xml(m, xml_guid, model_name)
@@ -535,7 +546,7 @@ def all_targets() -> list[tuple[str, int, str | None]]:
     """(name, fmi, variant) of everything ``build_all`` builds."""
     targets: list[tuple[str, int, str | None]] = [(n, f, None) for n in MODELS for f in (2, 3)]
     for variant in VARIANTS:
-        for f in (2,) if variant == "model_exchange_only" else (2, 3):
+        for f in (2,) if variant in ME_VARIANTS else (2, 3):
             targets.append(("ode", f, variant))
     return targets
 

@@ -196,6 +196,16 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component comp, fmi2EventInfo *info) {
     info->valuesOfContinuousStatesChanged = fmi2False;
     info->nextEventTimeDefined = fmi2False;
     info->nextEventTime = 0;
+#ifdef TERMINATE_AT_EVENT
+    /* variant me_terminate_event: a time event at TERMINATE_AT_EVENT s, where the FMU asks to end */
+    if (BASE(c->m)->time >= TERMINATE_AT_EVENT - 1e-9) {
+        info->terminateSimulation = fmi2True;
+        BASE(c->m)->terminated = true;
+    } else {
+        info->nextEventTimeDefined = fmi2True;
+        info->nextEventTime = TERMINATE_AT_EVENT;
+    }
+#endif
     c->isNewEventIteration = false;
     return fmi2OK;
 }
@@ -212,6 +222,13 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component comp, fmi2Boolean noSetFMUS
     if (!mode_in(c, "fmi2CompletedIntegratorStep", B(M_CONTINUOUS_TIME))) return fmi2Error;
     *enterEventMode = fmi2False;
     *terminateSimulation = fmi2False;
+#ifdef TERMINATE_AT_STEP
+    /* variant me_terminate_step: the first integrator step completed at t >= TERMINATE_AT_STEP s asks to end */
+    if (BASE(c->m)->time >= TERMINATE_AT_STEP - 1e-9) {
+        *terminateSimulation = fmi2True;
+        BASE(c->m)->terminated = true;
+    }
+#endif
     return fmi2OK;
 }
 fmi2Status fmi2SetTime(fmi2Component comp, fmi2Real time) {
