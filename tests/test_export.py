@@ -553,3 +553,32 @@ def test_in_the_plane_the_learner_reaches_the_beacon_of_the_exported_plant_in_mo
         == 0
     )
     assert_reaches_the_beacon(tmp_path / "learned", tmp_path / "random")
+
+
+def test_the_plant_fmu_runs_through_fmpy_in_20_fresh_processes_without_a_crash(plant_fmu, tmp_path):
+    """``fmpy simulate`` on the exported plant once ended with ``corrupted double-linked list`` (SIGABRT)
+    after writing its CSV, 1 run of 16 (docs/reliability.md): 20 fresh processes, two at a time, each
+    exits 0 with nothing on stderr and its CSV whole (a header and the DefaultExperiment's rows)."""
+    import subprocess
+    import sys
+    from concurrent.futures import ThreadPoolExecutor
+
+    def simulate(k: int) -> tuple[int, str, int]:
+        out = tmp_path / f"run{k}.csv"
+        cmd = [
+            sys.executable,
+            "-c",
+            "from fmpy.cli import main; main()",
+            "simulate",
+            str(plant_fmu),
+            "--output-file",
+            str(out),
+        ]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        rows = out.read_text().splitlines() if out.is_file() else []
+        return proc.returncode, proc.stderr, len(rows)
+
+    with ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(simulate, range(20)))
+    assert [(code, err) for code, err, _ in results] == [(0, "")] * 20, results
+    assert len({n for _, _, n in results}) == 1 and results[0][2] > 2
