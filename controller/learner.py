@@ -14,12 +14,10 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from astrobaby.cosim.errors import AstrobabyError, ParameterError
 from astrobaby.cosim.slave import Slave, StepStatus, Variable
 
 from .abduction import Abduction
@@ -34,8 +32,7 @@ from .knowledge import KnowledgeBase
 from .levels import Level
 from .parameters import LearnerParams
 from .perception import Perception
-from .records import Damaged
-from .store import Knowledge, open_knowledge, restore, snapshot, take_knowledge
+from .store import Knowledge, open_knowledge, read_knowledge, snapshot, take_knowledge
 
 __all__ = ["SchemaLearner"]
 
@@ -71,23 +68,9 @@ class SchemaLearner(Slave):
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
         if p.run_dir is not None and (p.resume is not None or p.frozen):
-            self._load(self._read_knowledge())  # read and checked before anything can write into it
+            self._load(read_knowledge(p, self.grid, self.chain.level))  # read and checked before anything writes
         self.kb = None if p.frozen else open_knowledge(p)  # frozen: it reads its knowledge, never writes it
         self.events.kb = self.kb
-
-    def _read_knowledge(self) -> Knowledge | None:
-        """The knowledge in the run's knowledge base (resumed, or frozen), through a read-only connection:
-        a damaged one is a ParameterError naming it, and nothing has been written into it."""
-        kb = KnowledgeBase(Path(self.p.run_dir) / self.p.knowledge_base, fresh=False, read_only=True)
-        try:
-            return restore(kb, self.p, self.grid, self.chain.level)
-        except AstrobabyError:
-            raise
-        except Exception as exc:
-            what = " ".join((str(exc) if isinstance(exc, Damaged) else f"{type(exc).__name__}: {exc}").split())
-            raise ParameterError(f"knowledge base {kb.path}: damaged ({what})") from exc
-        finally:
-            kb.close()
 
     def set(self, values: Mapping[str, Any]) -> None:
         for k, v in values.items():

@@ -16,16 +16,25 @@ from pathlib import Path
 
 import numpy as np
 
-from astrobaby.cosim.errors import ParameterError
+from astrobaby.cosim.errors import AstrobabyError, ParameterError
 
 from .decision import command_levels
 from .generalization import Feature
 from .knowledge import KnowledgeBase, connect_read_only
 from .levels import Goal, Level, Plan
-from .records import Record, check_meta
+from .records import Damaged, Record, check_meta
 from .schema import Schema, Statistics
 
-__all__ = ["Knowledge", "open_knowledge", "snapshot", "restore", "take_knowledge", "feature_text", "parse_feature"]
+__all__ = [
+    "Knowledge",
+    "open_knowledge",
+    "read_knowledge",
+    "snapshot",
+    "restore",
+    "take_knowledge",
+    "feature_text",
+    "parse_feature",
+]
 
 
 def feature_text(features) -> str:
@@ -58,6 +67,22 @@ def open_knowledge(p) -> KnowledgeBase | None:
     if p.run_dir is None:
         return None
     return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=p.resume is None and not p.frozen)
+
+
+def read_knowledge(p, grid: np.ndarray, make_level: Callable[..., Level]) -> Knowledge | None:
+    """The knowledge in the knowledge base of a learner with parameters ``p`` that resumes or is frozen
+    (see :func:`restore`), read through a read-only connection: a damaged one is a ParameterError
+    naming it, and nothing has been written into it."""
+    kb = KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=False, read_only=True)
+    try:
+        return restore(kb, p, grid, make_level)
+    except AstrobabyError:
+        raise
+    except Exception as exc:
+        what = " ".join((str(exc) if isinstance(exc, Damaged) else f"{type(exc).__name__}: {exc}").split())
+        raise ParameterError(f"knowledge base {kb.path}: damaged ({what})") from exc
+    finally:
+        kb.close()
 
 
 def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -> None:

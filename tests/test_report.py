@@ -147,7 +147,7 @@ def meta_only(path: Path) -> None:
         (
             "kb without tables",
             lambda r: meta_only(r / "kb.sqlite"),
-            "kb.sqlite: a damaged knowledge base (no such table",
+            "kb.sqlite: damaged (table levels, table goal_links, table schemata, table typical, table events missing)",
         ),
         (
             "episodes not numbers",
