@@ -27,11 +27,12 @@ from .events import Events
 from .experience import Experience, Goodness
 from .generalization import Generalization
 from .interface import action_grid, learner_variables
+from .kbfiles import RunRecords, open_knowledge, read_knowledge, take_knowledge
 from .knowledge import KnowledgeBase
 from .levels import Level
 from .parameters import LearnerParams
 from .perception import Perception
-from .store import Knowledge, RunRecords, open_knowledge, restore, snapshot, take_knowledge
+from .store import Knowledge, snapshot
 
 __all__ = ["SchemaLearner"]
 
@@ -65,12 +66,9 @@ class SchemaLearner(RunRecords, Slave):
         self.goodness = Goodness()
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
-        self.kb = open_knowledge(p)
-        if self.kb is not None and (p.resume is not None or p.frozen):
-            self._load(restore(self.kb, p, self.grid, self.chain.level))
-        if self.kb is not None and p.frozen:  # frozen: it reads its knowledge, never writes it
-            self.kb.close()
-            self.kb = None
+        if p.run_dir is not None and (p.resume is not None or p.frozen):
+            self._load(read_knowledge(p, self.grid, self.chain.level))  # read and checked before anything writes
+        self.kb = None if p.frozen else open_knowledge(p)  # frozen: it reads its knowledge, never writes it
         self.events.kb = self.kb
 
     def set(self, values: Mapping[str, Any]) -> None:

@@ -1,18 +1,16 @@
-"""Saving a learner into its knowledge base, taking it from an earlier run, restoring it.
+"""Saving a learner into its knowledge base (records out) and restoring it (records in).
 
 Sec. II-B(1): the knowledge is stored in a semantic network
-(:mod:`~astrobaby.controller.knowledge`); a run that resumes an earlier one
-(``resume``: the earlier run's folder) copies its knowledge base into its own
-folder first (:func:`take_knowledge`) and continues from it (:func:`restore`).
+(:mod:`~astrobaby.controller.knowledge`): :func:`snapshot` writes what :class:`Knowledge` holds,
+:func:`restore` reads it back, every record checked (:mod:`~astrobaby.controller.records`).  Which
+file a learner opens, and the copy of an earlier run's: :mod:`~astrobaby.controller.kbfiles`.
 """
 
 from __future__ import annotations
 
 import json
-import sqlite3
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -23,19 +21,10 @@ from .experience import Trials
 from .generalization import Feature
 from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
+from .records import Record, check_meta
 from .schema import Schema, Statistics
 
-__all__ = [
-    "Knowledge",
-    "RunRecords",
-    "open_knowledge",
-    "snapshot",
-    "restore",
-    "take_knowledge",
-    "kept_run_state",
-    "feature_text",
-    "parse_feature",
-]
+__all__ = ["Knowledge", "snapshot", "restore", "feature_text", "parse_feature"]
 
 
 def feature_text(features) -> str:
@@ -60,73 +49,6 @@ def _numbers(values: list) -> str:
     (``repr`` of each float), several times faster -- a snapshot writes thousands of these."""
     text = str(values)
     return json.dumps(values) if "n" in text else text  # inf, nan: JSON's own spelling
-
-
-def open_knowledge(p) -> KnowledgeBase | None:
-    """The knowledge base of a learner with parameters ``p`` in its run's folder (None: no folder);
-    made afresh unless the learner resumes an earlier run or is frozen."""
-    if p.run_dir is None:
-        return None
-    return KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=p.resume is None and not p.frozen)
-
-
-def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -> None:
-    """Copy the knowledge base ``earlier/name`` into ``run_dir`` (a SQLite backup, so that a live
-    WAL is included); nothing to copy when ``run_dir`` is ``earlier`` itself.
-
-    Raises :class:`ParameterError` (path ``("resume",)``) when there is no such file, when it
-    is not SQLite, or when there is no ``run_dir`` to continue in.
-    """
-    earlier, run_dir = Path(earlier), None if run_dir is None else Path(run_dir)
-    src = earlier / name
-    if not src.is_file():
-        raise ParameterError(f"no {name} there", ("resume",))
-    if run_dir is None:
-        raise ParameterError(f"a learner with no run_dir cannot continue from {src}", ("resume",))
-    if earlier.resolve() == run_dir.resolve():
-        return  # resumed into its own folder: it continues in place
-    dest = run_dir / name
-    run_dir.mkdir(parents=True, exist_ok=True)
-    a, b = sqlite3.connect(src), sqlite3.connect(dest)
-    try:
-        a.backup(b)
-    except sqlite3.DatabaseError as exc:
-        b.close()
-        dest.unlink(missing_ok=True)
-        raise ParameterError(f"{src} is not an astrobaby knowledge base ({exc})", ("resume",)) from None
-    finally:
-        a.close()
-        b.close()
-
-
-def kept_run_state(p) -> dict | None:
-    """The master's run record kept (:func:`snapshot`) in the knowledge base a learner with
-    parameters ``p`` resumes from, or None: not resuming, none kept (made before records were),
-    or not a knowledge base (the learner says so when it opens it)."""
-    if p.resume is None or p.run_dir is None:
-        return None
-    try:
-        kb = KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=False, read_only=True)
-    except ParameterError:
-        return None
-    try:
-        return kb.meta().get("run_state")
-    except sqlite3.DatabaseError:
-        return None
-    finally:
-        kb.close()
-
-
-class RunRecords:
-    """The master's run record kept with a learner's knowledge (see :mod:`astrobaby.cosim.slave`,
-    "Continuing a run"), for a learner with ``kb``, ``p`` and ``knowledge()``: it keeps the record
-    in the commit that saves its knowledge, and gives back the one its knowledge base resumed from."""
-
-    def keep_run_state(self, record) -> None:
-        snapshot(self.kb, self.knowledge(), self.p, dict(record))
-
-    def kept_run_state(self) -> dict | None:
-        return kept_run_state(self.p)
 
 
 def _passed_by(chain, pos: int):
@@ -282,13 +204,6 @@ def _save_trials(kb: KnowledgeBase, trials: Trials | None, whole: bool) -> None:
     kb.trials_saved = trials.made
 
 
-def _trial(text: str | None) -> tuple | None:
-    if text is None:
-        return None
-    p, k, levels, random = json.loads(text)
-    return np.array(p, dtype=float), np.array(k, dtype=float), levels, np.array(random, dtype=bool)
-
-
 def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Level]) -> Knowledge | None:
     """The network saved by :func:`snapshot` (None when it holds no level yet), for a learner with
     parameters ``p``, command grid ``grid`` and levels made by ``make_level`` (:meth:`Chain.level`)."""
@@ -304,68 +219,84 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
     rows = kb.rows("levels", "position")
     if not rows:
         return None
+    check_meta(meta, p.percept_size, p.action_size, grid.shape[1])
     scales = meta.get("scales") or {}
     chain = []
-    for r in rows:
+    for row in rows:
+        r = Record("levels", row)
         plan = None
-        if r["plan_features"] is not None:
+        if row["plan_features"] is not None:
+            features = r.features("plan_features", p.percept_size)
             plan = Plan(
-                parse_feature(r["plan_features"]),
-                np.array(json.loads(r["plan_c"])),
-                np.array(json.loads(r["plan_band"])),
-                np.array(json.loads(r["plan_action"])),
-                r["plan_n"],
+                features,
+                r.floats("plan_c", len(features)),
+                r.floats("plan_band", len(features)),
+                r.floats("plan_action", p.action_size),
+                r.count("plan_n"),
             )
-        features, target = parse_feature(r["goal_features"]), json.loads(r["goal_target"])
+        features = r.features("goal_features", p.percept_size)
+        target = r.floats("goal_target", len(features) or 1).tolist()
         goal = (
-            Goal(features, tuple(target), tuple(json.loads(r["goal_band"])), p.decomposition.anticipation)
+            Goal(
+                features,
+                tuple(target),
+                tuple(r.floats("goal_band", len(features)).tolist()),
+                p.decomposition.anticipation,
+            )
             if features
             else Goal((), target[0], anticipation=p.decomposition.goal_anticipation)
         )
-        lv = Level(r["id"], goal, r["created"], plan=plan)
-        lv.scale = float(scales.get(str(r["id"]), 0.0))
-        lv.seen = int((meta.get("seen") or {}).get(str(r["id"]), 0))
-        lv.channels = tuple(json.loads(r["channels"])) if r["channels"] is not None else None
-        lv.fine = float((meta.get("fine") or {}).get(str(r["id"]), 1.0))
-        commands = (meta.get("commands") or {}).get(str(r["id"]))
+        lv = Level(r.count("id"), goal, r.count("created"), plan=plan)
+        lv.scale = float(scales.get(str(lv.id), 0.0))
+        lv.seen = int((meta.get("seen") or {}).get(str(lv.id), 0))
+        lv.channels = r.ints("channels") if row["channels"] is not None else None
+        lv.fine = float((meta.get("fine") or {}).get(str(lv.id), 1.0))
+        commands = (meta.get("commands") or {}).get(str(lv.id))
         lv.commands = None if commands is None else np.array(commands, dtype=bool)
         made = make_level(lv.id, lv.goal, lv.created, lv.channels, lv.fine)
         lv.typical = made.typical
-        sq = (meta.get("quiet_sq") or {}).get(str(r["id"]))
+        sq = (meta.get("quiet_sq") or {}).get(str(lv.id))
         if sq is not None:
             lv.typical.root.sq = sq
-        if r["plan_features"] is None:
+        if plan is None:
             lv.index = made.index
         chain.append(lv)
     by_id = {lv.id: lv for lv in chain}
     counted = set()
-    for r in kb.rows("typical", "level, key"):  # the experience statistics, exactly
-        lv = by_id.get(r["level"])
+    levels = grid.shape[1]
+    for row in kb.rows("typical", "level, key"):  # the experience statistics, exactly
+        lv = by_id.get(row["level"])
         if lv is not None:
-            lv.typical.load(tuple(json.loads(r["key"])), json.loads(r["n"]), json.loads(r["total"]))
+            r = Record("typical", row)
+            lv.typical.load(r.ints("key"), r.grid("n", p.action_size, levels), r.grid("total", p.action_size, levels))
             counted.add(lv.id)
-    for r in kb.rows("explored", "level, row"):  # the random signal's statistics, in the order met
-        lv = by_id.get(r["level"])
+    for row in kb.rows("explored", "level, row") if kb.has("explored") else []:  # in the order met
+        lv = by_id.get(row["level"])
         if lv is not None:
-            cell, n, total = tuple(json.loads(r["cell"])), json.loads(r["n"]), json.loads(r["total"])
-            lv.typical.load_explored(r["row"], cell, n, total, r["count"])
-    trials = [(r["seq"], _trial(r["trial"])) for r in kb.rows("trials", "seq")]
+            r = Record("explored", row)
+            n, total = r.grid("n", p.action_size, levels), r.grid("total", p.action_size, levels)
+            lv.typical.load_explored(r.count("row"), r.ints("cell"), n, total, r.count("count"))
+    trials = [
+        (Record("trials", row).count("seq"), Record("trials", row).trial("trial", p.percept_size, p.action_size))
+        for row in (kb.rows("trials", "seq") if kb.has("trials") else [])
+    ]
     kb.trials_saved = trials[-1][0] if trials else 0
-    for r in kb.rows("schemata"):
-        lv = by_id.get(r["level"])
+    for row in kb.rows("schemata"):
+        lv = by_id.get(row["level"])
         if lv is None:
             continue
+        r = Record("schemata", row)
         s = Schema(
-            r["id"],
-            r["level"],
-            tuple(json.loads(r["key"])),
-            np.array(json.loads(r["action"])),
-            np.array(json.loads(r["percept"])),
-            np.array(json.loads(r["context"])),
-            r["created"],
-            Statistics(r["n"], r["mean"], r["successes"]),
-            bool(r["promoted"]),
-            bool(r["killed"]),
+            r.count("id"),
+            lv.id,
+            r.ints("key"),
+            r.floats("action", p.action_size),
+            r.floats("percept", p.percept_size),
+            r.floats("context", p.percept_size),
+            r.count("created"),
+            Statistics(r.count("n"), r.number("mean"), r.count("successes")),
+            r.flag("promoted"),
+            r.flag("killed"),
             desired=p.abduction.desired,
         )
         lv.schemata.append(s)
