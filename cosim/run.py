@@ -86,6 +86,9 @@ def run_scenario(
         "first_step": None if record is None else first,
         "status": "running",
     }
+    # a resume refused before its first step leaves the folder it was to continue in as it was
+    in_place = resume is not None and Path(resume).resolve() == out and (out / "summary.json").is_file()
+    earlier = (out / "summary.json").read_bytes() if in_place else None
     write_summary(out / "summary.json", summary)  # a run that dies without a word still leaves one
     t0 = time.perf_counter()
     draw = True
@@ -103,7 +106,7 @@ def run_scenario(
     except BaseException as exc:
         summary["status"] = "error"
         summary["error"] = f"{type(exc).__name__}: {exc}"
-        draw = isinstance(exc, Exception) and execution.n > 0  # a run that never stepped has nothing to draw
+        draw = isinstance(exc, Exception) and execution.n > first  # a run that never stepped has nothing to draw
         raise
     finally:
         summary.update(
@@ -119,7 +122,10 @@ def run_scenario(
             }
         )
         summary["files"] = sorted(set(summary["files"]))
-        write_summary(out / "summary.json", summary)
+        if earlier is not None and summary["status"] == "error" and execution.n == first:
+            (out / "summary.json").write_bytes(earlier)
+        else:
+            write_summary(out / "summary.json", summary)
         if draw:  # figures etc. of what was written, also after an error; not after a signal
             summary["results"] = write_results(out, summary)
             write_summary(out / "summary.json", summary)

@@ -175,3 +175,22 @@ def test_in_3d_the_learner_continues_exactly_before_and_after_its_goal_was_passe
     assert run(out, 9000 - cut, "--resume", str(out), scenario=BEACON) == 0
     assert (out / "episodes.csv").read_bytes() == (whole / "episodes.csv").read_bytes()
     assert (out / "signals.csv").read_bytes() == (whole / "signals.csv").read_bytes()
+
+
+def test_a_resume_refused_before_its_first_step_leaves_its_folder_as_it_was(tmp_path, capsys):
+    """A damaged knowledge base refused when the learner reads it: exit 2, one line, and the folder it
+    was to continue in keeps its summary.json and figures byte for byte."""
+    out = tmp_path / "run"
+    assert run(out, 1000) == 0
+    db = sqlite3.connect(out / "kb.sqlite")
+    db.execute("UPDATE meta SET value = '\"many\"' WHERE key = 'next_id'")
+    db.commit()
+    db.close()
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert any(p.suffix == ".png" for p in before)
+    capsys.readouterr()
+    assert run(out, 300, "--resume", str(out)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "damaged" in err[0], err
+    after = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    assert after == before
