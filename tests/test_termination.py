@@ -83,13 +83,14 @@ def test_simulate_stops_where_the_fmu_asks_and_matches_fmpy(build_fmu, tmp_path,
         np.testing.assert_allclose(ours[name], theirs[name], rtol=1e-12, atol=1e-15, err_msg=name)
 
 
+@pytest.mark.parametrize("fmi", [2, 3])
 @pytest.mark.parametrize("variant", ["me_terminate_step", "me_terminate_event"])
-def test_simulate_stops_where_a_model_exchange_fmu_asks_and_matches_fmpy(build_fmu, tmp_path, capsys, variant):
+def test_simulate_stops_where_a_model_exchange_fmu_asks_and_matches_fmpy(build_fmu, tmp_path, capsys, variant, fmi):
     """At t = 1 s the FMU asks to end from its completed integrator step, or at a time event there.  fmpy
     records no row at the time a completed integrator step asks (it leaves its loop before it samples);
     at a time event it has sampled that time already.  Every row fmpy has, ours has too (CVode on both
     sides, relative tolerance 1e-10: 100x that), and ours is the exact x = e^{-t} to the last."""
-    path = build_fmu("ode", 2, variant)
+    path = build_fmu("ode", fmi, variant)
     out = tmp_path / "ours.csv"
     assert main(["simulate", str(path), "-o", str(out), "--no-progress"]) == 0
     assert capsys.readouterr().out.strip().splitlines()[-1] == (
@@ -105,7 +106,9 @@ def test_simulate_stops_where_a_model_exchange_fmu_asks_and_matches_fmpy(build_f
 
 
 @pytest.mark.parametrize(
-    "fmi,variant", [(2, "terminate"), (3, "terminate"), (2, "me_terminate_step"), (2, "me_terminate_event")]
+    "fmi,variant",
+    [(2, "terminate"), (3, "terminate")]
+    + [(f, v) for f in (2, 3) for v in ("me_terminate_step", "me_terminate_event")],
 )
 def test_a_run_an_fmu_ends_is_terminated_not_failed(build_fmu, tmp_path, capsys, fmi, variant):
     """Next to another component: the run stops at that time, results written, exit 0, status terminated."""

@@ -131,8 +131,8 @@ def test_build_api(tmp_path):
     assert f"binaries/{fmpy.platform_tuple}/loop_a.so" in names
     p2 = fmu_build.build("loop_a", 2, tmp_path)
     assert f"binaries/{fmpy.platform}/loop_a.so" in zipfile.ZipFile(p2).namelist()
-    with pytest.raises(ValueError):
-        fmu_build.build("ode", 3, tmp_path, variant="model_exchange_only")
+    with pytest.raises(ValueError):  # the model-exchange variants are built from ode only
+        fmu_build.build("loop_a", 3, tmp_path, variant="model_exchange_only")
     with pytest.raises(ValueError):
         fmu_build.build("nope", 2, tmp_path)
 
@@ -148,8 +148,9 @@ def test_validate_good(fmus, name, fmi):
     assert md.defaultExperiment is not None and md.defaultExperiment.stepSize is not None
 
 
-def test_validate_model_exchange_only(fmus):
-    assert validate_fmu(fmu(fmus, "ode", 2, "model_exchange_only")) == []
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_validate_model_exchange_only(fmus, fmi):
+    assert validate_fmu(fmu(fmus, "ode", fmi, "model_exchange_only")) == []
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
@@ -195,8 +196,9 @@ def test_ode_parameters_and_step_size_independence(fmus, fmi):
     assert finals == pytest.approx([finals[0]] * 3, rel=1e-12)
 
 
-def test_ode_model_exchange_only(fmus):
-    path = fmu(fmus, "ode", 2, "model_exchange_only")
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_ode_model_exchange_only(fmus, fmi):
+    path = fmu(fmus, "ode", fmi, "model_exchange_only")
     md = read_model_description(path)
     assert md.coSimulation is None and md.modelExchange is not None
     assert md.numberOfContinuousStates == 1 and md.numberOfEventIndicators == 0

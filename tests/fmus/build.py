@@ -44,16 +44,16 @@ VARIANTS = (
     "no_model_description",
     "not_a_zip",
     "fmi1",
-    "model_exchange_only",  # FMI 2 + ode only
+    "model_exchange_only",  # ode only
     "garbage_binary",
     "wrong_identifier",
     "terminate",
     *CRASHES,
-    "me_terminate_step",  # FMI 2 + ode only, model exchange
-    "me_terminate_event",  # FMI 2 + ode only, model exchange
+    "me_terminate_step",  # ode only, model exchange
+    "me_terminate_event",  # ode only, model exchange
 )
 
-#: the model-exchange variants (FMI 2 'ode' only)
+#: the model-exchange variants (the 'ode' model only)
 ME_VARIANTS = ("model_exchange_only", "me_terminate_step", "me_terminate_event")
 
 #: steps after which the ``terminate`` variant asks to end the simulation
@@ -366,14 +366,19 @@ def _initial_unknowns(m: Model) -> list[Var]:
     return res
 
 
-def _fmi3_xml(m: Model, token: str, model_name: str, *, tool: str = GENERATION_TOOL) -> str:
+def _fmi3_xml(m: Model, token: str, model_name: str, *, tool: str = GENERATION_TOOL, me: bool = False) -> str:
     vrs = {v.name: v.vr for v in m.variables}
+    interface = (
+        f"  <ModelExchange{_attrs(modelIdentifier=m.name, needsCompletedIntegratorStep='true', canGetAndSetFMUState='true', canSerializeFMUState='true')}/>\n"
+        if me
+        else f"  <CoSimulation{_attrs(modelIdentifier=m.name, canHandleVariableCommunicationStepSize='true', canGetAndSetFMUState='true', canSerializeFMUState='true', hasEventMode='false', canReturnEarlyAfterIntermediateUpdate='false', providesIntermediateUpdate='false')}/>\n"
+    )
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>\n',
         f"<fmiModelDescription{_attrs(fmiVersion='3.0', modelName=model_name, instantiationToken=token, description=m.description, generationTool=tool, variableNamingConvention='flat')}>\n",
-        f"  <CoSimulation{_attrs(modelIdentifier=m.name, canHandleVariableCommunicationStepSize='true', canGetAndSetFMUState='true', canSerializeFMUState='true', hasEventMode='false', canReturnEarlyAfterIntermediateUpdate='false', providesIntermediateUpdate='false')}/>\n",
+        interface,
         _log_categories(),
-        f"  <DefaultExperiment{_attrs(startTime='0', stopTime=repr(m.stop_time), stepSize=repr(m.step_size))}/>\n",
+        f"  <DefaultExperiment{_attrs(startTime='0', stopTime=repr(m.stop_time), stepSize=repr(m.step_size), tolerance='1e-10' if me else None)}/>\n",
         "  <ModelVariables>\n",
     ]
     for v in m.variables:
@@ -483,8 +488,8 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
         raise ValueError(f"fmi must be 2 or 3, not {fmi!r}")
     if variant is not None and variant not in VARIANTS:
         raise ValueError(f"unknown variant {variant!r}, expected one of {VARIANTS}")
-    if variant in ME_VARIANTS and (fmi != 2 or name != "ode"):
-        raise ValueError(f"variant {variant!r} exists only for the FMI 2 'ode' model")
+    if variant in ME_VARIANTS and name != "ode":
+        raise ValueError(f"variant {variant!r} exists only for the 'ode' model")
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -518,7 +523,10 @@ def build(name: str, fmi: int, out_dir: Path, *, variant: str | None = None) -> 
         me_only = variant in ME_VARIANTS
         xml = _fmi2_xml(m, xml_guid, model_name, cs=not me_only, me=me_only)
     else:
-        xml = _fmi3_xml(m, xml_guid, model_name)
+        me_only = variant in ME_VARIANTS
+        xml = _fmi3_xml(m, xml_guid, model_name, me=me_only)
+        if me_only:
+            defines = (*defines, "MODEL_EXCHANGE")
 
     with tempfile.TemporaryDirectory(prefix=f"fmu-{model_name}-") as tmp:
         root = Path(tmp) / "fmu"
@@ -554,7 +562,7 @@ def all_targets() -> list[tuple[str, int, str | None]]:
     """(name, fmi, variant) of everything ``build_all`` builds."""
     targets: list[tuple[str, int, str | None]] = [(n, f, None) for n in MODELS for f in (2, 3)]
     for variant in VARIANTS:
-        for f in (2,) if variant in ME_VARIANTS else (2, 3):
+        for f in (2, 3):
             targets.append(("ode", f, variant))
     return targets
 

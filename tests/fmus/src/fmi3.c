@@ -38,10 +38,21 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String in
                                           fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-    (void)instanceName; (void)instantiationToken; (void)resourcePath; (void)visible; (void)loggingOn;
+    (void)resourcePath; (void)visible;
+#ifndef MODEL_EXCHANGE
+    (void)instanceName; (void)instantiationToken; (void)loggingOn;
     if (logMessage) logMessage(instanceEnvironment, fmi3Error, "logStatusError",
                                "Model Exchange is not supported by this FMU.");
     return NULL;
+#else
+    Instance *c = instance_new(instanceName, instantiationToken, IF_ME, loggingOn);
+    if (!c) return NULL;
+    c->logMessage = logMessage;
+    c->env = instanceEnvironment;
+    if (!instance_check(c, instantiationToken)) { instance_free(c); return NULL; }
+    LOG_CALL(c, "fmi3InstantiateModelExchange(%s)", c->instanceName);
+    return c;
+#endif
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String instantiationToken,
@@ -107,17 +118,23 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance inst) {
     if (!mode_in(c, "fmi3ExitInitializationMode", B(M_INITIALIZATION))) return fmi3Error;
     if (md_check_parameters(c, c->m) > ST_WARNING) return fmi3Error;
     update(c);
-    c->mode = M_STEP;
+    c->mode = c->type == IF_ME ? M_EVENT : M_STEP;
     update(c);
     LOG_CALL(c, "fmi3ExitInitializationMode()");
     return fmi3OK;
 }
 
-fmi3Status fmi3EnterEventMode(fmi3Instance inst) { INST(inst); UNSUPPORTED("fmi3EnterEventMode"); }
+fmi3Status fmi3EnterEventMode(fmi3Instance inst) {
+    INST(inst);
+    if (c->type != IF_ME) UNSUPPORTED("fmi3EnterEventMode");
+    if (!mode_in(c, "fmi3EnterEventMode", B(M_EVENT) | B(M_CONTINUOUS_TIME))) return fmi3Error;
+    c->mode = M_EVENT;
+    return fmi3OK;
+}
 
 fmi3Status fmi3Terminate(fmi3Instance inst) {
     INST(inst);
-    if (!mode_in(c, "fmi3Terminate", B(M_STEP))) return fmi3Error;
+    if (!mode_in(c, "fmi3Terminate", B(M_STEP) | B(M_EVENT) | B(M_CONTINUOUS_TIME))) return fmi3Error;
     c->mode = M_TERMINATED;
     LOG_CALL(c, "fmi3Terminate()");
     return fmi3OK;
@@ -315,39 +332,106 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance inst, fmi3Boolean *discreteStat
                                     fmi3Boolean *terminateSimulation, fmi3Boolean *nominalsOfContinuousStatesChanged,
                                     fmi3Boolean *valuesOfContinuousStatesChanged, fmi3Boolean *nextEventTimeDefined,
                                     fmi3Float64 *nextEventTime) {
-    INST(inst); (void)discreteStatesNeedUpdate; (void)terminateSimulation; (void)nominalsOfContinuousStatesChanged;
-    (void)valuesOfContinuousStatesChanged; (void)nextEventTimeDefined; (void)nextEventTime;
-    UNSUPPORTED("fmi3UpdateDiscreteStates");
+    INST(inst);
+    if (c->type != IF_ME) UNSUPPORTED("fmi3UpdateDiscreteStates");
+    if (!mode_in(c, "fmi3UpdateDiscreteStates", B(M_EVENT))) return fmi3Error;
+    *discreteStatesNeedUpdate = fmi3False;
+    *terminateSimulation = fmi3False;
+    *nominalsOfContinuousStatesChanged = fmi3False;
+    *valuesOfContinuousStatesChanged = fmi3False;
+    *nextEventTimeDefined = fmi3False;
+    *nextEventTime = 0;
+#ifdef TERMINATE_AT_EVENT
+    /* variant me_terminate_event: a time event at TERMINATE_AT_EVENT s, where the FMU asks to end */
+    if (BASE(c->m)->time >= TERMINATE_AT_EVENT - 1e-9) {
+        *terminateSimulation = fmi3True;
+        BASE(c->m)->terminated = true;
+    } else {
+        *nextEventTimeDefined = fmi3True;
+        *nextEventTime = TERMINATE_AT_EVENT;
+    }
+#endif
+    return fmi3OK;
 }
 
-/* ---- Model Exchange (not supported) ---- */
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance inst) { INST(inst); UNSUPPORTED("fmi3EnterContinuousTimeMode"); }
+/* ---- Model Exchange (the model_exchange variants, -DMODEL_EXCHANGE) ---- */
+#define ME_ONLY(name) do { if (c->type != IF_ME) UNSUPPORTED(name); } while (0)
+#define NX_IS(name, n) do { if ((n) != MODEL_NX) { \
+    LOG_ERR(c, name "(): nx=%zu, expected %zu.", (size_t)(n), (size_t)MODEL_NX); return fmi3Error; } } while (0)
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance inst) {
+    INST(inst);
+    ME_ONLY("fmi3EnterContinuousTimeMode");
+    if (!mode_in(c, "fmi3EnterContinuousTimeMode", B(M_EVENT))) return fmi3Error;
+    c->mode = M_CONTINUOUS_TIME;
+    return fmi3OK;
+}
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance inst, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                                        fmi3Boolean *enterEventMode, fmi3Boolean *terminateSimulation) {
-    INST(inst); (void)noSetFMUStatePriorToCurrentPoint; (void)enterEventMode; (void)terminateSimulation;
-    UNSUPPORTED("fmi3CompletedIntegratorStep");
+    INST(inst);
+    (void)noSetFMUStatePriorToCurrentPoint;
+    ME_ONLY("fmi3CompletedIntegratorStep");
+    if (!mode_in(c, "fmi3CompletedIntegratorStep", B(M_CONTINUOUS_TIME))) return fmi3Error;
+    *enterEventMode = fmi3False;
+    *terminateSimulation = fmi3False;
+#ifdef TERMINATE_AT_STEP
+    /* variant me_terminate_step: the first integrator step completed at t >= TERMINATE_AT_STEP s asks to end */
+    if (BASE(c->m)->time >= TERMINATE_AT_STEP - 1e-9) {
+        *terminateSimulation = fmi3True;
+        BASE(c->m)->terminated = true;
+    }
+#endif
+    return fmi3OK;
 }
-fmi3Status fmi3SetTime(fmi3Instance inst, fmi3Float64 time) { INST(inst); (void)time; UNSUPPORTED("fmi3SetTime"); }
+fmi3Status fmi3SetTime(fmi3Instance inst, fmi3Float64 time) {
+    INST(inst);
+    ME_ONLY("fmi3SetTime");
+    if (!mode_in(c, "fmi3SetTime", B(M_EVENT) | B(M_CONTINUOUS_TIME))) return fmi3Error;
+    BASE(c->m)->time = time;
+    return fmi3OK;
+}
 fmi3Status fmi3SetContinuousStates(fmi3Instance inst, const fmi3Float64 x[], size_t nx) {
-    INST(inst); (void)x; (void)nx; UNSUPPORTED("fmi3SetContinuousStates");
+    INST(inst);
+    ME_ONLY("fmi3SetContinuousStates");
+    if (!mode_in(c, "fmi3SetContinuousStates", B(M_CONTINUOUS_TIME))) return fmi3Error;
+    NX_IS("fmi3SetContinuousStates", nx);
+    md_set_x(c->m, x);
+    return fmi3OK;
 }
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance inst, fmi3Float64 d[], size_t nx) {
-    INST(inst); (void)d; (void)nx; UNSUPPORTED("fmi3GetContinuousStateDerivatives");
+    INST(inst);
+    ME_ONLY("fmi3GetContinuousStateDerivatives");
+    NX_IS("fmi3GetContinuousStateDerivatives", nx);
+    update(c);
+    md_get_dx(c->m, d);
+    return fmi3OK;
 }
 fmi3Status fmi3GetEventIndicators(fmi3Instance inst, fmi3Float64 z[], size_t nz) {
-    INST(inst); (void)z; (void)nz; UNSUPPORTED("fmi3GetEventIndicators");
+    INST(inst);
+    (void)z;
+    ME_ONLY("fmi3GetEventIndicators");
+    if (nz != 0) { LOG_ERR(c, "fmi3GetEventIndicators(): nz=%zu, expected 0.", nz); return fmi3Error; }
+    return fmi3OK;
 }
 fmi3Status fmi3GetContinuousStates(fmi3Instance inst, fmi3Float64 x[], size_t nx) {
-    INST(inst); (void)x; (void)nx; UNSUPPORTED("fmi3GetContinuousStates");
+    INST(inst);
+    ME_ONLY("fmi3GetContinuousStates");
+    NX_IS("fmi3GetContinuousStates", nx);
+    update(c);
+    md_get_x(c->m, x);
+    return fmi3OK;
 }
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance inst, fmi3Float64 n[], size_t nx) {
-    INST(inst); (void)n; (void)nx; UNSUPPORTED("fmi3GetNominalsOfContinuousStates");
+    INST(inst);
+    ME_ONLY("fmi3GetNominalsOfContinuousStates");
+    NX_IS("fmi3GetNominalsOfContinuousStates", nx);
+    for (size_t i = 0; i < nx; i++) n[i] = 1.0;
+    return fmi3OK;
 }
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance inst, size_t *nz) {
     INST(inst); *nz = 0; return fmi3OK;
 }
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance inst, size_t *nx) {
-    INST(inst); *nx = 0; return fmi3OK;
+    INST(inst); *nx = c->type == IF_ME ? MODEL_NX : 0; return fmi3OK;
 }
 
 /* ---- Co-Simulation ---- */
