@@ -25,7 +25,7 @@ episodes, against environment steps; the env steps at which that reach rate firs
 wall time of each run.  Written to ``benchmarks/results/vs_rl/`` (per run ``<method>_<task>_s<seed>.csv``
 and ``.json``; ``curves.csv``, ``summary.csv``, ``checks.json``) and the figure ``docs/figures/vs_rl.png``::
 
-    python benchmarks/vs_rl.py                        # --budget 200000 --max-wall 900 --jobs 2
+    python benchmarks/vs_rl.py                        # --budget 200000 --max-wall 800 --jobs 2
     python benchmarks/vs_rl.py --quick                # 3000 steps, seed 1, into /tmp/vs_rl_quick
     python benchmarks/vs_rl.py --methods sac --budget 1000000 --max-wall 3600   # continue SAC
     python benchmarks/vs_rl.py --report               # tables and figure from what is there
@@ -144,6 +144,7 @@ def run_rl(method: str, task: str, seed: int, budget: int, max_wall: float, ever
     state = json.loads(meta_path.read_text()) if meta_path.is_file() else None
     before = read_episodes(out / f"{name}.csv") if state else []
     offset, wall0 = (state["steps"], state["wall"]) if state else (0, 0.0)
+    continued = [*state.get("continued", []), len(before)] if state else []  # episodes at which it went on
     env = rl_env(task, seed, state)
     venv = DummyVecEnv([lambda: Monitor(env)])
     if state:
@@ -177,8 +178,9 @@ def run_rl(method: str, task: str, seed: int, budget: int, max_wall: float, ever
         write_episodes(out / f"{name}.csv", rows())
         rng = episodes.rng.bit_generator.state
         steps = int(model.num_timesteps)
-        meta_path.write_text(json.dumps({"steps": steps, "wall": wall, "rng": rng, "episode": episodes._episode}))
-        write_meta(out, name, steps, wall, budget, stopped)
+        ckpt_state = {"steps": steps, "wall": wall, "rng": rng, "episode": episodes._episode, "continued": continued}
+        meta_path.write_text(json.dumps(ckpt_state))
+        write_meta(out, name, steps, wall, budget, stopped, continued)
 
     stopped = "budget"
 
@@ -199,11 +201,12 @@ def run_rl(method: str, task: str, seed: int, budget: int, max_wall: float, ever
     venv.close()
 
 
-def write_meta(out: Path, name: str, steps: int, wall: float, budget: int, stopped: str) -> None:
+def write_meta(out: Path, name: str, steps: int, wall: float, budget: int, stopped: str, continued: list[int]) -> None:
     import stable_baselines3
     import torch
 
     meta = {"steps": steps, "wall_s": round(wall, 1), "budget": budget, "stopped_by": stopped}
+    meta["continued_at_episodes"] = continued  # each a checkpoint's continuation: one episode start skipped
     meta["versions"] = {"stable_baselines3": stable_baselines3.__version__, "torch": torch.__version__}
     (out / f"{name}.json").write_text(json.dumps(meta, indent=1) + "\n")
 
@@ -250,7 +253,8 @@ def check_envs(tasks: list[str]) -> dict:
 
 
 def same_starts(out: Path, tasks: list[str], seeds: list[int]) -> dict:
-    """For each task and seed: do the episodes every method has start at the same distance?"""
+    """For each task and seed: do the episodes every method has start at the same distance?  (Up to a
+    run's first continuation from a checkpoint, after which its starts are one episode on.)"""
     result = {}
     for task in tasks:
         for seed in seeds:
@@ -259,6 +263,9 @@ def same_starts(out: Path, tasks: list[str], seeds: list[int]) -> dict:
             if len(runs) < 2:
                 continue
             n = min(len(r) for r in runs.values())
+            for m in runs:
+                meta = json.loads((out / f"{unit_name(m, task, seed)}.json").read_text())
+                n = min([n, *meta.get("continued_at_episodes", [])])
             ref = [r["start_distance"] for r in next(iter(runs.values()))[:n]]
             ok = all(np.allclose([r["start_distance"] for r in rs[:n]], ref, atol=1e-3) for rs in runs.values())
             result[f"{task} seed {seed}"] = {"episodes_compared": n, "methods": sorted(runs), "same": bool(ok)}
@@ -413,7 +420,7 @@ def done(out: Path, method: str, task: str, seed: int, budget: int) -> bool:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--budget", type=int, default=200_000, help="env steps of each PPO/SAC run (default 200000)")
-    ap.add_argument("--max-wall", type=float, default=900, help="s of training per PPO/SAC run and call (900)")
+    ap.add_argument("--max-wall", type=float, default=800, help="s of training per PPO/SAC run and call (800)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--methods", nargs="+", choices=METHODS, default=list(METHODS))
     ap.add_argument("--tasks", nargs="+", choices=list(TASKS), default=list(TASKS))
