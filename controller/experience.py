@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
+from itertools import islice
 
 import numpy as np
 
@@ -146,7 +147,8 @@ class Trials:
     def since(self, number: int) -> list[tuple[int, tuple | None]]:
         """``(number, trial)`` of the trials kept that came after ``number``."""
         first = self.made - len(self.items) + 1
-        return [(first + i, t) for i, t in enumerate(self.items) if first + i > number]
+        skip = max(0, number - first + 1)
+        return [(first + i, t) for i, t in enumerate(islice(self.items, skip, None), skip)]
 
     def load(self, rows: list[tuple[int, tuple | None]]) -> None:
         """The trials :meth:`since` gave, in order (a resumed learner's)."""

@@ -276,10 +276,8 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
             r = Record("explored", row)
             n, total = r.grid("n", p.action_size, levels), r.grid("total", p.action_size, levels)
             lv.typical.load_explored(r.count("row"), r.ints("cell"), n, total, r.count("count"))
-    trials = [
-        (Record("trials", row).count("seq"), Record("trials", row).trial("trial", p.percept_size, p.action_size))
-        for row in (kb.rows("trials", "seq") if kb.has("trials") else [])
-    ]
+    records = [Record("trials", row) for row in (kb.rows("trials", "seq") if kb.has("trials") else [])]
+    trials = [(r.count("seq"), r.trial("trial", p.percept_size, p.action_size)) for r in records]
     kb.trials_saved = trials[-1][0] if trials else 0
     for row in kb.rows("schemata"):
         lv = by_id.get(row["level"])

@@ -16,6 +16,13 @@ import numpy as np
 __all__ = ["TypicalActions"]
 
 
+def _indices(levels) -> list[int]:
+    """Command level indices as a plain list (from an array, a list, or any sequence)."""
+    if isinstance(levels, np.ndarray):
+        return levels.tolist()
+    return levels if type(levels) is list else [int(v) for v in levels]
+
+
 class _StatsNode:
     __slots__ = ("children", "n", "total", "sq", "count")
 
@@ -75,10 +82,7 @@ class TypicalActions:
     def add(self, key: tuple[int, ...], levels, dgoodness: float, count: int = 1) -> None:
         """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
         command ``levels`` (indices)."""
-        if isinstance(levels, np.ndarray):
-            levels = levels.tolist()
-        elif type(levels) is not list:
-            levels = [int(v) for v in levels]
+        levels = _indices(levels)
         pairs = list(enumerate(levels))
         gain, power = dgoodness * count, dgoodness * dgoodness * count
         node = self.root
@@ -114,10 +118,7 @@ class TypicalActions:
         self._explored_unsaved.add(row)
         node.count += 1
         n, total = node.n, node.total
-        if isinstance(levels, np.ndarray):
-            levels = levels.tolist()
-        elif type(levels) is not list:
-            levels = [int(v) for v in levels]
+        levels = _indices(levels)
         for ch, (lv, r) in enumerate(zip(levels, random.tolist() if isinstance(random, np.ndarray) else random)):
             if r:
                 n[ch][lv] += 1
