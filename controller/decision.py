@@ -88,10 +88,34 @@ class RandomSignal:
         Steps a drawn command is held.
     """
 
+    #: draws of every channel taken from the generator at once (``explore`` ``all``): one call in
+    #: place of one per draw, the same numbers in the same order (the generator fills an array of
+    #: bounded integers one element after the other)
+    BLOCK = 256
+
     def __init__(self, grid: np.ndarray, rng: np.random.Generator, explore: str, hold: int):
         self.grid, self.rng, self.explore, self.hold = grid, rng, explore, hold
         self._held = grid[:, grid.shape[1] // 2].copy()
+        self._block: np.ndarray | None = None  # commands drawn ahead, a row per draw
+        self._block_state: dict | None = None  # the generator's state before they were drawn
+        self._used = 0  # rows of the block given
         self.restart()
+
+    @property
+    def state(self) -> dict:
+        """The generator's state as if each draw had been taken when given (the draws ahead are
+        not counted): what the knowledge base keeps, so that a resumed signal goes on exactly."""
+        if self._block is None:
+            return self.rng.bit_generator.state
+        again = np.random.Generator(type(self.rng.bit_generator)())
+        again.bit_generator.state = self._block_state
+        again.integers(0, self.grid.shape[1], size=(self._used, self.grid.shape[0]))
+        return again.bit_generator.state
+
+    @state.setter
+    def state(self, value: dict) -> None:
+        self.rng.bit_generator.state = value
+        self._block = None
 
     def restart(self) -> None:
         """A new episode: the next call draws a new command (no doublet is completed)."""
@@ -114,8 +138,12 @@ class RandomSignal:
                 if self.explore == "doublet":
                     self._mirror = (ch, col)
             else:
-                cols = self.rng.integers(0, levels, size=m)
-                self._held = self.grid[np.arange(m), cols]
+                if self._block is None or self._used == len(self._block):
+                    self._block_state = self.rng.bit_generator.state
+                    cols = self.rng.integers(0, levels, size=(self.BLOCK, m))
+                    self._block, self._used = self.grid[np.arange(m), cols], 0
+                self._held = self._block[self._used]
+                self._used += 1
             self._hold_left = self.hold
         self._hold_left -= 1
         return self._held.copy()

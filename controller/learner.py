@@ -180,10 +180,10 @@ class SchemaLearner(RunRecords, Slave):
 
     def knowledge(self) -> Knowledge:
         """What the knowledge base keeps of this learner."""
-        c, per, rng = self.chain, self.perception, self.decision.signal.rng.bit_generator
+        c, per = self.chain, self.perception
         trials = c.trials if self.p.attention.explored and c.growing else None
         k = (c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count)
-        return Knowledge(*k, rng.state, trials)
+        return Knowledge(*k, self.decision.signal.state, trials)
 
     def _load(self, k: Knowledge | None) -> None:
         if k is None:
@@ -193,4 +193,4 @@ class SchemaLearner(RunRecords, Slave):
         self.perception.load(k.quanta, k.change_quanta)
         self.step_count = k.step
         if k.rng is not None:  # a resumed learner's random signal goes on
-            self.decision.signal.rng.bit_generator.state = k.rng
+            self.decision.signal.state = k.rng
