@@ -6,6 +6,7 @@ import re
 import numpy as np
 import pytest
 
+from astrobaby.controller.decision import RandomSignal
 from astrobaby.controller.generalization import Feature, correlate, features
 from astrobaby.controller.levels import Goal, Plan
 from astrobaby.controller.perception import Perception
@@ -372,3 +373,25 @@ def test_every_preset_is_valid_and_differs_from_the_defaults_in_every_value_it_n
             for field, value in fields.items():
                 assert getattr(getattr(p, group), field) == value, (name, group, field)
                 assert getattr(getattr(default, group), field) != value, f"{name}: {group}.{field} is the default"
+
+
+@pytest.mark.parametrize("hold", [1, 3])
+def test_the_random_signal_drawn_ahead_gives_and_keeps_what_one_draw_at_a_time_would(hold):
+    """The bootstrap's signal takes its draws from the generator a block at a time; the commands are
+    those of one draw per command, and the state it keeps, at any moment (within a block, at its end),
+    is the state of a generator that drew only what was given, so that a resumed signal goes on exactly."""
+    grid = np.linspace(-1.0, 1.0, 5)[None, :].repeat(3, axis=0) * np.array([[1.0], [2.0], [3.0]])
+    signal = RandomSignal(grid, np.random.default_rng(7), "all", hold)
+    plain = np.random.default_rng(7)
+    rows = np.arange(3)
+    for n in range(2 * RandomSignal.BLOCK + 5):
+        if n % hold == 0:
+            expected = grid[rows, plain.integers(0, 5, size=3)]
+        assert np.array_equal(signal(), expected)
+        if n in (0, 10, RandomSignal.BLOCK * hold - 1, RandomSignal.BLOCK * hold):
+            assert signal.state == plain.bit_generator.state
+            resumed = RandomSignal(grid, np.random.default_rng(0), "all", hold)
+            resumed.state = signal.state
+            twin = np.random.default_rng(0)
+            twin.bit_generator.state = plain.bit_generator.state
+            assert np.array_equal(resumed(), grid[rows, twin.integers(0, 5, size=3)])
