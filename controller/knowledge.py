@@ -30,7 +30,10 @@ from astrobaby.cosim.errors import ParameterError
 __all__ = ["KnowledgeBase", "FORMAT", "VERSION", "check_file", "connect_read_only"]
 
 FORMAT = "astrobaby-kb"
-VERSION = 2
+VERSION = 3
+#: the versions this astrobaby reads: 2 kept the experience statistics as JSON text, 3 as binary
+#: (a knowledge base of version 2 that a resumed run writes into becomes version 3)
+READS = ("2", "3")
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -47,10 +50,10 @@ CREATE TABLE IF NOT EXISTS schemata (
     successes INTEGER NOT NULL, promoted INTEGER NOT NULL, killed INTEGER NOT NULL,
     created INTEGER NOT NULL, active INTEGER NOT NULL);
 CREATE TABLE IF NOT EXISTS typical (
-    level INTEGER NOT NULL, key TEXT NOT NULL, n TEXT NOT NULL, total TEXT NOT NULL,
+    level INTEGER NOT NULL, key TEXT NOT NULL, n BLOB NOT NULL, total BLOB NOT NULL,
     PRIMARY KEY (level, key));
 CREATE TABLE IF NOT EXISTS explored (
-    level INTEGER NOT NULL, row INTEGER NOT NULL, cell TEXT NOT NULL, n TEXT NOT NULL, total TEXT NOT NULL,
+    level INTEGER NOT NULL, row INTEGER NOT NULL, cell TEXT NOT NULL, n BLOB NOT NULL, total BLOB NOT NULL,
     count INTEGER NOT NULL, PRIMARY KEY (level, row));
 CREATE TABLE IF NOT EXISTS trials (seq INTEGER PRIMARY KEY, trial TEXT);
 CREATE TABLE IF NOT EXISTS events (
@@ -102,6 +105,7 @@ class KnowledgeBase:
         self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.executescript(_SCHEMA)
         self.db.executemany("INSERT OR IGNORE INTO meta VALUES (?, ?)", [("format", FORMAT), ("version", str(VERSION))])
+        self.db.execute("UPDATE meta SET value=? WHERE key='version'", (str(VERSION),))  # what it writes now
         self.db.commit()
 
     # -- writing ------------------------------------------------------------------
@@ -252,10 +256,10 @@ def check_file(path: Path) -> None:
         )
     if meta.get("format") != FORMAT:
         raise ParameterError(f"knowledge base {path}: not an astrobaby knowledge base", ("knowledge_base",))
-    if meta.get("version") != str(VERSION):
+    if meta.get("version") not in READS:
         raise ParameterError(
             f"knowledge base {path}: version {meta.get('version')} is not supported "
-            f"(this astrobaby reads version {VERSION})",
+            f"(this astrobaby reads versions {' and '.join(READS)})",
             ("knowledge_base",),
         )
     if missing:

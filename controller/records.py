@@ -12,18 +12,33 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
+import struct
+from functools import cache
 from typing import Any
 
 import numpy as np
 
 from .generalization import Feature
 
-__all__ = ["Damaged", "Record", "check_meta"]
+__all__ = ["Damaged", "Record", "check_meta", "pack_grid"]
 
 #: feature kinds and how many percept channels each is made of
 _ARITY = {"channel": 1, "delta": 1, "sum": 2, "difference": 2, "product": 2, "ratio": 2}
 #: largest integer SQLite stores
 _INT_MAX = 2**63 - 1
+
+
+@cache
+def _packer(count: int) -> struct.Struct:
+    return struct.Struct(f"<{count}d")
+
+
+def pack_grid(values: list[list[float]]) -> bytes:
+    """A grid of numbers (the experience statistics of a cell: a list per channel) as the knowledge
+    base keeps it since version 3: little-endian float64, row after row -- exact, and written many
+    times faster than their text."""
+    flat = [x for row in values for x in row]
+    return _packer(len(flat)).pack(*flat)
 
 
 class Damaged(ValueError):
@@ -112,9 +127,17 @@ class Record:
         return np.array(x, dtype=float)
 
     def grid(self, column: str, rows: int, columns: int) -> list[list[float]]:
-        """A JSON list of ``rows`` lists of ``columns`` finite numbers."""
+        """``rows`` lists of ``columns`` finite numbers: packed (:func:`pack_grid`), or as JSON text
+        (knowledge bases of version 2)."""
         what = f"{rows} lists of {columns} finite numbers"
-        x = self._json(column, what)
+        data = self.row[column]
+        if isinstance(data, bytes):
+            if len(data) != 8 * rows * columns:
+                raise self._bad(column, what)
+            flat = _packer(rows * columns).unpack(data)
+            x = [list(flat[r * columns : (r + 1) * columns]) for r in range(rows)]
+        else:
+            x = self._json(column, what)
         if not _grid(x, rows, columns):
             raise self._bad(column, what)
         return x

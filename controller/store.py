@@ -21,7 +21,7 @@ from .experience import Trials
 from .generalization import Feature
 from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
-from .records import Record, check_meta
+from .records import Record, check_meta, pack_grid
 from .schema import Schema, Statistics
 
 __all__ = ["Knowledge", "snapshot", "restore", "feature_text", "parse_feature"]
@@ -41,7 +41,7 @@ def parse_feature(text: str) -> tuple[Feature, ...]:
 
 
 def _vec(a) -> str:
-    return json.dumps(np.asarray(a, dtype=float).ravel().tolist())
+    return _numbers(np.asarray(a, dtype=float).ravel().tolist())
 
 
 def _numbers(values: list) -> str:
@@ -146,7 +146,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
     kb.save_levels(levels, links)
     kb.save_typical(
         [
-            (lv.id, _numbers(list(key)), _numbers(n), _numbers(total))
+            (lv.id, _numbers(list(key)), pack_grid(n), pack_grid(total))
             for lv in chain
             for key, n, total in lv.typical.rows(everything=whole)
         ],
@@ -154,7 +154,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
     )
     kb.save_explored(
         [
-            (lv.id, row, _numbers(list(cell)), _numbers(n), _numbers(total), count)
+            (lv.id, row, _numbers(list(cell)), pack_grid(n), pack_grid(total), count)
             for lv in chain
             for row, cell, n, total, count in lv.typical.explored_rows(everything=whole)
         ],

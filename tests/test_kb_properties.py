@@ -14,9 +14,11 @@ bytes that are not UTF-8.
 
 import collections
 import json
+import math
 import re
 import shutil
 import sqlite3
+import struct
 from pathlib import Path
 
 import pytest
@@ -53,6 +55,9 @@ GARBLED = [
     "[", "]", "x", "", "null", "[]", "{}", "[null]", "[[1]]", "[1,", '"a"', "-1", "1e999", "[1e999]", "[NaN]",
     '["channel:9"]', '["bogus:0"]', '["channel:x"]', '["channel:0,1"]', '{"1": 2}', "[true, false]", "[0.5, 0.5, 0.5]",
     None, 3.5, -7, 2**63 - 1, b"\xff\xfe", "\x00",
+    # packed grids (typical and explored statistics): cut short, of another size, not finite
+    b"\x00" * 8, b"\x00" * 79, struct.pack("<10d", *[math.nan] * 10), struct.pack("<10d", *[math.inf] * 10),
+    struct.pack("<15d", *range(15)), struct.pack("<10d", *[1.0] * 9, math.nan),
 ]
 META = [
     "null", '"x"', "-1", "0", "1e999", "[1, 2]", "{}", '{"1": "x"}', "not json", "true", "[[1]]", "99999999999999999999",
@@ -245,3 +250,36 @@ def test_a_resume_in_place_that_is_refused_writes_nothing(earlier, tmp_path):
     code, _, err = cli(args)
     assert code == 2 and "kb.sqlite: damaged (schemata 1: action is " in err, err
     assert (src / "kb.sqlite").read_bytes() == before
+
+
+def test_a_kb_of_version_2_resumes_as_the_same_kb_of_version_3(earlier, tmp_path):
+    """Version 2 kept the experience statistics as JSON text, version 3 packs them: the same knowledge
+    in either encoding resumes into byte-identical episodes, and the version 2 file, resumed in
+    place, becomes version 3 (its old rows still read)."""
+    runs = {}
+    for version in ("3", "2"):
+        src = tmp_path / f"v{version}"
+        src.mkdir()
+        (src / "kb.sqlite").write_bytes(earlier["kb"])
+        if version == "2":
+            with sqlite3.connect(src / "kb.sqlite") as db:
+                for table, key in (("typical", "key"), ("explored", "row")):
+                    rows = db.execute(f"SELECT level, {key}, n, total FROM {table}").fetchall()
+                    assert rows and all(isinstance(r[2], bytes) for r in rows)
+                    text = [(as_text(n), as_text(t), level, k) for level, k, n, t in rows]
+                    db.executemany(f"UPDATE {table} SET n=?, total=? WHERE level=? AND {key}=?", text)
+                db.execute("UPDATE meta SET value='2' WHERE key='version'")
+        args = ["run", str(earlier["scenario"]), "--resume", str(src), "--steps", "1500", "--no-progress"]
+        assert cli(args + ["-o", str(tmp_path / f"out{version}")], seconds=30)[0] == 0
+        runs[version] = (tmp_path / f"out{version}" / "episodes.csv").read_bytes()
+        assert cli(args + ["-o", str(src)], seconds=30)[0] == 0
+        with sqlite3.connect(f"file:{src / 'kb.sqlite'}?immutable=1", uri=True) as db:
+            assert db.execute("SELECT value FROM meta WHERE key='version'").fetchone()[0] == "3"
+    assert runs["2"] == runs["3"] and runs["3"].count(b"\n") > 2
+
+
+def as_text(packed: bytes) -> str:
+    """A packed grid of the test's KB (channels by command levels) as version 2's JSON text."""
+    flat = struct.unpack(f"<{len(packed) // 8}d", packed)
+    levels = 5
+    return json.dumps([list(flat[i : i + levels]) for i in range(0, len(flat), levels)])
