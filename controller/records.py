@@ -14,6 +14,7 @@ import math
 import sqlite3
 import struct
 from functools import cache
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -37,8 +38,7 @@ def pack_grid(values: list[list[float]]) -> bytes:
     """A grid of numbers (the experience statistics of a cell: a list per channel) as the knowledge
     base keeps it since version 3: little-endian float64, row after row -- exact, and written many
     times faster than their text."""
-    flat = [x for row in values for x in row]
-    return _packer(len(flat)).pack(*flat)
+    return _packer(len(values) * len(values[0])).pack(*chain.from_iterable(values))
 
 
 class Damaged(ValueError):

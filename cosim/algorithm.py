@@ -116,6 +116,14 @@ def _note(failed: _Failures | None, name: str, what: StepStatus | Exception) -> 
     return failed
 
 
+def _finite(v: np.ndarray) -> bool:
+    """Every element of the float array ``v`` finite: a handful of them as plain floats (NumPy's
+    per-call cost is most of the time on a few elements), more at once."""
+    if v.size > 64:
+        return bool(np.isfinite(v).all())
+    return all(map(isfinite, v.tolist() if v.ndim == 1 else v.ravel().tolist()))
+
+
 def _shown(v: np.ndarray, most: int = 12) -> str:
     """A vector on one line, ``[inf, 3.14, 1.28e-05]`` (numpy's own print wraps long ones over lines)."""
     items = [f"{x:.6g}" for x in v.flat[:most]]
@@ -215,7 +223,7 @@ class FixedStepAlgorithm:
             if type(v) is float:
                 if not isfinite(v):
                     raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {v}{self._feeds(key, v)}")
-            elif type(v) is np.ndarray and v.dtype.kind == "f" and not np.isfinite(v).all():
+            elif type(v) is np.ndarray and v.dtype.kind == "f" and not _finite(v):
                 raise SlaveError(f"{key[0]}.{key[1]} is not finite at t={t:.6g}: {_shown(v)}{self._feeds(key, v)}")
             values[key] = v
 
