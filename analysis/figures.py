@@ -16,7 +16,9 @@ this package).  For a run with episodes it writes into ``DIR/figures/``:
   steps, with the kills of the knowledge base marked at their steps and the
   levels' creation as vertical lines (needs the ``n_schemata`` log column);
 * ``steps_vs_optimal.png`` -- steps / ``t_optimal`` per episode, 1 being
-  time-optimal (needs the ``t_optimal`` log column, in steps).
+  time-optimal (needs the ``t_optimal`` log column, in steps);
+* ``trajectories.png`` -- the robot's paths in space (:mod:`~astrobaby.analysis.trajectories`;
+  needs a recorded ``position``).
 
 A run without episodes gets no figures.  Matplotlib with the Agg backend.
 """
@@ -28,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from . import trajectories
 from .rundir import knowledge_bases, read_episodes
 
 __all__ = ["write_run_figures", "moving_average", "learning_curve", "schemata", "steps_vs_optimal", "FIGURES"]
@@ -40,6 +43,7 @@ FIGURES = {
     "killed), alive and killed at each episode's end; ticks: kills; dotted lines: levels created.",
     "steps_vs_optimal.png": "Steps per episode / time-optimal steps; 1 is time-optimal. Hollow: time-out "
     "(a lower bound of the ratio).",
+    "trajectories.png": trajectories.CAPTION,
 }
 
 
@@ -159,4 +163,13 @@ def write_run_figures(run: Path, summary: dict[str, Any] | None = None) -> list[
         written.append(schemata(ep, kills, levels, title, out / "schemata.png"))
     if "t_optimal" in ep:
         written.append(steps_vs_optimal(ep, title, out / "steps_vs_optimal.png"))
+    signals = run / "signals.csv"
+    step_size = (summary or {}).get("step_size")
+    if step_size and signals.is_file():
+        from .runs import read_csv
+
+        data = read_csv(signals)
+        if trajectories.plant_of(data) is not None and len(data["time"]):
+            trajectories.trajectories(data, ep, float(step_size), title, out / "trajectories.png")
+            written.append(out / "trajectories.png")
     return written

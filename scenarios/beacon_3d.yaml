@@ -39,8 +39,8 @@ connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]
   - robot.thrust <- learner.action
-record: [robot.angular_velocity, robot.distance, robot.angles, robot.position, robot.thrust, learner.action, learner.acting_level,
-         learner.n_schemata, learner.n_levels]
+record: [robot.angular_velocity, robot.distance, robot.angles, robot.position, robot.rotation, robot.beacon,
+         robot.thrust, learner.action, learner.acting_level, learner.n_schemata, learner.n_levels]
 record_interval: 5
 episodes:
   component: robot

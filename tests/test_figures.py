@@ -131,3 +131,50 @@ def test_created_and_alive_part_once_schemata_are_killed(tmp_path, monkeypatch):
     (ax,) = saved[0].axes
     created, alive = line_labelled(ax, "created"), line_labelled(ax, "alive")
     assert (created.get_ydata() - alive.get_ydata()).tolist() == [0, 0, 2, 5, 5, 9, 9, 9, 12, 15]
+
+
+def test_a_run_that_records_a_position_draws_the_recorded_paths(tmp_path):
+    """beacon.yaml (3-D) for 1 500 steps, recording every step: ``figures/trajectories.png`` is written,
+    and what it draws is the recorded data -- each path's line holds the positions of its episode's
+    rows, the beacon's star the recorded beacon, the lower panel the angles; the first, a middle and
+    the last episode."""
+    from astrobaby.analysis import trajectories
+    from astrobaby.analysis.runs import read_csv
+
+    spec = yaml.safe_load((ROOT / "scenarios" / "beacon.yaml").read_text())
+    spec["record_interval"] = 1
+    spec["episodes"]["max_steps"] = 150
+    path = tmp_path / "b.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    out = tmp_path / "run"
+    assert main(["run", str(path), "-o", str(out), "--steps", "1500", "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["results"] == {"figures": [*THREE, "figures/trajectories.png"]}
+    assert png_pixels(out / "figures" / "trajectories.png")[..., :3].std() > 0.05
+    signals, episodes = read_csv(out / "signals.csv"), read_csv(out / "episodes.csv")
+    n = len(episodes["episode"])
+    assert n >= 9
+    fig = trajectories.trajectories(signals, episodes, 0.2, "t", tmp_path / "t.png")
+    paths = [ax for ax in fig.axes if ax.name == "3d"]
+    assert [ax.get_title().split(" (")[0] for ax in paths] == [f"episode {k}" for k in (0, n // 2, n - 1)]
+    for ax, k in zip(paths, (0, n // 2, n - 1)):
+        start, steps = int(episodes["start_step"][k]), int(episodes["steps"][k])
+        rows = slice(start + 1, start + steps + 1) if k else slice(0, steps + 1)  # one row per step
+        drawn = np.array(ax.lines[0].get_data_3d())
+        recorded = np.array([signals[f"robot.position[{i}]"][rows] for i in range(3)])
+        assert drawn.shape == recorded.shape and np.array_equal(drawn, recorded)
+        star = np.array(ax.lines[3].get_data_3d())[:, 0]
+        assert ax.lines[3].get_marker() == "*"
+        assert np.array_equal(star, [signals[f"robot.beacon[{i}]"][rows][-1] for i in range(3)])
+    below = [ax for ax in fig.axes if ax.name != "3d"]
+    yaw = below[0].lines[0].get_ydata()
+    assert np.array_equal(yaw, signals["robot.angles[0]"][0 : int(episodes["steps"][0]) + 1])
+
+
+def test_the_nose_drawn_is_the_body_x_axis_of_the_recorded_rotation():
+    """A quarter turn about z points the nose (+x) along +y; about y, along -z."""
+    from astrobaby.analysis.trajectories import _noses
+
+    q = np.pi / 2
+    noses = _noses(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, q], [0.0, q, 0.0]]))
+    assert np.allclose(noses, [[1, 0, 0], [0, 1, 0], [0, 0, -1]])
