@@ -299,7 +299,8 @@ def test_the_sweep_files_of_the_project_load(name, cases):
 
     s = load_sweep(ROOT / "scenarios" / "sweeps" / name)
     assert [c.name for c in s.cases] == cases
-    assert all(c.random == "random" for c in s.cases if c.baseline is None)
+    learners = [c for c in s.cases if c.baseline is None]
+    assert all(c.random in cases and c.random.startswith("random") for c in learners)  # each meets its random policy
     s.cleanup()
 
 
