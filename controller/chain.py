@@ -43,8 +43,12 @@ class Chain:
         #: recent steps, for a new level's relevance (``attention.explored``), kept while levels can be made
         self.trials = Trials(params.attention.trials)
         self.levels_per_channel = levels_per_channel
-        self.levels = [self.level(1, Goal((), params.target, anticipation=params.decomposition.goal_anticipation), 0)]
+        fixed = params.decomposition.goal_anticipation
+        self.levels = [self.level(1, Goal((), params.target, anticipation=fixed or 0.0), 0)]
         self.next_level = 2  # levels count from 1: level 1 pursues the creator's goal
+        #: the creator's goal is judged ahead: it was seen to pass its target (:meth:`watch`)
+        self.goal_ahead = False
+        self._side = 0.0  # the sign of the creator's error at this episode's last step (0: none yet)
 
     def level(
         self, id_: int, goal: Goal, step: int, channels: tuple[int, ...] | None = None, fine: float = 1.0
@@ -68,10 +72,10 @@ class Chain:
             ),
         )
 
-    def load(self, levels: list[Level], next_level: int, trials: list | None = None) -> None:
-        """The chain of a knowledge base (:func:`~astrobaby.controller.store.restore`), and the trials
-        it kept."""
-        self.levels, self.next_level = levels, next_level
+    def load(self, levels: list[Level], next_level: int, trials: list | None = None, goal_ahead: bool = False) -> None:
+        """The chain of a knowledge base (:func:`~astrobaby.controller.store.restore`), the trials
+        it kept, and whether the creator's goal was judged ahead."""
+        self.levels, self.next_level, self.goal_ahead = levels, next_level, goal_ahead
         if trials:
             self.trials.load(trials)
 
@@ -88,6 +92,47 @@ class Chain:
         """A goal can still be passed (fewer than ``generalization.max_levels`` levels deep): the
         trials may still be replayed."""
         return self.depth() < self.p.generalization.max_levels
+
+    # -- the creator's goal ---------------------------------------------------------------
+
+    def watch(self, goal: float) -> bool:
+        """The creator's goal judged ahead from the step its value ``goal`` is first seen on the other
+        side of its target than at an earlier step of the same episode (with
+        ``decomposition.goal_anticipation`` null): True at that step, when the Δgoodness so far is
+        another cost's.  While no goal was passed yet, level 1 starts over (its schemata and
+        experience statistics were judged with the other cost; the learner uncounts the schemata);
+        after, it keeps its plan and evidence and its Δgoodness scale starts over.
+
+        An error that changes sign can be overshot, and what stops at the target is braking, which
+        the Δgoodness of the value as it is never rewards (judged ``decomposition.anticipation`` lags
+        ahead, as a passed goal "make f = c" is, it does); a goal that never passes its target (a
+        magnitude brought to 0) is judged as it is.  The learner's own data decide, once.
+        """
+        if self.goal_ahead or self.p.decomposition.goal_anticipation is not None:
+            return False
+        error = goal - self.p.target
+        side = 1.0 if error > 0 else -1.0 if error < 0 else 0.0
+        crossed = side * self._side < 0
+        if side:
+            self._side = side
+        if not crossed:
+            return False
+        self.goal_ahead = True
+        first = self.levels[0]
+        h = self.p.decomposition.anticipation
+        goal = replace(first.goal, anticipation=h)
+        dropped = 0
+        if len(self.levels) == 1:  # no goal passed yet: its evidence, judged with another cost, goes
+            dropped = len(first.schemata)
+            self.levels[0] = self.level(first.id, goal, self.clock())
+        else:  # the plans stay; the goal's Δgoodness is in new units
+            first.goal, first.scale, first.seen = goal, 0.0, 0
+        self.events("goal judged ahead", first.id, None, anticipation=h, dropped=dropped)
+        return True
+
+    def new_episode(self) -> None:
+        """An episode starts: the creator's error's sign at its last step is forgotten."""
+        self._side = 0.0
 
     # -- plans --------------------------------------------------------------------------
 

@@ -5,7 +5,7 @@ semantic network" (Fig. 1) -- here: levels of resolution with their goals, the
 goal links between them (which level's sub-goal a finer level pursues), the
 schemata with their statistics, the experience statistics the typical actions
 are drawn from (per finest situation cell), and the events by which the network grew
-(level created, feature found, goal passed, schema promoted, schema killed),
+(level created, feature found, goal passed, goal judged ahead, schema promoted, schema killed),
 each with the step at which it happened.
 
 WAL journal mode; the learner commits at least once per episode and when it
@@ -61,7 +61,14 @@ CREATE TABLE IF NOT EXISTS events (
     level INTEGER, schema INTEGER, detail TEXT NOT NULL);
 """
 
-EVENT_KINDS = ("level created", "feature found", "goal passed", "schema promoted", "schema killed")
+EVENT_KINDS = (
+    "level created",
+    "feature found",
+    "goal passed",
+    "goal judged ahead",
+    "schema promoted",
+    "schema killed",
+)
 
 
 class KnowledgeBase:
@@ -83,7 +90,7 @@ class KnowledgeBase:
         self.path = Path(path)
         self.read_only = read_only
         #: the chain of levels (their ids) whose schemata were last written whole
-        self.chain_saved: tuple[int, ...] | None = None
+        self.chain_saved: tuple[tuple[int, int], ...] | None = None
         self.trials_saved = 0  # the number of the last trial written
         #: the learner's step at the last snapshot (None: none yet)
         self.step_saved: int | None = None

@@ -86,6 +86,13 @@ class SchemaLearner(RunRecords, Slave):
         self.step_count += 1
         per = self.perception
         per.observe(self.percept)  # perceive
+        if not self.p.frozen:
+            first = self.chain.levels[0]
+            if self.chain.watch(self.goal_value):  # the creator's goal is judged ahead from now on
+                self.goodness.restart()
+                if self.chain.levels[0] is not first:  # level 1 started over: its schemata uncounted
+                    self.abduction.created -= len(first.schemata)
+                    self.abduction.killed -= sum(s.killed for s in first.schemata)
         context = per.context
         if context is not None and per.calibrated:
             if not self.p.frozen:
@@ -172,6 +179,7 @@ class SchemaLearner(RunRecords, Slave):
         self.perception.restart()
         self.goodness.restart()
         self.decision.restart()
+        self.chain.new_episode()
         self.chain.trials.append(None)
         if self.kb is not None and self.step_count:
             snapshot(self.kb, self.knowledge(), self.p)
@@ -183,12 +191,12 @@ class SchemaLearner(RunRecords, Slave):
         c, per = self.chain, self.perception
         trials = c.trials if self.p.attention.explored and c.growing else None
         k = (c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count)
-        return Knowledge(*k, self.decision.signal.state, trials)
+        return Knowledge(*k, self.decision.signal.state, trials, c.goal_ahead)
 
     def _load(self, k: Knowledge | None) -> None:
         if k is None:
             return
-        self.chain.load(k.levels, k.next_level, k.trials)
+        self.chain.load(k.levels, k.next_level, k.trials, k.goal_ahead)
         self.abduction.load_counts(**k.counts)
         self.perception.load(k.quanta, k.change_quanta)
         self.step_count = k.step

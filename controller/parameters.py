@@ -260,8 +260,13 @@ class DecompositionParams(Params):
         description='Lags ahead a passed goal\'s value ("make f = c") is judged, extrapolated from its change '
         "over the lag: v + h (v - v_lag); damps the commands.",
     )
-    goal_anticipation: Annotated[float, Field(ge=0)] = Field(
-        0.0, description="Lags ahead the creator's goal is judged, as ``anticipation`` for passed goals."
+    goal_anticipation: Annotated[float, Field(ge=0)] | None = Field(
+        None,
+        description="Lags ahead the creator's goal is judged, as ``anticipation`` for passed goals (null: the "
+        "learner's choice -- judged as it is until the goal input is seen to pass its target within an "
+        "episode, its error changing sign, and from then on ``anticipation`` lags ahead: an error that "
+        "can be overshot needs the braking that judging ahead rewards; a magnitude brought to 0 never "
+        "passes its target).",
     )
 
     @property

@@ -29,6 +29,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
             "others": "random",
             "refine_goals": False,
             "anticipation": 0.0,
+            "goal_anticipation": 0.0,
         },
         "attention": {"focus": None, "explored": False},
     },
@@ -36,7 +37,13 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
     # other channels on their learned quiet command
     "plane-v1": {
         "generalization": {"min_schemata": 600, "fuzzy": 0.6, "simplicity": 0.15},
-        "decomposition": {"mode": "string", "met_fraction": 1.0, "others": "quiet", "refine_goals": False},
+        "decomposition": {
+            "mode": "string",
+            "met_fraction": 1.0,
+            "others": "quiet",
+            "refine_goals": False,
+            "goal_anticipation": 0.0,
+        },
         "attention": {"explored": False},
     },
     # the earlier 3-D settings of 2026-12-13 (scenarios/beacon_3d.yaml; what they learn and do not:
@@ -50,6 +57,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
         "decomposition": {
             "mode": "string",
             "anticipation": 3.0,
+            "goal_anticipation": 0.0,
             "pursue_met": False,
             "others": "random",
             "refine_goals": False,

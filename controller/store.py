@@ -81,6 +81,8 @@ class Knowledge:
     #: the recent steps a new level replays (:class:`~astrobaby.controller.experience.Trials`), while a
     #: level can still be made; restored: their ``(number, trial)`` rows
     trials: Trials | list | None = None
+    #: the creator's goal is judged ahead, the learner's choice (:meth:`~astrobaby.controller.chain.Chain.watch`)
+    goal_ahead: bool = False
 
 
 def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: dict | None = None) -> None:
@@ -95,7 +97,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
     if kb is None or run_state is None and kb.step_saved == knowledge.step:
         return
     chain = knowledge.levels
-    shape = tuple(lv.id for lv in chain)
+    shape = tuple((lv.id, lv.created) for lv in chain)  # a level made anew changes it
     whole = kb.chain_saved != shape
     levels, links, schemata = [], [], []
     for pos, lv in enumerate(chain):
@@ -181,6 +183,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands] for lv in chain},
         quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain},
         signal_rng=k.rng,
+        goal_ahead=k.goal_ahead,
     )
     if run_state is not None:
         kb.set_meta(run_state=run_state)
@@ -221,6 +224,10 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         return None
     check_meta(meta, p.percept_size, p.action_size, grid.shape[1])
     scales = meta.get("scales") or {}
+    ahead = bool(meta.get("goal_ahead", False))
+    h = p.decomposition.goal_anticipation
+    if h is None:  # the learner's choice, as it made it
+        h = p.decomposition.anticipation if ahead else 0.0
     chain = []
     for row in rows:
         r = Record("levels", row)
@@ -244,7 +251,7 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
                 p.decomposition.anticipation,
             )
             if features
-            else Goal((), target[0], anticipation=p.decomposition.goal_anticipation)
+            else Goal((), target[0], anticipation=h)
         )
         lv = Level(r.count("id"), goal, r.count("created"), plan=plan)
         lv.scale = float(scales.get(str(lv.id), 0.0))
@@ -317,4 +324,5 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         int(meta.get("step", 0)),
         meta.get("signal_rng") if p.resume is not None and not p.frozen else None,  # a stream goes on when resumed
         trials,
+        ahead,
     )

@@ -395,3 +395,51 @@ def test_the_random_signal_drawn_ahead_gives_and_keeps_what_one_draw_at_a_time_w
             twin = np.random.default_rng(0)
             twin.bit_generator.state = plain.bit_generator.state
             assert np.array_equal(resumed(), grid[rows, twin.integers(0, 5, size=3)])
+
+
+def _fed(goals, new_episode_at=(), run_dir=None, **more):
+    """A fresh learner fed the creator's goal values ``goals`` (target 2), an episode starting at
+    each step of ``new_episode_at``; its percept is noise."""
+    from astrobaby.controller import schema_learner
+
+    params = {"percept_size": 1, "action_size": 1, "target": 2.0, "seed": 4, "run_dir": run_dir, **more}
+    learner = schema_learner("l", params)
+    learner.setup(0.0)
+    rng = np.random.default_rng(2)
+    for k, g in enumerate(goals):
+        if k in new_episode_at:
+            learner.set({"episode": 1})
+        learner.set({"percept": np.array([rng.normal()]), "goal": float(g)})
+        learner.step(k * 0.2, 0.2)
+    return learner
+
+
+def _ahead(learner) -> list[int]:
+    return [e["step"] for e in learner.events.items if e["kind"] == "goal judged ahead"]
+
+
+def test_the_creators_goal_is_judged_ahead_once_it_passes_its_target_within_an_episode(tmp_path):
+    """With ``decomposition.goal_anticipation`` null the learner chooses from its own data: a goal
+    on one side of its target (a distance brought to 0) is judged as it is; from the first step at
+    which it is seen on the other side of its target than earlier in the episode, it is judged
+    ``decomposition.anticipation`` lags ahead, and level 1 -- no goal passed yet -- starts over,
+    its schemata (judged with the other cost) uncounted.  The choice is kept by the knowledge
+    base; a number given for the option fixes it."""
+    k = np.arange(600)
+    above = 3 + np.sin(k / 5)  # never at or below the target 2
+    one_side = _fed(above)
+    assert _ahead(one_side) == [] and one_side.chain.levels[0].goal.anticipation == 0
+    assert len(one_side.chain.levels[0].schemata) > 0
+    flipped = np.where(k < 300, above, 4 - above)  # below the target from step 300 on
+    assert _ahead(_fed(flipped, new_episode_at=(0, 300))) == []  # on the other side in the next episode only
+    crossed = _fed(flipped, run_dir=str(tmp_path))
+    assert _ahead(crossed) == [301]  # the 301st step saw the first value below the target
+    first = crossed.chain.levels[0]
+    assert first.goal.anticipation == crossed.p.decomposition.anticipation == 6
+    assert first.schemata and min(s.created for s in first.schemata) > 301
+    assert crossed.get(["n_schemata"])[0] == len(first.schemata)
+    crossed.terminate()
+    resumed = _fed(flipped[:50], run_dir=str(tmp_path), resume=str(tmp_path))
+    assert resumed.chain.goal_ahead and resumed.chain.levels[0].goal.anticipation == 6 and _ahead(resumed) == []
+    fixed = _fed(flipped, decomposition={"goal_anticipation": 0})
+    assert _ahead(fixed) == [] and fixed.chain.levels[0].goal.anticipation == 0
