@@ -22,9 +22,6 @@ components:
       action_size: 1        # f[0]
       action: {low: -2.0, high: 2.0, levels: 9}   # steps of 0.5: holding 1.0 needs f = 1 on average
       target: 1.0           # the setpoint of x[0]
-      decomposition: {goal_anticipation: 6}   # the goal is a position the command accelerates: judged
-                            # 6 lags ahead, which damps the commands (the beacon's distance is judged
-                            # as it is: ahead, there the learner does not learn; docs/notebook.md)
 connections:
   - learner.percept[0] <- plant.x[0]
   - learner.percept[1] <- plant.v[0]

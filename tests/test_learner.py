@@ -265,7 +265,7 @@ components:
   plant: {{type: test-double-integrator}}
   learner:
     type: schema-learner
-    parameters: {{percept_size: 1, action_size: 1, decomposition: {{goal_anticipation: 6}},
+    parameters: {{percept_size: 1, action_size: 1,
                  perception: {{calibration_steps: {calibration}}}}}
 connections:
   - learner.percept <- plant.y
@@ -280,22 +280,33 @@ episodes:
 """
 
 
-def mean_error_by_fifth(tmp_path, seed, calibration):
+def mean_error_by_fifth(tmp_path, seed, calibration, judged_ahead=None):
     path = tmp_path / f"di{seed}-{calibration}.yaml"
     path.write_text(DI.format(seed=seed, calibration=calibration))
-    out, _ = run(tmp_path, path.stem, scenario=path)
+    out, summary = run(tmp_path, path.stem, scenario=path)
+    if judged_ahead is not None:
+        judged_ahead.append(goal_judged_ahead(summary))
     with open(out / "signals.csv", newline="") as f:
         x = np.abs([float(r["plant.x"]) for r in csv.DictReader(f)])
     return [float(x[i * len(x) // 5 : (i + 1) * len(x) // 5].mean()) for i in range(5)]
 
 
+def goal_judged_ahead(summary) -> list[int]:
+    """The steps at which the learner chose to judge the creator's goal ahead (at most one)."""
+    return [e["step"] for e in summary["components"]["learner"]["events"] if e["kind"] == "goal judged ahead"]
+
+
 def test_on_a_plant_it_never_saw_it_learns_to_null_its_goal(tmp_path):
     """A 1-D double integrator (x'' = 0.2 u), goal |x|: after learning, the error over the last
     fifth of the run is under a third of a random policy's (the bootstrap alone: calibration
-    never ends), for three seeds; and it shrinks from the first fifth."""
+    never ends), for three seeds; and it shrinks from the first fifth.  Its learner block gives
+    the sizes only: the learner judges its goal ahead because it sees x pass 0 in its first
+    episodes (steps 83 / 189 / 234; docs/notebook.md, 2026-12-22)."""
     random = mean_error_by_fifth(tmp_path, 1, 10**9)
     for seed in (1, 2, 3):
-        learned = mean_error_by_fifth(tmp_path, seed, 100)
+        ahead = []
+        learned = mean_error_by_fifth(tmp_path, seed, 100, ahead)
+        assert len(ahead[0]) == 1 and ahead[0][0] < 1000, (seed, ahead)  # in the first episodes
         assert learned[-1] < np.mean(random) / 3, (seed, learned, random)
         assert learned[-1] < learned[0], (seed, learned)
 
@@ -322,7 +333,8 @@ def test_in_the_plane_learning_reaches_the_beacon_in_most_episodes(tmp_path, see
     """The paper's protocol in the plane (30 000 steps): over the last two thirds of the episodes the
     learner reaches the beacon in at least half of them, three times as often as a random policy
     (measured 0.93 / 0.64 / 0.67 for seeds 1-3, random 0.04-0.08)."""
-    learned, _ = run(tmp_path, "learned", "--seed", str(seed), scenario=PLANAR)
+    learned, summary = run(tmp_path, "learned", "--seed", str(seed), scenario=PLANAR)
+    assert goal_judged_ahead(summary) == []  # a distance to 0 never passes its target: judged as it is
     random_text = random_policy(PLANAR.read_text())
     random_scenario = tmp_path / "random.yaml"
     random_scenario.write_text(random_text)

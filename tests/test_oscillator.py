@@ -3,6 +3,8 @@ crane-fmu's HarmonicOscillator6D.fmu (FMI 2.0, PythonFMU) -- driving x[0] to a s
 f[0]; and what the scenario needs of the master: an FMU located in an installed package, start
 values of outputs drawn at every episode reset, a reach criterion on a setpoint error held."""
 
+import json
+
 import numpy as np
 import pytest
 from policies import random_policy
@@ -101,6 +103,8 @@ def test_the_learner_drives_x0_to_the_setpoint_far_more_often_than_random(tmp_pa
     Python model, which takes about 1 s."""
     learned, random = tmp_path / "learned", tmp_path / "random"
     assert main(["run", str(SCENARIO), "-o", str(learned), "--no-progress", "--steps", "2000"]) == 0
+    events = json.loads((learned / "summary.json").read_text())["components"]["learner"]["events"]
+    assert [e["kind"] for e in events].count("goal judged ahead") == 1  # x[0] passed its setpoint
     random_scenario = tmp_path / "random.yaml"
     random_scenario.write_text(random_policy(SCENARIO.read_text()))
     assert main(["run", str(random_scenario), "-o", str(random), "--no-progress", "--steps", "1200"]) == 0
