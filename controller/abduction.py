@@ -48,6 +48,11 @@ class Abduction:
     def load_counts(self, next_id: int, created: int, killed: int) -> None:
         self.next_id, self.created, self.killed = next_id, created, killed
 
+    def uncount(self, schemata: list) -> None:
+        """Schemata dropped with their level (made anew): no longer counted (their numbers stay used)."""
+        self.created -= len(schemata)
+        self.killed -= sum(s.killed for s in schemata)
+
     def learn(
         self, chain: list[Level], level: Level, e: Experience, dg: float, explored: np.ndarray | None = None
     ) -> None:

@@ -95,13 +95,13 @@ class Chain:
 
     # -- the creator's goal ---------------------------------------------------------------
 
-    def watch(self, goal: float) -> bool:
+    def watch(self, goal: float) -> list | None:
         """The creator's goal judged ahead from the step its value ``goal`` is first seen on the other
         side of its target than at an earlier step of the same episode (with
-        ``decomposition.goal_anticipation`` null): True at that step, when the Δgoodness so far is
-        another cost's.  While no goal was passed yet, level 1 starts over (its schemata and
-        experience statistics were judged with the other cost; the learner uncounts the schemata);
-        after, it keeps its plan and evidence and its Δgoodness scale starts over.
+        ``decomposition.goal_anticipation`` null).  At that step (the Δgoodness so far is another
+        cost's) it returns the schemata dropped, else None: while no goal was passed yet, level 1
+        starts over (its schemata and experience statistics were judged with the other cost); after,
+        it keeps its plan and evidence (none dropped) and its Δgoodness scale starts over.
 
         An error that changes sign can be overshot, and what stops at the target is braking, which
         the Δgoodness of the value as it is never rewards (judged ``decomposition.anticipation`` lags
@@ -109,29 +109,31 @@ class Chain:
         magnitude brought to 0) is judged as it is.  The learner's own data decide, once.
         """
         if self.goal_ahead or self.p.decomposition.goal_anticipation is not None:
-            return False
+            return None
         error = goal - self.p.target
         side = 1.0 if error > 0 else -1.0 if error < 0 else 0.0
         crossed = side * self._side < 0
         if side:
             self._side = side
         if not crossed:
-            return False
+            return None
         self.goal_ahead = True
         first = self.levels[0]
         h = self.p.decomposition.anticipation
         goal = replace(first.goal, anticipation=h)
-        dropped = 0
+        dropped = []
         if len(self.levels) == 1:  # no goal passed yet: its evidence, judged with another cost, goes
-            dropped = len(first.schemata)
+            dropped = first.schemata
             self.levels[0] = self.level(first.id, goal, self.clock())
         else:  # the plans stay; the goal's Δgoodness is in new units
             first.goal, first.scale, first.seen = goal, 0.0, 0
-        self.events("goal judged ahead", first.id, None, anticipation=h, dropped=dropped)
-        return True
+        self.events("goal judged ahead", first.id, None, anticipation=h, dropped=len(dropped))
+        return dropped
 
     def new_episode(self) -> None:
-        """An episode starts: the creator's error's sign at its last step is forgotten."""
+        """An episode starts: the trials mark the restart, and the creator's error's sign at the last
+        step is forgotten."""
+        self.trials.append(None)
         self._side = 0.0
 
     # -- plans --------------------------------------------------------------------------

@@ -86,13 +86,10 @@ class SchemaLearner(RunRecords, Slave):
         self.step_count += 1
         per = self.perception
         per.observe(self.percept)  # perceive
-        if not self.p.frozen:
-            first = self.chain.levels[0]
-            if self.chain.watch(self.goal_value):  # the creator's goal is judged ahead from now on
-                self.goodness.restart()
-                if self.chain.levels[0] is not first:  # level 1 started over: its schemata uncounted
-                    self.abduction.created -= len(first.schemata)
-                    self.abduction.killed -= sum(s.killed for s in first.schemata)
+        dropped = None if self.p.frozen else self.chain.watch(self.goal_value)
+        if dropped is not None:  # the creator's goal is judged ahead from now on
+            self.goodness.restart()
+            self.abduction.uncount(dropped)
         context = per.context
         if context is not None and per.calibrated:
             if not self.p.frozen:
@@ -180,7 +177,6 @@ class SchemaLearner(RunRecords, Slave):
         self.goodness.restart()
         self.decision.restart()
         self.chain.new_episode()
-        self.chain.trials.append(None)
         if self.kb is not None and self.step_count:
             snapshot(self.kb, self.knowledge(), self.p)
 

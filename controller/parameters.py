@@ -262,11 +262,7 @@ class DecompositionParams(Params):
     )
     goal_anticipation: Annotated[float, Field(ge=0)] | None = Field(
         None,
-        description="Lags ahead the creator's goal is judged, as ``anticipation`` for passed goals (null: the "
-        "learner's choice -- judged as it is until the goal input is seen to pass its target within an "
-        "episode, its error changing sign, and from then on ``anticipation`` lags ahead: an error that "
-        "can be overshot needs the braking that judging ahead rewards; a magnitude brought to 0 never "
-        "passes its target).",
+        description="Lags ahead the creator's goal is judged (null: 0, ``anticipation`` once it passes its target).",
     )
 
     @property
