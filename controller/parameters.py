@@ -260,8 +260,9 @@ class DecompositionParams(Params):
         description='Lags ahead a passed goal\'s value ("make f = c") is judged, extrapolated from its change '
         "over the lag: v + h (v - v_lag); damps the commands.",
     )
-    goal_anticipation: Annotated[float, Field(ge=0)] = Field(
-        0.0, description="Lags ahead the creator's goal is judged, as ``anticipation`` for passed goals."
+    goal_anticipation: Annotated[float, Field(ge=0)] | None = Field(
+        None,
+        description="Lags ahead the creator's goal is judged (null: 0, ``anticipation`` once it passes its target).",
     )
 
     @property
