@@ -11,8 +11,9 @@ stays.  What the learner adds is the difference; the ratio of the wall times is 
     python benchmarks/closed_loop.py               # [--steps 40000] [--repeat 1] [--profile]
 
 ``--profile`` also runs the learner's side under cProfile and prints the functions with the most
-time of their own.  Figures and the learner's knowledge base are written into a temporary folder,
-as a run writes them.
+time of their own.  The learner's knowledge base is written into a temporary folder, as a run
+writes it; the post-run writers (the figures, the same work whatever the controller) are left out
+of both timings, so that the ratio is the closed loop's.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from pathlib import Path
 
 import yaml
 
+from astrobaby.cosim import run as run_module
 from astrobaby.cosim.run import run_scenario
 from astrobaby.cosim.scenario import load_scenario, scenario_from_text
 
@@ -62,6 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=1, help="rounds, best of (default 1)")
     ap.add_argument("--profile", action="store_true", help="profile the learner's side as well")
     args = ap.parse_args(argv)
+    run_module.write_results = lambda out, summary: {}  # no figures: the closed loop only
     learner, constant = load_scenario(SCENARIO), scenario_from_text(constant_scenario(), "beacon.yaml (constant)")
     best = {"learner": float("inf"), "constant": float("inf")}
     with tempfile.TemporaryDirectory() as tmp:
