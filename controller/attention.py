@@ -7,7 +7,8 @@ relevant one's.  With ``attention.explored`` the relevance is read from the rand
 experiences only, and a level's channels are set once its best z-score reaches
 :data:`Attention.FOCUS_Z`; with ``decomposition.mode`` ``parallel`` a channel wanted by several
 levels goes to the one for which it is most relevant relative to that level's best channel (the
-levels act at once, so a channel can serve one of them only).
+levels act at once, so a channel can serve one of them only).  A channel taken from a level for
+good (``Level.excluded``, :mod:`~astrobaby.controller.progress`) is not given back to it.
 """
 
 from __future__ import annotations
@@ -39,6 +40,8 @@ class Attention:
         share = {}
         for lv in chain:
             z = lv.typical.relevance(explored=self.explored)
+            if lv.excluded is not None:  # taken from it when a level made no progress: never given back
+                z = np.where(lv.excluded, -np.inf, z)
             top = z.max()
             if self.explored and top < self.FOCUS_Z:
                 continue  # no clear evidence yet (or just resumed): keep what it commands

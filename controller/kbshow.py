@@ -52,6 +52,7 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
         lines.append(
             f"      experience statistics in {kb.typical_cells(r['id'])} situation cells; commands "
             + _commands(meta.get("commands"), r["id"])
+            + _excluded(meta.get("excluded"), r["id"])
         )
         count, killed = kb.schema_count(r["id"])
         lines.append(f"      {count} schemata ({killed} killed); top:")
@@ -81,6 +82,14 @@ def _commands(commands, level: int) -> str:
     if isinstance(commands, dict) and isinstance(mine, list):
         return f"channels {[i for i, c in enumerate(mine) if c]}"
     return f"? (damaged: meta commands is {' '.join(json.dumps(commands).split())[:60]})"
+
+
+def _excluded(excluded, level: int) -> str:
+    """The channels taken from a level for good (``excluded`` meta record), if any."""
+    mine = excluded.get(str(level)) if isinstance(excluded, dict) else None
+    if not isinstance(mine, list) or not any(mine):
+        return ""
+    return f"; taken from it (no progress): channels {[i for i, c in enumerate(mine) if c]}"
 
 
 def _detail(text: str) -> str:

@@ -61,7 +61,7 @@ CREATE TABLE IF NOT EXISTS events (
     level INTEGER, schema INTEGER, detail TEXT NOT NULL);
 """
 
-EVENT_KINDS = ("level created", "feature found", "goal passed", "schema promoted", "schema killed")
+EVENT_KINDS = ("level created", "feature found", "goal passed", "channel dropped", "schema promoted", "schema killed")
 
 
 class KnowledgeBase:

@@ -5,7 +5,7 @@ creator's cost is ``|goal - target|``), output ``action``.  Everything it knows 
 This module is the adapter; each of the paper's mechanisms is a part of its own: perception,
 experience (Δgoodness), abduction (baby schemata and their refinement), generalization (the
 correlation engine), the chain of levels and goal passing, attention (which channels a level
-commands), the decision policy and the bootstrap, events, and the store (the semantic network in
+commands), re-evaluation (a level making no progress has the channels re-chosen), the decision policy and the bootstrap, events, and the store (the semantic network in
 SQLite, records out and records in).  One step: perceive -> learn from the last step's experience ->
 generalize (every ``generalization.every`` steps after ``generalization.random_moves``) -> decide.
 """
@@ -32,6 +32,7 @@ from .knowledge import KnowledgeBase
 from .levels import Level
 from .parameters import LearnerParams
 from .perception import Perception
+from .progress import Progress
 from .store import Knowledge, snapshot
 
 __all__ = ["SchemaLearner"]
@@ -52,7 +53,7 @@ class SchemaLearner(RunRecords, Slave):
         return self._vars
 
     def setup(self, start_time: float) -> None:
-        p, q = self.p, self.p.perception
+        p, q, a = self.p, self.p.perception, self.p.attention
         self.step_count = 0
         clock = lambda: self.step_count  # noqa: E731  (every part stamps with the learner's step)
         self.perception = Perception(p.percept_size, q.bins, q.lag, q.calibration_steps, q.context_change)
@@ -63,6 +64,7 @@ class SchemaLearner(RunRecords, Slave):
         self.abduction = Abduction(p, self.grid, self.perception, self.events, clock)
         self.generalization = Generalization(p.generalization)
         self.attention = Attention(p.attention.focus, p.attention.explored, p.decomposition.mode == "parallel")
+        self.progress = Progress(a.progress_window, a.progress_margin, a.explored, self.events)
         self.goodness = Goodness()
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
@@ -95,6 +97,8 @@ class SchemaLearner(RunRecords, Slave):
                 if self.generalization.due(self.step_count):
                     self._generalize()
             self.action = self.decision.decide(self.chain.levels, per.percept, context)
+            if self.progress.on and not self.p.frozen:
+                self.progress.observe(self.chain.levels, per.percept, context)
         else:
             self.action = self.decision.random()
         self.goodness.remember(per.percept, context, self.action, self.decision.acted)
@@ -173,6 +177,8 @@ class SchemaLearner(RunRecords, Slave):
         self.goodness.restart()
         self.decision.restart()
         self.chain.trials.append(None)
+        if self.progress.on and not self.p.frozen:
+            self.progress.episode_end(self.chain.levels)
         if self.kb is not None and self.step_count:
             snapshot(self.kb, self.knowledge(), self.p)
 

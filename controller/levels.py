@@ -148,3 +148,15 @@ class Level:
     #: the actuator channels it commands (None: every channel it has a typical command for; set with
     #: ``attention.focus``)
     commands: np.ndarray | None = None
+    #: the actuator channels taken from it for good when a level made no progress
+    #: (:mod:`~astrobaby.controller.progress`; None: none)
+    excluded: np.ndarray | None = None
+    #: per episode since its channels were last re-chosen (the last two windows): the fraction of its
+    #: steps its goal was met
+    record: list = field(default_factory=list)
+    #: this episode's steps counted, and those with its goal met
+    episode_steps: int = 0
+    episode_met: int = 0
+    #: per actuator channel, the sum over the recorded episodes of its relevance over that of its most
+    #: relevant commanded channel, then the count of episodes summed (None: none yet)
+    shares: list | None = None

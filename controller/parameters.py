@@ -288,6 +288,19 @@ class AttentionParams(Params):
     trials: PosInt = Field(
         5000, description="With ``explored``: the recent steps kept, and replayed to judge a new level's relevance."
     )
+    progress_window: PosInt | None = Field(
+        10,
+        description="Episodes per window of the review of each sub-goal level's progress (controller/progress.py): "
+        "a level whose goal was met in a share of its steps, averaged over its last window of episodes, "
+        "no more than ``progress_margin`` above the window before makes no progress, and the commanded "
+        "channel least relevant to its level (beyond each level's most relevant one) is taken from that "
+        "level for good (null: no review). Needs ``focus``.",
+    )
+    progress_margin: float = Field(
+        0.05,
+        description="With ``progress_window``: the gain in the share of steps with the goal met, from one window "
+        "to the next, that counts as progress.",
+    )
 
     @pydantic.model_validator(mode="after")
     def _explored(self) -> AttentionParams:

@@ -180,6 +180,17 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         fine={str(lv.id): lv.fine for lv in chain},
         commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands] for lv in chain},
         quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain},
+        excluded={str(lv.id): [bool(c) for c in lv.excluded] for lv in chain if lv.excluded is not None},
+        progress={
+            str(lv.id): {
+                "record": list(lv.record),
+                "steps": lv.episode_steps,
+                "met": lv.episode_met,
+                "shares": lv.shares,
+            }
+            for lv in chain
+            if lv.record or lv.episode_steps
+        },
         signal_rng=k.rng,
     )
     if run_state is not None:
@@ -253,6 +264,13 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         lv.fine = float((meta.get("fine") or {}).get(str(lv.id), 1.0))
         commands = (meta.get("commands") or {}).get(str(lv.id))
         lv.commands = None if commands is None else np.array(commands, dtype=bool)
+        excluded = (meta.get("excluded") or {}).get(str(lv.id))
+        lv.excluded = None if excluded is None else np.array(excluded, dtype=bool)
+        progress = (meta.get("progress") or {}).get(str(lv.id)) or {}
+        lv.record = [float(v) for v in progress.get("record", [])]
+        lv.episode_steps, lv.episode_met = int(progress.get("steps", 0)), int(progress.get("met", 0))
+        shares = progress.get("shares")
+        lv.shares = None if shares is None else [float(v) for v in shares]
         made = make_level(lv.id, lv.goal, lv.created, lv.channels, lv.fine)
         lv.typical = made.typical
         sq = (meta.get("quiet_sq") or {}).get(str(lv.id))

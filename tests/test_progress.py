@@ -1,0 +1,134 @@
+"""Re-evaluation (controller/progress.py): a sub-goal level that makes no progress on its goal has
+the channels re-chosen -- the commanded channel least relevant to its level, beyond each level's
+most relevant one, is taken from that level for good; a level that progresses, or levels that each
+command one channel only, are left as they are; what it keeps goes into the knowledge base."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from astrobaby.controller.attention import Attention
+from astrobaby.controller.events import Events
+from astrobaby.controller.generalization import Feature
+from astrobaby.controller.levels import Goal, Level
+from astrobaby.controller.progress import Progress
+
+
+class Relevance:
+    """A level's typical actions as far as the attention and the review read them: a fixed z-score
+    per channel."""
+
+    def __init__(self, z):
+        self.z = np.array(z, dtype=float)
+
+    def relevance(self, depth: int = 0, min_evidence: int = 3, explored: bool = False) -> np.ndarray:
+        return self.z.copy()
+
+
+def level(id_: int, channel: int, z, commands) -> Level:
+    """A level pursuing "make x<channel> = 0 (±1)" that commands ``commands``."""
+    lv = Level(id_, Goal((Feature("channel", (channel,)),), (0.0,), (1.0,)), 0, typical=Relevance(z))
+    lv.commands = np.array(commands, dtype=bool)
+    return lv
+
+
+def chain() -> list[Level]:
+    """The creator's level (a plan's, so no sub-goal), a level on channels 1 and 3 (1 the less
+    relevant to it) and one on channel 2."""
+    top = Level(1, Goal((), 0.0), 0, typical=Relevance([9.0, 0.0, 0.0, 0.0]))
+    top.plan, top.commands = object(), np.array([True, False, False, False])
+    return [top, level(2, 1, [0.0, 30.0, 5.0, 60.0], [0, 1, 0, 1]), level(3, 2, [0.0, 1.0, 40.0, 1.0], [0, 0, 1, 0])]
+
+
+def episodes(review: Progress, levels: list[Level], met: dict[int, list[float]], steps: int = 20) -> list:
+    """Episodes in which levels 2 and 3 meet their goals in the given shares of the steps; the
+    levels a channel was dropped from, per episode."""
+    out = []
+    for k in range(len(met[2])):
+        for i in range(steps):  # level 2's goal is on x1, level 3's on x2
+            x = np.array([0.0, 0.0 if i < met[2][k] * steps else 5.0, 0.0 if i < met[3][k] * steps else 5.0])
+            review.observe(levels, x, x)
+        out.append(review.episode_end(levels))
+    return out
+
+
+def test_a_level_with_no_progress_has_the_least_relevant_channel_of_a_level_with_two_taken():
+    levels, events = chain(), Events(lambda: 7)
+    review = Progress(window=5, margin=0.05, explored=True, events=events)
+    # level 2 progresses (0.3 -> 0.9); level 3 is stuck at a half
+    dropped = episodes(review, levels, {2: [0.3] * 5 + [0.9] * 5, 3: [0.5] * 10})
+    assert dropped[:9] == [None] * 9 and dropped[9] is levels[1]  # reviewed once two windows are in
+    assert levels[1].commands.tolist() == [False, False, False, True]  # channel 1 (z 30 of 60) went
+    assert levels[1].excluded.tolist() == [False, True, False, False]
+    assert levels[2].commands.tolist() == [False, False, True, False]
+    (event,) = events.items
+    assert event["kind"] == "channel dropped" and event["level"] == 2 and event["channel"] == 1
+    assert event["stuck"] == 3 and event["relevance"] == 0.5 and event["met"] == [0.5, 0.5]
+    assert all(not lv.record and lv.shares is None for lv in levels[1:])  # every record starts over
+
+
+def test_levels_that_progress_keep_their_channels():
+    levels = chain()
+    review = Progress(window=5, margin=0.05, explored=True, events=Events(lambda: 0))
+    rising = [0.1 * k for k in range(10)]
+    assert episodes(review, levels, {2: rising, 3: rising}) == [None] * 10
+    assert levels[1].commands.tolist() == [False, True, False, True] and levels[1].excluded is None
+
+
+def test_with_one_channel_per_level_there_is_nothing_to_re_choose():
+    levels = chain()
+    levels[1].commands = np.array([False, False, False, True])
+    events = Events(lambda: 0)
+    review = Progress(window=5, margin=0.05, explored=True, events=events)
+    assert episodes(review, levels, {2: [0.5] * 12, 3: [0.5] * 12}) == [None] * 12
+    assert events.items == [] and all(lv.excluded is None for lv in levels)
+
+
+def test_the_attention_does_not_give_a_dropped_channel_back():
+    levels = chain()
+    levels[1].excluded = np.array([False, True, False, False])
+    Attention(focus=0.5, explored=True, parallel=True)(levels)
+    assert levels[1].commands.tolist() == [False, False, False, True]  # channel 1 (0.5 of the best) not back
+    levels[1].excluded = np.array([False, False, False, True])  # its best taken: the next best leads
+    Attention(focus=0.5, explored=True, parallel=True)(levels)
+    assert levels[1].commands.tolist() == [False, True, False, False]
+
+
+def test_the_knowledge_base_keeps_the_records_and_the_channels_taken(tmp_path):
+    """A run whose review has dropped a channel, cut and restored: the channels taken, the records,
+    the relevance sums and the episode's counts come back as they were."""
+    from astrobaby.controller import schema_learner
+    from astrobaby.controller.knowledge import KnowledgeBase
+    from astrobaby.controller.store import restore
+
+    params = {
+        "percept_size": 3,
+        "action_size": 4,
+        "generalization": {"min_schemata": 60, "every": 50},
+        "perception": {"calibration_steps": 50},
+        "attention": {"progress_window": 5},
+        "run_dir": str(tmp_path),
+        "seed": 3,
+    }
+    live = schema_learner("l", params)
+    live.setup(0.0)
+    live.chain.levels = chain()
+    for lv in live.chain.levels:
+        made = live.chain.level(lv.id, lv.goal, 0)
+        made.typical.relevance = lv.typical.relevance
+        lv.typical = made.typical
+    live.chain.levels[0].plan = None
+    episodes(live.progress, live.chain.levels, {2: [0.2] * 12, 3: [0.4] * 10 + [0.6, 0.6]})
+    live.progress.observe(live.chain.levels, np.zeros(3), np.zeros(3))  # an episode under way
+    before = [(lv.excluded, list(lv.record), lv.shares, lv.episode_steps, lv.episode_met) for lv in live.chain.levels]
+    assert before[1][0].tolist() == [False, True, False, False] and before[2][1] == [0.6, 0.6]
+    live.terminate()
+    kb = KnowledgeBase(tmp_path / "kb.sqlite", fresh=False, read_only=True)
+    try:
+        back = restore(kb, live.p, live.grid, live.chain.level)
+    finally:
+        kb.close()
+    after = [(lv.excluded, lv.record, lv.shares, lv.episode_steps, lv.episode_met) for lv in back.levels]
+    for (x0, *rest0), (x1, *rest1) in zip(before, after):
+        assert (x0 is None and x1 is None) or x0.tolist() == x1.tolist()
+        assert rest0 == rest1
