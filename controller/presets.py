@@ -30,14 +30,14 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
             "refine_goals": False,
             "anticipation": 0.0,
         },
-        "attention": {"focus": None, "explored": False},
+        "attention": {"focus": None, "explored": False, "progress_window": None},
     },
     # the plane's configuration of 2026-12-13 (docs/notebook.md): the sub-goals one at a time, the
     # other channels on their learned quiet command
     "plane-v1": {
         "generalization": {"min_schemata": 600, "fuzzy": 0.6, "simplicity": 0.15},
         "decomposition": {"mode": "string", "met_fraction": 1.0, "others": "quiet", "refine_goals": False},
-        "attention": {"explored": False},
+        "attention": {"explored": False, "progress_window": None},
     },
     # the earlier 3-D settings of 2026-12-13 (scenarios/beacon_3d.yaml; what they learn and do not:
     # docs/experiments.md)
@@ -54,7 +54,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
             "others": "random",
             "refine_goals": False,
         },
-        "attention": {"focus": 0.6, "explored": False},
+        "attention": {"focus": 0.6, "explored": False, "progress_window": None},
     },
 }
 
