@@ -64,7 +64,7 @@ class SchemaLearner(RunRecords, Slave):
         self.abduction = Abduction(p, self.grid, self.perception, self.events, clock)
         self.generalization = Generalization(p.generalization)
         self.attention = Attention(p.attention.focus, p.attention.explored, p.decomposition.mode == "parallel")
-        self.progress = Progress(a.progress_window, a.progress_margin, a.explored, self.events)
+        self.progress = Progress(None if p.frozen else a.progress_window, a.progress_margin, a.explored, self.events)
         self.goodness = Goodness()
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
@@ -97,8 +97,7 @@ class SchemaLearner(RunRecords, Slave):
                 if self.generalization.due(self.step_count):
                     self._generalize()
             self.action = self.decision.decide(self.chain.levels, per.percept, context)
-            if self.progress.on and not self.p.frozen:
-                self.progress.observe(self.chain.levels, per.percept, context)
+            self.progress.observe(self.chain.levels, per.percept, context)
         else:
             self.action = self.decision.random()
         self.goodness.remember(per.percept, context, self.action, self.decision.acted)
@@ -177,8 +176,7 @@ class SchemaLearner(RunRecords, Slave):
         self.goodness.restart()
         self.decision.restart()
         self.chain.trials.append(None)
-        if self.progress.on and not self.p.frozen:
-            self.progress.episode_end(self.chain.levels)
+        self.progress.episode_end(self.chain.levels)
         if self.kb is not None and self.step_count:
             snapshot(self.kb, self.knowledge(), self.p)
 

@@ -26,19 +26,8 @@ from astrobaby.cosim.params import Params, merged
 
 from .presets import MOVED, PRESETS
 
-__all__ = [
-    "ActionParams",
-    "PerceptionParams",
-    "BootstrapParams",
-    "AbductionParams",
-    "DecisionParams",
-    "GeneralizationParams",
-    "DecompositionParams",
-    "AttentionParams",
-    "PruningParams",
-    "LearnerParams",
-    "PRESETS",
-]
+__all__ = ["ActionParams", "PerceptionParams", "BootstrapParams", "AbductionParams", "DecisionParams", "PRESETS"]
+__all__ += ["GeneralizationParams", "DecompositionParams", "AttentionParams", "PruningParams", "LearnerParams"]
 
 PosInt = Annotated[int, Field(gt=0)]
 Fraction = Annotated[float, Field(gt=0, le=1)]
@@ -290,16 +279,13 @@ class AttentionParams(Params):
     )
     progress_window: PosInt | None = Field(
         10,
-        description="Episodes per window of the review of each sub-goal level's progress (controller/progress.py): "
-        "a level whose goal was met in a share of its steps, averaged over its last window of episodes, "
-        "no more than ``progress_margin`` above the window before makes no progress, and the commanded "
-        "channel least relevant to its level (beyond each level's most relevant one) is taken from that "
-        "level for good (null: no review). Needs ``focus``.",
+        description="Episodes per window of the review of each sub-goal level (controller/progress.py): a level whose "
+        "goal was met in a share of its steps, averaged over its last window, at most ``progress_margin`` above "
+        "the window before makes no progress, and the commanded channel least relevant to its level (beyond "
+        "each level's most relevant one) is taken from that level for good (null: no review). Needs ``focus``.",
     )
     progress_margin: float = Field(
-        0.05,
-        description="With ``progress_window``: the gain in the share of steps with the goal met, from one window "
-        "to the next, that counts as progress.",
+        0.05, description="The gain in the share of steps with the goal met, window to window, that counts as progress."
     )
 
     @pydantic.model_validator(mode="after")

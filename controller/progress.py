@@ -28,7 +28,7 @@ __all__ = ["Progress"]
 
 class Progress:
     """The record of each sub-goal level's progress, and the re-choice of channels (the module
-    docstring).  ``window``: episodes per window (None: off); ``margin``: the gain in the fraction of
+    docstring).  ``window``: episodes per window (None: off, nothing is recorded); ``margin``: the gain in the fraction of
     steps met that counts as progress; ``explored``: the relevance the attention reads."""
 
     def __init__(self, window: int | None, margin: float, explored: bool, events: Events):
@@ -40,6 +40,8 @@ class Progress:
 
     def observe(self, chain: list[Level], percept: np.ndarray, context: np.ndarray) -> None:
         """One step: each sub-goal level that commands channels counts it, and whether its goal is met."""
+        if self.window is None:
+            return
         for lv in sub_goal_levels(chain):
             if lv.commands is not None:
                 lv.episode_steps += 1
@@ -49,6 +51,8 @@ class Progress:
         """The episode's fractions into the records (and the relevance of each commanded channel,
         over its level's most relevant one, into their sums); a level without progress has the
         channels re-chosen.  Returns the level a channel was dropped from (None: none)."""
+        if self.window is None:
+            return None
         levels = [lv for lv in sub_goal_levels(chain) if lv.commands is not None]
         stuck = None
         w = self.window
