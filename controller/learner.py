@@ -4,10 +4,10 @@ Inputs ``percept`` (a vector of any length: numbers, nothing else) and ``goal`` 
 creator's cost is ``|goal - target|``), output ``action``.  Everything it knows it found itself.
 This module is the adapter; each of the paper's mechanisms is a part of its own: perception,
 experience (Δgoodness), abduction (baby schemata and their refinement), generalization (the
-correlation engine), the chain of levels and goal passing, attention (which channels a level
-commands), re-evaluation (a level making no progress has the channels re-chosen), the decision policy and the bootstrap, events, and the store (the semantic network in
-SQLite, records out and records in).  One step: perceive -> learn from the last step's experience ->
-generalize (every ``generalization.every`` steps after ``generalization.random_moves``) -> decide.
+correlation engine), the chain of levels and goal passing, attention (which channels a level commands),
+re-evaluation (of the channels, when a level makes no progress), the decision policy and the bootstrap, events,
+and the store (the semantic network in SQLite, records out and records in).  One step: perceive -> learn from
+the last step's experience -> generalize (every ``generalization.every`` steps after ``random_moves``) -> decide.
 """
 
 from __future__ import annotations

@@ -28,8 +28,9 @@ __all__ = ["Progress"]
 
 class Progress:
     """The record of each sub-goal level's progress, and the re-choice of channels (the module
-    docstring).  ``window``: episodes per window (None: off, nothing is recorded); ``margin``: the gain in the fraction of
-    steps met that counts as progress; ``explored``: the relevance the attention reads."""
+    docstring).  ``window``: episodes per window (None: off, nothing is recorded); ``margin``: the
+    gain in the fraction of steps met that counts as progress; ``explored``: the relevance the
+    attention reads."""
 
     def __init__(self, window: int | None, margin: float, explored: bool, events: Events):
         self.window, self.margin, self.explored, self.events = window, margin, explored, events
