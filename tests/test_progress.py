@@ -132,3 +132,35 @@ def test_the_knowledge_base_keeps_the_records_and_the_channels_taken(tmp_path):
     for (x0, *rest0), (x1, *rest1) in zip(before, after):
         assert (x0 is None and x1 is None) or x0.tolist() == x1.tolist()
         assert rest0 == rest1
+
+
+def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(tmp_path):
+    """beacon.yaml, seed 10, reviewed every 3 episodes: level 2 loses a channel at step 8 400.  Cut at
+    7 600 (an episode's end, four episodes into the records) and resumed, the run gives the same rows
+    as one run, the channel dropped at the same step."""
+    from pathlib import Path
+
+    from astrobaby.controller.knowledge import KnowledgeBase
+    from astrobaby.cosim.cli import main
+
+    text = (Path(__file__).resolve().parent.parent / "scenarios" / "beacon.yaml").read_text()
+    scenario = tmp_path / "beacon.yaml"
+    scenario.write_text(
+        text.replace("      target: 0.0\n", "      target: 0.0\n      attention: {progress_window: 3}\n")
+    )
+    whole, out = tmp_path / "whole", tmp_path / "cut"
+
+    def run(folder, steps, *more):
+        return main(
+            ["run", str(scenario), "-o", str(folder), "--seed", "10", "--steps", str(steps), "--no-progress", *more]
+        )
+
+    assert run(whole, 9000) == 0 and run(out, 7600) == 0
+    assert run(out, 1400, "--resume", str(out)) == 0
+    for name in ("episodes.csv", "signals.csv"):
+        assert (out / name).read_bytes() == (whole / name).read_bytes()
+    kb = KnowledgeBase(out / "kb.sqlite", fresh=False, read_only=True)
+    try:
+        assert kb.event_steps("channel dropped") == [8400]
+    finally:
+        kb.close()
