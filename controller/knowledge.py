@@ -66,6 +66,7 @@ EVENT_KINDS = (
     "feature found",
     "goal passed",
     "goal judged ahead",
+    "channel dropped",
     "schema promoted",
     "schema killed",
 )

@@ -3,11 +3,11 @@
 Inputs ``percept`` (a vector of any length: numbers, nothing else) and ``goal`` (a scalar; the
 creator's cost is ``|goal - target|``), output ``action``.  Everything it knows it found itself.
 This module is the adapter; each of the paper's mechanisms is a part of its own: perception,
-experience (Δgoodness), abduction (baby schemata and their refinement), generalization (the
-correlation engine), the chain of levels and goal passing, attention (which channels a level
-commands), the decision policy and the bootstrap, events, and the store (the semantic network in
-SQLite, records out and records in).  One step: perceive -> learn from the last step's experience ->
-generalize (every ``generalization.every`` steps after ``generalization.random_moves``) -> decide.
+experience (Δgoodness), abduction (baby schemata and their refinement), generalization (the correlation
+engine), the chain of levels and goal passing, attention (which channels a level commands), re-evaluation
+(of the channels, when a level makes no progress), the decision policy and the bootstrap, events, and the
+store (the semantic network in SQLite, records out and records in).  One step: perceive -> learn from the
+last step's experience -> generalize (every ``generalization.every`` steps after ``random_moves``) -> decide.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from .knowledge import KnowledgeBase
 from .levels import Level
 from .parameters import LearnerParams
 from .perception import Perception
+from .progress import Progress
 from .store import Knowledge, snapshot
 
 __all__ = ["SchemaLearner"]
@@ -52,7 +53,7 @@ class SchemaLearner(RunRecords, Slave):
         return self._vars
 
     def setup(self, start_time: float) -> None:
-        p, q = self.p, self.p.perception
+        p, q, a = self.p, self.p.perception, self.p.attention
         self.step_count = 0
         clock = lambda: self.step_count  # noqa: E731  (every part stamps with the learner's step)
         self.perception = Perception(p.percept_size, q.bins, q.lag, q.calibration_steps, q.context_change)
@@ -63,6 +64,7 @@ class SchemaLearner(RunRecords, Slave):
         self.abduction = Abduction(p, self.grid, self.perception, self.events, clock)
         self.generalization = Generalization(p.generalization)
         self.attention = Attention(p.attention.focus, p.attention.explored, p.decomposition.mode == "parallel")
+        self.progress = Progress(None if p.frozen else a.progress_window, a.progress_margin, a.explored, self.events)
         self.goodness = Goodness()
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
@@ -99,6 +101,7 @@ class SchemaLearner(RunRecords, Slave):
                 if self.generalization.due(self.step_count):
                     self._generalize()
             self.action = self.decision.decide(self.chain.levels, per.percept, context)
+            self.progress.observe(self.chain.levels, per.percept, context)
         else:
             self.action = self.decision.random()
         self.goodness.remember(per.percept, context, self.action, self.decision.acted)
@@ -109,11 +112,8 @@ class SchemaLearner(RunRecords, Slave):
 
     def _learn(self, e: Experience) -> None:
         """Refine the schema that acted, or abduce a baby schema from a random move; refine the plans met."""
-        levels = self.chain.levels
-        level = (
-            pursuing(levels, e.percept, e.context, self.p.decomposition.sequence, self.p.decomposition.met_fraction)
-            or self.chain.actuator
-        )
+        levels, d = self.chain.levels, self.p.decomposition
+        level = pursuing(levels, e.percept, e.context, d.sequence, d.met_fraction) or self.chain.actuator
         explored = self.decision.explored if self.p.attention.explored else None
         self.abduction.learn(levels, level, e, e.dgoodness[levels.index(level)], explored)
         self.chain.refine_plans(e)
@@ -164,12 +164,8 @@ class SchemaLearner(RunRecords, Slave):
     def summary(self) -> dict[str, Any]:
         """Levels and events for the run's summary.json."""
         ab = self.abduction
-        return {
-            "levels": self.chain.describe(),
-            "schemata": float(ab.created - ab.killed),
-            "killed": ab.killed,
-            "events": list(self.events.items),
-        }
+        schemata, events = float(ab.created - ab.killed), list(self.events.items)
+        return {"levels": self.chain.describe(), "schemata": schemata, "killed": ab.killed, "events": events}
 
     def new_episode(self) -> None:
         """No experience spans an episode reset; the knowledge base is committed."""
@@ -177,6 +173,7 @@ class SchemaLearner(RunRecords, Slave):
         self.goodness.restart()
         self.decision.restart()
         self.chain.new_episode()
+        self.progress.episode_end(self.chain.levels)
         if self.kb is not None and self.step_count:
             snapshot(self.kb, self.knowledge(), self.p)
 
