@@ -11,9 +11,9 @@
 # (learner v2) are the settings under which this scenario learned -- both angles as
 # sub-goals pursued at once, each level on the channel its random trials showed to
 # matter, and the rest at mid-range (docs/learner.md, docs/notebook.md).
-# Measured 2026-12-15 with scenarios/sweeps/beacon_seeds.yaml (last fifth of the
+# Measured 2026-12-22 with scenarios/sweeps/beacon_seeds.yaml (last fifth of the
 # episodes, mean distance_per_step against a random policy on the same seed), seeds 1-20:
-# median 2.9x (1.0-4.9x), beacon reached in a median 88 % (14-100 %); the settings were
+# median 2.9x (1.8-4.9x), beacon reached in a median 87 % (54-100 %); the settings were
 # chosen on seeds 1-3.  See README.md and docs/experiments.md.
 name: beacon
 description: learn to fly to a beacon from no knowledge (the paper's protocol)
