@@ -169,7 +169,9 @@ def write_run_figures(run: Path, summary: dict[str, Any] | None = None) -> list[
         from .runs import read_csv
 
         data = read_csv(signals)
+        end, steps = (summary or {}).get("end_time"), (summary or {}).get("steps")
+        start = None if end is None or steps is None else end - steps * step_size  # a resumed run's signals start later
         if trajectories.plant_of(data) is not None and len(data["time"]):
-            trajectories.trajectories(data, ep, float(step_size), title, out / "trajectories.png")
-            written.append(out / "trajectories.png")
+            if trajectories.trajectories(data, ep, float(step_size), title, out / "trajectories.png", start):
+                written.append(out / "trajectories.png")
     return written

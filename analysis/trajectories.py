@@ -67,11 +67,16 @@ def _noses(rotvec: np.ndarray) -> np.ndarray:
 
 
 def episode_paths(
-    signals: dict[str, np.ndarray], episodes: dict[str, np.ndarray], step_size: float, chosen: list[int]
+    signals: dict[str, np.ndarray],
+    episodes: dict[str, np.ndarray],
+    step_size: float,
+    chosen: list[int],
+    start_time: float | None = None,
 ) -> list[Path3]:
     """The recorded rows of episodes ``chosen`` (indices into ``episodes.csv``).
 
-    Row ``i`` of ``signals.csv`` is the state after step ``round((time_i - time_0) / step_size)``; an
+    Row ``i`` of ``signals.csv`` is the state after step ``round((time_i - start_time) / step_size)``
+    (``start_time``: the run's, default the first row's -- a resumed run's signals begin later); an
     episode starting at step ``s`` and lasting ``n`` steps owns the rows of steps ``s + 1 .. s + n``,
     and the first episode also the row of step 0 (its start; later episodes' reset states are not
     recorded).
@@ -80,7 +85,7 @@ def episode_paths(
     if plant is None:
         raise ValueError("signals.csv holds no position (a component's position[0..2])")
     time = signals["time"]
-    steps = np.rint((time - time[0]) / step_size).astype(int)
+    steps = _steps(time, step_size, start_time)
     position = _vector(signals, f"{plant}.position")
     rotation = _vector(signals, f"{plant}.rotation")
     beacon = _vector(signals, f"{plant}.beacon")
@@ -106,21 +111,34 @@ def episode_paths(
     return out
 
 
-def _chosen(episodes: dict[str, np.ndarray]) -> list[int]:
-    """The first, the middle and the last episode (fewer when there are fewer)."""
-    n = len(episodes["start_step"])
-    return sorted({0, n // 2, n - 1})
+def _steps(time: np.ndarray, step_size: float, start_time: float | None) -> np.ndarray:
+    return np.rint((time - (time[0] if start_time is None else start_time)) / step_size).astype(int)
+
+
+def _chosen(episodes: dict[str, np.ndarray], first_row: int) -> list[int]:
+    """The first, the middle and the last episode of those the signals hold rows of (the row of step
+    ``first_row`` is their first; fewer when there are fewer)."""
+    held = np.flatnonzero(episodes["start_step"] + episodes["steps"] >= max(first_row, 1))
+    return sorted({int(held[0]), int(held[len(held) // 2]), int(held[-1])}) if len(held) else []
 
 
 def trajectories(
-    signals: dict[str, np.ndarray], episodes: dict[str, np.ndarray], step_size: float, title: str, path: Path
+    signals: dict[str, np.ndarray],
+    episodes: dict[str, np.ndarray],
+    step_size: float,
+    title: str,
+    path: Path,
+    start_time: float | None = None,
 ):
     """Draw the figure into ``path``; returns the matplotlib Figure (its artists hold the data drawn:
-    each path's line is the first line of its 3-D axes)."""
+    each path's line is the first line of its 3-D axes), None when the signals hold no episode."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    paths = episode_paths(signals, episodes, step_size, _chosen(episodes))
+    chosen = _chosen(episodes, int(_steps(signals["time"][:1], step_size, start_time)[0]))
+    if not chosen:
+        return None
+    paths = episode_paths(signals, episodes, step_size, chosen, start_time)
     fig = Figure(figsize=(4.0 * len(paths), 7.0), dpi=100, layout="constrained")
     FigureCanvasAgg(fig)
     grid = fig.add_gridspec(2, len(paths), height_ratios=[2.2, 1.0])

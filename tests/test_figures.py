@@ -178,3 +178,29 @@ def test_the_nose_drawn_is_the_body_x_axis_of_the_recorded_rotation():
     q = np.pi / 2
     noses = _noses(np.array([[0.0, 0.0, 0.0], [0.0, 0.0, q], [0.0, q, 0.0]]))
     assert np.allclose(noses, [[1, 0, 0], [0, 1, 0], [0, 0, -1]])
+
+
+def test_a_resumed_run_draws_the_paths_of_its_own_episodes(tmp_path):
+    """A run resumed into another folder records from the step it resumed at: its figure draws the
+    episodes whose rows it holds, each path its own rows (steps counted from the run's start)."""
+    from astrobaby.analysis import trajectories
+    from astrobaby.analysis.runs import read_csv
+
+    first, second = tmp_path / "first", tmp_path / "second"
+    args = ["run", str(ROOT / "scenarios" / "beacon.yaml"), "--steps", "1200", "--no-progress"]
+    assert main([*args, "-o", str(first)]) == 0
+    assert main([*args, "--resume", str(first), "-o", str(second)]) == 0
+    summary = json.loads((second / "summary.json").read_text())
+    assert "figures/trajectories.png" in summary["results"]["figures"]
+    signals, episodes = read_csv(second / "signals.csv"), read_csv(second / "episodes.csv")
+    fig = trajectories.trajectories(signals, episodes, 0.2, "t", tmp_path / "t.png", start_time=0.0)
+    ax = [a for a in fig.axes if a.name == "3d"][0]
+    k = int(np.flatnonzero(episodes["start_step"] + episodes["steps"] > 1200)[0])
+    assert ax.get_title().startswith(f"episode {int(episodes['episode'][k])} ")
+    step = np.rint(signals["time"] / 0.2).astype(int)
+    start, n = int(episodes["start_step"][k]), int(episodes["steps"][k])
+    rows = (step > start) & (step <= start + n)
+    assert rows.sum() > 10
+    assert np.array_equal(
+        np.array(ax.lines[0].get_data_3d()), [signals[f"robot.position[{i}]"][rows] for i in range(3)]
+    )
