@@ -35,10 +35,6 @@ class Progress:
     def __init__(self, window: int | None, margin: float, explored: bool, events: Events):
         self.window, self.margin, self.explored, self.events = window, margin, explored, events
 
-    @property
-    def on(self) -> bool:
-        return self.window is not None
-
     def observe(self, chain: list[Level], percept: np.ndarray, context: np.ndarray) -> None:
         """One step: each sub-goal level that commands channels counts it, and whether its goal is met."""
         if self.window is None:

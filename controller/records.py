@@ -74,19 +74,31 @@ def check_meta(meta: dict[str, Any], percept_size: int, action_size: int, levels
     """:class:`Damaged` unless ``meta`` holds every record a snapshot of a learner with levels writes,
     of its type and size (``levels``: command levels per channel)."""
     by_level = lambda ok: lambda x: isinstance(x, dict) and all(map(ok, x.values()))  # noqa: E731
+    flags = lambda c: isinstance(c, list) and len(c) == action_size and all(isinstance(b, bool) for b in c)  # noqa: E731
     wanted = {
         **dict.fromkeys(("percept_size", "action_size", "step", "killed", "next_id", "next_level"), _count),
         **dict.fromkeys(("quanta", "change_quanta"), lambda x: x is None or _numbers(x, percept_size)),
         "scales": by_level(_number),
         "fine": by_level(_number),
-        "commands": by_level(
-            lambda c: (
-                c is None or (isinstance(c, list) and len(c) == action_size and all(isinstance(b, bool) for b in c))
-            )
-        ),
+        "commands": by_level(lambda c: c is None or flags(c)),
         "quiet_sq": by_level(lambda sq: _grid(sq, action_size, levels)),
     }
-    for key, ok in wanted.items():
+    later = {  # records of later mechanisms: a knowledge base made before them lacks them
+        "goal_ahead": lambda x: isinstance(x, bool),
+        "excluded": by_level(flags),
+        "progress": by_level(
+            lambda r: (
+                isinstance(r, dict)
+                and _numbers(r.get("record"))
+                and _count(r.get("steps"))
+                and _count(r.get("met"))
+                and (r.get("shares") is None or _numbers(r["shares"], action_size + 1))
+            )
+        ),
+    }
+    for key, ok in {**wanted, **later}.items():
+        if key not in meta and key in later:
+            continue
         if key not in meta:
             raise Damaged(f"no meta {key}")
         if not ok(meta[key]):

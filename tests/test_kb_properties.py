@@ -283,3 +283,25 @@ def as_text(packed: bytes) -> str:
     flat = struct.unpack(f"<{len(packed) // 8}d", packed)
     levels = 5
     return json.dumps([list(flat[i : i + levels]) for i in range(0, len(flat), levels)])
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("goal_ahead", '"yes"'),
+        ("excluded", '{"1": [true]}'),
+        ("progress", '{"1": "x"}'),
+        ("progress", '{"1": {"record": "x", "steps": 0, "met": 0, "shares": null}}'),
+        ("progress", '{"1": {"record": [0.5], "steps": -1, "met": 0, "shares": null}}'),
+        ("progress", '{"1": {"record": [], "steps": 0, "met": 0, "shares": [1.0]}}'),
+    ],
+)
+def test_a_damaged_record_of_the_later_mechanisms_is_refused_in_one_line(earlier, tmp_path, key, value):
+    """The records the re-evaluation and the creator's goal watch keep (absent from older knowledge
+    bases, so optional) are checked as the others: one line naming the record, exit 2."""
+    src = tmp_path / "src"
+    src.mkdir()
+    make(src / "kb.sqlite", earlier, ("sql", [("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, value))], False))
+    args = ["run", str(earlier["scenario"]), "--resume", str(src), "-o", str(tmp_path / "out"), "--steps", "3"]
+    code, _, err = cli(args + ["--no-progress"])
+    assert code == 2 and f"damaged (meta {key} is " in err, err
