@@ -304,7 +304,8 @@ class PruningParams(Params):
     bayes: bool = Field(
         False,
         description="Kill schemata whose Bayes estimate of success, (successes + 1) / (uses + 2), is below "
-        "``kill_threshold`` (the paper's case 3); promotion happens either way.",
+        "``kill_threshold`` (the paper's case 3): a killed schema's commands are no longer typical in its "
+        "situation, and it leaves later generalizations; promotion happens either way.",
     )
     kill_threshold: Fraction = Field(
         0.35,

@@ -12,6 +12,11 @@ of the success probability is Beta(1 + s, 1 + f); its mean (s + 1)/(n + 2) is
 the Bayes estimate (Laplace's rule).  A schema with at least ``min_trials``
 uses whose estimate is below ``threshold`` is killed; one whose estimate
 reaches ``promote`` is promoted from baby schema to schema.
+
+A kill eliminates the rule: in the killed schema's situation its command
+levels are no longer the typical commands its level decides with
+(:meth:`~astrobaby.controller.typical.TypicalActions.bar`; its experiences
+stay in the statistics), and it is left out of later generalizations.
 """
 
 from __future__ import annotations

@@ -75,6 +75,11 @@ class TypicalActions:
         self.explored: dict[tuple[int, ...], _StatsNode] = {}
         #: finest cells changed since :meth:`rows` last reported them (for the knowledge base)
         self.dirty: set[tuple[int, ...]] = set()
+        #: per schema cell, per channel: the command levels a killed schema's rule named there, which a
+        #: search from a finest cell within it no longer answers with (:meth:`bar`)
+        self.barred: dict[tuple[int, ...], list[frozenset[int]]] = {}
+        self._bar_scale = 0  # the schema cells' nested scales above the finest
+        self._none_barred = [frozenset()] * channels
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
         return [tuple([k >> s for k in key]) for s in range(self.scales - 1, -1, -1)]
@@ -137,6 +142,15 @@ class TypicalActions:
                 node = child
             self._nodes[key] = nodes
         return nodes
+
+    def bar(self, cell: tuple[int, ...], levels, scale: int = 0) -> None:
+        """A killed schema's rule is eliminated (the paper's case 3): a search from a situation in
+        ``cell`` (``scale`` nested scales coarser than the finest, ``abduction.schema_scale``) no longer
+        names these command levels (indices, per channel) typical, at any scale.  The experiences stay
+        in the statistics: the pooled means, the relevance and the quiet command still count them."""
+        barred = self.barred.get(cell, self._none_barred)
+        self.barred[cell] = [b | {lv} for b, lv in zip(barred, _indices(levels))]
+        self._bar_scale = scale
 
     def rows(self, everything: bool = False) -> list[tuple[tuple[int, ...], list, list]]:
         """``(key, n, total)`` of the finest cells changed since the last call (all of them with
@@ -254,7 +268,8 @@ class TypicalActions:
     def search(self, key: tuple[int, ...], desired: float) -> tuple[list[int], list[float]]:
         """Per channel: the typical level index (-1: none known) and its mean Δgoodness.
 
-        The deepest cell on the way down that knows a channel answers for it.
+        The deepest cell on the way down that knows a channel answers for it, with a level other than
+        those a killed schema barred in ``key`` (:meth:`bar`).
         """
         nodes = self._nodes.get(key)
         if nodes is None:  # a cell not met yet: the part of its path that exists
@@ -268,15 +283,19 @@ class TypicalActions:
         value = [-math.inf] * self.channels
         missing = range(self.channels)
         need, sig = self.min_evidence, self.significance
+        barred = self._none_barred
+        if self.barred:
+            shift = self._bar_scale
+            barred = self.barred.get(tuple([k >> shift for k in key]) if shift else key, barred)
         for node in reversed(nodes[self.min_depth :]):
             still = []
             node_n, node_total = node.n, node.total
             for ch in missing:
-                ns, ts = node_n[ch], node_total[ch]
+                ns, ts, out = node_n[ch], node_total[ch], barred[ch]
                 top, top_value, compared, lv = -1, -math.inf, 0, -1
                 for n, t in zip(ns, ts):
                     lv += 1
-                    if n >= need:
+                    if n >= need and lv not in out:
                         compared += 1
                         m = t / n
                         if m > top_value:

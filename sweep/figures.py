@@ -8,6 +8,9 @@ and each ``ok`` run's ``episodes.csv``, and writes into ``DIR/figures/``:
   window of ``window`` steps, per run; the line is the median over the seeds, the band their range.
   Each baseline is a horizontal line at the median over its seeds of the mean over all its
   episodes.  More than :data:`SMALL_MULTIPLES` cases get one axes each (shared y);
+* ``schemata.png`` -- for each case whose episodes log ``n_schemata`` (and ``n_killed``): the
+  schemata alive and those killed at the end of each window of steps (the last count logged by
+  then), median over the seeds and their range, as the paper's Figs. 10b-12b;
 * ``ratio.png`` -- ``ratio_to_random`` (last fifth's ``distance_per_step`` over the random
   baseline's on the same seed) per case, a box over the seeds with each seed a point; left out
   when no run has a ratio.
@@ -27,13 +30,15 @@ from astrobaby.analysis.rundir import RunDirError, read_episodes, read_json_obje
 
 from .tables import read_sweep_csv
 
-__all__ = ["FIGURES", "SMALL_MULTIPLES", "write_sweep_figures", "read_sweep_json", "window_means"]
+__all__ = ["FIGURES", "SMALL_MULTIPLES", "write_sweep_figures", "read_sweep_json", "window_means", "window_counts"]
 
 #: file name -> one line saying what it shows (the sweep's report prints it under the figure)
 FIGURES = {
     "learning_curves.png": "Learning curves: start distance / steps (the paper's learning-curve value, higher is "
     "better), mean per window of steps of each run; line: median over the seeds, band: lowest to highest seed. "
     "Horizontal lines: the baselines, median over their seeds of the mean over all episodes.",
+    "schemata.png": "Schemata alive (left) and killed (right) at the end of each window of steps, the last count "
+    "the episodes logged by then; line: median over the seeds, band: lowest to highest seed.",
     "ratio.png": "Last fifth's distance per step over the random baseline's on the same seed; box over the seeds "
     "(median, quartiles, whiskers to 1.5 IQR), points: the seeds; dashed line: as good as random.",
 }
@@ -75,6 +80,17 @@ def window_means(episodes: dict[str, np.ndarray], window: int, n: int) -> np.nda
     return out
 
 
+def window_counts(episodes: dict[str, np.ndarray], column: str, window: int, n: int) -> np.ndarray:
+    """The last ``column`` value logged by the end of each of ``n`` windows of ``window`` steps (an
+    episode logs at its end); NaN before the first episode ends."""
+    ends = episodes["start_step"] + episodes["steps"]
+    last = np.searchsorted(ends, (np.arange(n) + 1) * window, side="right") - 1
+    out = np.full(n, np.nan)
+    known = last >= 0
+    out[known] = episodes[column][last[known]]
+    return out
+
+
 def write_sweep_figures(folder: Path) -> list[Path]:
     """Write the figures of the sweep folder ``folder`` into ``folder/figures/``; returns the files written."""
     folder = Path(folder)
@@ -87,6 +103,10 @@ def write_sweep_figures(folder: Path) -> list[Path]:
     if curves:
         out.mkdir(exist_ok=True)
         written.append(_learning_curves(curves, baselines, sweep["window"], title, out / "learning_curves.png"))
+    counts = _counts(folder, sweep, rows)
+    if counts:
+        out.mkdir(exist_ok=True)
+        written.append(_schemata(counts, sweep["window"], title, out / "schemata.png"))
     ratios = _ratios(sweep, rows)
     if ratios:
         out.mkdir(exist_ok=True)
@@ -136,6 +156,41 @@ def _curves(folder: Path, sweep: dict[str, Any], rows: list[dict[str, Any]]):
         n = -(-steps // window) if steps else int(last // window) + 1
         curves[c["case"]] = np.array([window_means(ep, window, n) for ep in runs])
     return curves, baselines
+
+
+def _counts(folder: Path, sweep: dict[str, Any], rows: list[dict[str, Any]]) -> dict[str, dict[str, np.ndarray]]:
+    """Per case (not a baseline) whose episodes log ``n_schemata``: its runs' window counts (runs x
+    windows) of ``n_schemata`` and, where logged, ``n_killed``."""
+    window, out = sweep["window"], {}
+    for c in sweep["cases"]:
+        runs = [ep for ep in _episodes_of(folder, rows, c["case"]) if "n_schemata" in ep and "steps" in ep]
+        if c.get("baseline") or not runs:
+            continue
+        n = int(max(float((ep["start_step"] + ep["steps"]).max()) for ep in runs) // window) + 1
+        out[c["case"]] = {
+            column: np.array([window_counts(ep, column, window, n) for ep in runs])
+            for column in ("n_schemata", "n_killed")
+            if all(column in ep for ep in runs)
+        }
+    return out
+
+
+def _schemata(counts: dict[str, dict[str, np.ndarray]], window: int, title: str, path: Path) -> Path:
+    fig = _figure(11.0, 4.0)
+    axes = fig.subplots(1, 2, sharex=True)
+    for i, (case, columns) in enumerate(counts.items()):
+        for ax, column in zip(axes, ("n_schemata", "n_killed")):
+            if column in columns:
+                _curve(ax, case, columns[column], window, f"C{i % 10}")
+    for ax, what in zip(axes, ("schemata alive", "schemata killed")):
+        ax.set(xlabel="step", ylabel=what)
+        ax.set_ylim(bottom=0)
+        ax.set_xlim(left=0)
+        ax.grid(alpha=0.3)
+    axes[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    fig.suptitle(f"{_plain(title)}: at the end of each {window}-step window", fontsize=10)
+    fig.savefig(path)
+    return path
 
 
 def _across(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

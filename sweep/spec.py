@@ -19,8 +19,8 @@
 or named cases, each with its own scenario and overrides (grid and zip then apply to each)::
 
     cases:
-      case1: {scenario: ../paper_case1.yaml}
-      case2: {scenario: ../paper_case1.yaml, overrides: {components.learner.parameters.generalization.random_moves: 1000}}
+      case1: {scenario: ../paper_plane_case1.yaml}
+      case2: {scenario: ../paper_plane_case1.yaml, overrides: {components.learner.parameters.generalization.random_moves: 1000}}
 
 An override names a scenario field by its dotted path (``[i]`` or ``.i`` for a list element); the
 component it names must exist in the scenario, the fields on the way are made when the file leaves

@@ -20,6 +20,12 @@ least one), as ``astrobaby run``'s last line counts them:
 * ``steps_to_half_reach`` -- over all the episodes: the run's steps until the end of the first
   :data:`COMPETENCE_WINDOW` consecutive episodes of which at least half reached (how long learning
   takes; empty if no such window);
+* ``spread_second_half`` -- the standard deviation of ``distance_per_step`` over the second half of
+  the finished episodes (how steady the learning curve is: the paper's case 2 against case 1);
+* ``schema_growth_last_quarter`` -- the relative growth of the episodes' logged ``n_schemata`` over
+  the last quarter of the run's steps (from the last episode ending by three quarters of them to the
+  last one; whether the schema count levels off, the paper's case 3); empty without that column or
+  with no schema by then;
 * ``n_schemata``, ``n_killed`` -- schemata alive and killed at the end (what the components'
   summaries report as ``schemata`` and ``killed``);
 * ``wall_time_s`` -- the run's wall time.
@@ -42,6 +48,7 @@ __all__ = [
     "run_figures",
     "last_fifth",
     "steps_to_half_reach",
+    "growth_last_quarter",
     "write_sweep_csv",
     "read_sweep_csv",
     "read_typed_csv",
@@ -56,6 +63,8 @@ FIGURES = (
     "ratio_to_random",
     "steps_over_t_optimal",
     "steps_to_half_reach",
+    "spread_second_half",
+    "schema_growth_last_quarter",
     "n_schemata",
     "n_killed",
     "wall_time_s",
@@ -93,6 +102,12 @@ def run_figures(run: Path) -> dict[str, Any]:
             out["steps_to_half_reach"] = steps_to_half_reach(episodes["reached"] > 0.5, episodes["steps"])
     if "distance_per_step" in episodes:
         out["distance_per_step_last_fifth"] = float(np.mean(episodes["distance_per_step"][tail]))
+        if n >= 2:
+            out["spread_second_half"] = float(np.std(episodes["distance_per_step"][n // 2 :]))
+    if "n_schemata" in episodes and "start_step" in episodes and "steps" in episodes:
+        out["schema_growth_last_quarter"] = growth_last_quarter(
+            episodes["start_step"] + episodes["steps"], episodes["n_schemata"]
+        )
     if "t_optimal" in episodes and "reached" in episodes:
         ok = (episodes["reached"][tail] > 0.5) & (episodes["t_optimal"][tail] > 0)
         if ok.any():
@@ -100,6 +115,16 @@ def run_figures(run: Path) -> dict[str, Any]:
                 np.median(episodes["steps"][tail][ok] / episodes["t_optimal"][tail][ok])
             )
     return out
+
+
+def growth_last_quarter(ends: np.ndarray, counts: np.ndarray) -> float | None:
+    """The relative growth of ``counts`` (logged at the episodes' ``ends``, in steps) from the last
+    episode ending by three quarters of the last end to the last episode; None with no count then."""
+    ends, counts = np.asarray(ends, dtype=float), np.asarray(counts, dtype=float)
+    before = np.flatnonzero(ends <= 0.75 * ends[-1])
+    if not before.size or counts[before[-1]] <= 0:
+        return None
+    return float(counts[-1] / counts[before[-1]] - 1.0)
 
 
 def steps_to_half_reach(reached: np.ndarray, steps: np.ndarray, window: int = COMPETENCE_WINDOW) -> float | None:

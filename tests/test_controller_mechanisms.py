@@ -89,6 +89,26 @@ def test_typical_actions_average_experiences_per_channel_and_level():
     assert ta.search((9, 9), desired=1.0)[0] == [-1, -1]
 
 
+def test_a_killed_schemas_commands_are_typical_no_more_in_its_situation_at_any_scale():
+    def stats():
+        ta = TypicalActions(channels=2, levels=3, scales=2, min_depth=0, min_evidence=2)
+        for lv, dg in [(2, 2.0), (1, 1.0), (0, -1.0)] * 5:  # on both channels level 2 is best, then 1
+            ta.add((4, 4), [lv, lv], dg)
+            ta.add((5, 4), [lv, lv], dg)  # a neighbour in the same coarse cell
+        return ta
+
+    ta = stats()
+    assert ta.search((4, 4), desired=0.0)[0] == [2, 2]
+    ta.bar((4, 4), [2, 0])  # a schema "IF (4, 4) THEN (level 2, level 0)" killed
+    best, value = ta.search((4, 4), desired=0.0)
+    assert best == [1, 2] and value[0] == pytest.approx(1.0)  # not from the coarse cell, which has level 2 too
+    assert ta.search((5, 4), desired=0.0)[0] == [2, 2]  # the neighbour's own rule stands
+    assert ta.search((4, 4), desired=1.0)[0] == [-1, 2]  # level 1 does not beat 1.0: no rule left, at any scale
+    ta = stats()
+    ta.bar((2, 2), [2, 2], scale=1)  # a schema of the coarse cell (abduction.schema_scale 1) killed
+    assert ta.search((4, 4), desired=0.0)[0] == ta.search((5, 4), desired=0.0)[0] == [1, 1]
+
+
 def test_features_cover_channels_deltas_and_pairs():
     names = {f.name for f in features(3)}
     assert {"x0", "x2", "dx1", "x0+x1", "x0-x2", "x1*x2", "x0/x2", "x2/x0"} <= names
@@ -320,7 +340,7 @@ def _stats(node, out, path=()):
 
 def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
     """Snapshot, then restore into a frozen learner: every level's experience statistics (at every
-    nested scale), its commanded channels and quiet commands come back as they were, so a frozen
+    nested scale), its commanded channels, quiet commands and killed rules come back as they were, so a frozen
     or exported learner decides as the learner did -- not from its baby schemata alone."""
     from astrobaby.controller import schema_learner
 
@@ -330,6 +350,7 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
         "preset": "plane-v1",
         "perception": {"calibration_steps": 50},
         "generalization": {"min_schemata": 60, "every": 50},
+        "pruning": {"bayes": True, "min_trials": 2, "kill_threshold": 0.6},  # killed rules stay out
         "run_dir": str(tmp_path),
         "seed": 3,
     }
@@ -347,6 +368,8 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
     assert len(live.chain.levels) >= 2 and any(lv.commands is not None for lv in live.chain.levels)
     before = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in live.chain.levels]
     quiet = [lv.typical.quiet().tolist() for lv in live.chain.levels]
+    barred = [lv.typical.barred for lv in live.chain.levels]
+    assert any(barred), "no schema was killed"
     live.terminate()
     frozen = schema_learner("f", dict(params, frozen=True))
     frozen.setup(0.0)
@@ -361,6 +384,7 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
         assert sq1 == sq0
         assert (c0 is None and c1 is None) or np.array_equal(c0, c1)
     assert [lv.typical.quiet().tolist() for lv in frozen.chain.levels] == quiet
+    assert [lv.typical.barred for lv in frozen.chain.levels] == barred
 
 
 def test_every_preset_is_valid_and_differs_from_the_defaults_in_every_value_it_names():

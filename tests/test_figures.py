@@ -18,8 +18,8 @@ THREE = ["figures/learning_curve.png", "figures/schemata.png", "figures/steps_vs
 
 
 def tiny_scenario(tmp_path: Path, steps: int = 400, max_steps: int = 40) -> Path:
-    """paper_case3.yaml cut down: ``steps`` steps in episodes of at most ``max_steps``."""
-    spec = yaml.safe_load((ROOT / "scenarios" / "paper_case3.yaml").read_text())
+    """paper_plane_case3.yaml cut down: ``steps`` steps in episodes of at most ``max_steps``."""
+    spec = yaml.safe_load((ROOT / "scenarios" / "paper_plane_case3.yaml").read_text())
     spec["stop"] = {"steps": steps}
     spec["episodes"]["max_steps"] = max_steps
     spec["components"]["learner"]["parameters"]["generalization"]["random_moves"] = 100

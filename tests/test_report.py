@@ -71,7 +71,7 @@ def test_the_report_embeds_every_figure_and_needs_nothing_else(tiny_run, capsys)
 def test_the_report_says_what_ran_and_what_was_learned(tiny_run, capsys):
     page = report(tiny_run, capsys)
     summary = json.loads((tiny_run / "summary.json").read_text())
-    assert "<h1>astrobaby run: paper_case3</h1>" in page
+    assert "<h1>astrobaby run: paper_plane_case3</h1>" in page
     for label, value in [("seed", "1"), ("steps", "400"), ("episodes", str(summary["episodes"]))]:
         assert re.search(rf"<th>{label}</th><td[^>]*>{value}</td>", page), label
     assert f"<td>{summary['versions']['exudyn']}</td>" in page

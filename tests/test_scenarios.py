@@ -48,7 +48,13 @@ def test_open_loop_translate_moves_by_half_a_t_squared(tmp_path):
 
 # -- the paper's experiments and the dynamic worlds (docs/experiments.md) --------
 
-PAPER_CASES = {"paper_case1": (0, False), "paper_case2": (1000, False), "paper_case3": (1000, True)}
+PAPER_CASES = {"paper_plane_case1": (0, False), "paper_plane_case2": (1000, False), "paper_plane_case3": (1000, True)}
+#: the 3-D family: the learner's generalization and pruning blocks, beyond beacon.yaml's
+PAPER_3D_CASES = {
+    "paper_3d_case1": ({"min_schemata": 100}, None),
+    "paper_3d_case2": ({"random_moves": 1000}, None),
+    "paper_3d_case3": ({"random_moves": 1000}, {"bayes": True}),
+}
 WORLDS = ["moving_beacon", "currents", "obstacles", "low_visibility"]
 
 
@@ -62,7 +68,7 @@ def columns(path: Path) -> dict[str, np.ndarray]:
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
-@pytest.mark.parametrize("name", [*PAPER_CASES, *WORLDS])
+@pytest.mark.parametrize("name", [*PAPER_CASES, *PAPER_3D_CASES, *WORLDS])
 def test_each_experiment_says_what_it_tests_and_runs_a_few_hundred_steps(tmp_path, name):
     text = (SCENARIOS / f"{name}.yaml").read_text()
     header = text[: text.index("\nname:")]
@@ -93,6 +99,18 @@ def test_the_paper_cases_differ_from_beacon_planar_only_in_their_knobs(name):
         case.pop(key), planar.pop(key)
     assert case == planar
     assert spec(name)["components"]["robot"] == spec("beacon_planar")["components"]["robot"]
+
+
+@pytest.mark.parametrize("name", PAPER_3D_CASES)
+def test_the_3d_paper_cases_are_beacon_yaml_with_the_cases_knobs(name):
+    case, beacon = spec(name), spec("beacon")
+    generalization, pruning = PAPER_3D_CASES[name]
+    learner = case["components"]["learner"]["parameters"]
+    assert learner.pop("generalization") == generalization
+    assert learner.pop("pruning", None) == pruning
+    for key in ("name", "description"):
+        case.pop(key), beacon.pop(key)
+    assert case == beacon
 
 
 def test_the_moving_beacon_drifts_at_its_velocity(tmp_path):

@@ -225,8 +225,8 @@ def test_cases_grid_and_zip_make_the_cases_and_cases_share_a_baseline_that_would
     sweep = tmp_path / "s.yaml"
     sweep.write_text(
         f"""cases:
-  one: {{scenario: {ROOT}/scenarios/paper_case1.yaml}}
-  two: {{scenario: {ROOT}/scenarios/paper_case2.yaml, overrides: {{components.robot.parameters.mass: 12.0}}}}
+  one: {{scenario: {ROOT}/scenarios/paper_plane_case1.yaml}}
+  two: {{scenario: {ROOT}/scenarios/paper_plane_case2.yaml, overrides: {{components.robot.parameters.mass: 12.0}}}}
 seeds: {{from: 2, to: 4}}
 grid:
   components.learner.parameters.generalization.min_schemata: [100, 200]
@@ -285,7 +285,7 @@ def test_an_error_in_a_case_s_override_names_its_line_in_the_sweep_file(tmp_path
 @pytest.mark.parametrize(
     ("name", "cases"),
     [
-        ("paper_cases.yaml", ["case1", "case2", "case3", "random"]),  # the three cases share one random baseline
+        ("paper_plane_cases.yaml", ["case1", "case2", "case3", "random"]),  # the three cases share one random baseline
         ("beacon_seeds.yaml", ["beacon", "random"]),
         ("v2_acceptance.yaml", ["beacon", "planar", "random-beacon", "random-planar"]),
         (  # each permutation meets its own random baseline (the permutation is part of the scenario)

@@ -117,6 +117,17 @@ def test_run_figures_are_over_the_last_fifth_of_the_episodes(tmp_path):
     assert got["steps_over_t_optimal"] == 2.0  # 100 steps / 50, of the reached one only
     assert (got["n_schemata"], got["n_killed"], got["wall_time_s"]) == (7.0, 2.0, 3.25)
     assert got["ratio_to_random"] is None
+    assert got["spread_second_half"] == pytest.approx(np.std([0.06, 0.07, 0.08, 0.09, 0.10]))  # episodes 5-9
+    assert got["schema_growth_last_quarter"] == 0.0  # 7 schemata throughout
+
+
+def test_the_schema_count_s_growth_over_the_last_quarter_of_the_steps():
+    from astrobaby.sweep.tables import growth_last_quarter
+
+    ends = np.array([100.0, 300, 500, 700, 800, 1000])  # three quarters: 750, the last episode ending by then: 700
+    assert growth_last_quarter(ends, np.array([5.0, 20, 50, 80, 90, 100])) == pytest.approx(100 / 80 - 1)
+    assert growth_last_quarter(ends, np.array([0.0, 0, 0, 0, 3, 9])) is None  # no schema yet at 700
+    assert growth_last_quarter(np.array([1000.0]), np.array([5.0])) is None  # no episode ended by 750
 
 
 def test_steps_to_half_reach_ends_at_the_first_window_of_episodes_half_reached():
@@ -210,9 +221,18 @@ def test_window_means_group_episodes_by_their_start_step():
     np.testing.assert_array_equal(got, [3.0, np.nan, np.nan, 7.0])
 
 
+def test_window_counts_are_the_last_count_logged_by_each_window_s_end():
+    from astrobaby.sweep.figures import window_counts
+
+    ep = {"start_step": np.array([0.0, 300, 400, 900]), "steps": np.array([300.0, 100, 500, 100])}
+    ep["n_schemata"] = np.array([2.0, 5, 8, 9])  # logged at the ends: 300, 400, 900, 1000
+    got = window_counts(ep, "n_schemata", 250, 4)  # window ends 250, 500, 750, 1000
+    np.testing.assert_array_equal(got, [np.nan, 5.0, 5.0, 9.0])
+
+
 def test_the_figures_are_written_as_pngs(sweep):
     found = sorted(p.name for p in (sweep / "figures").iterdir())
-    assert found == ["learning_curves.png", "ratio.png"]
+    assert found == ["learning_curves.png", "ratio.png", "schemata.png"]
     for name in found:
         assert (sweep / "figures" / name).read_bytes()[:8] == PNG_MAGIC
 
@@ -230,7 +250,8 @@ def test_many_cases_get_small_multiples_and_no_ratio_no_ratio_figure(tmp_path):
     (folder / "sweep.json").write_text(
         json.dumps({"name": "many", "started": "2026-05-01T10:00:00", "window": 250, "cases": cases})
     )
-    assert write_sweep_figures(folder) == [folder / "figures" / "learning_curves.png"]
+    figures = folder / "figures"
+    assert write_sweep_figures(folder) == [figures / "learning_curves.png", figures / "schemata.png"]
 
 
 # -- the report page ------------------------------------------------------------------------
@@ -250,7 +271,7 @@ def test_astrobaby_report_writes_the_sweeps_page(sweep, capsys):
     assert '<a href="runs/learner/1/report.html">runs/learner/1</a>' in page
     assert page.count("<a href=") == 1  # the other runs have no page to link to
     embedded = sorted(base64.b64decode(m) for m in PNG.findall(page))
-    assert embedded == sorted(p.read_bytes() for p in (sweep / "figures").glob("*.png")) and len(embedded) == 2
+    assert embedded == sorted(p.read_bytes() for p in (sweep / "figures").glob("*.png")) and len(embedded) == 3
     assert "<td>LocalCluster(2 workers)</td>" in page
     assert '<td class="num">0.19</td>' in page  # learner's median distance per step in the summary table
 

@@ -1,18 +1,22 @@
-# The paper's "LEARNING CURVES", case 3: as case 2 (1000 random moves before
-# generalization), plus Bayes-estimator pruning: a schema whose estimated success
-# probability (s + 1)/(n + 2) falls below kill_threshold after min_trials uses is
-# killed.  Robot and learner as in paper_case1.yaml (preset plane-v1,
-# min_schemata 100).
+# The paper's "LEARNING CURVES", case 1: no initial random moves -- generalization
+# (the correlation engine, operator G) may start from the first schemata.  The
+# robot is beacon_planar.yaml's (a main engine and one couple, in the plane), and so
+# is the learner, but for the plane's earlier settings (preset plane-v1) and
+# min_schemata 100 instead of 3000 (3000 baby schemata take far longer to collect
+# than case 2's 1000 random moves, which would make cases 1 and 2 the same run); the
+# three cases differ only in generalization.random_moves and pruning.bayes.
 #
-# What it tests: whether pruning bad schemata keeps the schema count flat and the
-# learning curve better.
-# How to read it: DIR/figures/schemata.png (alive and killed vs steps, like Fig.
-# 12b: the paper's count stays flat while kills grow), learning_curve.png (like
-# Fig. 12a), steps_vs_optimal.png.  The paper: case 3 ends best with a flat count.
-# Measured 2026-12-13 (seeds 1-3): exactly case 2's episodes; 35, 5, 10 schemata killed, and the
-# count grows like case 2's (kills do not change the typical actions the learner uses).
-name: paper_case3
-description: the paper's learning-curve case 3 in the plane (generalization.random_moves 1000, pruning.bayes true)
+# What it tests: how the learning curve rises when generalization starts early.
+# How to read it: DIR/figures/learning_curve.png (distance_per_step per episode and
+# its moving average; higher is better, like the paper's Fig. 10a), schemata.png
+# (schemata alive and killed vs steps; no kills here), steps_vs_optimal.png
+# (steps / t_optimal; 1 is time-optimal).  The paper: case 1 rises but is noisier
+# than case 2.
+# Measured 2026-12-13 (seeds 1-3, docs/experiments.md): beacon reached in 4, 43, 20 %
+# of the last two thirds of the episodes (case 2: 93, 84, 63 %): its stage 1 found biased
+# headings, and on seed 1 a spurious conjunct.
+name: paper_plane_case1
+description: the paper's learning-curve case 1 in the plane (generalization.random_moves 0, pruning.bayes false)
 seed: 1
 step: 0.2
 stop: {steps: 30000}
@@ -43,8 +47,7 @@ components:
       action_size: 2
       preset: plane-v1      # the plane's settings of 2026-12-13: from 100 schemata the defaults learn
                             # less here (docs/notebook.md, 2026-12-15)
-      generalization: {min_schemata: 100, random_moves: 1000}   # the case: 1000 random moves first
-      pruning: {bayes: true}   # the case: kill schemata with a low Bayes estimate of success
+      generalization: {min_schemata: 100, random_moves: 0}   # the case: generalize from the start, once 100 baby schemata exist
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

@@ -1,22 +1,15 @@
-# The paper's "LEARNING CURVES", case 1: no initial random moves -- generalization
-# (the correlation engine, operator G) may start from the first schemata.  The
-# robot is beacon_planar.yaml's (a main engine and one couple, in the plane), and so
-# is the learner, but for the plane's earlier settings (preset plane-v1) and
-# min_schemata 100 instead of 3000 (3000 baby schemata take far longer to collect
-# than case 2's 1000 random moves, which would make cases 1 and 2 the same run); the
-# three cases differ only in generalization.random_moves and pruning.bayes.
+# The paper's "LEARNING CURVES", case 2: 1000 random moves before generalization
+# starts -- the correlation engine first gets a broad sample of baby schemata.
+# Robot and learner as in paper_plane_case1.yaml (preset plane-v1, min_schemata
+# 100); only generalization.random_moves differs from paper_plane_case1.yaml.
 #
-# What it tests: how the learning curve rises when generalization starts early.
+# What it tests: whether a broad initial sample makes learning steadier.
 # How to read it: DIR/figures/learning_curve.png (distance_per_step per episode and
-# its moving average; higher is better, like the paper's Fig. 10a), schemata.png
-# (schemata alive and killed vs steps; no kills here), steps_vs_optimal.png
-# (steps / t_optimal; 1 is time-optimal).  The paper: case 1 rises but is noisier
-# than case 2.
-# Measured 2026-12-13 (seeds 1-3, docs/experiments.md): beacon reached in 4, 43, 20 %
-# of the last two thirds of the episodes (case 2: 93, 84, 63 %): its stage 1 found biased
-# headings, and on seed 1 a spurious conjunct.
-name: paper_case1
-description: the paper's learning-curve case 1 in the plane (generalization.random_moves 0, pruning.bayes false)
+# its moving average, like Fig. 11a), schemata.png, steps_vs_optimal.png.  The
+# paper: steadier than case 1.
+# Measured 2026-12-13 (seeds 1-3): reached in 93, 84, 63 % of the last two thirds of the episodes.
+name: paper_plane_case2
+description: the paper's learning-curve case 2 in the plane (generalization.random_moves 1000, pruning.bayes false)
 seed: 1
 step: 0.2
 stop: {steps: 30000}
@@ -47,7 +40,7 @@ components:
       action_size: 2
       preset: plane-v1      # the plane's settings of 2026-12-13: from 100 schemata the defaults learn
                             # less here (docs/notebook.md, 2026-12-15)
-      generalization: {min_schemata: 100, random_moves: 0}   # the case: generalize from the start, once 100 baby schemata exist
+      generalization: {min_schemata: 100, random_moves: 1000}   # the case: 1000 random moves first
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

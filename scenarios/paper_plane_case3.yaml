@@ -1,15 +1,18 @@
-# The paper's "LEARNING CURVES", case 2: 1000 random moves before generalization
-# starts -- the correlation engine first gets a broad sample of baby schemata.
-# Robot and learner as in paper_case1.yaml (preset plane-v1, min_schemata
-# 100); only generalization.random_moves differs from paper_case1.yaml.
+# The paper's "LEARNING CURVES", case 3: as case 2 (1000 random moves before
+# generalization), plus Bayes-estimator pruning: a schema whose estimated success
+# probability (s + 1)/(n + 2) falls below kill_threshold after min_trials uses is
+# killed.  Robot and learner as in paper_plane_case1.yaml (preset plane-v1,
+# min_schemata 100).
 #
-# What it tests: whether a broad initial sample makes learning steadier.
-# How to read it: DIR/figures/learning_curve.png (distance_per_step per episode and
-# its moving average, like Fig. 11a), schemata.png, steps_vs_optimal.png.  The
-# paper: steadier than case 1.
-# Measured 2026-12-13 (seeds 1-3): reached in 93, 84, 63 % of the last two thirds of the episodes.
-name: paper_case2
-description: the paper's learning-curve case 2 in the plane (generalization.random_moves 1000, pruning.bayes false)
+# What it tests: whether pruning bad schemata keeps the schema count flat and the
+# learning curve better.
+# How to read it: DIR/figures/schemata.png (alive and killed vs steps, like Fig.
+# 12b: the paper's count stays flat while kills grow), learning_curve.png (like
+# Fig. 12a), steps_vs_optimal.png.  The paper: case 3 ends best with a flat count.
+# Measured 2026-12-13 (seeds 1-3): exactly case 2's episodes; 35, 5, 10 schemata killed, and the
+# count grows like case 2's (kills do not change the typical actions the learner uses).
+name: paper_plane_case3
+description: the paper's learning-curve case 3 in the plane (generalization.random_moves 1000, pruning.bayes true)
 seed: 1
 step: 0.2
 stop: {steps: 30000}
@@ -41,6 +44,7 @@ components:
       preset: plane-v1      # the plane's settings of 2026-12-13: from 100 schemata the defaults learn
                             # less here (docs/notebook.md, 2026-12-15)
       generalization: {min_schemata: 100, random_moves: 1000}   # the case: 1000 random moves first
+      pruning: {bayes: true}   # the case: kill schemata with a low Bayes estimate of success
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]
