@@ -6,6 +6,8 @@ window of steps):
 * ``saturated``: the fraction of the attitude level's non-zero commands that
   sit at the channel's bound (the paper's stage 2: "bang-bang control");
   ``saturated_all``: the same over every non-zero command on the channel;
+* ``random_share``: the fraction of the rows whose command on the channel was the bootstrap's
+  random signal (the learner's ``command_levels`` -1: no rule there yet); None without a learner;
 * ``switching_rate``: sign changes of the (non-zero) command per second;
 * chatter of the angle error: the typical half-cycle peak ``|e|``
   (``amplitude``, rad, the median over half-cycles) and the angular frequency
@@ -33,6 +35,7 @@ class Characterisation:
     half_cycles: int
     amplitude: float | None  # rad
     omega: float | None  # rad/s
+    random_share: float | None = None  # of the rows, the random signal's commands on the channel
 
     @property
     def period(self) -> float | None:
@@ -49,6 +52,7 @@ class Characterisation:
             "chatter amplitude (rad)": self.amplitude,
             "chatter frequency (rad/s)": self.omega,
             "chatter period (s)": self.period,
+            "random signal's share": self.random_share,
         }
 
 
@@ -85,6 +89,7 @@ def characterise(trace: Trace, levels: set[int], rows: np.ndarray) -> Characteri
         switches += int(np.sum(signs[1:] != signs[:-1]))
         duration += np.count_nonzero(rows & (trace.episode == k)) * trace.dt
     peaks, durations, _ = half_cycles(trace.e[rows], trace.episode[rows], trace.dt)
+    known = rows & np.isfinite(trace.level)
     return Characterisation(
         rows=int(np.count_nonzero(rows)),
         commands=int(np.count_nonzero(att)),
@@ -94,4 +99,5 @@ def characterise(trace: Trace, levels: set[int], rows: np.ndarray) -> Characteri
         half_cycles=int(peaks.size),
         amplitude=float(np.median(peaks)) if peaks.size else None,
         omega=float(np.pi / np.mean(durations)) if durations.size else None,
+        random_share=_fraction(trace.level[known] < 0),
     )

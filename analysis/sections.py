@@ -139,14 +139,16 @@ def bangbang_section(results: list[AxisResult], note: str, figures: Path) -> dic
             f"{r.trace.axis.name}: {_fmt(r.stats.saturated)} of the attitude commands saturated, "
             f"{_fmt(r.stats.switching_rate)} switches per second, chatter of "
             f"{_fmt(r.stats.amplitude)} rad at {_fmt(r.stats.omega)} rad/s"
+            + ("" if r.stats.random_share is None else f", {_fmt(r.stats.random_share)} of its commands random")
         )
         name = f"chatter_{r.trace.axis.name}.png"
         _plot_chatter(r, figures / name)
         figs.append(f"figures/{name}")
     text = (
         "How bang-bang the attitude control is in the late episodes: the share of non-zero attitude "
-        "commands at the bound, how often the command changes sign, and the amplitude (median "
-        "half-cycle peak) and frequency of the angle error's oscillation. " + "; ".join(parts) + ". " + note
+        "commands at the bound, how often the command changes sign, the amplitude (median "
+        "half-cycle peak) and frequency of the angle error's oscillation, and the share of the channel's "
+        "commands that were the bootstrap's random signal. " + "; ".join(parts) + ". " + note
     )
     return section("bangbang", "Bang-bang characterisation", text, rows, figs)
 

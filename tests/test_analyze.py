@@ -250,3 +250,23 @@ def test_baselines_of_more_episodes_than_the_learner_finished_compare_the_common
     assert all(r["episodes"] == 2 for r in doc["table"] if r["controller"].endswith("baseline"))
     assert "first 2 episodes" in doc["text"]
     assert (tmp_path / "figures" / "baselines.png").stat().st_size > 0
+
+
+def test_the_random_signals_share_is_that_of_the_rows_whose_channel_had_no_rule():
+    from astrobaby.analysis.attitude import Axis
+    from astrobaby.analysis.bangbang import characterise
+    from astrobaby.analysis.traces import Trace
+
+    axis = Axis("yaw", angle=0, body_axis=2, channel=3, bound=1.0, alpha_max=0.2)
+    n = 8
+    u = np.array([1.0, -1.0, 0.3, 0.0, 1.0, -1.0, 1.0, 0.0])
+    level = np.array([-1, 2, -1, -1, 2, 2, 3, 2], dtype=float)  # -1: the bootstrap's random signal
+    trace = Trace(
+        axis, np.arange(n) * 0.2, np.arange(n), np.zeros(n), np.zeros(n), u, level, np.zeros(n, int), 0.2, True
+    )
+    late = np.arange(n) >= 2
+    stats = characterise(trace, {2, 3}, late)
+    assert stats.random_share == pytest.approx(2 / 6)  # rows 2 and 3 of rows 2-7, a zero command counted too
+    assert stats.saturated == pytest.approx(1.0)  # the attitude levels' non-zero commands: rows 4-6, all at the bound
+    without = Trace(axis, trace.time, trace.step, trace.e, trace.rate, u, np.full(n, np.nan), trace.episode, 0.2, True)
+    assert characterise(without, set(), late).random_share is None  # no learner: nothing to attribute
