@@ -429,24 +429,16 @@ def test_in_3d_the_attitude_level_learns_to_null_the_angle_it_was_given(tmp_path
 
 
 def test_case_3_bayes_pruning_keeps_the_number_of_schemata_bounded(tmp_path):
-    """The paper's case 3 ("1000 random moves ... a Bayes estimator ... the number of schemata
-    remains constant") on scenarios/beacon_3d.yaml with baby schemata on cells 4x coarser: over
-    the last quarter of 16 000 steps the count grows < 10 % and schemata are killed.  Seed 1
-    (seed 3 holds too; with seed 2 stage 1 finds x1/x0, the finer level perceives the distance
-    channel as well, and the count keeps growing)."""
-    text = with_learner(
-        BEACON_3D.read_text(),
-        "generalization: {random_moves: 1000}",
-        "pruning: {bayes: true}",
-        "abduction: {schema_scale: 2}",
-    )
-    scenario = tmp_path / "case3.yaml"
-    scenario.write_text(text)
-    out, summary = run(tmp_path, "case3", "--steps", "16000", scenario=scenario)
-    with open(out / "signals.csv", newline="") as f:
+    """The paper's case 3 in 3-D ("1000 random moves ... a Bayes estimator ... the number of schemata
+    remains constant"), scenarios/paper_3d_case3.yaml, seed 1: over the last quarter of 16 000 steps
+    the count grows < 5 % (the sweep's ``schema_growth_last_quarter``) while schemata are killed."""
+    from astrobaby.sweep.tables import growth_last_quarter
+
+    out, _ = run(tmp_path, "case3", "--steps", "16000", scenario=ROOT / "scenarios" / "paper_3d_case3.yaml")
+    with open(out / "episodes.csv", newline="") as f:
         rows = list(csv.DictReader(f))
-    n = np.array([float(r["learner.n_schemata"]) for r in rows])
-    quarter = n[3 * len(n) // 4 :]
+    ends = np.array([int(r["start_step"]) + int(r["steps"]) for r in rows])
+    n, killed = (np.array([float(r[k]) for r in rows]) for k in ("n_schemata", "n_killed"))
     assert n[-1] > 100
-    assert quarter.max() < 1.1 * quarter[0], (quarter[0], quarter.max())
-    assert summary["components"]["learner"]["killed"] > 0
+    assert growth_last_quarter(ends, n) < 0.05, (n[ends <= 0.75 * ends[-1]][-1], n[-1])
+    assert killed[-1] > killed[ends <= 0.75 * ends[-1]][-1] > 0  # killing goes on while the count stays
