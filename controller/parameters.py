@@ -302,7 +302,7 @@ class PruningParams(Params):
     """Bayes-estimator pruning and promotion of schemata (controller/pruning.py)."""
 
     bayes: bool = Field(
-        False,
+        True,
         description="Kill schemata whose Bayes estimate of success, (successes + 1) / (uses + 2), is below "
         "``kill_threshold`` (the paper's case 3): a killed schema's commands are no longer typical in its "
         "situation, and it leaves later generalizations; promotion happens either way.",

@@ -32,6 +32,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
             "goal_anticipation": 0.0,
         },
         "attention": {"focus": None, "explored": False, "progress_window": None},
+        "pruning": {"bayes": False},
     },
     # the plane's configuration of 2026-12-13 (docs/notebook.md): the sub-goals one at a time, the
     # other channels on their learned quiet command
@@ -45,6 +46,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
             "goal_anticipation": 0.0,
         },
         "attention": {"explored": False, "progress_window": None},
+        "pruning": {"bayes": False},
     },
     # the earlier 3-D settings of 2026-12-13 (scenarios/beacon_3d.yaml; what they learn and do not:
     # docs/experiments.md)
@@ -63,6 +65,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
             "refine_goals": False,
         },
         "attention": {"focus": 0.6, "explored": False, "progress_window": None},
+        "pruning": {"bayes": False},
     },
 }
 

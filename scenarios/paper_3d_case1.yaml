@@ -38,6 +38,7 @@ components:
       action: {low: -1.0, high: 1.0, levels: 5}
       target: 0.0
       generalization: {min_schemata: 100}   # the case: generalize from the start (the defaults wait for 3000)
+      pruning: {bayes: false}   # no Bayes-estimator pruning (the defaults prune: case 3)
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

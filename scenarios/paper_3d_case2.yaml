@@ -1,8 +1,8 @@
 # The paper's "LEARNING CURVES", case 2, in 3-D: 1000 random moves before
-# generalization starts.  Robot, learner and protocol are beacon.yaml's (the
-# defaults), which already wait for 3000 live baby schemata before the first
-# generalization -- about 6400 steps of random moves here, longer than the
-# paper's 1000 -- so this case is beacon.yaml with the paper's knob stated.
+# generalization starts, no pruning.  Robot, learner and protocol are beacon.yaml's,
+# whose defaults already wait for 3000 live baby schemata before the first
+# generalization -- about 6400 steps of random moves here, longer than the paper's
+# 1000 -- so this case is beacon.yaml without its Bayes-estimator pruning.
 #
 # What it tests: whether a broad initial sample makes learning steadier.
 # How to read it: DIR/figures/learning_curve.png (like Fig. 11a), schemata.png
@@ -37,6 +37,7 @@ components:
       action: {low: -1.0, high: 1.0, levels: 5}
       target: 0.0
       generalization: {random_moves: 1000}  # the case: 1000 random moves first (the 3000 schemata take longer)
+      pruning: {bayes: false}   # no Bayes-estimator pruning (the defaults prune: case 3)
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]

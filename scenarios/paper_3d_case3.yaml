@@ -1,7 +1,8 @@
 # The paper's "LEARNING CURVES", case 3, in 3-D: as case 2, plus Bayes-estimator
 # pruning: a schema whose estimated success probability (s + 1)/(n + 2) falls
 # below pruning.kill_threshold after min_trials uses is killed -- its commands are
-# no longer typical in its situation, and it leaves later generalizations.
+# no longer typical in its situation, and it leaves later generalizations.  With
+# the defaults' pruning this case runs beacon.yaml's episodes exactly.
 #
 # What it tests: whether pruning bad schemata keeps the schema count flat and the
 # learning curve at least as good.
@@ -38,7 +39,7 @@ components:
       action: {low: -1.0, high: 1.0, levels: 5}
       target: 0.0
       generalization: {random_moves: 1000}  # as case 2
-      pruning: {bayes: true}   # the case: kill schemata with a low Bayes estimate of success
+      pruning: {bayes: true}   # the case (and the default): kill schemata with a low Bayes estimate of success
 connections:
   - learner.percept <- robot.sensors
   - learner.goal <- robot.sensors[0]
