@@ -111,7 +111,7 @@ class Abduction:
         if verdict == "killed":
             s.killed = True
             self.killed += 1
-            level.typical.bar(s.key, self.command_levels(s.action), self.p.abduction.schema_scale)
+            level.typical.bar(s.key, self.command_levels(s.action))
             self.events("schema killed", level.id, s.id, estimate=s.stats.successes / s.stats.n)
         elif verdict == "promoted":
             s.promoted = True

@@ -69,6 +69,7 @@ class Chain:
                 p.perception.min_depth,
                 p.decision.min_evidence,
                 p.decision.significance,
+                p.abduction.schema_scale,
             ),
         )
 

@@ -326,7 +326,7 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         if lv.index is not None:
             lv.index.add(s)
         if s.killed:  # its rule stays out of the decision
-            lv.typical.bar(s.key, command_levels(grid, s.action), p.abduction.schema_scale)
+            lv.typical.bar(s.key, command_levels(grid, s.action))
         if lv.id not in counted:  # no experience statistics saved: rebuilt from the schemata's
             lv.typical.add(s.key, command_levels(grid, s.action), s.stats.mean, s.stats.n)
     counts = {

@@ -50,7 +50,14 @@ class TypicalActions:
     """
 
     def __init__(
-        self, channels: int, levels: int, scales: int, min_depth: int, min_evidence: int, significance: float = 0.0
+        self,
+        channels: int,
+        levels: int,
+        scales: int,
+        min_depth: int,
+        min_evidence: int,
+        significance: float = 0.0,
+        bar_scale: int = 0,
     ):
         self.channels, self.levels = channels, levels
         self.significance = significance
@@ -78,7 +85,7 @@ class TypicalActions:
         #: per schema cell, per channel: the command levels a killed schema's rule named there, which a
         #: search from a finest cell within it no longer answers with (:meth:`bar`)
         self.barred: dict[tuple[int, ...], list[frozenset[int]]] = {}
-        self._bar_scale = 0  # the schema cells' nested scales above the finest
+        self.bar_scale = bar_scale  # the schema cells' nested scales above the finest (abduction.schema_scale)
         self._none_barred = [frozenset()] * channels
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
@@ -143,14 +150,13 @@ class TypicalActions:
             self._nodes[key] = nodes
         return nodes
 
-    def bar(self, cell: tuple[int, ...], levels, scale: int = 0) -> None:
+    def bar(self, cell: tuple[int, ...], levels) -> None:
         """A killed schema's rule is eliminated (the paper's case 3): a search from a situation in
-        ``cell`` (``scale`` nested scales coarser than the finest, ``abduction.schema_scale``) no longer
-        names these command levels (indices, per channel) typical, at any scale.  The experiences stay
-        in the statistics: the pooled means, the relevance and the quiet command still count them."""
+        ``cell`` (a schema's cell, ``bar_scale`` nested scales coarser than the finest) no longer names
+        these command levels (indices, per channel) typical, at any scale.  The experiences stay in
+        the statistics: the pooled means, the relevance and the quiet command still count them."""
         barred = self.barred.get(cell, self._none_barred)
         self.barred[cell] = [b | {lv} for b, lv in zip(barred, _indices(levels))]
-        self._bar_scale = scale
 
     def rows(self, everything: bool = False) -> list[tuple[tuple[int, ...], list, list]]:
         """``(key, n, total)`` of the finest cells changed since the last call (all of them with
@@ -285,7 +291,7 @@ class TypicalActions:
         need, sig = self.min_evidence, self.significance
         barred = self._none_barred
         if self.barred:
-            shift = self._bar_scale
+            shift = self.bar_scale
             barred = self.barred.get(tuple([k >> shift for k in key]) if shift else key, barred)
         for node in reversed(nodes[self.min_depth :]):
             still = []

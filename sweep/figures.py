@@ -99,11 +99,12 @@ def write_sweep_figures(folder: Path) -> list[Path]:
     out = folder / "figures"
     title = f"{sweep.get('name') or folder.name}, measured {_date(sweep.get('started'))}"
     written = []
-    curves, baselines = _curves(folder, sweep, rows)
+    episodes = {c["case"]: _episodes_of(folder, rows, c["case"]) for c in sweep["cases"]}  # each run's read once
+    curves, baselines = _curves(sweep, episodes)
     if curves:
         out.mkdir(exist_ok=True)
         written.append(_learning_curves(curves, baselines, sweep["window"], title, out / "learning_curves.png"))
-    counts = _counts(folder, sweep, rows)
+    counts = _counts(sweep, episodes)
     if counts:
         out.mkdir(exist_ok=True)
         written.append(_schemata(counts, sweep["window"], title, out / "schemata.png"))
@@ -133,13 +134,14 @@ def _episodes_of(folder: Path, rows: list[dict[str, Any]], case: str) -> list[di
     return found
 
 
-def _curves(folder: Path, sweep: dict[str, Any], rows: list[dict[str, Any]]):
-    """Per case, the window means of each run (runs x windows); per baseline, its median mean."""
+def _curves(sweep: dict[str, Any], episodes: dict[str, list[dict[str, np.ndarray]]]):
+    """Per case, the window means of each run (runs x windows); per baseline, its median mean
+    (``episodes``: per case, those of its runs, :func:`_episodes_of`)."""
     window = sweep["window"]
     curves: dict[str, np.ndarray] = {}
     baselines: list[tuple[str, str, float]] = []
     for c in sweep["cases"]:
-        runs = _episodes_of(folder, rows, c["case"])
+        runs = episodes[c["case"]]
         if not runs:
             continue
         if c.get("baseline"):
@@ -158,12 +160,12 @@ def _curves(folder: Path, sweep: dict[str, Any], rows: list[dict[str, Any]]):
     return curves, baselines
 
 
-def _counts(folder: Path, sweep: dict[str, Any], rows: list[dict[str, Any]]) -> dict[str, dict[str, np.ndarray]]:
+def _counts(sweep: dict[str, Any], episodes: dict[str, list[dict[str, np.ndarray]]]) -> dict[str, dict]:
     """Per case (not a baseline) whose episodes log ``n_schemata``: its runs' window counts (runs x
     windows) of ``n_schemata`` and, where logged, ``n_killed``."""
     window, out = sweep["window"], {}
     for c in sweep["cases"]:
-        runs = [ep for ep in _episodes_of(folder, rows, c["case"]) if "n_schemata" in ep and "steps" in ep]
+        runs = [ep for ep in episodes[c["case"]] if "n_schemata" in ep and "steps" in ep]
         if c.get("baseline") or not runs:
             continue
         n = int(max(float((ep["start_step"] + ep["steps"]).max()) for ep in runs) // window) + 1

@@ -90,8 +90,8 @@ def test_typical_actions_average_experiences_per_channel_and_level():
 
 
 def test_a_killed_schemas_commands_are_typical_no_more_in_its_situation_at_any_scale():
-    def stats():
-        ta = TypicalActions(channels=2, levels=3, scales=2, min_depth=0, min_evidence=2)
+    def stats(bar_scale=0):
+        ta = TypicalActions(channels=2, levels=3, scales=2, min_depth=0, min_evidence=2, bar_scale=bar_scale)
         for lv, dg in [(2, 2.0), (1, 1.0), (0, -1.0)] * 5:  # on both channels level 2 is best, then 1
             ta.add((4, 4), [lv, lv], dg)
             ta.add((5, 4), [lv, lv], dg)  # a neighbour in the same coarse cell
@@ -104,8 +104,8 @@ def test_a_killed_schemas_commands_are_typical_no_more_in_its_situation_at_any_s
     assert best == [1, 2] and value[0] == pytest.approx(1.0)  # not from the coarse cell, which has level 2 too
     assert ta.search((5, 4), desired=0.0)[0] == [2, 2]  # the neighbour's own rule stands
     assert ta.search((4, 4), desired=1.0)[0] == [-1, 2]  # level 1 does not beat 1.0: no rule left, at any scale
-    ta = stats()
-    ta.bar((2, 2), [2, 2], scale=1)  # a schema of the coarse cell (abduction.schema_scale 1) killed
+    ta = stats(bar_scale=1)
+    ta.bar((2, 2), [2, 2])  # a schema of the coarse cell (abduction.schema_scale 1) killed
     assert ta.search((4, 4), desired=0.0)[0] == ta.search((5, 4), desired=0.0)[0] == [1, 1]
 
 

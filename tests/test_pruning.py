@@ -62,7 +62,7 @@ def first_difference(a: Path, b: Path) -> float | None:
 
 def test_a_kill_changes_what_the_learner_does(pruned, tmp_path, monkeypatch):
     path, out = pruned
-    monkeypatch.setattr(TypicalActions, "bar", lambda self, cell, levels, scale=0: None)  # kills that do not act
+    monkeypatch.setattr(TypicalActions, "bar", lambda self, cell, levels: None)  # kills that do not act
     run(path, tmp_path / "inert", STEPS)
     killed = first_kill(out)
     assert killed is not None and first_kill(tmp_path / "inert") == killed  # the same kills, up to the first
