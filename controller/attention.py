@@ -39,6 +39,8 @@ class Attention:
             return
         share = {}
         for lv in chain:
+            if lv.within is not None:  # stage 3's levels command their bang-bang level's channels
+                continue
             z = lv.typical.relevance(explored=self.explored)
             if lv.excluded is not None:  # taken from it when a level made no progress: never given back
                 z = np.where(lv.excluded, -np.inf, z)

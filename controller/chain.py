@@ -19,6 +19,7 @@ import numpy as np
 from .decision import sub_goal_levels
 from .events import Events
 from .experience import Experience, Trials, replay
+from .generalization import Feature
 from .levels import Goal, Level, Plan
 from .parameters import LearnerParams
 from .perception import Perception
@@ -82,7 +83,12 @@ class Chain:
 
     @property
     def actuator(self) -> Level:
-        return self.levels[-1]
+        """The level that collects baby schemata: the finest of stages 1 and 2 (stage 3's levels, at
+        the chain's end, collect none)."""
+        for lv in reversed(self.levels):
+            if lv.within is None:
+                return lv
+        raise AssertionError("a chain holds the creator's level")
 
     def depth(self) -> int:
         """Levels with a plan, plus the actuator level."""
@@ -157,6 +163,9 @@ class Chain:
             g = lv.goal
             if all(f in where for f in g.features):
                 lv.goal = replace(g, target=tuple(float(plan.c[where[f]]) for f in g.features))
+                if lv.hold is not None:  # stage 3's "make f = c and df = 0" follows the c
+                    h = lv.hold.goal
+                    lv.hold.goal = replace(h, target=(lv.goal.target[0], *h.target[1:]))
 
     # -- goal passing -------------------------------------------------------------------
 
@@ -176,7 +185,7 @@ class Chain:
         )
         coarse.schemata = old.schemata  # the evidence stays with the goal it served
         coarse.scale, coarse.seen = old.scale, old.seen
-        self.levels[-1:] = [coarse]
+        self.levels[self.levels.index(old)] = coarse
         self.events.found(coarse.id, finding)
         d = self.p.decomposition
         goals = plan.subgoals(d.anticipation) if d.sequence else [plan.subgoal(d.anticipation)]
@@ -196,6 +205,35 @@ class Chain:
         self.events("goal passed", fine.id, None, coarse=coarse.id, goal=goal.describe())
         return fine
 
+    def damp(self, bangbang: Level, saturated: float) -> Level:
+        """Stage 3 (:mod:`~astrobaby.controller.damping`): a new level at the chain's end with the goal
+        "make df = 0" of the bang-bang level's feature f (a percept channel), its band the change's
+        quantum at the bang-bang level's resolution; it acts inside that level's band, on its channels.
+        ``saturated``: the share of the level's rule commands at a bound, for the event."""
+        (f,) = bangbang.goal.features
+        i = f.channels[0]
+        per = self.perception
+        quanta = per.change_quanta if per.change else per.quanta
+        g = bangbang.goal
+        goal = Goal(
+            (f, Feature("delta", (i,))),
+            (g.target[0], 0.0),
+            (g.band[0] * self.p.decomposition.met_fraction, float(quanta[i]) / bangbang.fine),
+            self.p.decomposition.anticipation,
+        )
+        fine = self.level(
+            self.next_level, goal, self.clock(), bangbang.channels, bangbang.fine * self.p.perception.refine
+        )
+        fine.within, fine.commands = bangbang.id, bangbang.commands
+        bangbang.hold = fine
+        self.next_level += 1
+        self.levels.append(fine)
+        self.events("level created", fine.id, None, goal=goal.describe())
+        self.events(
+            "bang-bang goal passed", fine.id, None, coarse=bangbang.id, goal=goal.describe(), saturated=saturated
+        )
+        return fine
+
     def describe(self) -> list[dict]:
         """The levels for a run's summary: id, goal, plan and the channels each commands."""
         return [
@@ -204,6 +242,7 @@ class Chain:
                 "goal": lv.goal.describe(),
                 "plan": lv.plan.describe() if lv.plan else None,
                 "commands": None if lv.commands is None else np.flatnonzero(lv.commands).tolist(),
+                **({} if lv.within is None else {"within": lv.within}),
             }
             for lv in self.levels
         ]

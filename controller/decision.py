@@ -50,8 +50,9 @@ class CommandLevels:
 
 
 def sub_goal_levels(chain: list[Level]) -> list[Level]:
-    """The levels that pursue a passed goal ("make f = c"), coarsest first."""
-    return [lv for lv in chain if lv.plan is None and lv.goal.features]
+    """The levels that pursue a passed goal ("make f = c"), coarsest first (stage 3's levels, which act
+    in a bang-bang level's band, are not among them)."""
+    return [lv for lv in chain if lv.plan is None and lv.goal.features and lv.within is None]
 
 
 def pursuing(
@@ -187,6 +188,8 @@ class Decision:
         self.source = np.full(m, -1.0)
         self._explored: list[bool] = [True] * m
         self._source: list[float] = [-1.0] * m
+        self._count = params.damping.form
+        self._bounds = [(row[0], row[-1]) for row in self._grid]
         #: ``decide(chain, percept, context) -> action``, the policy chosen once
         self.decide = self._sequence if params.decomposition.sequence else self._decomposition
 
@@ -308,10 +311,31 @@ class Decision:
 
     def _act(self, lv: Level, action: list, percept: np.ndarray, context: np.ndarray, noise: list) -> None:
         """``lv``'s typical commands in the open channels; with ``bootstrap.per_level``, the
-        bootstrap's random signal in those of its channels it has no rule for."""
-        self._fill(lv, action, percept, context)
+        bootstrap's random signal in those of its channels it has no rule for.  Inside ``lv``'s band
+        its stage-3 level (``lv.hold``) acts first, on ``lv``'s channels.  With ``damping.form``, the
+        commands of ``lv``'s rules are counted (``lv.bangbang``: all, and those at a bound)."""
+        hold = lv.hold
+        if hold is not None and lv.commands is not None and lv.goal.met(percept, context):
+            hold.commands = lv.commands
+            self._fill(hold, action, percept, context)
+        if self._count and hold is None and lv.commands is not None:
+            open_ = [a is None for a in action]
+            self._fill(lv, action, percept, context)
+            self._tally(lv, action, open_)
+        else:
+            self._fill(lv, action, percept, context)
         if self.p.bootstrap.per_level:
             self._bootstrap(lv, action, noise)
+
+    def _tally(self, lv: Level, action: list, was_open: list) -> None:
+        """Count the commands ``lv``'s rules just gave its channels, and those at a bound (stage 3's
+        judgement of a bang-bang control, :mod:`~astrobaby.controller.damping`)."""
+        counts, commands, src = lv.bangbang, lv.commands.tolist(), self._source
+        for ch, a in enumerate(action):
+            if was_open[ch] and commands[ch] and a is not None and src[ch] == lv.id:
+                counts[0] += 1
+                if a in self._bounds[ch]:
+                    counts[1] += 1
 
     def _bootstrap(self, lv: Level, action: list, noise: list) -> None:
         """The bootstrap at one level: "IF <no rule for this situation> THEN <random signal>" to the

@@ -65,6 +65,7 @@ EVENT_KINDS = (
     "level created",
     "feature found",
     "goal passed",
+    "bang-bang goal passed",
     "goal judged ahead",
     "channel dropped",
     "schema promoted",

@@ -22,6 +22,7 @@ from astrobaby.cosim.slave import Slave, StepStatus, Variable
 from .abduction import Abduction
 from .attention import Attention
 from .chain import Chain
+from .damping import Damping
 from .decision import Decision, RandomSignal, pursuing
 from .events import Events
 from .experience import Experience, Goodness
@@ -63,6 +64,7 @@ class SchemaLearner(RunRecords, Slave):
         self.chain = Chain(p, self.grid.shape[1], self.perception, self.events, clock)
         self.abduction = Abduction(p, self.grid, self.perception, self.events, clock)
         self.generalization = Generalization(p.generalization)
+        self.damping = Damping(p.damping)
         self.attention = Attention(p.attention.focus, p.attention.explored, p.decomposition.mode == "parallel")
         self.progress = Progress(None if p.frozen else a.progress_window, a.progress_margin, a.explored, self.events)
         self.goodness = Goodness()
@@ -122,6 +124,7 @@ class SchemaLearner(RunRecords, Slave):
         """The correlation engine over the actuator level's schemata (and each level's channels)."""
         chain, attention = self.chain, self.attention
         attention(chain.levels)
+        self.damping(chain)
         found = self.generalization.of_schemata(chain.actuator.schemata, chain.depth())
         if found is not None:
             chain.pass_goal(*found)

@@ -160,3 +160,11 @@ class Level:
     #: per actuator channel, the sum over the recorded episodes of its relevance over that of its most
     #: relevant commanded channel, then the count of episodes summed (None: none yet)
     shares: list | None = None
+    #: stage 3 (:mod:`~astrobaby.controller.damping`): the id of the bang-bang level in whose band this
+    #: level acts (None: a level of stages 1 and 2)
+    within: int | None = None
+    #: ... and, of a bang-bang level, that stage-3 level (None: none formed)
+    hold: Level | None = None
+    #: of a sub-goal's level: its rule commands counted since the last judgement of its control, and
+    #: those of them at a bound of the action set (``damping.decisions``)
+    bangbang: list = field(default_factory=lambda: [0, 0])

@@ -5,7 +5,7 @@ block gives the channel counts, the action bounds and the target, and changes a
 setting only where its task differs (each such key with a comment saying why).
 The options are grouped by the mechanism they belong to, one model each:
 ``perception``, ``bootstrap``, ``abduction``, ``decision``, ``generalization``,
-``decomposition``, ``attention`` and ``pruning``.  An older configuration that a
+``decomposition``, ``damping``, ``attention`` and ``pruning``.  An older configuration that a
 scenario still wants is a named, versioned preset (``preset: plane-v1``): its
 values replace the defaults, and the block's own keys go on top.
 
@@ -24,13 +24,12 @@ from pydantic import Field
 
 from astrobaby.cosim.params import Params, merged
 
+from .decomposition_params import DampingParams, DecompositionParams, Fraction, PosInt
 from .presets import MOVED, PRESETS
 
 __all__ = ["ActionParams", "PerceptionParams", "BootstrapParams", "AbductionParams", "DecisionParams", "PRESETS"]
-__all__ += ["GeneralizationParams", "DecompositionParams", "AttentionParams", "PruningParams", "LearnerParams"]
-
-PosInt = Annotated[int, Field(gt=0)]
-Fraction = Annotated[float, Field(gt=0, le=1)]
+__all__ += ["GeneralizationParams", "DecompositionParams", "DampingParams", "AttentionParams", "PruningParams"]
+__all__ += ["LearnerParams"]
 
 
 class ActionParams(Params):
@@ -207,59 +206,6 @@ class GeneralizationParams(Params):
     )
 
 
-class DecompositionParams(Params):
-    """How a plan's features become goals of finer levels, and how they are pursued (controller/decision.py,
-    controller/chain.py).  ``pursue_met``, ``others`` and ``met_fraction`` apply to the modes ``string`` and
-    ``parallel``."""
-
-    mode: Literal["goal", "string", "parallel"] = Field(
-        "parallel",
-        description='``goal``: the plan is one goal "make f = c" of the next finer level; ``string``: one '
-        "sub-goal per feature, pursued one at a time in order, each by its own level; ``parallel``: "
-        "every sub-goal pursued at once, each by its level on the channels that matter most to it (a "
-        "channel wanted by several levels goes to the one it matters most to, relative to that "
-        "level's most relevant channel); the plan's level acts once all are met.",
-    )
-    met_fraction: Fraction = Field(
-        0.2,
-        description="A sub-goal counts as met within this fraction of its band (the plan's level acts only once "
-        "its sub-goals are met: 0.2, it acts only within a fifth of its bands).",
-    )
-    pursue_met: bool = Field(
-        True,
-        description="A sub-goal's level keeps commanding its channels where the sub-goal is met (at its own, "
-        "finer resolution |f - c| is not 0 there); the plan's level fills the others.",
-    )
-    others: Literal["random", "quiet", "mid"] = Field(
-        "mid",
-        description="While a sub-goal is pursued, the channels its level does not command take: ``random``, the "
-        "bootstrap's random signal; ``quiet``, the command that disturbed the coarser goal least, as "
-        "learned (its smallest mean squared Δgoodness); ``mid``, the mid-range command. ``mid`` "
-        "assumes that the mid-range command is a rest command, one that moves nothing: true of an "
-        "actuator symmetric about 0, not of a one-way actuator whose mid-range is half its output "
-        "(use ``quiet``, or bounds that put its rest at mid-range).",
-    )
-    refine_goals: bool = Field(
-        True,
-        description="A passed goal's c follows its plan's c, which is refined by averaging over the good "
-        "experiences with the plan met.",
-    )
-    anticipation: Annotated[float, Field(ge=0)] = Field(
-        6.0,
-        description='Lags ahead a passed goal\'s value ("make f = c") is judged, extrapolated from its change '
-        "over the lag: v + h (v - v_lag); damps the commands.",
-    )
-    goal_anticipation: Annotated[float, Field(ge=0)] | None = Field(
-        None,
-        description="Lags ahead the creator's goal is judged (null: 0, ``anticipation`` once it passes its target).",
-    )
-
-    @property
-    def sequence(self) -> bool:
-        """Sub-goals, one per feature (``string`` or ``parallel``), rather than one goal."""
-        return self.mode != "goal"
-
-
 class AttentionParams(Params):
     """Which channels each level commands (controller/attention.py)."""
 
@@ -355,6 +301,9 @@ class LearnerParams(Params):
     )
     decomposition: DecompositionParams = Field(
         DecompositionParams(), description="A plan's features as goals of finer levels, and how they are pursued."
+    )
+    damping: DampingParams = Field(
+        DampingParams(), description="Stage 3: a bang-bang level's objective as the goal of a new, finer level."
     )
     attention: AttentionParams = Field(AttentionParams(), description="Which channels each level commands.")
     pruning: PruningParams = Field(PruningParams(), description="Bayes-estimator pruning and promotion of schemata.")

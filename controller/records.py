@@ -85,6 +85,8 @@ def check_meta(meta: dict[str, Any], percept_size: int, action_size: int, levels
     }
     later = {  # records of later mechanisms: a knowledge base made before them lacks them
         "goal_ahead": lambda x: isinstance(x, bool),
+        "within": by_level(_count),
+        "bangbang": by_level(lambda c: isinstance(c, list) and len(c) == 2 and all(map(_count, c))),
         "excluded": by_level(flags),
         "progress": by_level(
             lambda r: (

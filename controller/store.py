@@ -21,7 +21,7 @@ from .experience import Trials
 from .generalization import Feature
 from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
-from .records import Record, check_meta, pack_grid
+from .records import Damaged, Record, check_meta, pack_grid
 from .schema import Schema, Statistics
 
 __all__ = ["Knowledge", "snapshot", "restore", "feature_text", "parse_feature"]
@@ -56,6 +56,8 @@ def _passed_by(chain, pos: int):
     plan holds every feature of that goal (with ``decomposition.mode`` ``string`` or ``parallel``
     each sub-goal of a plan has a level of its own, all of them linked to the plan's level); None
     for the creator's goal."""
+    if chain[pos].within is not None:  # stage 3: passed by its bang-bang level
+        return next(lv for lv in chain if lv.id == chain[pos].within)
     wanted = {f.name for f in chain[pos].goal.features}
     if not wanted:
         return None
@@ -193,6 +195,8 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
             for lv in chain
             if lv.record or lv.episode_steps
         },
+        within={str(lv.id): lv.within for lv in chain if lv.within is not None},
+        bangbang={str(lv.id): list(lv.bangbang) for lv in chain if any(lv.bangbang)},
         signal_rng=k.rng,
         goal_ahead=k.goal_ahead,
     )
@@ -278,6 +282,9 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         lv.episode_steps, lv.episode_met = int(progress.get("steps", 0)), int(progress.get("met", 0))
         shares = progress.get("shares")
         lv.shares = None if shares is None else [float(v) for v in shares]
+        within = (meta.get("within") or {}).get(str(lv.id))
+        lv.within = None if within is None else int(within)
+        lv.bangbang = [int(v) for v in (meta.get("bangbang") or {}).get(str(lv.id), [0, 0])]
         made = make_level(lv.id, lv.goal, lv.created, lv.channels, lv.fine)
         lv.typical = made.typical
         sq = (meta.get("quiet_sq") or {}).get(str(lv.id))
@@ -287,6 +294,11 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
             lv.index = made.index
         chain.append(lv)
     by_id = {lv.id: lv for lv in chain}
+    for lv in chain:
+        if lv.within is not None:
+            if lv.within not in by_id or by_id[lv.within].within is not None:
+                raise Damaged(f"meta within: level {lv.id} in the band of {lv.within}, not a level of stage 1 or 2")
+            by_id[lv.within].hold = lv
     counted = set()
     levels = grid.shape[1]
     for row in kb.rows("typical", "level, key"):  # the experience statistics, exactly

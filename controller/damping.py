@@ -1,0 +1,45 @@
+"""Stage 3: a bang-bang level's objective as the goal of a new, finer level (Sec. III).
+
+"If the control objectives of the bang-bang control are considered to be a new goal, the next (the
+highest) resolution level is formed where the system learns how to provide the oscillation free
+motion."  A sub-goal's level ("make f = c") that brings f into its band by bang-bang commands
+leaves f swinging inside the band: there no command improves its goal (its cost is least at c), so
+the bootstrap's random signal acts.  Its objective -- f held at c, not swinging through it -- becomes
+the goal "make df = 0" (f's change over the lag) of a new level at a finer resolution, which acts
+first inside the band, on the bang-bang level's channels; it learns from every experience, as every
+level does, and where it knows no rule the bootstrap's random signal acts as before.
+
+When: once no more goals can be passed (``generalization.max_levels``), at each run of the
+correlation engine, a sub-goal's level whose last ``damping.decisions`` rule commands were at a
+bound of the action set in at least ``damping.saturated`` of the cases (its control is bang-bang;
+:meth:`Decision._tally <astrobaby.controller.decision.Decision>` counts them) gets its stage-3
+level.  Only a goal on one percept channel is passed on (the change of a compound feature is not
+a feature of the correlation engine's).
+"""
+
+from __future__ import annotations
+
+from .decision import sub_goal_levels
+
+__all__ = ["Damping"]
+
+
+class Damping:
+    """Forms stage 3's levels (see the module docstring) with a learner's ``damping`` settings."""
+
+    def __init__(self, params):
+        self.p = params
+
+    def __call__(self, chain) -> None:
+        """Judge every sub-goal level's control once it has ``decisions`` rule commands counted; give
+        each bang-bang one its stage-3 level (:meth:`Chain.damp`)."""
+        if not self.p.form or chain.growing:
+            return
+        for lv in sub_goal_levels(chain.levels):
+            rules, at_bound = lv.bangbang
+            if lv.hold is not None or rules < self.p.decisions:
+                continue
+            lv.bangbang = [0, 0]
+            f = lv.goal.features
+            if len(f) == 1 and f[0].kind == "channel" and at_bound >= self.p.saturated * rules:
+                chain.damp(lv, at_bound / rules)
