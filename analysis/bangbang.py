@@ -57,8 +57,10 @@ class Characterisation:
 
 
 def attitude_levels(events: list[dict] | None) -> set[int]:
-    """The learner's levels that pursue a passed goal ("goal passed" events)."""
-    return {int(e["level"]) for e in events or () if e["kind"] == "goal passed" and e["level"] is not None}
+    """The learner's levels that pursue a passed goal ("goal passed" events, and stage 3's "bang-bang goal
+    passed")."""
+    kinds = ("goal passed", "bang-bang goal passed")
+    return {int(e["level"]) for e in events or () if e["kind"] in kinds and e["level"] is not None}
 
 
 def attitude_commands(trace: Trace, levels: set[int], rows: np.ndarray) -> np.ndarray:

@@ -79,7 +79,14 @@ def stages_section(results: list[AxisResult], has_learner: bool, step: float, th
                 "first window with >= 90 % of the attitude level's non-zero commands at the bound",
             ),
             (
-                "3 oscillation-free",
+                "3 oscillation-free level",
+                st.level_formed,
+                f"a 'bang-bang goal passed' event: {st.level_goal}"
+                if st.level_goal
+                else "a 'bang-bang goal passed' event (stage 3's level formed)",
+            ),
+            (
+                "3 chatter",
                 st.oscillation_free,
                 f"by {st.oscillation_free_by}"
                 if st.oscillation_free_by
@@ -97,7 +104,7 @@ def stages_section(results: list[AxisResult], has_learner: bool, step: float, th
             )
         parts.append(
             f"{r.trace.axis.name}: stage 1 at step {st.null_angle}, stage 2 at {st.bang_bang}, "
-            f"stage 3 at {st.oscillation_free}"
+            f"stage 3 at {st.level_formed} (its level), chatter below the threshold at {st.oscillation_free}"
         )
         name = f"stages_{r.trace.axis.name}.png"
         _plot_series(r, threshold, figures / name)

@@ -44,9 +44,7 @@ def stage_marks(stages: Stages, span: float, close: float = 0.01, dash: float = 
     dash : float
         Length of one dash, in line widths.
     """
-    reached = [
-        (at, i) for i, at in enumerate((stages.null_angle, stages.bang_bang, stages.oscillation_free)) if at is not None
-    ]
+    reached = [(at, i) for i, at in enumerate((stages.null_angle, stages.bang_bang, stages.stage3)) if at is not None]
     groups: list[list[tuple[int, int]]] = []
     for at, i in sorted(reached):
         if groups and at - groups[-1][-1][0] <= close * span:
@@ -66,7 +64,7 @@ def stage_marks(stages: Stages, span: float, close: float = 0.01, dash: float = 
 def mark_stages(ax, stages: Stages) -> list[Mark]:
     """Draw the reached stages on ``ax`` (after its data, whose x range sets which stages coincide)."""
     lo, hi = ax.get_xlim()
-    steps = [s for s in (stages.null_angle, stages.bang_bang, stages.oscillation_free) if s is not None]
+    steps = [s for s in (stages.null_angle, stages.bang_bang, stages.stage3) if s is not None]
     span = max([hi, *steps]) - min([lo, *steps])
     marks = stage_marks(stages, span)
     for m in marks:

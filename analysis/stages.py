@@ -7,10 +7,13 @@
 2. *bang-bang*: the first window of steps, after stage 1, in which at least
    ``saturation`` (90 %) of the attitude level's non-zero commands sit at the
    channel's bound;
-3. *oscillation-free*: the first window, after stage 2, in which the
-   angle-error chatter amplitude falls below ``threshold`` -- or the first
-   feature on the delta of the axis's channel the learner found (the paper's
-   third stage uses deltas), whichever comes first.
+3. *oscillation-free*: the learner's "bang-bang goal passed" event on the axis's
+   channel -- the level formed whose goal is the bang-bang level's objective
+   ("make f = c and df = 0", :mod:`astrobaby.controller.damping`); and, as a
+   criterion of its own (``oscillation_free``), the first window, after stage 2,
+   in which the angle-error chatter amplitude falls below ``threshold`` -- or the
+   first feature on the delta of the axis's channel the learner found (the
+   paper's third stage uses deltas), whichever comes first.
 
 A stage not reached is ``None``.
 """
@@ -42,6 +45,13 @@ class Stages:
     oscillation_free_by: str | None  # "chatter" | "delta feature" | None
     delta_feature: int | None
     channel: int | None = None  # the learner's percept channel of the axis's angle (None: any)
+    level_formed: int | None = None  # the step of stage 3's "bang-bang goal passed" event
+    level_goal: str | None = None  # ... and the goal it passed
+
+    @property
+    def stage3(self) -> int | None:
+        """Stage 3's step: its level's forming, else (no such level) the chatter criterion's."""
+        return self.oscillation_free if self.level_formed is None else self.level_formed
 
 
 def windows(trace: Trace, events: list[dict] | None, size: int) -> list[Window]:
@@ -118,7 +128,18 @@ def detect(
     delta_step = None if delta is None else int(delta["step"])
     candidates = [(s, by) for s, by in ((chatter, "chatter"), (delta_step, "delta feature")) if s is not None]
     free, by = min(candidates) if candidates else (None, None)
-    return Stages(null_angle, feature, bang, free, by, delta_step, channel)
+    formed = _first_event(events, ("bang-bang goal passed",), channel=channel)
+    return Stages(
+        null_angle,
+        feature,
+        bang,
+        free,
+        by,
+        delta_step,
+        channel,
+        None if formed is None else int(formed["step"]),
+        None if formed is None else formed.get("goal"),
+    )
 
 
 def series_arrays(series: list[Window]) -> dict[str, np.ndarray]:

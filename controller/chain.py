@@ -207,8 +207,9 @@ class Chain:
 
     def damp(self, bangbang: Level, saturated: float) -> Level:
         """Stage 3 (:mod:`~astrobaby.controller.damping`): a new level at the chain's end with the goal
-        "make df = 0" of the bang-bang level's feature f (a percept channel), its band the change's
-        quantum at the bang-bang level's resolution; it acts inside that level's band, on its channels.
+        "make f = c and df = 0" of the bang-bang level's goal "make f = c" (f a percept channel): f's
+        band the met fraction of the bang-bang level's band (``decomposition.met_fraction``), df's the
+        change's quantum at its resolution; its situations are the bang-bang level's cells.
         ``saturated``: the share of the level's rule commands at a bound, for the event."""
         (f,) = bangbang.goal.features
         i = f.channels[0]
@@ -221,16 +222,20 @@ class Chain:
             (g.band[0] * self.p.decomposition.met_fraction, float(quanta[i]) / bangbang.fine),
             self.p.decomposition.anticipation,
         )
-        fine = self.level(
-            self.next_level, goal, self.clock(), bangbang.channels, bangbang.fine * self.p.perception.refine
-        )
+        fine = self.level(self.next_level, goal, self.clock(), bangbang.channels, bangbang.fine)
         fine.within, fine.commands = bangbang.id, bangbang.commands
         bangbang.hold = fine
         self.next_level += 1
         self.levels.append(fine)
         self.events("level created", fine.id, None, goal=goal.describe())
         self.events(
-            "bang-bang goal passed", fine.id, None, coarse=bangbang.id, goal=goal.describe(), saturated=saturated
+            "bang-bang goal passed",
+            fine.id,
+            None,
+            coarse=bangbang.id,
+            goal=goal.describe(),
+            channels=[i],
+            saturated=saturated,
         )
         return fine
 

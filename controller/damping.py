@@ -1,13 +1,16 @@
-"""Stage 3: a bang-bang level's objective as the goal of a new, finer level (Sec. III).
+"""Stage 3: a bang-bang level's objective as the goal of a new level (Sec. III).
 
 "If the control objectives of the bang-bang control are considered to be a new goal, the next (the
 highest) resolution level is formed where the system learns how to provide the oscillation free
 motion."  A sub-goal's level ("make f = c") that brings f into its band by bang-bang commands
 leaves f swinging inside the band: there no command improves its goal (its cost is least at c), so
-the bootstrap's random signal acts.  Its objective -- f held at c, not swinging through it -- becomes
-the goal "make df = 0" (f's change over the lag) of a new level at a finer resolution, which acts
-first inside the band, on the bang-bang level's channels; it learns from every experience, as every
-level does, and where it knows no rule the bootstrap's random signal acts as before.
+the bootstrap's random signal acts (in beacon.yaml, seed 1, late in the run: half of the attitude
+levels' decisions).  Its objective -- f brought to c without swinging through it -- becomes the goal
+"make f = c and df = 0" (df: f's change over the lag; f's band the met fraction of the bang-bang
+level's) of a new level, at the chain's end.  Inside the bang-bang level's band, on its channels,
+that level acts where the bang-bang level knows no rule; it learns from every experience, as every
+level does, and where it knows no rule either the bootstrap's random signal acts as before.  Its
+situations are the bang-bang level's cells: what is finer is its goal.
 
 When: once no more goals can be passed (``generalization.max_levels``), at each run of the
 correlation engine, a sub-goal's level whose last ``damping.decisions`` rule commands were at a

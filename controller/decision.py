@@ -310,20 +310,21 @@ class Decision:
             self.acted = self.acted or lv
 
     def _act(self, lv: Level, action: list, percept: np.ndarray, context: np.ndarray, noise: list) -> None:
-        """``lv``'s typical commands in the open channels; with ``bootstrap.per_level``, the
-        bootstrap's random signal in those of its channels it has no rule for.  Inside ``lv``'s band
-        its stage-3 level (``lv.hold``) acts first, on ``lv``'s channels.  With ``damping.form``, the
-        commands of ``lv``'s rules are counted (``lv.bangbang``: all, and those at a bound)."""
+        """``lv``'s typical commands in the open channels; inside ``lv``'s band, in those it has no rule
+        for, its stage-3 level's (``lv.hold``: the bang-bang level's objective, :mod:`~astrobaby.controller.damping`);
+        with ``bootstrap.per_level``, the bootstrap's random signal in those of its channels still open.
+        With ``damping.form``, the commands of ``lv``'s rules are counted (``lv.bangbang``: all, and
+        those at a bound)."""
         hold = lv.hold
+        if self._count and hold is None and lv.commands is not None:
+            was_open = [a is None for a in action]
+            self._fill(lv, action, percept, context)
+            self._tally(lv, action, was_open)
+        else:
+            self._fill(lv, action, percept, context)
         if hold is not None and lv.commands is not None and lv.goal.met(percept, context):
             hold.commands = lv.commands
             self._fill(hold, action, percept, context)
-        if self._count and hold is None and lv.commands is not None:
-            open_ = [a is None for a in action]
-            self._fill(lv, action, percept, context)
-            self._tally(lv, action, open_)
-        else:
-            self._fill(lv, action, percept, context)
         if self.p.bootstrap.per_level:
             self._bootstrap(lv, action, noise)
 

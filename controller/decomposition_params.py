@@ -75,9 +75,10 @@ class DampingParams(Params):
     goal, the next (the highest) resolution level is formed where the system learns how to provide the
     oscillation free motion"; controller/damping.py).  Once no more goals can be passed and a sub-goal's
     level ("make f = c", f a percept channel) commands bang-bang -- its rules' commands at a bound of
-    the action set -- a new, finer level gets the goal "make df = 0" (f's change over the lag): inside
-    the bang-bang level's band it acts first on that level's channels.  Needs ``decomposition.mode``
-    ``string`` or ``parallel``."""
+    the action set -- a new level gets the goal "make f = c and df = 0" (df: f's change over the lag):
+    inside the bang-bang level's band, on its channels, it acts where that level knows no rule (there
+    the bootstrap's random signal acted).  Needs ``decomposition.mode`` ``string`` or ``parallel``.
+    Off by default: on beacon.yaml's seeds 1-20 it reached the beacon less often (docs/notebook.md)."""
 
     form: bool = Field(False, description="Form stage 3's levels (false: the chain ends with stage 2's levels).")
     saturated: Fraction = Field(

@@ -87,7 +87,9 @@ class Goodness:
         if old_rates is None or prev is None or prev[1] is None:
             return None
         dg = [self.judge(lv, r - r0) for lv, r, r0 in zip(chain, rates, old_rates)]
-        if dg[-1] is None:
+        # a discontinuity of the actuator level's goal (the finest of stages 1 and 2; stage 3's levels
+        # come after it) drops the experience
+        if next(d for d, lv in zip(reversed(dg), reversed(chain)) if lv.within is None) is None:
             return None
         p, k, a, acted = prev
         return Experience(p, k, a, acted, percept.copy(), tuple(0.0 if d is None else d for d in dg))

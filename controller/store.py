@@ -297,7 +297,10 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
     for lv in chain:
         if lv.within is not None:
             if lv.within not in by_id or by_id[lv.within].within is not None:
-                raise Damaged(f"meta within: level {lv.id} in the band of {lv.within}, not a level of stage 1 or 2")
+                raise Damaged(
+                    f"meta within is {meta['within']}: level {lv.id} in the band of level {lv.within}, which is "
+                    "not a level of stages 1 and 2"
+                )
             by_id[lv.within].hold = lv
     counted = set()
     levels = grid.shape[1]

@@ -26,6 +26,7 @@ import annotated_types
 import pydantic
 from pydantic_core import PydanticUndefined
 
+from astrobaby.controller import decomposition_params
 from astrobaby.controller import parameters as learner_parameters
 from astrobaby.cosim.params import Params
 from astrobaby.plant import parameters as plant_parameters
@@ -34,7 +35,7 @@ __all__ = ["MODULES", "DOCS", "models", "table", "presets", "render", "main"]
 
 HERE = Path(__file__).resolve().parent
 #: the modules whose models are documented, and the page their tables are on
-MODULES = (learner_parameters, plant_parameters)
+MODULES = (learner_parameters, decomposition_params, plant_parameters)
 DOCS = (HERE / "learner.md", HERE / "plant.md")
 BLOCK = re.compile(r"(<!-- options: (\w+) -->\n)(.*?)(<!-- /options -->)", re.S)
 PRESETS = re.compile(r"(<!-- presets -->\n)(.*?)(<!-- /presets -->)", re.S)

@@ -294,6 +294,11 @@ def as_text(packed: bytes) -> str:
         ("progress", '{"1": {"record": "x", "steps": 0, "met": 0, "shares": null}}'),
         ("progress", '{"1": {"record": [0.5], "steps": -1, "met": 0, "shares": null}}'),
         ("progress", '{"1": {"record": [], "steps": 0, "met": 0, "shares": [1.0]}}'),
+        ("within", '{"1": "2"}'),
+        ("within", '{"1": 99}'),  # a level that is not there
+        ("within", '{"1": 1}'),  # its own band
+        ("bangbang", '{"1": [3]}'),
+        ("bangbang", '{"1": [3, -1]}'),
     ],
 )
 def test_a_damaged_record_of_the_later_mechanisms_is_refused_in_one_line(earlier, tmp_path, key, value):

@@ -1,0 +1,108 @@
+"""Stage 3 (the paper's Sec. III, controller/damping.py): once an attitude level's control is
+bang-bang, its objective becomes the goal of a new level, which then acts inside its band.
+
+One seed, a small budget: scenarios/beacon_stage3.yaml with the control judged over 500 rule
+commands instead of 2000, so that the level forms within STEPS."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sqlite3
+from pathlib import Path
+
+import pytest
+import yaml
+
+from astrobaby.cosim.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+STEPS = 10000
+PREFIX = "learner.command_levels["
+
+
+def scenario(folder: Path, form: bool) -> Path:
+    spec = yaml.safe_load((ROOT / "scenarios" / "beacon_stage3.yaml").read_text())
+    spec["components"]["learner"]["parameters"]["damping"] = {"form": form, "decisions": 500}
+    path = folder / f"stage3_{form}.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))  # key order kept: it orders the episodes' draws
+    return path
+
+
+def run(path: Path, out: Path, steps: int, *more: str) -> None:
+    assert main(["run", str(path), "-o", str(out), "--steps", str(steps), "--no-progress", *more]) == 0
+
+
+def rows(path: Path) -> list[dict]:
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def events(run_dir: Path, kind: str) -> list[dict]:
+    db = sqlite3.connect(run_dir / "kb.sqlite")
+    try:
+        found = db.execute("SELECT step, level, detail FROM events WHERE kind = ? ORDER BY id", (kind,)).fetchall()
+    finally:
+        db.close()
+    return [{"step": s, "level": lv, **json.loads(d)} for s, lv, d in found]
+
+
+@pytest.fixture(scope="module")
+def formed(tmp_path_factory) -> tuple[Path, Path]:
+    folder = tmp_path_factory.mktemp("stage3")
+    run(scenario(folder, True), folder / "run", STEPS)
+    return folder, folder / "run"
+
+
+def test_a_bang_bang_level_passes_its_objective_to_a_new_level(formed):
+    _, out = formed
+    (event,) = events(out, "bang-bang goal passed")[:1]
+    passed = events(out, "goal passed")
+    assert passed and event["step"] > max(e["step"] for e in passed)  # after stages 1 and 2's goals
+    coarse = next(e for e in passed if e["level"] == event["coarse"])  # an attitude level: "make xi = c"
+    (i,) = event["channels"]
+    assert coarse["goal"].startswith(f"make x{i} = ")
+    assert event["goal"].startswith(f"make x{i} = ") and event["goal"].endswith(f" and dx{i} = 0")
+    assert event["saturated"] >= 0.9
+    levels = json.loads((out / "summary.json").read_text())["components"]["learner"]["levels"]
+    assert {"id": event["level"], "within": event["coarse"]}.items() <= next(
+        lv for lv in levels if lv["id"] == event["level"]
+    ).items()
+
+
+def test_the_new_level_acts_inside_the_band_and_changes_nothing_before(formed):
+    """Its commands appear on its bang-bang level's channels once it is formed, never before; a run
+    without stage 3 is the same run up to that step, and another one after."""
+    folder, out = formed
+    event = events(out, "bang-bang goal passed")[0]
+    table = rows(out / "signals.csv")
+    source = [
+        {int(k[len(PREFIX) : -1]) for k, v in r.items() if k.startswith(PREFIX) and float(v) == event["level"]}
+        for r in table
+    ]
+    steps = [round(float(r["time"]) / 0.2) for r in table]
+    acting = [s for s, src in zip(steps, source) if src]
+    assert acting and min(acting) > event["step"]
+    assert len(acting) >= 3, len(acting)  # recorded every 5th step: it acts where its bang-bang level knows no rule
+    levels = json.loads((out / "summary.json").read_text())["components"]["learner"]["levels"]
+    commands = set(next(lv for lv in levels if lv["id"] == event["coarse"])["commands"])
+    assert set().union(*source) == commands  # the channels of the level in whose band it acts
+    run(scenario(folder, False), folder / "without", STEPS)
+    assert not events(folder / "without", "bang-bang goal passed")
+    first = next(s for s, a, b in zip(steps, table, rows(folder / "without" / "signals.csv")) if a != b)
+    assert first >= event["step"]  # (from that step on, learner.n_levels counts it)
+
+
+def test_a_resumed_learner_keeps_the_level_in_its_band(formed, tmp_path):
+    """The knowledge base keeps which level a stage-3 level serves; a resumed run goes on with it (its
+    commands keep coming) and forms no second one for the same level."""
+    folder, out = formed
+    event = events(out, "bang-bang goal passed")[0]
+    path = scenario(folder, True)
+    run(path, tmp_path / "resumed", 1500, "--resume", str(out))
+    levels = json.loads((tmp_path / "resumed" / "summary.json").read_text())["components"]["learner"]["levels"]
+    assert [lv.get("within") for lv in levels if lv["id"] == event["level"]] == [event["coarse"]]
+    again = [e for e in events(tmp_path / "resumed", "bang-bang goal passed") if e["coarse"] == event["coarse"]]
+    assert len(again) == 1  # the one of the first run, carried in the knowledge base
+    table = rows(tmp_path / "resumed" / "signals.csv")
+    assert any(float(v) == event["level"] for r in table for k, v in r.items() if k.startswith(PREFIX))
