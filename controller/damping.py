@@ -4,8 +4,8 @@
 highest) resolution level is formed where the system learns how to provide the oscillation free
 motion."  A sub-goal's level ("make f = c") that brings f into its band by bang-bang commands
 leaves f swinging inside the band: there no command improves its goal (its cost is least at c), so
-the bootstrap's random signal acts (in beacon.yaml, seed 1, late in the run: half of the attitude
-levels' decisions).  Its objective -- f brought to c without swinging through it -- becomes the goal
+the bootstrap's random signal acts (in the default scenario, seed 1, late in the run: half of the
+sub-goal levels' decisions).  Its objective -- f brought to c without swinging through it -- becomes the goal
 "make f = c and df = 0" (df: f's change over the lag; f's band the met fraction of the bang-bang
 level's) of a new level, at the chain's end.  Inside the bang-bang level's band, on its channels,
 that level acts where the bang-bang level knows no rule; it learns from every experience, as every

@@ -78,7 +78,7 @@ class DampingParams(Params):
     the action set -- a new level gets the goal "make f = c and df = 0" (df: f's change over the lag):
     inside the bang-bang level's band, on its channels, it acts where that level knows no rule (there
     the bootstrap's random signal acted).  Needs ``decomposition.mode`` ``string`` or ``parallel``.
-    Off by default: on beacon.yaml's seeds 1-20 it reached the beacon less often (docs/notebook.md)."""
+    Off by default: on the default scenario's seeds 1-20 its goal was reached less often (docs/notebook.md)."""
 
     form: bool = Field(False, description="Form stage 3's levels (false: the chain ends with stage 2's levels).")
     saturated: Fraction = Field(
