@@ -296,13 +296,16 @@ class Decision:
 
     def _fill(self, lv: Level, action: list, percept: np.ndarray, context: np.ndarray) -> None:
         """The open channels of ``action`` that ``lv`` has a typical command for (and commands)."""
-        if None not in action:
-            return
-        best, _ = lv.typical.search(self.perception.key(percept, context, lv.channels, lv.fine), self._typical)
         commands = None if lv.commands is None else lv.commands.tolist()
+        wanted = [ch for ch, a in enumerate(action) if a is None and (commands is None or commands[ch])]
+        if not wanted:
+            return
+        key = self.perception.key(percept, context, lv.channels, lv.fine)
+        best, _ = lv.typical.search(key, self._typical, wanted)
         grid, src, filled = self._grid, self._source, False
-        for ch, b in enumerate(best):
-            if b >= 0 and action[ch] is None and (commands is None or commands[ch]):
+        for ch in wanted:
+            b = best[ch]
+            if b >= 0:
                 action[ch] = grid[ch][b]
                 src[ch] = lv.id
                 filled = True

@@ -271,11 +271,14 @@ class TypicalActions:
         self._explored_arrays = (n, total)
         return n, total
 
-    def search(self, key: tuple[int, ...], desired: float) -> tuple[list[int], list[float]]:
+    def search(
+        self, key: tuple[int, ...], desired: float, channels: list[int] | None = None
+    ) -> tuple[list[int], list[float]]:
         """Per channel: the typical level index (-1: none known) and its mean Δgoodness.
 
         The deepest cell on the way down that knows a channel answers for it, with a level other than
-        those a killed schema barred in ``key`` (:meth:`bar`).
+        those a killed schema barred in ``key`` (:meth:`bar`).  ``channels``: the channels to answer
+        (None: all); the others are left at -1 (each channel's answer is its own).
         """
         nodes = self._nodes.get(key)
         if nodes is None:  # a cell not met yet: the part of its path that exists
@@ -287,7 +290,7 @@ class TypicalActions:
                 nodes.append(node)
         best = [-1] * self.channels
         value = [-math.inf] * self.channels
-        missing = range(self.channels)
+        missing = range(self.channels) if channels is None else channels
         need, sig = self.min_evidence, self.significance
         barred = self._none_barred
         if self.barred:
