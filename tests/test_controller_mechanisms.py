@@ -89,6 +89,27 @@ def test_typical_actions_average_experiences_per_channel_and_level():
     assert ta.search((9, 9), desired=1.0)[0] == [-1, -1]
 
 
+def test_a_search_for_some_channels_answers_them_as_the_search_for_all():
+    """The decision asks only for the channels it still needs: each channel's answer is its own."""
+    ta = TypicalActions(channels=3, levels=5, scales=3, min_depth=1, min_evidence=2, significance=1.0, bar_scale=1)
+    rng = np.random.default_rng(7)
+    for _ in range(3000):
+        key = tuple(int(k) for k in rng.integers(-4, 4, size=2))
+        levels = rng.integers(0, 5, size=3)
+        ta.add(key, levels, float(levels[0] - 2) * key[0] + float(levels[2] == 4) + rng.normal(0, 1.0))
+    ta.bar((1, 1), [4, 0, 4])
+    answered = 0
+    for key in [(a, b) for a in range(-5, 5) for b in range(-5, 5)]:
+        best, value = ta.search(key, 0.0)
+        answered += sum(b >= 0 for b in best)
+        for chosen in ([0], [2], [1, 2], [0, 1, 2], []):
+            some, some_value = ta.search(key, 0.0, chosen)
+            assert [some[ch] for ch in chosen] == [best[ch] for ch in chosen]
+            assert [some_value[ch] for ch in chosen] == [value[ch] for ch in chosen]
+            assert all(some[ch] == -1 for ch in range(3) if ch not in chosen)
+    assert answered > 50  # the statistics name typical commands, on more than one channel
+
+
 def test_a_killed_schemas_commands_are_typical_no_more_in_its_situation_at_any_scale():
     def stats(bar_scale=0):
         ta = TypicalActions(channels=2, levels=3, scales=2, min_depth=0, min_evidence=2, bar_scale=bar_scale)
