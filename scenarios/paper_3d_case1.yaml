@@ -1,8 +1,9 @@
 # The paper's "LEARNING CURVES", case 1, in 3-D: no initial random moves --
 # generalization (the correlation engine) may start from the first 100 baby
-# schemata.  Robot, learner and protocol are beacon.yaml's; the three 3-D cases
-# differ from it only in the learner's generalization and pruning blocks (the
-# plane's family: paper_plane_case1-3.yaml).
+# schemata.  Robot, learner and protocol are beacon.yaml's (as measured, before beacon.yaml's
+# first generalization waited for 6000 baby schemata); the three 3-D cases differ from
+# it only in the learner's generalization and pruning blocks (the plane's family:
+# paper_plane_case1-3.yaml).
 #
 # What it tests: how the learning curve rises when generalization starts early.
 # How to read it: DIR/figures/learning_curve.png (distance_per_step per episode,

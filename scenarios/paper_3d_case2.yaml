@@ -1,8 +1,9 @@
 # The paper's "LEARNING CURVES", case 2, in 3-D: 1000 random moves before
-# generalization starts, no pruning.  Robot, learner and protocol are beacon.yaml's,
+# generalization starts, no pruning.  Robot, learner and protocol are beacon.yaml's (as
+# measured, before beacon.yaml's first generalization waited for 6000 baby schemata),
 # whose defaults already wait for 3000 live baby schemata before the first
 # generalization -- about 6400 steps of random moves here, longer than the paper's
-# 1000 -- so this case is beacon.yaml without its Bayes-estimator pruning.
+# 1000 -- so this case is beacon.yaml (then) without its Bayes-estimator pruning.
 #
 # What it tests: whether a broad initial sample makes learning steadier.
 # How to read it: DIR/figures/learning_curve.png (like Fig. 11a), schemata.png

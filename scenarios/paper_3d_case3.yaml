@@ -2,7 +2,8 @@
 # pruning: a schema whose estimated success probability (s + 1)/(n + 2) falls
 # below pruning.kill_threshold after min_trials uses is killed -- its commands are
 # no longer typical in its situation, and it leaves later generalizations.  With
-# the defaults' pruning this case runs beacon.yaml's episodes exactly.
+# the defaults' pruning this case ran beacon.yaml's episodes exactly, until beacon.yaml's
+# first generalization waited for 6000 baby schemata (this case keeps the defaults' 3000).
 #
 # What it tests: whether pruning bad schemata keeps the schema count flat and the
 # learning curve at least as good.

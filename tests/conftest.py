@@ -7,7 +7,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import slaves  # noqa: E402,F401  (registers the test-* component types)
-from policies import with_learner  # noqa: E402
+from policies import with_defaults, with_learner  # noqa: E402
 
 
 @pytest.fixture
@@ -25,7 +25,10 @@ def quick_3d_run(tmp_path_factory) -> Path:
     tmp = tmp_path_factory.mktemp("quick3d")
     scenario = tmp / "beacon.yaml"
     scenario.write_text(
-        with_learner((ROOT / "scenarios" / "beacon.yaml").read_text(), "generalization: {min_schemata: 600}")
+        with_learner(
+            with_defaults((ROOT / "scenarios" / "beacon.yaml").read_text(), "generalization"),
+            "generalization: {min_schemata: 600}",
+        )
     )
     out = tmp / "run"
     assert main(["run", str(scenario), "-o", str(out), "--steps", "1800", "--no-progress"]) == 0

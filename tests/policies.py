@@ -8,6 +8,19 @@ def random_policy(text: str) -> str:
     return text.replace("type: schema-learner", "type: random-policy")
 
 
+def with_defaults(text: str, key: str) -> str:
+    """Scenario YAML text with its learner block's own ``key`` line (and the comment lines just above
+    it) taken out: the defaults' value of that group (``"generalization"``: beacon.yaml's first
+    generalization over the defaults' 3000 baby schemata, not its 6000, so that it comes within a
+    test's budget)."""
+    lines = text.splitlines(keepends=True)
+    (at,) = [i for i, line in enumerate(lines) if line.startswith(f"      {key}:")]
+    first = at
+    while first > 0 and lines[first - 1].startswith("      #"):
+        first -= 1
+    return "".join(lines[:first] + lines[at + 1 :])
+
+
 def with_learner(text: str, *lines: str) -> str:
     """Scenario YAML text with ``lines`` (``"generalization: {min_schemata: 600}"``) added to the
     parameters of its one ``schema-learner`` (or ``random-policy``) component; a key the block

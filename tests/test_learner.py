@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from policies import random_policy, with_learner
+from policies import random_policy, with_defaults, with_learner
 
 from astrobaby.controller import schema_learner
 from astrobaby.cosim.cli import main
@@ -93,7 +93,8 @@ def assert_stage_1(summary, perm=(0, 1, 2)):
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_stage_1_with_channels_permuted_finds_the_permuted_angle_channels(tmp_path, seed):
-    text = BEACON.read_text().replace("seed: 1\n", "seed: 1\nchannel_permutation: 5\n", 1)
+    text = with_defaults(BEACON.read_text(), "generalization")  # the first generalization within 7500 steps
+    text = text.replace("seed: 1\n", "seed: 1\nchannel_permutation: 5\n", 1)
     scenario = tmp_path / "permuted.yaml"
     scenario.write_text(text)
     _, summary = run(tmp_path, f"p{seed}", "--steps", "7500", "--seed", str(seed), scenario=scenario)
@@ -129,8 +130,10 @@ def test_episodes_csv_has_the_paper_columns(tmp_path):
 
 
 def test_the_knowledge_base_holds_the_network_and_a_run_resumes_from_it(tmp_path, capsys):
-    quick = tmp_path / "quick.yaml"  # the first generalization over 600 schemata, not 3000
-    quick.write_text(with_learner(BEACON.read_text(), "generalization: {min_schemata: 600}"))
+    quick = tmp_path / "quick.yaml"  # the first generalization over 600 schemata, not 6000
+    quick.write_text(
+        with_learner(with_defaults(BEACON.read_text(), "generalization"), "generalization: {min_schemata: 600}")
+    )
     first, _ = run(tmp_path, "first", "--steps", "2000", scenario=quick)
     db = sqlite3.connect(first / "kb.sqlite")
     assert db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"

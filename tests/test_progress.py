@@ -135,15 +135,18 @@ def test_the_knowledge_base_keeps_the_records_and_the_channels_taken(tmp_path):
 
 
 def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(tmp_path):
-    """beacon.yaml, seed 10, reviewed every 3 episodes: level 2 loses a channel at step 8 400.  Cut at
+    """beacon.yaml (the defaults' generalization), seed 10, reviewed every 3 episodes: level 2 loses a channel at step 8 400.  Cut at
     7 600 (an episode's end, four episodes into the records) and resumed, the run gives the same rows
     as one run, the channel dropped at the same step."""
     from pathlib import Path
+
+    from policies import with_defaults
 
     from astrobaby.controller.knowledge import KnowledgeBase
     from astrobaby.cosim.cli import main
 
     text = (Path(__file__).resolve().parent.parent / "scenarios" / "beacon.yaml").read_text()
+    text = with_defaults(text, "generalization")  # the first generalization over 3000 schemata, not 6000
     scenario = tmp_path / "beacon.yaml"
     scenario.write_text(
         text.replace("      target: 0.0\n", "      target: 0.0\n      attention: {progress_window: 3}\n")

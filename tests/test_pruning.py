@@ -21,7 +21,9 @@ STEPS = 9000
 def scenario(folder: Path) -> Path:
     """beacon.yaml (seed 1) with pruning on, judged early enough that kills come within STEPS."""
     spec = yaml.safe_load((ROOT / "scenarios" / "beacon.yaml").read_text())
-    spec["components"]["learner"]["parameters"]["pruning"] = {"bayes": True, "min_trials": 3, "kill_threshold": 0.45}
+    learner = spec["components"]["learner"]["parameters"]
+    learner.pop("generalization")  # the first generalization over the defaults' 3000 schemata, not 6000
+    learner["pruning"] = {"bayes": True, "min_trials": 3, "kill_threshold": 0.45}
     path = folder / "pruned.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))  # key order kept: it orders the episodes' draws
     return path

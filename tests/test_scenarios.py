@@ -107,6 +107,8 @@ def test_the_3d_paper_cases_are_beacon_yaml_with_the_cases_knobs(name):
     generalization, pruning = PAPER_3D_CASES[name]
     learner = case["components"]["learner"]["parameters"]
     assert learner.pop("generalization") == generalization
+    # measured before beacon.yaml's first generalization waited for 6000 schemata: the defaults' 3000
+    assert beacon["components"]["learner"]["parameters"].pop("generalization") == {"min_schemata": 6000}
     assert learner.pop("pruning", None) == pruning
     for key in ("name", "description"):
         case.pop(key), beacon.pop(key)
