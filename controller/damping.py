@@ -30,13 +30,16 @@ __all__ = ["Damping"]
 class Damping:
     """Forms stage 3's levels (see the module docstring) with a learner's ``damping`` settings."""
 
-    def __init__(self, params):
+    def __init__(self, params, sequence: bool):
         self.p = params
+        #: sub-goals pursued by levels of their own (``decomposition.mode`` ``string`` or ``parallel``):
+        #: only there does a decision let a stage-3 level act
+        self.sequence = sequence
 
     def __call__(self, chain) -> None:
         """Judge every sub-goal level's control once it has ``decisions`` rule commands counted; give
         each bang-bang one its stage-3 level (:meth:`Chain.damp`)."""
-        if not self.p.form or chain.growing:
+        if not self.p.form or not self.sequence or chain.growing:
             return
         for lv in sub_goal_levels(chain.levels):
             rules, at_bound = lv.bangbang
