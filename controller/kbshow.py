@@ -45,9 +45,12 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
         "levels (coarsest first):",
     ]
     for r in kb.rows("levels", "position"):
+        within = meta.get("within")
+        serves = within.get(str(r["id"])) if isinstance(within, dict) else None
         lines.append(
             f"  level {r['id']}: goal {r['goal']}"
             + (f"\n      plan {r['plan']} [n={r['plan_n']}]" if r["plan"] else "")
+            + (f"\n      stage 3: acts inside level {serves}'s band where that level has no rule" if serves else "")
         )
         lines.append(
             f"      experience statistics in {kb.typical_cells(r['id'])} situation cells; commands "
@@ -55,7 +58,7 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
             + _excluded(meta.get("excluded"), r["id"])
         )
         count, killed = kb.schema_count(r["id"])
-        lines.append(f"      {count} schemata ({killed} killed); top:")
+        lines.append(f"      {count} schemata ({killed} killed)" + ("; top:" if count else ""))
         for sid, key, action, n, mean, promoted in kb.top_schemata(r["id"], top):
             tag = "schema" if promoted else "baby"
             mean = f"{mean:.3g}" if isinstance(mean, (int, float)) else repr(mean)

@@ -54,7 +54,7 @@ def formed(tmp_path_factory) -> tuple[Path, Path]:
     return folder, folder / "run"
 
 
-def test_a_bang_bang_level_passes_its_objective_to_a_new_level(formed):
+def test_a_bang_bang_level_passes_its_objective_to_a_new_level(formed, capsys):
     _, out = formed
     (event,) = events(out, "bang-bang goal passed")[:1]
     passed = events(out, "goal passed")
@@ -68,6 +68,12 @@ def test_a_bang_bang_level_passes_its_objective_to_a_new_level(formed):
     assert {"id": event["level"], "within": event["coarse"]}.items() <= next(
         lv for lv in levels if lv["id"] == event["level"]
     ).items()
+    capsys.readouterr()
+    assert main(["kb", "show", str(out / "kb.sqlite")]) == 0
+    shown = capsys.readouterr().out
+    assert f"level {event['level']}: goal {event['goal'].split(' = ')[0]}" in shown
+    assert f"stage 3: acts inside level {event['coarse']}'s band" in shown
+    assert f"level {event['coarse']} -> level {event['level']}: " in shown  # the goal link
 
 
 def test_the_new_level_acts_inside_the_band_and_changes_nothing_before(formed):
