@@ -1,9 +1,10 @@
 # beacon.yaml with stage 3 (the paper's Sec. III: "If the control objectives of the bang-bang
 # control are considered to be a new goal, the next (the highest) resolution level is formed where
 # the system learns how to provide the oscillation free motion"): once an attitude level's control is
-# bang-bang, a new level with the goal "make f = c and df = 0" acts inside its band
-# (controller/damping.py, docs/learner.md).  Off by default while it is measured: see
-# docs/notebook.md and scenarios/sweeps/stage3_seeds.yaml.
+# bang-bang, a new level with the goal "make f = c and df = 0" acts inside its band where that level
+# has no rule (controller/damping.py, docs/learner.md).  Off by default: measured on seeds 1-20 with
+# the defaults' 3000 baby schemata before the first generalization, it reached the beacon less often
+# (docs/notebook.md).  Compare with beacon.yaml: scenarios/sweeps/stage3_seeds.yaml.
 #
 # The paper's protocol ("LEARNING CURVES"): all knowledge deleted except the
 # bootstrap; the robot at a random pose, the beacon at a random position; when
@@ -14,15 +15,15 @@
 # direction in the body's x-y and x-z planes -- though it is not told so) and
 # the goal percept (the measured distance, to be brought to 0); it drives the
 # four thrust channels [main, roll, pitch, yaw] with commands in [-1, 1].
-# Its learner block gives the sizes, the action bounds and the target only: the defaults
-# (learner v2) are the settings under which this scenario learned -- both angles as
+# Its learner block gives the sizes, the action bounds and the target, and one key of its own:
+# the defaults (learner v2) are the settings under which this scenario learned -- both angles as
 # sub-goals pursued at once, each level on the channel its random trials showed to
 # matter, the rest at mid-range, and rules whose Bayes estimate of success is low
 # killed (docs/learner.md, docs/notebook.md).
 # Measured 2026-12-22 with scenarios/sweeps/beacon_seeds.yaml (last fifth of the
 # episodes, mean distance_per_step against a random policy on the same seed), seeds 1-20:
-# median 3.3x (1.8-4.9x), beacon reached in a median 94 % (48-100 %); the settings were
-# chosen on seeds 1-3, pruning on seeds 1-20.  See README.md and docs/experiments.md.
+# median 3.6x (1.5-5.2x), beacon reached in a median 99 % (23-100 %); the settings were
+# chosen on seeds 1-3, pruning and min_schemata on seeds 1-20.  See README.md and docs/experiments.md.
 name: beacon_stage3
 description: beacon.yaml with stage 3's levels (a bang-bang level's objective as a new goal)
 seed: 1
@@ -51,6 +52,11 @@ components:
       action_size: 4
       action: {low: -1.0, high: 1.0, levels: 5}
       target: 0.0
+      # The aim: the plan's c (where the nose is held) is the mean over the top 5 % of the baby
+      # schemata, and a c 0.1 rad off the beacon makes the robot spiral or fly past it (seeds 4-6);
+      # twice the defaults' 3000 schemata, with two angles to aim: reached more often on 14 of seeds
+      # 1-20 (less on 3), distance per step better on 15 (docs/notebook.md).
+      generalization: {min_schemata: 6000}
       damping: {form: true}     # stage 3: measured here before it becomes a default
 connections:
   - learner.percept <- robot.sensors

@@ -2,7 +2,7 @@
 bang-bang, its objective becomes the goal of a new level, which then acts inside its band.
 
 One seed, a small budget: scenarios/beacon_stage3.yaml with the control judged over 500 rule
-commands instead of 2000, so that the level forms within STEPS."""
+commands instead of 2000 and the defaults' first generalization, so that the level forms within STEPS."""
 
 from __future__ import annotations
 
@@ -23,7 +23,9 @@ PREFIX = "learner.command_levels["
 
 def scenario(folder: Path, form: bool) -> Path:
     spec = yaml.safe_load((ROOT / "scenarios" / "beacon_stage3.yaml").read_text())
-    spec["components"]["learner"]["parameters"]["damping"] = {"form": form, "decisions": 500}
+    learner = spec["components"]["learner"]["parameters"]
+    learner.pop("generalization")  # the first generalization over the defaults' 3000 schemata, within STEPS
+    learner["damping"] = {"form": form, "decisions": 500}
     path = folder / f"stage3_{form}.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))  # key order kept: it orders the episodes' draws
     return path
