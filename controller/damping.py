@@ -17,7 +17,9 @@ correlation engine, a sub-goal's level whose last ``damping.decisions`` rule com
 bound of the action set in at least ``damping.saturated`` of the cases (its control is bang-bang;
 :meth:`Decision._tally <astrobaby.controller.decision.Decision>` counts them) gets its stage-3
 level.  Only a goal on one percept channel is passed on (the change of a compound feature is not
-a feature of the correlation engine's).
+a feature of the correlation engine's).  The commands are counted where sub-goals are pursued by
+levels of their own (``decomposition.mode`` ``string`` or ``parallel``), so only there does a
+stage-3 level form -- and act.
 """
 
 from __future__ import annotations
@@ -30,16 +32,13 @@ __all__ = ["Damping"]
 class Damping:
     """Forms stage 3's levels (see the module docstring) with a learner's ``damping`` settings."""
 
-    def __init__(self, params, sequence: bool):
+    def __init__(self, params):
         self.p = params
-        #: sub-goals pursued by levels of their own (``decomposition.mode`` ``string`` or ``parallel``):
-        #: only there does a decision let a stage-3 level act
-        self.sequence = sequence
 
     def __call__(self, chain) -> None:
         """Judge every sub-goal level's control once it has ``decisions`` rule commands counted; give
         each bang-bang one its stage-3 level (:meth:`Chain.damp`)."""
-        if not self.p.form or not self.sequence or chain.growing:
+        if not self.p.form or chain.growing:
             return
         for lv in sub_goal_levels(chain.levels):
             rules, at_bound = lv.bangbang

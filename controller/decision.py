@@ -319,12 +319,11 @@ class Decision:
         With ``damping.form``, the commands of ``lv``'s rules are counted (``lv.bangbang``: all, and
         those at a bound)."""
         hold = lv.hold
-        if self._count and hold is None and lv.commands is not None:
-            was_open = [a is None for a in action]
-            self._fill(lv, action, percept, context)
+        counted = self._count and hold is None and lv.commands is not None
+        was_open = [a is None for a in action] if counted else None
+        self._fill(lv, action, percept, context)
+        if counted:
             self._tally(lv, action, was_open)
-        else:
-            self._fill(lv, action, percept, context)
         if hold is not None and lv.commands is not None and lv.goal.met(percept, context):
             hold.commands = lv.commands
             self._fill(hold, action, percept, context)

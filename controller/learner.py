@@ -64,7 +64,7 @@ class SchemaLearner(RunRecords, Slave):
         self.chain = Chain(p, self.grid.shape[1], self.perception, self.events, clock)
         self.abduction = Abduction(p, self.grid, self.perception, self.events, clock)
         self.generalization = Generalization(p.generalization)
-        self.damping = Damping(p.damping, p.decomposition.sequence)
+        self.damping = Damping(p.damping)
         self.attention = Attention(p.attention.focus, p.attention.explored, p.decomposition.mode == "parallel")
         self.progress = Progress(None if p.frozen else a.progress_window, a.progress_margin, a.explored, self.events)
         self.goodness = Goodness()
