@@ -11,7 +11,9 @@ Each is run by our master from a scenario text (``Execution`` + ``FixedStepAlgor
 no progress bar), once with ``isolate: false`` and once with ``isolate: true``: per step the inputs
 are set, the FMU steps and its outputs are read.  Every side is set up outside the timing and takes
 one untimed step; then ``--steps`` steps are timed.  Best of ``--repeat`` runs, the sides interleaved
-so that machine noise hits all of them.  The outputs at the end must be equal, isolated or not.
+so that machine noise hits all of them.  The outputs at the end must be equal, isolated or not.  Last,
+a bare pipe round trip between two processes that block in ``read``: what waking a process costs on
+the machine of the day, which the spin of :mod:`~astrobaby.cosim.fmu.protocol` avoids.
 
 Run as ``python benchmarks/fmu_isolation.py [--steps N] [--repeat R]``.
 """
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import sys
 import tempfile
 import time
@@ -88,6 +91,30 @@ class Side:
         self.ex.close()
 
 
+def pipe_round_trip(rounds: int, repeat: int) -> float:
+    """µs for one byte to a forked process and back over two pipes, each end blocking in ``read``: what
+    waking a sleeping process costs on this machine (the floor of an isolated step without the spin)."""
+    r1, w1 = os.pipe()
+    r2, w2 = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        while os.read(r1, 1) == b"x":
+            os.write(w2, b"x")
+        os._exit(0)
+    best = float("inf")
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for _ in range(rounds):
+            os.write(w1, b"x")
+            os.read(r2, 1)
+        best = min(best, (time.perf_counter() - start) / rounds * 1e6)
+    os.write(w1, b"q")
+    os.waitpid(pid, 0)
+    for fd in (r1, w1, r2, w2):
+        os.close(fd)
+    return best
+
+
 def scenario_step(which: str) -> float:
     return 0.001 if which == "ode" else 0.2
 
@@ -117,6 +144,7 @@ def main(argv: list[str] | None = None) -> int:
             worst = max(worst, extra)
             print(f"{label:<34} {best[False]:>11.2f} {best[True]:>9.2f} {extra:>7.2f}")
         print(f"extra per step: at most {worst:.2f} µs (target ≤ {TARGET_US:g})")
+        print(f"a bare pipe round trip, both ends blocking: {pipe_round_trip(args.steps, args.repeat):.2f} µs")
     return 0
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes
 import shutil
+import sys
 import tempfile
 import zipfile
 import zlib
@@ -253,6 +254,27 @@ class ValuePlan:
                 g.items.append((pos, off, n, vec))
                 off += n
             self.groups.append(g)
+        #: float64 values only, in one call: :meth:`get_bytes` and :meth:`set_bytes` move them as bytes
+        self.packed = len(self.groups) == 1 and self.groups[0].double and sys.byteorder == "little"
+
+    def get_bytes(self) -> bytes:
+        """The values as float64 bytes in order, what ``struct`` packs as ``"<d…"`` (a :attr:`packed` plan)."""
+        g = self.groups[0]
+        status = g.acc.get(*g.args)
+        if status > 1:
+            check(status, g.acc.get_name)
+        return bytes(g.buf)
+
+    def set_bytes(self, data: bytes, offset: int = 0) -> None:
+        """Set the values from float64 bytes in order, from ``offset`` to the end of ``data`` (a :attr:`packed` plan)."""
+        g = self.groups[0]
+        size = ctypes.sizeof(g.buf)
+        if len(data) - offset != size:
+            raise ValueError(f"{len(data) - offset} bytes for {size // 8} float64 values")
+        ctypes.memmove(g.buf, data[offset:], size)
+        status = g.acc.set(*g.args)
+        if status > 1:
+            check(status, g.acc.set_name)
 
     def get(self) -> list:
         out = [None] * self.n

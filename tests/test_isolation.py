@@ -6,20 +6,27 @@ from __future__ import annotations
 
 import csv
 import json
+import mmap
 import os
+import select
 import signal
 import sqlite3
+import struct
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import psutil
 import pytest
 
 from astrobaby.cosim.cli import main
 from astrobaby.cosim.fmu import fmu
+from astrobaby.cosim.fmu.child import _Child
+from astrobaby.cosim.fmu.protocol import STAGE_SIZE, Codec, Op, frame, spec_of, spin
 from astrobaby.cosim.slave import StepStatus
 from astrobaby.cosim.testing import check_slave
 
@@ -229,6 +236,126 @@ def test_an_isolated_fmu_is_a_slave_like_any_other(build_fmu, fmi):
             slave.terminate()
     assert traces[0] == traces[1]
     assert children() == []
+
+
+def _bits(value) -> tuple:
+    """A value as its type and bits: NaN and -0.0 compare as what they are."""
+    if isinstance(value, np.ndarray):
+        return ("ndarray", value.dtype.str, value.shape, value.tobytes())
+    if type(value) is float:
+        return ("float", struct.pack("<d", value))
+    return (type(value).__name__, value)
+
+
+@pytest.mark.parametrize(
+    ("model", "fmi", "variant"), [("feedthrough", 3, None), ("feedthrough", 2, None), ("ode", 2, "model_exchange_only")]
+)
+def test_values_cross_with_their_types_and_bits(build_fmu, model, fmi, variant):
+    """Float64 inputs and outputs cross as the FMU's own bytes (FMI 3 arrays too), the other types packed or
+    pickled, a parameter and model exchange through the slave's own ``set``: isolated or not, the same values
+    of the same types, NaN, -0.0 and 1e300 bits included, each array a part of memory of its own."""
+    path = str(build_fmu(model, fmi, variant))
+    if model == "ode":
+        sets = [{"u": -0.0}, {"u": 1e-300}, {"u": 0.25, "a": 0.5}]  # a: a parameter
+        gets = [["x", "y"]]
+    else:
+        reals = {"real_in": -0.0, **({"vec_in": np.array([1.5, -0.0, np.nan, 1e300])} if fmi == 3 else {})}
+        others = {"int64_in": 2**40, "uint8_in": 200, "float32_in": 0.5} if fmi == 3 else {"int_in": -7}
+        sets = [
+            reals,
+            {"real_in": float("nan")},
+            {**reals, "real_in": 2.0, **others, "bool_in": True, "string_in": "héllo"},
+        ]
+        arrays = ["vec_out"] if fmi == 3 else []
+        gets = [[*arrays, "real_out"], [*arrays, "real_out", *[k.replace("_in", "_out") for k in others], "bool_out"]]
+    start = {"n": 4} if fmi == 3 and model == "feedthrough" else {}
+    traces = []
+    for isolate in (False, True):
+        slave = fmu("f", {"fmu": path, "start": start, "isolate": isolate})
+        slave.setup(0.0)
+        trace, t = [], 0.0
+        try:
+            for _ in range(3):
+                for values in sets:
+                    slave.set(values)
+                    assert slave.step(t, 0.1) is StepStatus.OK
+                    t += 0.1
+                    for names in gets:
+                        got = slave.get(names)
+                        arrays = [v for v in got if isinstance(v, np.ndarray)]
+                        assert not any(np.shares_memory(a, b) for a in arrays for b in arrays if a is not b)
+                        trace.append([_bits(v) for v in got])
+        finally:
+            slave.terminate()
+        traces.append(trace)
+    assert traces[0] == traces[1]
+    assert children() == []
+
+
+def test_float64_values_as_bytes(build_fmu):
+    """What the isolated child uses: the FMU's float64 buffers as bytes, and where it must not."""
+    s = fmu("f", {"fmu": str(build_fmu("feedthrough", 3)), "start": {"n": 3}})
+    s.setup(0.0)
+    try:
+        assert s.set_bytes(("vec_in", "real_in"), b"xx" + struct.pack("<4d", 1.0, -2.0, 3.0, 0.5), 2)
+        assert s.step(0.0, 0.1) is StepStatus.OK
+        names = ["vec_out", "real_out"]
+        assert s.get_bytes(names) == struct.pack("<4d", 1.0, -2.0, 3.0, 0.5)
+        assert Codec(spec_of(s.get(names))).pack(s.get(names)) == s.get_bytes(names)
+        assert s.get_bytes(["real_out", "int64_out"]) is None  # not all float64
+        assert not s.set_bytes(("real_in", "int64_in"), struct.pack("<2d", 1.0, 2.0), 0)
+        with pytest.raises(ValueError, match="24 bytes for 4 float64 values"):
+            s.set_bytes(("vec_in", "real_in"), struct.pack("<3d", 1.0, 2.0, 3.0), 0)
+    finally:
+        s.terminate()
+    ode = fmu("m", {"fmu": str(build_fmu("ode", 2))})
+    me = fmu("m", {"fmu": str(build_fmu("ode", 2, "model_exchange_only"))})
+    for slave in (ode, me):
+        slave.setup(0.0)
+    try:
+        assert not ode.set_bytes(("u", "a"), struct.pack("<2d", 1.0, 2.0), 0)  # a parameter: kept for a reset
+        assert ode.set_bytes(("u",), struct.pack("<d", 1.0), 0)
+        assert not me.set_bytes(("u",), struct.pack("<d", 1.0), 0)  # model exchange watches its inputs
+    finally:
+        for slave in (ode, me):
+            slave.terminate()
+
+
+def test_the_child_reads_frames_however_the_pipe_cuts_them():
+    """Frames split across reads, several in one read, one larger than a read: each whole, in order;
+    a frame cut short by the pipe's end ends them."""
+    r, w = os.pipe()
+    sent = [(Op.SET, b""), (Op.STEP, b"12345"), (Op.OPEN, bytes(range(256)) * 800), (Op.GET, b"ab")]
+    data = b"".join(frame(op, payload) for op, payload in sent) + frame(Op.SET, b"cut short")[:-3]
+
+    def feed():
+        with os.fdopen(w, "wb", buffering=0) as out:
+            for k in range(0, len(data), 7001):  # chunks that cut headers and payloads
+                out.write(data[k : k + 7001])
+                time.sleep(0.001)
+
+    writer = threading.Thread(target=feed)
+    writer.start()
+    try:
+        got = list(_Child(r, -1, mmap.mmap(-1, STAGE_SIZE)).frames())
+    finally:
+        writer.join()
+        os.close(r)
+    assert got == sent
+
+
+def test_spin_polls_until_ready_or_its_budget():
+    r, w = os.pipe()
+    try:
+        poll = select.poll()
+        poll.register(r, select.POLLIN)
+        start = time.perf_counter()
+        assert not spin(poll, 0.002) and time.perf_counter() - start >= 0.002
+        os.write(w, b"x")
+        assert spin(poll, 10.0)
+    finally:
+        os.close(r)
+        os.close(w)
 
 
 def test_step_timeout_needs_isolation(build_fmu, tmp_path, capsys):

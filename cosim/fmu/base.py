@@ -327,11 +327,42 @@ class FmuBase(Slave):
 
     def get(self, names: Sequence[str]) -> list[Any]:
         try:
-            if names is not self._last_get[0]:  # the master asks with the same list every step
-                self._last_get = (names, self._plan(names))
-            return self._last_get[1].get()
+            return self._get_plan(names).get()
         except FMICallException as exc:
             raise FmuError(f"{self.where}: getting values failed: {exc}{self._last_message()}") from exc
+
+    def get_bytes(self, names: Sequence[str]) -> bytes | None:
+        """:meth:`get` as the values' float64 bytes in order (what ``struct`` packs as ``"<d…"``), without
+        making the values; None when they are not all float64.  The isolated child answers with them."""
+        try:
+            plan = self._get_plan(names)
+            return plan.get_bytes() if plan.packed else None
+        except FMICallException as exc:
+            raise FmuError(f"{self.where}: getting values failed: {exc}{self._last_message()}") from exc
+
+    def set_bytes(self, keys: tuple[str, ...], data: bytes, offset: int) -> bool:
+        """:meth:`set` of float64 values given as their bytes in order, from ``offset`` to the end of ``data``.
+        False, and nothing set, where the values themselves are needed: inputs not all float64,
+        parameters or start values among them, a subclass with a ``set`` of its own (model exchange)."""
+        if type(self).set is not FmuBase.set or not (
+            self._parameters.isdisjoint(keys) and self._start_only.isdisjoint(keys)
+        ):
+            return False
+        try:
+            if keys != self._last_set[0]:
+                self._last_set = (keys, self._plan(keys))
+            plan = self._last_set[1]
+            if not plan.packed:
+                return False
+            plan.set_bytes(data, offset)
+        except FMICallException as exc:
+            raise FmuError(f"{self.where}: setting {', '.join(keys)} failed: {exc}{self._last_message()}") from exc
+        return True
+
+    def _get_plan(self, names: Sequence[str]) -> ValuePlan:
+        if names is not self._last_get[0]:  # the master asks with the same list every step
+            self._last_get = (names, self._plan(names))
+        return self._last_get[1]
 
     @property
     def can_get_state(self) -> bool:

@@ -22,9 +22,11 @@ import ctypes
 import mmap
 import os
 import pickle
+import select
 import signal
 import struct
 import sys
+import time
 from typing import Any
 
 from ..slave import Slave, StepStatus
@@ -34,6 +36,7 @@ from .protocol import (
     HEADER,
     OK,
     PLAN,
+    SPIN,
     STAGE_SIZE,
     STATE,
     STATUSES,
@@ -44,6 +47,7 @@ from .protocol import (
     dump_error,
     frame,
     spec_of,
+    spin,
 )
 
 __all__ = ["main"]
@@ -56,18 +60,26 @@ _PACKING = (struct.error, TypeError, AttributeError, ValueError)  # values that 
 class _Plan:
     """A list of variable names the proxy sets or gets, and the codec of its values (None: pickled)."""
 
-    __slots__ = ("names", "codec", "tried")
+    __slots__ = ("names", "keys", "codec", "tried", "raw")
 
     def __init__(self, names: list[str], codec: Codec | None):
-        self.names, self.codec, self.tried = names, codec, codec is not None
+        self.names, self.keys, self.tried = names, tuple(names), codec is not None
+        self.learn(codec)
+
+    def learn(self, codec: Codec | None) -> None:
+        """Its values go with ``codec``; as the FMU's own float64 bytes (``raw``) when they all are float64."""
+        self.codec = codec
+        self.raw = codec is not None and codec.float64
 
 
 class _Child:
     """Serves the proxy's operations on one slave."""
 
     def __init__(self, commands: int, answers: int, stage: mmap.mmap):
-        self.reader = os.fdopen(commands, "rb", buffering=1 << 16)
-        self.answers = answers
+        self.commands, self.answers = commands, answers
+        self.poll = select.poll()
+        self.poll.register(commands, select.POLLIN)
+        self.waited = 0.0  # s the last command took to come (the next wait spins first when that was short)
         self.stage = stage
         self.slave: Slave | None = None
         self.sets: dict[int, _Plan] = {}
@@ -94,13 +106,7 @@ class _Child:
 
     def serve(self) -> None:
         """Until ``TERMINATE`` is answered or the command pipe closes (the parent is gone)."""
-        read = self.reader.read
-        while True:
-            head = read(HEADER.size)
-            if len(head) < HEADER.size:
-                return
-            n, op = HEADER.unpack(head)
-            payload = read(n) if n else b""
+        for op, payload in self.frames():
             self.stage[0] = op
             if op in self.silent:
                 try:
@@ -112,6 +118,32 @@ class _Child:
                 if op == Op.TERMINATE:
                     return
             self.stage[0] = 0
+
+    def frames(self):
+        """The frames of the command pipe as ``(op, payload)``, until it closes (a frame cut short: the end)."""
+        buf, pos, size = b"", 0, HEADER.size
+        while True:
+            if len(buf) - pos >= size:
+                n, op = HEADER.unpack_from(buf, pos)
+                end = pos + size + n
+                if len(buf) >= end:
+                    yield op, buf[pos + size : end]
+                    pos = end
+                    continue
+            chunk = self.receive()
+            if not chunk:
+                return
+            buf = buf[pos:] + chunk
+            pos = 0
+
+    def receive(self) -> bytes:
+        """What the command pipe holds (b"": closed), after a short spin when the last command came fast."""
+        began = time.perf_counter()
+        if self.waited < SPIN:
+            spin(self.poll, SPIN)
+        chunk = os.read(self.commands, 1 << 16)
+        self.waited = time.perf_counter() - began
+        return chunk
 
     def answer(self, op: int, payload: bytes) -> None:
         if self.failed is not None and op != Op.TERMINATE:  # the slave is broken: say why, do nothing
@@ -144,6 +176,8 @@ class _Child:
         (pid,) = PLAN.unpack_from(payload)
         plan = self.sets[pid]
         packed = payload[PLAN.size] == 0
+        if packed and plan.raw and self.slave.set_bytes(plan.keys, payload, PLAN.size + 1):
+            return
         values = plan.codec.unpack(payload, PLAN.size + 1) if packed else pickle.loads(payload[PLAN.size + 1 :])
         self.slave.set(dict(zip(plan.names, values)))
 
@@ -155,6 +189,10 @@ class _Child:
         """A get part: 0 and packed values, 1 and pickled ``(spec or None, values)``, 2 and an error."""
         plan = self.gets[pid]
         try:
+            if plan.raw:
+                data = self.slave.get_bytes(plan.names)
+                if data is not None:
+                    return b"\x00" + data
             values = self.slave.get(plan.names)
         except Exception as exc:
             return b"\x02" + dump_error(exc)
@@ -167,7 +205,7 @@ class _Child:
         if not plan.tried:
             plan.tried = True
             spec = spec_of(values)
-            plan.codec = Codec(spec) if spec is not None else None
+            plan.learn(Codec(spec) if spec is not None else None)
         return b"\x01" + pickle.dumps((spec, values))
 
     def step(self, payload: bytes) -> bytes:

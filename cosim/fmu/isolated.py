@@ -17,7 +17,8 @@ by :meth:`IsolatedFmu.setup` and takes the FMU as the proxy extracted it.
 - A stop request (SIGINT, SIGTERM: :meth:`~astrobaby.cosim.slave.Slave.interrupt`) gives the call
   in progress :data:`INTERRUPT_GRACE` more seconds; then its process is killed and the call
   abandoned (:class:`~astrobaby.cosim.errors.StepInterrupted`): the run ends as interrupted.
-  While it waits the proxy polls the pipe in slices of :data:`POLL_SLICE`, so that it sees it.
+  While it waits the proxy polls the pipe in slices of :data:`POLL_SLICE`, so that it sees it
+  (after a short spin, :data:`~astrobaby.cosim.fmu.protocol.SPIN`, when the last answer came that fast).
 - The child is killed and reaped on every path: after an error, a timeout, an interrupt, a
   second signal (``KeyboardInterrupt``), when the proxy is collected or Python exits; the child
   itself dies with its parent (``PR_SET_PDEATHSIG``), also when the master is killed by SIGKILL.
@@ -49,6 +50,7 @@ from .protocol import (
     ERROR,
     HEADER,
     PLAN,
+    SPIN,
     STAGE_SIZE,
     STATE,
     STATUSES,
@@ -58,6 +60,7 @@ from .protocol import (
     Op,
     frame,
     load_error,
+    spin,
 )
 
 __all__ = ["IsolatedFmu", "INTERRUPT_GRACE", "POLL_SLICE"]
@@ -117,6 +120,7 @@ class IsolatedFmu(Slave):
         self._ahead: tuple | None = None  # (plan id, values or an exception): outputs fetched with the step
         self._last_set: tuple = ()
         self._free: list[int] = []
+        self._waited = 0.0  # s the last answer took (the next wait spins first when that was short)
 
     # -- Slave ------------------------------------------------------------------------
 
@@ -264,8 +268,11 @@ class IsolatedFmu(Slave):
         """The next answer (kind, payload); (None, b"") when the child is gone.  Raises on a timeout or
         when the run was asked to stop more than :data:`INTERRUPT_GRACE` ago (the child then killed)."""
         buf, start, wait = b"", None, _SLICE_MS
+        began = time.perf_counter()
+        ready = self._waited < SPIN and spin(self._poll, SPIN)
         while True:
-            if self._poll.poll(wait):
+            if ready or self._poll.poll(wait):
+                ready = False
                 chunk = os.read(self._answers, 1 << 16)
                 if not chunk:
                     return None, b""
@@ -273,6 +280,7 @@ class IsolatedFmu(Slave):
                 if len(buf) >= HEADER.size:
                     n, kind = HEADER.unpack_from(buf)
                     if len(buf) >= HEADER.size + n:
+                        self._waited = time.perf_counter() - began
                         return kind, buf[HEADER.size :]  # one answer is outstanding at a time
                 continue
             now = time.monotonic()

@@ -8,6 +8,11 @@ need no answer (``SET``, the plans, ``FREE_STATES``) with the next one that does
 step of the master -- inputs, ``doStep``, outputs -- is one write and one read each way: the
 child answers ``STEP`` with the outputs the proxy asked for last (``get`` then costs nothing).
 
+Each end waits for the other by polling its pipe without sleeping for up to :data:`SPIN` before it
+blocks (:func:`spin`), when its last wait was that short: a process woken from a blocking read
+costs more than a plant's step here (14 µs against 3 µs for a pipe round trip polled), and an end
+whose waits are long (a child between the steps of a master that runs a learner) does not spin.
+
 Values go as struct-packed bytes when a list of them has a fixed layout (floats, ints, bools,
 1-D numeric arrays: a :class:`Codec`), else pickled.  Unpacked values have the types the
 in-process slave gives and takes (a Python ``float`` for a scalar, a NumPy array for a vector),
@@ -19,6 +24,7 @@ from __future__ import annotations
 import enum
 import pickle
 import struct
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -39,6 +45,8 @@ __all__ = [
     "STATE",
     "STATUSES",
     "STAGE_SIZE",
+    "SPIN",
+    "spin",
     "Codec",
     "spec_of",
     "frame",
@@ -72,6 +80,8 @@ PLAN = struct.Struct("<H")
 STATE = struct.Struct("<I")
 STATUSES = list(StepStatus)  # a status byte is an index into this list
 STAGE_SIZE = 8  # shared bytes: [0] is the Op the child is in (0: between calls), for the message if it dies
+#: s an end polls its pipe without sleeping before it blocks, when its last wait took less than that
+SPIN = 50e-6
 
 #: NumPy dtype (without byte order) -> struct format character
 _CHARS = {
@@ -87,6 +97,16 @@ _CHARS = {
     "u8": "Q",
     "b1": "?",
 }
+
+
+def spin(poll, budget: float) -> bool:
+    """Poll (a ``select.poll`` of one pipe) without sleeping for up to ``budget`` s; True when it is ready."""
+    ready, clock = poll.poll, time.perf_counter
+    end = clock() + budget
+    while not ready(0):
+        if clock() >= end:
+            return False
+    return True
 
 
 def frame(op: int, payload: bytes = b"") -> bytes:
@@ -127,6 +147,14 @@ class Codec:
         self._arrays = any(not isinstance(s, str) for s in spec)
         fmt = "".join(s if isinstance(s, str) else f"{s[1]}{_CHARS[s[0][1:]]}" for s in spec)
         self.struct = struct.Struct("<" + fmt)
+        #: every value float64: the packed bytes are the values' float64 bytes in order
+        self.float64 = all(s == "d" or (not isinstance(s, str) and s[0] == "<f8") for s in spec)
+        #: per value, its first number and its length (None: a scalar)
+        self._items, k = [], 0
+        for s in spec:
+            n = None if isinstance(s, str) else s[1]
+            self._items.append((k, n))
+            k += n or 1
 
     def pack(self, values: Sequence[Any]) -> bytes:
         if not self._arrays:
@@ -143,6 +171,9 @@ class Codec:
         flat = self.struct.unpack_from(data, offset)
         if not self._arrays:
             return list(flat)
+        if self.float64:  # the arrays as slices of one copy of the numbers (each its own part of it)
+            block = np.frombuffer(data, "<f8", len(flat), offset).copy()
+            return [flat[k] if n is None else block[k : k + n] for k, n in self._items]
         out, k = [], 0
         for s in self.spec:
             if isinstance(s, str):
