@@ -81,8 +81,9 @@ class Abduction:
         key = self.perception.key(e.percept, e.context, level.channels, level.fine)
         if self.p.abduction.schema_scale:
             key = tuple(k >> self.p.abduction.schema_scale for k in key)
+        command = e.action.tolist()  # compared as plain lists: a handful of numbers, many times a step
         for s in level.index.exact(key):
-            if np.array_equal(s.action, e.action):
+            if s.action.tolist() == command:
                 if not s.killed:
                     s.refine(e.percept, e.context, dg)
                     self.judge(s, level)
