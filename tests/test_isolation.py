@@ -24,7 +24,7 @@ import psutil
 import pytest
 
 from astrobaby.cosim.cli import main
-from astrobaby.cosim.fmu import fmu
+from astrobaby.cosim.fmu import fmu, protocol
 from astrobaby.cosim.fmu.child import _Child
 from astrobaby.cosim.fmu.protocol import STAGE_SIZE, Codec, Op, frame, spec_of, spin
 from astrobaby.cosim.slave import StepStatus
@@ -342,6 +342,87 @@ def test_the_child_reads_frames_however_the_pipe_cuts_them():
         writer.join()
         os.close(r)
     assert got == sent
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_ends_that_sleep_are_rung_awake(build_fmu, monkeypatch, shared):
+    """Through the mailboxes or the pipes alone (``ASTROBABY_FMU_SHARED=0``, both ends): calls far apart
+    (each end asleep on its pipe when the next message comes) give what they give in-process."""
+    monkeypatch.setenv("ASTROBABY_FMU_SHARED", "1" if shared else "0")
+    monkeypatch.setattr(protocol, "SHARED", shared)
+    path = str(build_fmu("feedthrough", 2))
+    traces = []
+    for isolate in (False, True):
+        slave = fmu("f", {"fmu": path, "isolate": isolate})
+        slave.setup(0.0)
+        trace = []
+        try:
+            for k in range(4):
+                slave.set({"real_in": 0.5 * k, "string_in": "ü" * (100 * k)})
+                assert slave.step(0.1 * k, 0.1) is StepStatus.OK
+                trace.append(slave.get(["real_out", "string_out"]))
+                time.sleep(0.01)  # far apart: the child sleeps before the next call
+        finally:
+            slave.terminate()
+        traces.append(trace)
+    assert traces[0] == traces[1]
+    assert children() == []
+
+
+def test_a_mailbox_rings_a_sleeping_end_and_a_large_message_goes_on_the_pipe():
+    r, w = os.pipe()
+    try:
+        stage = mmap.mmap(-1, protocol.STAGE_SIZE)
+        inbox = protocol.Mailbox(stage, protocol.ANSWERS_AT, r)
+        outbox = protocol.Mailbox(stage, protocol.ANSWERS_AT, w)
+        os.set_blocking(r, False)
+        outbox.post(b"small")
+        if protocol.SHARED:
+            assert inbox.take() == b"small" and inbox.take() is None  # taken once
+        else:
+            assert os.read(r, 100) == b"small" and inbox.take() is None
+        inbox.asleep(True)  # a receiver asleep on the pipe is rung
+        outbox.post(b"rung")
+        if protocol.SHARED:
+            assert os.read(r, 100) == frame(Op.WAKE) and inbox.take() == b"rung"
+        inbox.asleep(False)
+        big = bytes(protocol.MAILBOX + 1)
+        writer = threading.Thread(target=outbox.post, args=(big,))
+        writer.start()
+        got = b""
+        while len(got) < len(big):
+            try:
+                got += os.read(r, 1 << 16)
+            except BlockingIOError:
+                time.sleep(0.001)
+        writer.join()
+        assert got == big and inbox.take() is None
+    finally:
+        os.close(r)
+        os.close(w)
+
+
+def test_a_ring_lost_still_wakes_the_child():
+    """A message posted while the child sleeps, with no ring (as a reordering could lose it): the child
+    finds it when it looks at its mailbox again, within a few ms (without shared memory it comes on the pipe)."""
+    r, w = os.pipe()
+    stage = mmap.mmap(-1, protocol.STAGE_SIZE)
+    child = _Child(r, -1, stage)
+    child.waited = 1.0  # its last wait was long: it sleeps at once
+    got = []
+    reader = threading.Thread(target=lambda: got.append(child.receive()))
+    reader.start()
+    try:
+        time.sleep(0.02)
+        stage[protocol.COMMANDS_AT + 1] = 0  # the sender does not see it asleep: no ring
+        sent = time.perf_counter()
+        protocol.Mailbox(stage, protocol.COMMANDS_AT, w).post(frame(Op.STEP, b"x" * 20))
+        reader.join(5)
+        late = time.perf_counter() - sent
+    finally:
+        os.close(r)
+        os.close(w)
+    assert got == [frame(Op.STEP, b"x" * 20)] and late < 0.2
 
 
 def test_spin_polls_until_ready_or_its_budget():

@@ -32,6 +32,8 @@ from typing import Any
 from ..slave import Slave, StepStatus
 from . import open_slave
 from .protocol import (
+    ANSWERS_AT,
+    COMMANDS_AT,
     ERROR,
     HEADER,
     OK,
@@ -43,11 +45,11 @@ from .protocol import (
     STEP,
     TIME,
     Codec,
+    Mailbox,
     Op,
     dump_error,
     frame,
     spec_of,
-    spin,
 )
 
 __all__ = ["main"]
@@ -76,7 +78,9 @@ class _Child:
     """Serves the proxy's operations on one slave."""
 
     def __init__(self, commands: int, answers: int, stage: mmap.mmap):
-        self.commands, self.answers = commands, answers
+        self.commands = commands
+        self.inbox = Mailbox(stage, COMMANDS_AT, commands)
+        self.outbox = Mailbox(stage, ANSWERS_AT, answers)
         self.poll = select.poll()
         self.poll.register(commands, select.POLLIN)
         self.waited = 0.0  # s the last command took to come (the next wait spins first when that was short)
@@ -120,14 +124,16 @@ class _Child:
             self.stage[0] = 0
 
     def frames(self):
-        """The frames of the command pipe as ``(op, payload)``, until it closes (a frame cut short: the end)."""
+        """The proxy's frames as ``(op, payload)``, from the mailbox or the pipe, until the pipe closes (a
+        frame cut short: the end); :data:`Op.WAKE` frames only woke the child."""
         buf, pos, size = b"", 0, HEADER.size
         while True:
             if len(buf) - pos >= size:
                 n, op = HEADER.unpack_from(buf, pos)
                 end = pos + size + n
                 if len(buf) >= end:
-                    yield op, buf[pos + size : end]
+                    if op != Op.WAKE:
+                        yield op, buf[pos + size : end]
                     pos = end
                     continue
             chunk = self.receive()
@@ -137,13 +143,26 @@ class _Child:
             pos = 0
 
     def receive(self) -> bytes:
-        """What the command pipe holds (b"": closed), after a short spin when the last command came fast."""
-        began = time.perf_counter()
-        if self.waited < SPIN:
-            spin(self.poll, SPIN)
-        chunk = os.read(self.commands, 1 << 16)
+        """The next message of the mailbox or what the command pipe holds (b"": closed), after a short
+        spin when the last command came fast; asleep on the pipe, it looks at the mailbox again after
+        1 ms, then after ever longer (a ring lost to a reordering)."""
+        began, inbox = time.perf_counter(), self.inbox
+        message = inbox.take()
+        if message is None and self.waited < SPIN:
+            message = inbox.spin(SPIN, self.poll)
+        if message is None:
+            inbox.asleep(True)
+            try:
+                wait = 1
+                while (message := inbox.take()) is None:
+                    if self.poll.poll(wait):
+                        message = os.read(self.commands, 1 << 16)
+                        break
+                    wait = min(2 * wait, 64)
+            finally:
+                inbox.asleep(False)
         self.waited = time.perf_counter() - began
-        return chunk
+        return message
 
     def answer(self, op: int, payload: bytes) -> None:
         if self.failed is not None and op != Op.TERMINATE:  # the slave is broken: say why, do nothing
@@ -158,9 +177,7 @@ class _Child:
         self.write(frame(OK, result if isinstance(result, bytes) else b""))
 
     def write(self, data: bytes) -> None:
-        view = memoryview(data)
-        while view:
-            view = view[os.write(self.answers, view) :]
+        self.outbox.post(data)
 
     # -- operations ---------------------------------------------------------------------
 

@@ -47,6 +47,8 @@ from ..errors import FmuError, StepInterrupted
 from ..slave import Slave, StepStatus, Variable
 from .base import FmuBase
 from .protocol import (
+    ANSWERS_AT,
+    COMMANDS_AT,
     ERROR,
     HEADER,
     PLAN,
@@ -57,10 +59,10 @@ from .protocol import (
     STEP,
     TIME,
     Codec,
+    Mailbox,
     Op,
     frame,
     load_error,
-    spin,
 )
 
 __all__ = ["IsolatedFmu", "INTERRUPT_GRACE", "POLL_SLICE"]
@@ -219,6 +221,8 @@ class IsolatedFmu(Slave):
         try:
             os.ftruncate(stage, STAGE_SIZE)
             self._stage = mmap.mmap(stage, STAGE_SIZE)
+            self._to_child = Mailbox(self._stage, COMMANDS_AT, self._commands)
+            self._from_child = Mailbox(self._stage, ANSWERS_AT, self._answers)
             argv = [sys.executable, "-m", "astrobaby.cosim.fmu.child", str(commands), str(answers), str(stage)]
             self._proc = subprocess.Popen(
                 [*argv, str(os.getpid())],
@@ -244,11 +248,7 @@ class IsolatedFmu(Slave):
         out += HEADER.pack(len(payload), op)
         out += payload
         try:
-            sent = os.write(self._commands, out)
-            if sent < len(out):  # more than a pipe holds (a large OPEN): the rest as the child reads
-                with memoryview(out) as view:
-                    while sent < len(out):
-                        sent += os.write(self._commands, view[sent:])
+            self._to_child.post(out)
             out.clear()
             kind, answer = self._wait(self.timeout if timeout is ... else timeout)
         except BrokenPipeError:
@@ -267,25 +267,47 @@ class IsolatedFmu(Slave):
     def _wait(self, timeout: float | None) -> tuple[int | None, bytes]:
         """The next answer (kind, payload); (None, b"") when the child is gone.  Raises on a timeout or
         when the run was asked to stop more than :data:`INTERRUPT_GRACE` ago (the child then killed)."""
-        buf, start, wait = b"", None, _SLICE_MS
-        began = time.perf_counter()
-        ready = self._waited < SPIN and spin(self._poll, SPIN)
+        began, inbox = time.perf_counter(), self._from_child
+        message = inbox.take()
+        if message is None and self._waited < SPIN:
+            message = inbox.spin(SPIN, self._poll)
+        if message is None:
+            inbox.asleep(True)
+            try:
+                message = self._sleep(timeout)
+            finally:
+                inbox.asleep(False)
+            if message is None:
+                return None, b""
+        self._waited = time.perf_counter() - began
+        n, kind = HEADER.unpack_from(message)
+        return kind, message[HEADER.size : HEADER.size + n]  # one answer is outstanding at a time
+
+    def _sleep(self, timeout: float | None) -> bytes | None:
+        """The answer's frame, waited for asleep on the pipe (the mailbox looked at again after 1 ms, then
+        after ever longer, up to :data:`POLL_SLICE`); None when the child is gone."""
+        buf, start, wait, step = b"", None, 1, 1
         while True:
-            if ready or self._poll.poll(wait):
-                ready = False
+            message = self._from_child.take()
+            if message is not None:
+                return message
+            if self._poll.poll(wait):
                 chunk = os.read(self._answers, 1 << 16)
                 if not chunk:
-                    return None, b""
+                    return None
                 buf += chunk
-                if len(buf) >= HEADER.size:
+                while len(buf) >= HEADER.size:  # the rings skipped, the answer once it is whole
                     n, kind = HEADER.unpack_from(buf)
-                    if len(buf) >= HEADER.size + n:
-                        self._waited = time.perf_counter() - began
-                        return kind, buf[HEADER.size :]  # one answer is outstanding at a time
+                    if len(buf) < HEADER.size + n:
+                        break
+                    if kind != Op.WAKE:
+                        return buf[: HEADER.size + n]
+                    buf = buf[HEADER.size + n :]
                 continue
             now = time.monotonic()
             if start is None:  # not at once: the slow path, where the clock matters
                 start = now - wait / 1000
+            step = wait = min(2 * step, _SLICE_MS)
             if self._asked_at is not None and now >= max(start, self._asked_at) + INTERRUPT_GRACE:
                 call = self._call_name(self._stage[0])
                 self._kill(f"killed in {call}: the run was interrupted")
@@ -298,7 +320,7 @@ class IsolatedFmu(Slave):
                         f"{self.where}: {call} of isolated component {self.name} at t={self._time:.6g} did not "
                         f"return within step_timeout {timeout:g} s; its process was killed"
                     )
-                wait = max(1, min(_SLICE_MS, math.ceil((start + timeout - now) * 1000)))
+                wait = max(1, min(step, math.ceil((start + timeout - now) * 1000)))
 
     def _died(self, op: Op, at: float | None) -> FmuError:
         """The error for a child that is gone in the middle of ``op``."""

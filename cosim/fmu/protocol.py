@@ -5,13 +5,16 @@ Both ends are :mod:`~astrobaby.cosim.fmu.isolated` (the proxy, in the master's p
 frame is a 5-byte header -- the payload's length (uint32) and an :class:`Op` (or, from the
 child, :data:`OK` / :data:`ERROR`) -- then the payload.  The proxy sends the operations that
 need no answer (``SET``, the plans, ``FREE_STATES``) with the next one that does, so that a
-step of the master -- inputs, ``doStep``, outputs -- is one write and one read each way: the
+step of the master -- inputs, ``doStep``, outputs -- is one message each way: the
 child answers ``STEP`` with the outputs the proxy asked for last (``get`` then costs nothing).
 
-Each end waits for the other by polling its pipe without sleeping for up to :data:`SPIN` before it
-blocks (:func:`spin`), when its last wait was that short: a process woken from a blocking read
-costs more than a plant's step here (14 µs against 3 µs for a pipe round trip polled), and an end
-whose waits are long (a child between the steps of a master that runs a learner) does not spin.
+On x86 (:data:`SHARED`) a message of up to :data:`MAILBOX` bytes goes through shared memory instead
+(a :class:`Mailbox` each way, in the stage the child also names its current call in), and the pipes
+carry the larger ones, the rings of a sleeping end and the end of a process.  Each end waits for the
+other by looking for a message without sleeping for up to :data:`SPIN` before it blocks on its pipe,
+when its last wait was that short: a process woken from a blocking read costs more than a plant's step
+here (9-14 µs a round trip against about 3 µs polled), and an end whose waits are long (a child
+between the steps of a master that runs a learner) does not spin.
 
 Values go as struct-packed bytes when a list of them has a fixed layout (floats, ints, bools,
 1-D numeric arrays: a :class:`Codec`), else pickled.  Unpacked values have the types the
@@ -22,8 +25,12 @@ and the same bits: isolated and in-process runs give the same results.
 from __future__ import annotations
 
 import enum
+import mmap
+import os
 import pickle
+import platform
 import struct
+import threading
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -46,6 +53,12 @@ __all__ = [
     "STATUSES",
     "STAGE_SIZE",
     "SPIN",
+    "MAILBOX",
+    "COMMANDS_AT",
+    "ANSWERS_AT",
+    "SHARED",
+    "Mailbox",
+    "write_all",
     "spin",
     "Codec",
     "spec_of",
@@ -70,6 +83,7 @@ class Op(enum.IntEnum):
     FREE_STATES = 10  #: (:data:`STATE` ids)
     RESET = 11  #: ``reset`` (:data:`TIME`); answered
     TERMINATE = 12  #: ``terminate``; answered, then the child exits
+    WAKE = 13  #: on a pipe only, either way: a message waits in the :class:`Mailbox` of the end that slept
 
 
 HEADER = struct.Struct("<IB")
@@ -79,9 +93,19 @@ TIME = struct.Struct("<d")
 PLAN = struct.Struct("<H")
 STATE = struct.Struct("<I")
 STATUSES = list(StepStatus)  # a status byte is an index into this list
-STAGE_SIZE = 8  # shared bytes: [0] is the Op the child is in (0: between calls), for the message if it dies
-#: s an end polls its pipe without sleeping before it blocks, when its last wait took less than that
+#: s an end polls for a message without sleeping before it blocks, when its last wait took less than that
 SPIN = 50e-6
+#: bytes a message may have to go through a :class:`Mailbox` (a larger one goes on the pipe)
+MAILBOX = 1 << 16
+_BOX = struct.Struct("<BBxxI")  # a mailbox's head: its sequence byte, the receiver asleep, the message's length
+_LENGTH = struct.Struct("<I")
+COMMANDS_AT = 8  # the shared stage: [0] the Op the child is in (0: between calls), for the message if it dies,
+ANSWERS_AT = COMMANDS_AT + _BOX.size + MAILBOX  # then the commands' mailbox and the answers'
+STAGE_SIZE = ANSWERS_AT + _BOX.size + MAILBOX
+#: messages go through shared memory where a core sees another's stores in the order they were made
+#: (x86's total store order), through the pipes alone elsewhere or with ``ASTROBABY_FMU_SHARED=0``
+SHARED = platform.machine().lower() in ("x86_64", "amd64") and os.environ.get("ASTROBABY_FMU_SHARED") != "0"
+_FENCE = threading.Lock()
 
 #: NumPy dtype (without byte order) -> struct format character
 _CHARS = {
@@ -107,6 +131,82 @@ def spin(poll, budget: float) -> bool:
         if clock() >= end:
             return False
     return True
+
+
+def _fence() -> None:
+    """A full memory barrier (an uncontended lock's atomic exchange): a store before it is seen before a
+    load after it, which x86 would otherwise reorder."""
+    _FENCE.acquire()
+    _FENCE.release()
+
+
+def write_all(fd: int, data: bytes) -> None:
+    """All of ``data`` into the pipe ``fd`` (a large message in parts, as the other end reads)."""
+    sent = os.write(fd, data)
+    if sent < len(data):
+        with memoryview(data) as view:
+            while sent < len(data):
+                sent += os.write(fd, view[sent:])
+
+
+class Mailbox:
+    """One direction's messages through the shared stage (:data:`SHARED`), beside its pipe.
+
+    The sender writes a message of up to :data:`MAILBOX` bytes and then changes the sequence byte; the
+    receiver looks at that byte while it spins, and before it sleeps on the pipe it says so in the
+    mailbox, so that a sender that sees it rings: a :data:`Op.WAKE` frame on the pipe.  A larger
+    message, or any message where :data:`SHARED` is false, goes on the pipe itself.  One message is
+    under way each way at a time (the proxy sends a call, the child answers it), so a message is never
+    written over before it was read.  A receiver that sleeps looks again after a short while, so that
+    a ring lost to a reordering cannot keep it waiting for more than that.
+    """
+
+    def __init__(self, stage: mmap.mmap, at: int, fd: int):
+        self.stage, self.at, self.fd = stage, at, fd
+        self.sent = self.seen = 0
+
+    def post(self, data: bytes) -> None:
+        """Send ``data`` (whole frames) through the mailbox, or on the pipe."""
+        n, m, at = len(data), self.stage, self.at
+        if not SHARED or n > MAILBOX:
+            write_all(self.fd, data)
+            return
+        start = at + _BOX.size
+        m[start : start + n] = data
+        _LENGTH.pack_into(m, at + 4, n)
+        self.sent = self.sent % 255 + 1
+        m[at] = self.sent  # last: a receiver that sees it sees the message (the sleeping byte is the receiver's)
+        _fence()
+        if m[at + 1]:
+            write_all(self.fd, frame(Op.WAKE))
+
+    def take(self) -> bytes | None:
+        """The message the mailbox received since the last one taken, or None."""
+        m, at = self.stage, self.at
+        seq = m[at]
+        if seq == self.seen:
+            return None
+        self.seen = seq
+        start = at + _BOX.size
+        return m[start : start + _LENGTH.unpack_from(m, at + 4)[0]]
+
+    def spin(self, budget: float, poll) -> bytes | None:
+        """:meth:`take` without sleeping for up to ``budget`` s (with :data:`SHARED` false: until ``poll``,
+        the pipe's, is ready, and None)."""
+        if not SHARED:
+            spin(poll, budget)
+            return None
+        take, clock = self.take, time.perf_counter
+        end = clock() + budget
+        while (message := take()) is None:
+            if clock() >= end:
+                return None
+        return message
+
+    def asleep(self, flag: bool) -> None:
+        """Say that the receiver sleeps on the pipe (True) or is awake again."""
+        self.stage[self.at + 1] = flag
+        _fence()
 
 
 def frame(op: int, payload: bytes = b"") -> bytes:
