@@ -385,6 +385,8 @@ def test_a_mailbox_rings_a_sleeping_end_and_a_large_message_goes_on_the_pipe():
         outbox.post(b"rung")
         if protocol.SHARED:
             assert os.read(r, 100) == frame(Op.WAKE) and inbox.take() == b"rung"
+        else:
+            assert os.read(r, 100) == b"rung"
         inbox.asleep(False)
         big = bytes(protocol.MAILBOX + 1)
         writer = threading.Thread(target=outbox.post, args=(big,))

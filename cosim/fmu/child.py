@@ -146,22 +146,17 @@ class _Child:
         """The next message of the mailbox or what the command pipe holds (b"": closed), after a short
         spin when the last command came fast; asleep on the pipe, it looks at the mailbox again after
         1 ms, then after ever longer (a ring lost to a reordering)."""
-        began, inbox = time.perf_counter(), self.inbox
-        message = inbox.take()
-        if message is None and self.waited < SPIN:
-            message = inbox.spin(SPIN, self.poll)
-        if message is None:
-            inbox.asleep(True)
-            try:
-                wait = 1
-                while (message := inbox.take()) is None:
-                    if self.poll.poll(wait):
-                        message = os.read(self.commands, 1 << 16)
-                        break
-                    wait = min(2 * wait, 64)
-            finally:
-                inbox.asleep(False)
+        began = time.perf_counter()
+        message = self.inbox.receive(self.waited < SPIN, self.poll, self.sleep)
         self.waited = time.perf_counter() - began
+        return message
+
+    def sleep(self) -> bytes:
+        wait = 1
+        while (message := self.inbox.take()) is None:
+            if self.poll.poll(wait):
+                return os.read(self.commands, 1 << 16)
+            wait = min(2 * wait, 64)
         return message
 
     def answer(self, op: int, payload: bytes) -> None:

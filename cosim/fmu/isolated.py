@@ -267,18 +267,10 @@ class IsolatedFmu(Slave):
     def _wait(self, timeout: float | None) -> tuple[int | None, bytes]:
         """The next answer (kind, payload); (None, b"") when the child is gone.  Raises on a timeout or
         when the run was asked to stop more than :data:`INTERRUPT_GRACE` ago (the child then killed)."""
-        began, inbox = time.perf_counter(), self._from_child
-        message = inbox.take()
-        if message is None and self._waited < SPIN:
-            message = inbox.spin(SPIN, self._poll)
+        began = time.perf_counter()
+        message = self._from_child.receive(self._waited < SPIN, self._poll, lambda: self._sleep(timeout))
         if message is None:
-            inbox.asleep(True)
-            try:
-                message = self._sleep(timeout)
-            finally:
-                inbox.asleep(False)
-            if message is None:
-                return None, b""
+            return None, b""
         self._waited = time.perf_counter() - began
         n, kind = HEADER.unpack_from(message)
         return kind, message[HEADER.size : HEADER.size + n]  # one answer is outstanding at a time

@@ -32,7 +32,7 @@ import platform
 import struct
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -201,6 +201,21 @@ class Mailbox:
         while (message := take()) is None:
             if clock() >= end:
                 return None
+        return message
+
+    def receive(self, spin_first: bool, poll, sleep: Callable[[], bytes | None]) -> bytes | None:
+        """The next message: taken at once, after a spin of :data:`SPIN` (when ``spin_first``), or by
+        ``sleep`` (the end's own wait on its pipe, which takes it from the mailbox or the pipe) with the
+        receiver said to be asleep meanwhile."""
+        message = self.take()
+        if message is None and spin_first:
+            message = self.spin(SPIN, poll)
+        if message is None:
+            self.asleep(True)
+            try:
+                message = sleep()
+            finally:
+                self.asleep(False)
         return message
 
     def asleep(self, flag: bool) -> None:
