@@ -3,8 +3,10 @@
 # the system learns how to provide the oscillation free motion"): once an attitude level's control is
 # bang-bang, a new level with the goal "make f = c and df = 0" acts inside its band where that level
 # has no rule (controller/damping.py, docs/learner.md).  Off by default: measured on seeds 1-20 with
-# the defaults' 3000 baby schemata before the first generalization, it reached the beacon less often
-# (docs/notebook.md).  Compare with beacon.yaml: scenarios/sweeps/stage3_seeds.yaml.
+# the defaults' 3000 baby schemata before the first generalization, it reached the beacon less often;
+# with this file's 6000 (2026-12-22) the level forms on 18 seeds, and the chatter falls after it as much
+# as it does without it (1.69x against 1.65x; docs/experiments.md).  Compare with beacon.yaml:
+# scenarios/sweeps/stage3_seeds.yaml.
 #
 # The paper's protocol ("LEARNING CURVES"): all knowledge deleted except the
 # bootstrap; the robot at a random pose, the beacon at a random position; when
