@@ -107,6 +107,14 @@ STAGE_SIZE = ANSWERS_AT + _BOX.size + MAILBOX
 SHARED = platform.machine().lower() in ("x86_64", "amd64") and os.environ.get("ASTROBABY_FMU_SHARED") != "0"
 _FENCE = threading.Lock()
 
+
+def _new_fence() -> None:  # a process forked while a thread held the lock would deadlock at its first fence
+    global _FENCE
+    _FENCE = threading.Lock()
+
+
+os.register_at_fork(after_in_child=_new_fence)
+
 #: NumPy dtype (without byte order) -> struct format character
 _CHARS = {
     "f8": "d",
