@@ -68,6 +68,7 @@ class Abduction:
         acted = e.acted
         if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
             acted.refine(e.percept, e.context, dg)
+            level.changed.append(acted)
             self.judge(acted, level)
         elif acted is None and abs(dg) > self.p.abduction.desired:
             self.abduce(level, e, dg)
@@ -86,6 +87,7 @@ class Abduction:
             if s.action.tolist() == command:
                 if not s.killed:
                     s.refine(e.percept, e.context, dg)
+                    level.changed.append(s)
                     self.judge(s, level)
                 return
         if not create:
@@ -104,6 +106,7 @@ class Abduction:
         self.created += 1
         s.stats.add(dg, self.p.abduction.desired)
         level.schemata.append(s)
+        level.changed.append(s)
         level.index.add(s)
 
     def judge(self, s: Schema, level: Level) -> None:

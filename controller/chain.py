@@ -183,7 +183,7 @@ class Chain:
         coarse = Level(
             old.id, old.goal, old.created, plan=plan, channels=old.channels, typical=old.typical, fine=old.fine
         )
-        coarse.schemata = old.schemata  # the evidence stays with the goal it served
+        coarse.schemata, coarse.changed = old.schemata, old.changed  # the evidence stays with the goal it served
         coarse.scale, coarse.seen = old.scale, old.seen
         self.levels[self.levels.index(old)] = coarse
         self.events.found(coarse.id, finding)

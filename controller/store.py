@@ -126,7 +126,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         coarse = _passed_by(chain, pos)
         if coarse is not None:
             links.append((coarse.id, lv.id, g.describe()))
-        for s in lv.schemata:
+        for s in lv.schemata if whole else lv.changed:
             if s.saved and not whole:
                 continue
             s.saved = True
@@ -134,7 +134,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
                 (
                     s.id,
                     lv.id,
-                    json.dumps(list(s.key)),
+                    _numbers(list(s.key)),
                     _vec(s.action),
                     _vec(s.percept),
                     _vec(s.context),
@@ -147,6 +147,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
                     int(lv is chain[-1]),
                 )
             )
+        lv.changed.clear()
     kb.save_levels(levels, links)
     kb.save_typical(
         [
