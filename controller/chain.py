@@ -159,13 +159,14 @@ class Chain:
         """The sub-goals "make f = c" take their plan's refined c (Sec. III: "sensor_n is not exactly
         zero but a small number; this number is refined every time the same schema is encountered")."""
         where = {f: i for i, f in enumerate(plan.features)}
+        c = plan.c.tolist()
         for lv in sub_goal_levels(self.levels):
             g = lv.goal
             if all(f in where for f in g.features):
-                lv.goal = replace(g, target=tuple(float(plan.c[where[f]]) for f in g.features))
+                lv.goal = g.with_target(tuple(c[where[f]] for f in g.features))
                 if lv.hold is not None:  # stage 3's "make f = c and df = 0" follows the c
                     h = lv.hold.goal
-                    lv.hold.goal = replace(h, target=(lv.goal.target[0], *h.target[1:]))
+                    lv.hold.goal = h.with_target((lv.goal.target[0], *h.target[1:]))
 
     # -- goal passing -------------------------------------------------------------------
 

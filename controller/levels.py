@@ -48,6 +48,11 @@ class Goal:
     #: (``decomposition.anticipation`` for a passed goal, ``decomposition.goal_anticipation`` for the creator's)
     anticipation: float = 0.0
 
+    def with_target(self, target: tuple[float, ...]) -> Goal:
+        """The same goal with another target (``dataclasses.replace``, made directly: a plan's refinement
+        moves its sub-goals' targets most steps)."""
+        return Goal(self.features, target, self.band, self.anticipation)
+
     def cost(self, percept: np.ndarray, context: np.ndarray, goal: float, goal_before: float | None = None) -> float:
         """The cost now, of the value ``anticipation`` lags ahead: v + h (v − v_before)."""
         h = self.anticipation

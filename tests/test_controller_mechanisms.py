@@ -488,3 +488,13 @@ def test_the_creators_goal_is_judged_ahead_once_it_passes_its_target_within_an_e
     assert resumed.chain.goal_ahead and resumed.chain.levels[0].goal.anticipation == 6 and _ahead(resumed) == []
     fixed = _fed(flipped, decomposition={"goal_anticipation": 0})
     assert _ahead(fixed) == [] and fixed.chain.levels[0].goal.anticipation == 0
+
+
+def test_a_goal_with_another_target_keeps_every_other_field():
+    """``Goal.with_target`` builds the goal directly (for speed): it must equal ``dataclasses.replace``,
+    whatever fields the goal has."""
+    import dataclasses
+
+    g = Goal((Feature("channel", (1,)), Feature("delta", (1,))), (0.1, 0.0), (0.5, 0.02), 3.0)
+    assert g.with_target((0.2, 0.0)) == dataclasses.replace(g, target=(0.2, 0.0))
+    assert {f.name for f in dataclasses.fields(Goal)} == {"features", "target", "band", "anticipation"}
