@@ -174,9 +174,11 @@ def test_the_unbroken_kb_resumes_and_shows(earlier, tmp_path):
     (run / "kb.sqlite").write_bytes(earlier["kb"])
     assert cli(["kb", "show", str(run / "kb.sqlite")])[0] == 0
     args = ["run", str(earlier["scenario"]), "--resume", str(run), "--steps", "3", "--no-progress"]
-    assert cli(args + ["-o", str(tmp_path / "out")])[0] == 0
+    # a whole run (the robot built, the KB restored): its time is not what this test is about, and 3 s
+    # failed once with four CPU-heavy jobs on the two cores; a refused file is still timed at 3 s
+    assert cli(args + ["-o", str(tmp_path / "out")], seconds=20)[0] == 0
     assert (run / "kb.sqlite").read_bytes() == earlier["kb"]
-    assert cli(args + ["-o", str(run)])[0] == 0
+    assert cli(args + ["-o", str(run)], seconds=20)[0] == 0
 
 
 def test_a_kb_before_its_calibration_resumes(earlier, tmp_path):
