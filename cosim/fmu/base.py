@@ -333,7 +333,10 @@ class FmuBase(Slave):
 
     def get_bytes(self, names: Sequence[str]) -> bytes | None:
         """:meth:`get` as the values' float64 bytes in order (what ``struct`` packs as ``"<d…"``), without
-        making the values; None when they are not all float64.  The isolated child answers with them."""
+        making the values; None when they are not all float64 or a subclass has a ``get`` of its own.
+        The isolated child answers with them."""
+        if type(self).get is not FmuBase.get:
+            return None
         try:
             plan = self._get_plan(names)
             return plan.get_bytes() if plan.packed else None

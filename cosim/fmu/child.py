@@ -5,10 +5,11 @@ Started by :class:`~astrobaby.cosim.fmu.isolated.IsolatedFmu` as::
     python -m astrobaby.cosim.fmu.child COMMANDS ANSWERS STAGE PARENT
 
 (file descriptors of the command pipe, the answer pipe and the shared stage -- the Op of the call
-under way and, on x86, a mailbox each way -- and the parent's pid).  The FMU is loaded and run by the same slave classes as in-process
-(:func:`~astrobaby.cosim.fmu.open_slave`: fmpy, co-simulation or model exchange); this module
-only moves calls and values (:mod:`~astrobaby.cosim.fmu.protocol`).  Before each call it writes
-the operation into the stage bytes, so that the proxy can name the call it died in.
+under way and, on x86, a mailbox each way -- and the parent's pid).  The FMU is loaded and run by
+the same slave classes as in-process (:func:`~astrobaby.cosim.fmu.open_slave`: fmpy, co-simulation
+or model exchange); this module only moves calls and values (:mod:`~astrobaby.cosim.fmu.protocol`).
+Before each call it writes the operation into the stage, so that the proxy can name the call it
+died in.
 
 The child ignores SIGINT and SIGTERM -- the parent alone decides when it ends (a Ctrl-C reaches
 the whole process group) -- and asks Linux to kill it when its parent dies

@@ -5,9 +5,10 @@ Third-party FMUs are native code of unknown quality: one that segfaults, calls `
 hung run that ignores Ctrl-C.  An isolated FMU runs in a child process
 (:mod:`~astrobaby.cosim.fmu.child`) that loads and runs it with the same slave classes as
 in-process; this proxy, in the master's process, is its Slave and forwards every call over a
-pipe, or on x86 through a mailbox in shared memory (:mod:`~astrobaby.cosim.fmu.protocol`).  Variables and start values are checked here, from
-the model description, before any process starts (``validate`` starts none); the child is started
-by :meth:`IsolatedFmu.setup` and takes the FMU as the proxy extracted it.
+pipe, or on x86 through a mailbox in shared memory (:mod:`~astrobaby.cosim.fmu.protocol`).
+Variables and start values are checked here, from the model description, before any process
+starts (``validate`` starts none); the child is started by :meth:`IsolatedFmu.setup` and takes the
+FMU as the proxy extracted it.
 
 - The child dying in a call -- a signal, an exit -- is an :class:`~astrobaby.cosim.errors.FmuError`
   naming the component, the FMI call it was in and the simulation time:
