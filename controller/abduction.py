@@ -67,9 +67,7 @@ class Abduction:
                 lv.typical.explore(key, levels, d, explored)
         acted = e.acted
         if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
-            acted.refine(e.percept, e.context, dg)
-            level.changed.append(acted)
-            self.judge(acted, level)
+            self.refine(acted, level, e, dg)
         elif acted is None and abs(dg) > self.p.abduction.desired:
             self.abduce(level, e, dg)
         elif acted is not None and self.p.abduction.reencounter:
@@ -86,9 +84,7 @@ class Abduction:
         for s in level.index.exact(key):
             if s.action.tolist() == command:
                 if not s.killed:
-                    s.refine(e.percept, e.context, dg)
-                    level.changed.append(s)
-                    self.judge(s, level)
+                    self.refine(s, level, e, dg)
                 return
         if not create:
             return
@@ -108,6 +104,14 @@ class Abduction:
         level.schemata.append(s)
         level.changed.append(s)
         level.index.add(s)
+
+    def refine(self, s: Schema, level: Level, e: Experience, dg: float) -> None:
+        """A re-encounter of ``s``: refined, then judged; noted among the level's changed schemata at its
+        first change since the last snapshot (the knowledge base rewrites those)."""
+        if s.saved:
+            level.changed.append(s)
+        s.refine(e.percept, e.context, dg)
+        self.judge(s, level)
 
     def judge(self, s: Schema, level: Level) -> None:
         """The Bayes estimator's verdict on ``s`` after a use."""

@@ -141,7 +141,7 @@ class Level:
     index: NestedIndex | None = None
     typical: TypicalActions | None = None
     schemata: list = field(default_factory=list)
-    #: the schemata made or refined since the last snapshot (the knowledge base rewrites those only)
+    #: the schemata made or refined since the last snapshot, each once (the knowledge base rewrites those only)
     changed: list = field(default_factory=list)
     #: running scale of |Δgoodness| at this level, so that thresholds are dimensionless
     scale: float = 0.0

@@ -4,15 +4,14 @@ keeps the killed rules: tests/test_controller_mechanisms.py)."""
 
 from __future__ import annotations
 
-import csv
 import sqlite3
 from pathlib import Path
 
 import pytest
 import yaml
+from runs import rows, run
 
 from astrobaby.controller.typical import TypicalActions
-from astrobaby.cosim.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 STEPS = 9000
@@ -27,15 +26,6 @@ def scenario(folder: Path) -> Path:
     path = folder / "pruned.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))  # key order kept: it orders the episodes' draws
     return path
-
-
-def run(path: Path, out: Path, steps: int, *more: str) -> None:
-    assert main(["run", str(path), "-o", str(out), "--steps", str(steps), "--no-progress", *more]) == 0
-
-
-def rows(path: Path) -> list[dict]:
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 @pytest.fixture(scope="module")

@@ -6,13 +6,13 @@ commands instead of 2000 and the defaults' first generalization, so that the lev
 
 from __future__ import annotations
 
-import csv
 import json
 import sqlite3
 from pathlib import Path
 
 import pytest
 import yaml
+from runs import rows, run
 
 from astrobaby.cosim.cli import main
 
@@ -29,15 +29,6 @@ def scenario(folder: Path, form: bool) -> Path:
     path = folder / f"stage3_{form}.yaml"
     path.write_text(yaml.safe_dump(spec, sort_keys=False))  # key order kept: it orders the episodes' draws
     return path
-
-
-def run(path: Path, out: Path, steps: int, *more: str) -> None:
-    assert main(["run", str(path), "-o", str(out), "--steps", str(steps), "--no-progress", *more]) == 0
-
-
-def rows(path: Path) -> list[dict]:
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
 
 
 def events(run_dir: Path, kind: str) -> list[dict]:
