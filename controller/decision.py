@@ -266,14 +266,25 @@ class Decision:
             for lv in reversed(chain):
                 if lv.plan is not None and lv.plan.met(percept, context):
                     self._act(lv, action, percept, context, noise)
-                    grid = self._grid
-                    planned = command_levels(self.grid, lv.plan.action).tolist()
-                    self._put([grid[ch][c] for ch, c in enumerate(planned)], action, lv.id)
+                    self._put(self._nearest(lv.plan.action.tolist()), action, lv.id)
                     self.acted = self.acted or lv
                     break
         if target is None and not chain[0].goal.features and chain[0].plan is None:
             self._fill(chain[0], action, percept, context)  # no plan yet: the baby schemata
         return self._finish(action, noise)
+
+    def _nearest(self, action: list[float]) -> list[float]:
+        """Each channel's grid value nearest its command in ``action`` (the first of two as near, as
+        :func:`command_levels`), in plain floats."""
+        out = []
+        for row, a in zip(self._grid, action):
+            best, gap = row[0], abs(row[0] - a)
+            for v in row[1:]:
+                d = abs(v - a)
+                if d < gap:
+                    best, gap = v, d
+            out.append(best)
+        return out
 
     def _put(self, commands: list[float], action: list, source: float) -> None:
         """``commands`` into the open channels of ``action``, from level ``source``."""

@@ -92,8 +92,8 @@ class Recorder(Observer):
         row = [repr(execution.time)]
         for r in self.refs:
             v = execution.value(r)
-            if isinstance(v, np.ndarray):
-                row.extend(repr(float(x)) for x in v.ravel())
+            if isinstance(v, np.ndarray):  # as plain floats: the same text as repr(float(x)) of each, faster
+                row.extend(map(repr, np.asarray(v, dtype=float).ravel().tolist()))
             else:
                 row.append(v if isinstance(v, str) else repr(float(v)))
         self._writer.writerow(row)
