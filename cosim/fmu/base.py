@@ -318,10 +318,7 @@ class FmuBase(Slave):
             if not values:
                 return
         try:
-            keys = tuple(values)
-            if keys != self._last_set[0]:
-                self._last_set = (keys, self._plan(keys))
-            self._last_set[1].set(list(values.values()))
+            self._set_plan(tuple(values)).set(list(values.values()))
         except FMICallException as exc:
             raise FmuError(f"{self.where}: setting {', '.join(values)} failed: {exc}{self._last_message()}") from exc
 
@@ -352,9 +349,7 @@ class FmuBase(Slave):
         ):
             return False
         try:
-            if keys != self._last_set[0]:
-                self._last_set = (keys, self._plan(keys))
-            plan = self._last_set[1]
+            plan = self._set_plan(keys)
             if not plan.packed:
                 return False
             plan.set_bytes(data, offset)
@@ -366,6 +361,11 @@ class FmuBase(Slave):
         if names is not self._last_get[0]:  # the master asks with the same list every step
             self._last_get = (names, self._plan(names))
         return self._last_get[1]
+
+    def _set_plan(self, keys: tuple[str, ...]) -> ValuePlan:
+        if keys != self._last_set[0]:  # the same inputs every step
+            self._last_set = (keys, self._plan(keys))
+        return self._last_set[1]
 
     @property
     def can_get_state(self) -> bool:
