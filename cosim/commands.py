@@ -70,7 +70,7 @@ def add_commands(sub) -> None:
     sim.add_argument("--no-progress", action="store_true")
     sim.set_defaults(func=cmd_simulate)
 
-    val = sub.add_parser("validate", help="check a scenario without running it")
+    val = sub.add_parser("validate", help="check a scenario (or a sweep file) without running it")
     val.add_argument("scenario", type=Path)
     val.set_defaults(func=cmd_validate)
 
@@ -109,7 +109,11 @@ def component_arguments(parser, component_type: str, default_out: Path) -> None:
 def cmd_validate(args: argparse.Namespace) -> int:
     from .loops import describe_loop
     from .scenario import load_scenario
+    from .yamlsrc import load
 
+    data, _ = load(args.scenario)
+    if isinstance(data, dict) and "components" not in data and ("scenario" in data or "cases" in data):
+        return _validate_sweep(args.scenario)  # a sweep file names its scenario instead of holding components
     scenario = load_scenario(args.scenario)
     built = scenario.build()
     print(
@@ -120,6 +124,21 @@ def cmd_validate(args: argparse.Namespace) -> int:
     for loop in built.algorithm.loops:
         what = "iterated to a fixed point" if iterate else "not iterated: set algebraic_loops.iterate"
         print(f"{args.scenario}: algebraic loop {describe_loop(built.system, loop)} ({what})")
+    return 0
+
+
+def _validate_sweep(path: Path) -> int:
+    """``validate`` of a sweep file: every case built, as ``astrobaby sweep`` would before its first run."""
+    from astrobaby.sweep.spec import load_sweep
+
+    sweep = load_sweep(path)
+    try:
+        runs, cases = len(sweep.jobs()), len(sweep.cases)
+        print(
+            f"{path}: ok (a sweep: {cases} case{'s' * (cases != 1)} on {len(sweep.seeds)} seed{'s' * (len(sweep.seeds) != 1)}, {runs} runs)"
+        )
+    finally:
+        sweep.cleanup()
     return 0
 
 

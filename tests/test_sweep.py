@@ -136,6 +136,20 @@ def test_a_bad_sweep_file_is_one_line_with_its_place_and_nothing_runs(tmp_path, 
     assert err.startswith(f"astrobaby: error: {sweep}:{line}: "), err
     assert message in err
     assert not out.exists()
+    assert main(["validate", str(sweep)]) == 2  # validate checks a sweep file as the sweep does
+    assert capsys.readouterr().err.strip() == err
+
+
+def test_validate_checks_a_sweep_file_and_says_what_it_would_run(tmp_path, capsys):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(
+        f"scenario: {PLANAR}\nseeds: [1, 2]\ngrid:\n  episodes.max_steps: [300, 400]\nbaselines: [random]\n"
+    )
+    assert main(["validate", str(sweep)]) == 0
+    assert (
+        capsys.readouterr().out.strip() == f"{sweep}: ok (a sweep: 4 cases on 2 seeds, 8 runs)"
+    )  # a random baseline per max_steps
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.yaml"]  # nothing ran, nothing was written
 
 
 def test_seeds_and_steps_from_the_command_line(tmp_path, capsys):
