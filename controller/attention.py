@@ -8,13 +8,16 @@ experiences only, and a level's channels are set once its best z-score reaches
 :data:`Attention.FOCUS_Z`; with ``decomposition.mode`` ``parallel`` a channel wanted by several
 levels goes to the one for which it is most relevant relative to that level's best channel (the
 levels act at once, so a channel can serve one of them only).  A channel taken from a level for
-good (``Level.excluded``, :mod:`~astrobaby.controller.progress`) is not given back to it.
+good (``Level.excluded``, :mod:`~astrobaby.controller.progress`) is not given back to it.  Each change
+of the channels a level commands is a ``channels chosen`` event, with the relevance it was chosen by
+(an empty list: the level commands nothing until the attention gives it a channel again).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .events import Events
 from .levels import Level
 
 __all__ = ["Attention"]
@@ -27,8 +30,8 @@ class Attention:
     #: is this high
     FOCUS_Z = 3.0
 
-    def __init__(self, focus: float | None, explored: bool, parallel: bool):
-        self.focus, self.explored, self.parallel = focus, explored, parallel
+    def __init__(self, focus: float | None, explored: bool, parallel: bool, events: Events | None = None):
+        self.focus, self.explored, self.parallel, self.events = focus, explored, parallel, events
 
     @property
     def on(self) -> bool:
@@ -37,13 +40,15 @@ class Attention:
     def __call__(self, chain: list[Level]) -> None:
         if self.focus is None or len(chain) <= 1:
             return
-        share = {}
+        share, z_of = {}, {}
+        before = [None if lv.commands is None else lv.commands.tolist() for lv in chain]
         for lv in chain:
             if lv.within is not None:  # stage 3's levels command their bang-bang level's channels
                 continue
             z = lv.typical.relevance(explored=self.explored)
             if lv.excluded is not None:  # taken from it when a level made no progress: never given back
                 z = np.where(lv.excluded, -np.inf, z)
+            z_of[lv.id] = z
             top = z.max()
             if self.explored and top < self.FOCUS_Z:
                 continue  # no clear evidence yet (or just resumed): keep what it commands
@@ -55,3 +60,9 @@ class Attention:
             owner = np.argmax(np.array([share[lv.id] for lv in subs]), axis=0)
             for i, lv in enumerate(subs):
                 lv.commands = lv.commands & (owner == i)
+        if self.events is not None:
+            for lv, was in zip(chain, before):
+                if lv.commands is not None and lv.commands.tolist() != was:
+                    channels = np.flatnonzero(lv.commands).tolist()
+                    z = [round(v, 3) if np.isfinite(v) else None for v in z_of[lv.id].tolist()]  # None: excluded
+                    self.events("channels chosen", lv.id, None, channels=channels, relevance=z)

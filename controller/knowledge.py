@@ -68,6 +68,7 @@ EVENT_KINDS = (
     "bang-bang goal passed",
     "goal judged ahead",
     "channel dropped",
+    "channels chosen",
     "schema promoted",
     "schema killed",
 )

@@ -167,3 +167,22 @@ def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(t
         assert kb.event_steps("channel dropped") == [8400]
     finally:
         kb.close()
+
+
+def test_each_change_of_a_level_s_channels_is_an_event_and_a_level_left_with_none_says_so():
+    """The attention's choices are events ("channels chosen", with the relevance they were made by); in
+    ``parallel``, two levels whose most relevant channel is the same: the first keeps it, and the event
+    says that the other commands nothing (excluded channels' relevance is None)."""
+    levels, events = chain(), Events(lambda: 11)
+    attention = Attention(focus=0.5, explored=True, parallel=True, events=events)
+    levels[1].typical.z = np.array([0.0, 20.0, 5.0, 60.0])
+    attention(levels)
+    assert [(e["level"], e["channels"]) for e in events.items] == [(2, [3])]  # channel 1 (20 / 60 < 0.5) goes
+    assert events.items[0]["relevance"] == [0.0, 20.0, 5.0, 60.0] and events.items[0]["step"] == 11
+    attention(levels)
+    assert len(events.items) == 1  # nothing changed, nothing said
+    levels[1].excluded = np.array([False, False, False, True])  # level 2 loses channel 3 for good ...
+    levels[1].typical.z = np.array([0.0, 1.0, 45.0, 0.0])  # ... and channel 2, level 3's, becomes its best
+    attention(levels)
+    assert [(e["level"], e["channels"]) for e in events.items[1:]] == [(2, [2]), (3, [])]
+    assert events.items[1]["relevance"] == [0.0, 1.0, 45.0, None]
