@@ -315,7 +315,12 @@ def test_the_sweep_files_of_the_project_load(name, cases):
     s = load_sweep(ROOT / "scenarios" / "sweeps" / name)
     assert [c.name for c in s.cases] == cases
     learners = [c for c in s.cases if c.baseline is None]
-    assert all(c.random in cases and c.random.startswith("random") for c in learners)  # each meets its random policy
+    if "random" in s.spec.baselines:  # (beacon_permuted.yaml compares reach only, and says so)
+        assert all(
+            c.random in cases and c.random.startswith("random") for c in learners
+        )  # each meets its random policy
+    else:
+        assert all(c.random is None for c in learners)
     s.cleanup()
 
 
