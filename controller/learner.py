@@ -65,9 +65,7 @@ class SchemaLearner(RunRecords, Slave):
         self.abduction = Abduction(p, self.grid, self.perception, self.events, clock)
         self.generalization = Generalization(p.generalization)
         self.damping = Damping(p.damping)
-        self.attention = Attention(
-            p.attention.focus, p.attention.explored, p.decomposition.mode == "parallel", self.events
-        )
+        self.attention = Attention(a.focus, a.explored, p.decomposition.mode == "parallel", self.events)
         self.progress = Progress(None if p.frozen else a.progress_window, a.progress_margin, a.explored, self.events)
         self.goodness = Goodness()
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
