@@ -70,8 +70,8 @@ def add_commands(sub) -> None:
     sim.add_argument("--no-progress", action="store_true")
     sim.set_defaults(func=cmd_simulate)
 
-    val = sub.add_parser("validate", help="check a scenario (or a sweep file) without running it")
-    val.add_argument("scenario", type=Path)
+    val = sub.add_parser("validate", help="check a scenario, an SSP or a sweep file without running it")
+    val.add_argument("scenario", type=Path, help="scenario YAML file, SSP (.ssp) system, or sweep file")
     val.set_defaults(func=cmd_validate)
 
     cmp = sub.add_parser(
@@ -111,11 +111,19 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
     from .yamlsrc import load
 
-    data, _ = load(args.scenario)
-    if isinstance(data, dict) and "components" not in data and ("scenario" in data or "cases" in data):
-        return _validate_sweep(args.scenario)  # a sweep file names its scenario instead of holding components
-    scenario = load_scenario(args.scenario)
-    built = scenario.build()
+    if args.scenario.suffix.lower() == ".ssp":
+        from .ssp import load_ssp
+
+        scenario = load_ssp(args.scenario, None, None)
+    else:
+        data, _ = load(args.scenario)
+        if isinstance(data, dict) and "components" not in data and ("scenario" in data or "cases" in data):
+            return _validate_sweep(args.scenario)  # a sweep file names its scenario instead of holding components
+        scenario = load_scenario(args.scenario)
+    try:
+        built = scenario.build()
+    finally:
+        scenario.cleanup()
     print(
         f"{args.scenario}: ok ({len(built.system.slaves)} components, "
         f"{len(built.system.connections)} connections, {built.steps} steps)"
@@ -131,12 +139,15 @@ def _validate_sweep(path: Path) -> int:
     """``validate`` of a sweep file: every case built, as ``astrobaby sweep`` would before its first run."""
     from astrobaby.sweep.spec import load_sweep
 
+    def count(n: int, what: str) -> str:
+        return f"{n} {what}{'s' * (n != 1)}"
+
     sweep = load_sweep(path)
     try:
-        runs, cases = len(sweep.jobs()), len(sweep.cases)
-        print(
-            f"{path}: ok (a sweep: {cases} case{'s' * (cases != 1)} on {len(sweep.seeds)} seed{'s' * (len(sweep.seeds) != 1)}, {runs} runs)"
+        made = (
+            f"{count(len(sweep.cases), 'case')} on {count(len(sweep.seeds), 'seed')}, {count(len(sweep.jobs()), 'run')}"
         )
+        print(f"{path}: ok (a sweep: {made})")
     finally:
         sweep.cleanup()
     return 0

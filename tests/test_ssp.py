@@ -76,3 +76,12 @@ def test_a_broken_ssp_is_one_line(tmp_path, capsys):
         z.writestr("readme.txt", "")
     assert main(["run", str(nossd), "-o", str(tmp_path / "o")]) == 2
     assert f"SSP {nossd}: invalid SystemStructure.ssd" in capsys.readouterr().err
+
+
+def test_validate_checks_an_ssp_without_running_it(ssp, tmp_path, capsys):
+    assert main(["validate", str(ssp)]) == 0
+    assert capsys.readouterr().out.startswith(f"{ssp}: ok (2 components, ")
+    bad = tmp_path / "bad.ssp"
+    bad.write_text("not a zip")
+    assert main(["validate", str(bad)]) == 2
+    assert f"SSP {bad}: not an SSP (not a zip file)" in capsys.readouterr().err
