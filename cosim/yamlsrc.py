@@ -126,6 +126,10 @@ class Lines:
             path = path[:-1]
         return self._table.get((), None)
 
+    def holds(self, path: tuple) -> bool:
+        """Whether ``path`` itself is in the file (not only a prefix of it)."""
+        return tuple(path) in self._table
+
     def where(self, path: tuple) -> str:
         """``"file:line"`` for ``path``."""
         line = self.line(path)

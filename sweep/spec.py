@@ -256,6 +256,10 @@ class _Placed(Lines):
         for n in range(len(path), 0, -1):
             if path[:n] in self.placed:
                 return self.placed[path[:n]]
+        if path and not self.base.holds(path):  # a field an override made (under it): the override's line
+            made = [at for p, at in self.placed.items() if p[: len(path)] == path]
+            if made:
+                return made[0]
         return self.base.where(path)
 
 

@@ -121,6 +121,8 @@ def test_a_failing_run_is_listed_and_the_others_go_on_and_a_second_sweep_runs_on
         ("grid:\n  components.learner.parameters.generalization.min_schemata: [100, abc]\n", 4, "valid integer"),
         ("grid:\n  components.learner.parameters.pruning.kill_threshold: [0.5, 2]\n", 4, "less than or equal to 1"),
         ("zip:\n  components.learner.parameters.generalization.fuzy: [0.5]\n", 4, "fuzy"),
+        ("grid:\n  learner.nope: [1]\n", 4, "learner: unknown field"),  # a field the override made, not the scenario's
+        ("grid:\n  components.learner.parameters.nope.deeper: [1]\n", 4, "parameters.nope: unknown field"),
         ("baselines: [random, randm]\n", 3, "'random', 'time-optimal' or 'lqr'"),
         ("zip:\n  episodes.max_steps: [1, 2]\n  seed: [1]\n", 3, "of one length"),
         ("grid:\n  components.learner.parameters.generalization.min_schemata: []\n", 4, "at least one value"),
