@@ -6,6 +6,8 @@ position, ...) from uniform ranges, resets it, and ends the episode when a
 signal falls below a radius (reached) -- or its distance from a target does,
 on ``hold`` consecutive steps -- or after ``max_steps`` steps.  Other
 components are not touched: what the learner knows persists across episodes.
+The ranges are drawn from one generator in the order the scenario lists them, so
+the same ranges listed in another order give other episodes.
 
 A run that continues an earlier one continues its episodes: :meth:`Episodes.run_state`
 gives the number of the next episode, the generator's state and the last finished
