@@ -108,7 +108,7 @@ def component_arguments(parser, component_type: str, default_out: Path) -> None:
 
 def cmd_validate(args: argparse.Namespace) -> int:
     from .loops import describe_loop
-    from .scenario import load_scenario
+    from .scenario import scenario_from_data
     from .yamlsrc import load
 
     if args.scenario.suffix.lower() == ".ssp":
@@ -116,10 +116,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
         scenario = load_ssp(args.scenario, None, None)
     else:
-        data, _ = load(args.scenario)
+        data, lines = load(args.scenario)  # read once: a sweep file, or the scenario (as load_scenario reads it)
         if isinstance(data, dict) and "components" not in data and ("scenario" in data or "cases" in data):
             return _validate_sweep(args.scenario)  # a sweep file names its scenario instead of holding components
-        scenario = load_scenario(args.scenario)
+        scenario = scenario_from_data(data, lines, args.scenario)
     try:
         built = scenario.build()
     finally:
