@@ -93,8 +93,20 @@ def scenario(
 
 
 def children() -> list[psutil.Process]:
-    """This process's descendants still there (a zombie counts: it was not reaped)."""
-    return psutil.Process().children(recursive=True)
+    """This process's descendants still there (a zombie counts: it was not reaped).
+
+    Python's own ``multiprocessing`` resource tracker is not counted: one is started for the test process by the
+    first ``multiprocessing`` start in it (a sweep test's Dask cluster, run by the same pytest-xdist worker) and
+    lives, by design, until the test process exits. No isolated FMU's process is started through it.
+    """
+    return [p for p in psutil.Process().children(recursive=True) if not _resource_tracker(p)]
+
+
+def _resource_tracker(process: psutil.Process) -> bool:
+    try:
+        return "multiprocessing.resource_tracker" in " ".join(process.cmdline())
+    except psutil.Error:  # gone, or a zombie whose command line cannot be read: count it
+        return False
 
 
 def rows(path: Path) -> list[dict[str, str]]:
