@@ -28,7 +28,7 @@ from itertools import combinations
 
 import numpy as np
 
-__all__ = ["Feature", "Finding", "features", "correlate", "Generalization"]
+__all__ = ["Feature", "Finding", "features", "correlate", "peak", "Generalization"]
 
 
 @dataclass(frozen=True)
@@ -146,6 +146,7 @@ def correlate(
     cover: float,
     max_bad_inside: float,
     simplicity: float,
+    peak_window: float | None = None,
 ) -> Finding | None:
     """Look for features kept constant in the good schemata and not in the bad ones.
 
@@ -158,8 +159,9 @@ def correlate(
     qualifying single channel within ``simplicity`` of the best score is kept
     (the paper's first stage nulls several channels at once); a compound
     feature (a delta or a pair) only when it beats every single channel by
-    ``simplicity``.  The learner passes the ``generalization`` settings of the
-    same names (``generalization.fuzzy``, ``generalization.share``, ...).
+    ``simplicity``.  With ``peak_window``, a chosen feature's ``c`` is then moved to where
+    the schemata's goodness peaks (:func:`peak`).  The learner passes the ``generalization``
+    settings of the same names (``generalization.fuzzy``, ``generalization.share``, ...).
 
     Parameters
     ----------
@@ -200,6 +202,8 @@ def correlate(
         chosen = [compound]
     else:
         chosen = [q for q in channels if q.score >= best_channel - simplicity]
+    if peak_window is not None:
+        chosen = [_peaked(q, q.feature.values(x, k), goodness, peak_window) for q in chosen]
     return Finding(
         tuple(q.feature for q in chosen),
         tuple(q.c for q in chosen),
@@ -209,6 +213,35 @@ def correlate(
         len(good),
         len(bad),
     )
+
+
+def peak(v: np.ndarray, goodness: np.ndarray, c: float, window: float) -> float | None:
+    """Where the goodness of the schemata peaks along a feature: the vertex of the least-squares
+    parabola of their mean Δgoodness on the feature's values ``v``, over the schemata within
+    ``window`` standard deviations of ``v`` around ``c``; None when that parabola opens upward or
+    has too few points.
+
+    The good schemata's mean (the paper's equal-weight averaging) rests on the few schemata at the
+    top, and many of those come from a few episodes; the parabola is fitted to every schema in the
+    window, so the sides of the goodness curve place its top as well (docs/notebook.md, 2026-12-24).
+    """
+    spread = float(np.std(v))
+    near = np.abs(v - c) <= window * spread
+    if int(near.sum()) < 10:
+        return None
+    u = v[near] - c
+    curvature, slope, _ = np.polyfit(u, goodness[near], 2)
+    if not curvature < 0:
+        return None
+    return float(c - slope / (2 * curvature))
+
+
+def _peaked(q: _Candidate, v: np.ndarray, goodness: np.ndarray, window: float) -> _Candidate:
+    """``q`` with its c at the goodness's peak (:func:`peak`) where that lies inside its band."""
+    top = peak(v, goodness, q.c, window)
+    if top is None or abs(top - q.c) > q.band:
+        return q
+    return _Candidate(q.feature, top, q.band, q.good_inside, q.bad_inside)
 
 
 class Generalization:
@@ -235,6 +268,7 @@ class Generalization:
             cover=p.cover,
             max_bad_inside=p.max_bad_inside,
             simplicity=p.simplicity,
+            peak_window=p.peak_window,
         )
 
     def of_schemata(self, schemata: list, depth: int):

@@ -199,6 +199,15 @@ class GeneralizationParams(Params):
         "every single channel within it of the best channel's score is kept; a compound feature (a "
         "delta or a pair) only when it beats every channel by it.",
     )
+    peak_window: Annotated[float, Field(gt=0)] | None = Field(
+        1.5,
+        description="A found feature's c is where the schemata's goodness peaks: the vertex of a least-squares "
+        "parabola of every schema's mean Δgoodness on the feature, over the schemata within this many of the "
+        "feature's standard deviations (over all schemata) of the good schemata's mean. The good schemata's "
+        "mean stays where the parabola opens upward or its vertex lies outside the band (null: c is always "
+        "that mean, the paper's equal-weight averaging). Assumes only that the goodness has one top along "
+        "the feature inside the window.",
+    )
     max_levels: Annotated[int, Field(ge=1)] = Field(
         2,
         description="Depth of the plan hierarchy: the correlation engine makes a new plan from the baby schemata "

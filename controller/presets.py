@@ -21,7 +21,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
         "perception": {"context_change": False, "min_depth": 1, "refine": 8.0},
         "bootstrap": {"hold": 2, "per_level": False},
         "decision": {"significance": 0.0, "typical_desired": None},
-        "generalization": {"min_schemata": 600, "fuzzy": 0.6, "simplicity": 0.15},
+        "generalization": {"min_schemata": 600, "fuzzy": 0.6, "simplicity": 0.15, "peak_window": None},
         "decomposition": {
             "mode": "goal",
             "met_fraction": 1.0,
@@ -37,7 +37,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
     # the plane's configuration of 2026-12-13 (docs/notebook.md): the sub-goals one at a time, the
     # other channels on their learned quiet command
     "plane-v1": {
-        "generalization": {"min_schemata": 600, "fuzzy": 0.6, "simplicity": 0.15},
+        "generalization": {"min_schemata": 600, "fuzzy": 0.6, "simplicity": 0.15, "peak_window": None},
         "decomposition": {
             "mode": "string",
             "met_fraction": 1.0,
@@ -55,7 +55,7 @@ PRESETS: dict[str, dict[str, dict[str, Any]]] = {
         "bootstrap": {"explore": "doublet", "per_level": False},
         "abduction": {"reencounter": True},
         "decision": {"significance": 2.0},
-        "generalization": {"min_schemata": 600, "fuzzy": 0.6, "simplicity": 0.15},
+        "generalization": {"min_schemata": 600, "fuzzy": 0.6, "simplicity": 0.15, "peak_window": None},
         "decomposition": {
             "mode": "string",
             "anticipation": 3.0,

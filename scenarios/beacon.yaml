@@ -44,10 +44,10 @@ components:
       action_size: 4
       action: {low: -1.0, high: 1.0, levels: 5}
       target: 0.0
-      # The aim: the plan's c (where the nose is held) is the mean over the top 5 % of the baby
-      # schemata, and a c 0.1 rad off the beacon makes the robot spiral or fly past it (seeds 4-6);
-      # twice the defaults' 3000 schemata, with two angles to aim: reached more often on 14 of seeds
-      # 1-20 (less on 3), distance per step better on 15 (docs/notebook.md).
+      # The aim: the plan's c (where the nose is held) is where the baby schemata's goodness peaks
+      # (generalization.peak_window), and a c 0.1 rad off the beacon makes the robot spiral or fly
+      # past it. Twice the defaults' 3000 schemata before the first generalization, with two angles
+      # to aim: on seeds 1-20, 20 seeds reached >= 80 % against 16 with 3000 (docs/notebook.md).
       generalization: {min_schemata: 6000}
 connections:
   - learner.percept <- robot.sensors

@@ -171,6 +171,33 @@ def test_no_feature_in_noise():
     assert correlate(x, x.copy(), rng.normal(size=600), **KW) is None
 
 
+def lucky_episode(seed=0, n=3000):
+    """Schemata whose mean Δgoodness peaks at 0 along channel 1 (2 cos x1, noise 0.5), and 60 more from one
+    lucky stretch, all good, at x1 near 0.4: the top 5 % by goodness are pulled off the peak."""
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-np.pi, np.pi, size=(n + 60, 3))
+    x[n:, 1] = rng.normal(0.4, 0.05, 60)
+    g = np.concatenate([2 * np.cos(x[:n, 1]) + rng.normal(0, 0.5, n), 2.5 + rng.normal(0, 0.1, 60)])
+    return x, x + rng.normal(0, 0.05, x.shape), g
+
+
+def test_the_peak_of_the_goodness_curve_places_c_where_the_good_schemata_mean_is_pulled_off():
+    x, k, g = lucky_episode()
+    kw = dict(KW, share=0.05)
+    mean, peaked = correlate(x, k, g, **kw), correlate(x, k, g, **kw, peak_window=1.5)
+    assert [f.name for f in mean.features] == [f.name for f in peaked.features] == ["x1"]
+    assert mean.c[0] > 0.1  # the lucky stretch's pull on the good schemata's mean
+    assert abs(peaked.c[0]) < 0.06 and type(peaked.c[0]) is float
+    assert peaked.band == mean.band and peaked.good_inside == mean.good_inside
+
+
+def test_without_a_peak_c_stays_the_good_schemata_mean():
+    x, k, _ = lucky_episode()
+    g = x[:, 1] + np.random.default_rng(1).normal(0, 0.3, len(x))  # better the larger x1: no top inside
+    kw = dict(KW, share=0.05)
+    assert correlate(x, k, g, **kw, peak_window=1.5).c == correlate(x, k, g, **kw).c
+
+
 def test_bayes_estimate_kills_and_promotes():
     assert success_estimate(0, 0) == 0.5 and success_estimate(9, 10) == pytest.approx(10 / 12)
     judge = BayesPruning(enabled=True, threshold=0.35, promote=0.7, min_trials=5)

@@ -135,9 +135,10 @@ def test_the_knowledge_base_keeps_the_records_and_the_channels_taken(tmp_path):
 
 
 def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(tmp_path):
-    """beacon.yaml (the defaults' generalization), seed 10, reviewed every 3 episodes: level 2 loses a channel at step 8 400.  Cut at
-    7 600 (an episode's end, four episodes into the records) and resumed, the run gives the same rows
-    as one run, the channel dropped at the same step."""
+    """beacon.yaml (the defaults' generalization), seed 10, reviewed every 3 episodes: the goal is passed at
+    step 5 900 and a level loses a channel at step 7 779.  Cut at 7 379 (an episode's end, five episodes into
+    the records, one before the review) and resumed, the run gives the same rows as one run, the channel
+    dropped at the same step."""
     from pathlib import Path
 
     from policies import with_defaults
@@ -158,13 +159,13 @@ def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(t
             ["run", str(scenario), "-o", str(folder), "--seed", "10", "--steps", str(steps), "--no-progress", *more]
         )
 
-    assert run(whole, 9000) == 0 and run(out, 7600) == 0
-    assert run(out, 1400, "--resume", str(out)) == 0
+    assert run(whole, 9000) == 0 and run(out, 7379) == 0
+    assert run(out, 9000 - 7379, "--resume", str(out)) == 0
     for name in ("episodes.csv", "signals.csv"):
         assert (out / name).read_bytes() == (whole / name).read_bytes()
     kb = KnowledgeBase(out / "kb.sqlite", fresh=False, read_only=True)
     try:
-        assert kb.event_steps("channel dropped") == [8400]
+        assert kb.event_steps("channel dropped") == [7779]
     finally:
         kb.close()
 

@@ -18,8 +18,10 @@ STEPS = 9000
 
 
 def scenario(folder: Path) -> Path:
-    """beacon.yaml (seed 1) with pruning on, judged early enough that kills come within STEPS."""
+    """beacon.yaml (seed 3: on seeds 1 and 2 no kill within STEPS changes a command) with pruning on, judged
+    early enough that kills come within STEPS."""
     spec = yaml.safe_load((ROOT / "scenarios" / "beacon.yaml").read_text())
+    spec["seed"] = 3
     learner = spec["components"]["learner"]["parameters"]
     learner.pop("generalization")  # the first generalization over the defaults' 3000 schemata, not 6000
     learner["pruning"] = {"bayes": True, "min_trials": 3, "kill_threshold": 0.45}

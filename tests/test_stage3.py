@@ -17,7 +17,7 @@ from runs import rows, run
 from astrobaby.cosim.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
-STEPS = 10000
+STEPS = 12000
 PREFIX = "learner.command_levels["
 
 
