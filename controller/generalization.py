@@ -11,8 +11,11 @@ individual sensors (giving Astro-baby the ability to derive)."
 
 Sec. II-B(2)(b): "we will use only the least sophisticated operator of
 generalization: weighted averaging assuming all weights equal to 1" -- the
-constant c of a found feature, and the action of the new schema, are plain
-means over the good schemata.
+action of the new schema is the plain mean over the good schemata, and so is
+the constant c of a found feature with ``generalization.peak_window`` null.
+By default c is then moved to where the goodness of all the schemata peaks
+along the feature (:func:`peak`): our departure from the paper, because the
+good schemata are few and their mean can sit off that peak.
 
 Features are numbers computed from a schema's mean percept ``x`` and context
 ``k`` (the same percept ``perception.lag`` steps before): ``x[i]``, ``x[i]+x[j]``,

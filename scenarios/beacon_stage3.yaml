@@ -22,10 +22,10 @@
 # sub-goals pursued at once, each level on the channel its random trials showed to
 # matter, the rest at mid-range, and rules whose Bayes estimate of success is low
 # killed (docs/learner.md, docs/notebook.md).
-# Measured 2026-12-22 with scenarios/sweeps/beacon_seeds.yaml (last fifth of the
+# beacon.yaml measured 2026-12-24 with scenarios/sweeps/beacon_seeds.yaml (last fifth of the
 # episodes, mean distance_per_step against a random policy on the same seed), seeds 1-20:
-# median 3.6x (1.5-5.2x), beacon reached in a median 99 % (23-100 %); the settings were
-# chosen on seeds 1-3, pruning and min_schemata on seeds 1-20.  See README.md and docs/experiments.md.
+# median 3.7x (2.9-5.4x), beacon reached in a median 98 % (84-100 %); stage 3 was measured
+# before that day's aim (c the good schemata's mean).  See README.md and docs/experiments.md.
 name: beacon_stage3
 description: beacon.yaml with stage 3's levels (a bang-bang level's objective as a new goal)
 seed: 1
