@@ -103,6 +103,22 @@ def test_stage_1_with_channels_permuted_finds_the_permuted_angle_channels(tmp_pa
     assert_stage_1(summary, perm)  # learner channel j = plant perm[j]
 
 
+def test_stage_1_aims_where_the_schemata_goodness_peaks_not_at_the_good_schemata_mean(tmp_path):
+    """beacon.yaml, seed 5 (a development seed): the good schemata's mean holds the nose 0.15 rad off the
+    beacon on one angle, and the robot flies past it; the vertex of the goodness curve over every schema
+    (``generalization.peak_window``, the default) finds the same features within 0.06 rad of it."""
+    mean = tmp_path / "mean.yaml"
+    mean.write_text(BEACON.read_text().replace("{min_schemata: 6000}", "{min_schemata: 6000, peak_window: null}"))
+    assert "peak_window: null" in mean.read_text()
+    _, by_mean = run(tmp_path, "mean", "--steps", "10200", "--seed", "5", scenario=mean)
+    _, by_peak = run(tmp_path, "peak", "--steps", "10200", "--seed", "5")
+    before, after = first_findings(by_mean), first_findings(by_peak)
+    assert [(f["feature"], f["step"]) for f in before] == [(f["feature"], f["step"]) for f in after]
+    assert max(abs(f["c"]) for f in before) > 0.1, before
+    assert max(abs(f["c"]) for f in after) < 0.06, after
+    assert_stage_1(by_peak)
+
+
 def test_the_same_seed_gives_the_same_episodes(tmp_path):
     a, _ = run(tmp_path, "a", "--steps", "1500")
     b, _ = run(tmp_path, "b", "--steps", "1500")
