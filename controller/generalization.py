@@ -26,6 +26,7 @@ Nothing here knows what a channel means.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -233,7 +234,11 @@ def peak(v: np.ndarray, goodness: np.ndarray, c: float, window: float) -> float 
     if int(near.sum()) < 10:
         return None
     u = v[near] - c
-    curvature, slope, _ = np.polyfit(u, goodness[near], 2)
+    if np.unique(u).size < 3:  # a channel of a few values (a switch, a coarse sensor): no parabola
+        return None
+    with warnings.catch_warnings():  # few distinct values close together: a poor fit, whose vertex the band checks
+        warnings.simplefilter("ignore", np.exceptions.RankWarning)
+        curvature, slope, _ = np.polyfit(u, goodness[near], 2)
     if not curvature < 0:
         return None
     return float(c - slope / (2 * curvature))

@@ -2,12 +2,13 @@
 correlation engine, Bayes pruning, goals and plans."""
 
 import re
+import warnings
 
 import numpy as np
 import pytest
 
 from astrobaby.controller.decision import RandomSignal
-from astrobaby.controller.generalization import Feature, correlate, features
+from astrobaby.controller.generalization import Feature, correlate, features, peak
 from astrobaby.controller.levels import Goal, Plan
 from astrobaby.controller.perception import Perception
 from astrobaby.controller.pruning import BayesPruning, success_estimate
@@ -196,6 +197,17 @@ def test_without_a_peak_c_stays_the_good_schemata_mean():
     g = x[:, 1] + np.random.default_rng(1).normal(0, 0.3, len(x))  # better the larger x1: no top inside
     kw = dict(KW, share=0.05)
     assert correlate(x, k, g, **kw, peak_window=1.5).c == correlate(x, k, g, **kw).c
+
+
+def test_no_peak_along_a_channel_of_two_values_and_no_warning():
+    v = np.repeat([0.0, 1.0], 50)
+    g = np.random.default_rng(2).normal(size=100)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert peak(v, g, 0.5, 1.5) is None
+        assert peak(np.repeat([0.0, 1.0, 2.0], 50), -((np.repeat([0.0, 1.0, 2.0], 50) - 1) ** 2), 1.2, 1.5) == (
+            pytest.approx(1.0)
+        )
 
 
 def test_bayes_estimate_kills_and_promotes():
