@@ -25,7 +25,10 @@ class Events:
 
     def found(self, level: int, finding) -> None:
         """One "feature found" event per feature of a finding of the correlation engine."""
-        for f, c, b, gi, bi in zip(finding.features, finding.c, finding.band, finding.good_inside, finding.bad_inside):
+        means = finding.mean or finding.c
+        for f, c, m, b, gi, bi in zip(
+            finding.features, finding.c, means, finding.band, finding.good_inside, finding.bad_inside
+        ):
             self(
                 "feature found",
                 level,
@@ -34,6 +37,7 @@ class Events:
                 feature_kind=f.kind,
                 channels=list(f.channels),
                 c=c,
+                good_mean=m,  # the good schemata's mean: c, unless c was moved to the goodness's peak
                 band=b,
                 good_inside=gi,
                 bad_inside=bi,

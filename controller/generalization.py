@@ -121,6 +121,8 @@ class Finding:
     bad_inside: tuple[float, ...]
     n_good: int
     n_bad: int
+    #: per feature, the good schemata's mean: c itself unless c was moved to the goodness's peak
+    mean: tuple[float, ...] = ()
 
     @property
     def score(self) -> float:
@@ -134,6 +136,7 @@ class _Candidate:
     band: float
     good_inside: float
     bad_inside: float
+    mean: float  # the good schemata's mean (c, unless moved to the peak)
 
     @property
     def score(self) -> float:
@@ -196,7 +199,7 @@ def correlate(
         b_in = float(np.mean(np.abs(v[bad] - c) <= band))
         if b_in > max_bad_inside:
             continue
-        found.append(_Candidate(f, c, band, g_in, b_in))
+        found.append(_Candidate(f, c, band, g_in, b_in, c))
     if not found:
         return None
     channels = [q for q in found if q.feature.complexity == 1]
@@ -216,6 +219,7 @@ def correlate(
         tuple(q.bad_inside for q in chosen),
         len(good),
         len(bad),
+        tuple(q.mean for q in chosen),
     )
 
 
@@ -249,7 +253,7 @@ def _peaked(q: _Candidate, v: np.ndarray, goodness: np.ndarray, window: float) -
     top = peak(v, goodness, q.c, window)
     if top is None or abs(top - q.c) > q.band:
         return q
-    return _Candidate(q.feature, top, q.band, q.good_inside, q.bad_inside)
+    return _Candidate(q.feature, top, q.band, q.good_inside, q.bad_inside, q.mean)
 
 
 class Generalization:

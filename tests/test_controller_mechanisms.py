@@ -190,6 +190,7 @@ def test_the_peak_of_the_goodness_curve_places_c_where_the_good_schemata_mean_is
     assert mean.c[0] > 0.1  # the lucky stretch's pull on the good schemata's mean
     assert abs(peaked.c[0]) < 0.06 and type(peaked.c[0]) is float
     assert peaked.band == mean.band and peaked.good_inside == mean.good_inside
+    assert peaked.mean == mean.mean == mean.c  # the good schemata's mean, kept beside the peak
 
 
 def test_without_a_peak_c_stays_the_good_schemata_mean():

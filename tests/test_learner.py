@@ -116,6 +116,7 @@ def test_stage_1_aims_where_the_schemata_goodness_peaks_not_at_the_good_schemata
     assert [(f["feature"], f["step"]) for f in before] == [(f["feature"], f["step"]) for f in after]
     assert max(abs(f["c"]) for f in before) > 0.1, before
     assert max(abs(f["c"]) for f in after) < 0.06, after
+    assert [f["good_mean"] for f in after] == [f["c"] for f in before]  # the mean it moved from, in the event
     assert_stage_1(by_peak)
 
 
