@@ -25,9 +25,8 @@ class Events:
 
     def found(self, level: int, finding) -> None:
         """One "feature found" event per feature of a finding of the correlation engine."""
-        means = finding.mean or finding.c
         for f, c, m, b, gi, bi in zip(
-            finding.features, finding.c, means, finding.band, finding.good_inside, finding.bad_inside
+            finding.features, finding.c, finding.mean, finding.band, finding.good_inside, finding.bad_inside
         ):
             self(
                 "feature found",

@@ -122,7 +122,7 @@ class Finding:
     n_good: int
     n_bad: int
     #: per feature, the good schemata's mean: c itself unless c was moved to the goodness's peak
-    mean: tuple[float, ...] = ()
+    mean: tuple[float, ...]
 
     @property
     def score(self) -> float:

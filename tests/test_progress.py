@@ -5,6 +5,8 @@ command one channel only, are left as they are; what it keeps goes into the know
 
 from __future__ import annotations
 
+import csv
+
 import numpy as np
 
 from astrobaby.controller.attention import Attention
@@ -136,8 +138,8 @@ def test_the_knowledge_base_keeps_the_records_and_the_channels_taken(tmp_path):
 
 def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(tmp_path):
     """beacon.yaml (the defaults' generalization), seed 10, reviewed every 3 episodes: the goal is passed at
-    step 5 900 and a level loses a channel at step 7 779.  Cut at 7 379 (an episode's end, five episodes into
-    the records, one before the review) and resumed, the run gives the same rows as one run, the channel
+    step 5 900 and a level loses a channel at step 7 779.  Cut at 7 379 (an episode's end, with the level's
+    records begun and the drop still ahead) and resumed, the run gives the same rows as one run, the channel
     dropped at the same step."""
     from pathlib import Path
 
@@ -159,7 +161,10 @@ def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(t
             ["run", str(scenario), "-o", str(folder), "--seed", "10", "--steps", str(steps), "--no-progress", *more]
         )
 
-    assert run(whole, 9000) == 0 and run(out, 7379) == 0
+    assert run(whole, 9000) == 0
+    with open(whole / "episodes.csv", newline="") as f:  # the cut is an episode's end
+        assert 7379 in {int(r["start_step"]) for r in csv.DictReader(f)}
+    assert run(out, 7379) == 0
     assert run(out, 9000 - 7379, "--resume", str(out)) == 0
     for name in ("episodes.csv", "signals.csv"):
         assert (out / name).read_bytes() == (whole / name).read_bytes()
