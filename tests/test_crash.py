@@ -111,10 +111,14 @@ def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resume
         out = tmp_path / f"run{n}"
         resume = source if n % 2 else None  # fresh, then a resume of it, and so on
         first = resumed_from(resume) if resume else (0, 0)
-        if kill_under_way(start(out, resume), out, rng.uniform(0.2, 2.0)):
+        cut = kill_under_way(start(out, resume), out, rng.uniform(0.2, 2.0))
+        # a kill can land after the steps ended, while the results are written: the summary then says
+        # how the run ended, and the run is checked as one that ended
+        if cut and json.loads((out / "summary.json").read_text())["status"] == "running":
             killed += 1
-            assert json.loads((out / "summary.json").read_text())["status"] == "running"
             check_episodes(out, first)
+        else:
+            check_episodes(out, first, killed=False)
         source = out
     assert killed >= KILLS - 2  # a kill that came after the run ended is not a test of anything
     assert_resumes(source, tmp_path / "last", 50)
