@@ -1,12 +1,13 @@
 """Crash safety: ``astrobaby run`` killed with SIGKILL at random moments, fresh and resumed (issue 16,
 point 8).
 
-Each time: ``summary.json`` says the run was ``running`` (nothing after the kill could say more), the
-knowledge base passes SQLite's ``integrity_check``, ``episodes.csv`` holds whole rows numbered on from
-where the run began (0, or the episode the run it resumed was cut at) with no gap and no duplicate,
-and agrees with the run state the knowledge base keeps: its next episode and its step are those
-after the file's last row.  ``--resume`` from the killed folder starts and finishes, into another
-folder and into the folder itself."""
+Each kill during the steps: ``summary.json`` says the run was ``running`` (nothing after the kill
+could say more), the knowledge base passes SQLite's ``integrity_check``, ``episodes.csv`` holds whole
+rows numbered on from where the run began (0, or the episode the run it resumed was cut at) with no
+gap and no duplicate, and agrees with the run state the knowledge base keeps: its next episode and its
+step are those after the file's last row.  A kill after the steps (while the results are written)
+leaves the files of a run that ended.  ``--resume`` from the killed folder starts and finishes, into
+another folder and into the folder itself."""
 
 from __future__ import annotations
 
