@@ -3,7 +3,7 @@
 #
 #   astrobaby sweep scenarios/sweeps/planar_permuted.yaml -o runs/sweeps/planar_permuted
 #
-# 100 runs (30 000 steps): about 8 min on 2 cores.
+# 100 runs (30 000 steps): about 12 min on 2 cores.
 name: planar_permuted
 scenario: ../beacon_planar.yaml
 grid:
