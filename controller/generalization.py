@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import combinations
 
 import numpy as np
@@ -253,7 +253,7 @@ def _peaked(q: _Candidate, v: np.ndarray, goodness: np.ndarray, window: float) -
     top = peak(v, goodness, q.c, window)
     if top is None or abs(top - q.c) > q.band:
         return q
-    return _Candidate(q.feature, top, q.band, q.good_inside, q.bad_inside, q.mean)
+    return replace(q, c=top)  # the mean it was moved from stays
 
 
 class Generalization:
