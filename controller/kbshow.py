@@ -5,6 +5,10 @@ as the events and their details number them), the goal links (the level that
 passed each goal -> the level pursuing it), the top schemata of each level, and
 the events with the step at which they happened; ``--dot`` writes the semantic
 network for Graphviz.
+
+A level whose channels flap makes a ``channels chosen`` event at each change, tens of them in a
+run: of each level's, the first and the last :data:`KEEP` are shown, with one line for the ones
+between (``--all`` shows every event).
 """
 
 from __future__ import annotations
@@ -19,12 +23,15 @@ from .knowledge import KnowledgeBase, check_file
 
 __all__ = ["show", "dot"]
 
+#: of a level's ``channels chosen`` events, the first and the last this many are shown
+KEEP = 2
+
 
 def cmd_show(args: argparse.Namespace) -> int:
     check_file(args.kb)
     kb = KnowledgeBase(args.kb, fresh=False, read_only=True)
     try:
-        text, network = show(kb, args.top), dot(kb) if args.dot else None
+        text, network = show(kb, args.top, every=args.all), dot(kb) if args.dot else None
     except sqlite3.Error as exc:  # damage SQLite's quick check does not see: a value it cannot read as text
         raise ParameterError(f"knowledge base {args.kb}: damaged ({' '.join(str(exc).split())})") from None
     finally:
@@ -36,7 +43,7 @@ def cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
-def show(kb: KnowledgeBase, top: int = 5) -> str:
+def show(kb: KnowledgeBase, top: int = 5, every: bool = False) -> str:
     meta = kb.meta()
     lines = [
         f"knowledge base {kb.path} (format {meta.get('format')} v{meta.get('version')}, "
@@ -67,10 +74,23 @@ def show(kb: KnowledgeBase, top: int = 5) -> str:
     if links:
         lines += ["", "goal links:"] + [f"  level {r['coarse']} -> level {r['fine']}: {r['goal']}" for r in links]
     lines += ["", "events:"]
-    for r in kb.rows("events"):
-        if r["kind"] in ("schema promoted", "schema killed"):
+    events = [r for r in kb.rows("events") if r["kind"] not in ("schema promoted", "schema killed")]
+    chosen: dict = {}  # per level, the positions of its channels chosen events
+    for i, r in enumerate(events):
+        if r["kind"] == "channels chosen":
+            chosen.setdefault(r["level"], []).append(i)
+    folded = {} if every else {lv: at[KEEP:-KEEP] for lv, at in chosen.items() if len(at) > 2 * KEEP + 1}
+    hidden = {i for at in folded.values() for i in at}
+    for i, r in enumerate(events):
+        if i not in hidden:
+            lines.append(f"  step {r['step']!s:>7}: {r['kind']} (level {r['level']}) {_detail(r['detail'])}")
             continue
-        lines.append(f"  step {r['step']!s:>7}: {r['kind']} (level {r['level']}) {_detail(r['detail'])}")
+        at = folded[r["level"]]
+        if i == at[0]:
+            first, last = r["step"], events[at[-1]]["step"]
+            lines.append(
+                f"  {'…':>12}  {len(at)} more channels chosen (level {r['level']}), steps {first}–{last} (--all shows them)"
+            )
     for kind, n in kb.event_counts().items():
         if kind.startswith("schema "):
             lines.append(f"  {n} x {kind}")

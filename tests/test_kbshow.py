@@ -99,6 +99,29 @@ def test_an_events_detail_is_shown_with_its_own_characters(tmp_path):
     assert not [f for f in SIDE_FILES if (tmp_path / f).exists()]
 
 
+def test_a_levels_many_channel_choices_are_folded_and_all_shows_them(tmp_path, capsys):
+    """A level whose channels flap: its first and last two `channels chosen` events, one line for the rest
+    (how many, over which steps); another level's few and every other event shown whole; --all, all."""
+    kb = KnowledgeBase(tmp_path / "kb.sqlite", fresh=True)
+    for step in range(10, 110, 10):
+        kb.event(step, "channels chosen", 2, None, channels=[step % 3], relevance=[1.0, 2.0, 3.0])
+    kb.event(55, "channels chosen", 3, None, channels=[1], relevance=[0.0, 4.0, 0.0])
+    kb.event(56, "channel dropped", 2, None, channel=1)
+    kb.close()
+    kb = KnowledgeBase(tmp_path / "kb.sqlite", fresh=False, read_only=True)
+    try:
+        text = show(kb)
+    finally:
+        kb.close()
+    shown = [line.split(":")[0].split()[-1] for line in text.splitlines() if "channels chosen (level 2) {" in line]
+    assert shown == ["10", "20", "90", "100"]
+    assert "6 more channels chosen (level 2), steps 30–80 (--all shows them)" in text
+    assert "step      55: channels chosen (level 3)" in text and "step      56: channel dropped (level 2)" in text
+    assert main(["kb", "show", str(tmp_path / "kb.sqlite"), "--all"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("channels chosen (level 2)") == 10 and "more channels chosen" not in out
+
+
 def test_a_finished_run_is_one_file_and_kb_show_leaves_it_so(run_3d, capsys):
     assert not [f for f in SIDE_FILES if (run_3d / f).exists()]
     assert main(["kb", "show", str(run_3d / "kb.sqlite"), "--top", "1"]) == 0
