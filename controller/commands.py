@@ -19,7 +19,11 @@ def add_kb(sub) -> None:
     s.add_argument("kb", type=Path)
     s.add_argument("--top", type=int, default=5, help="schemata shown per level")
     s.add_argument("--dot", type=Path, help="also write the semantic network as Graphviz dot")
-    s.add_argument("--all", action="store_true", help="every event (a level's channels chosen are folded)")
+    s.add_argument(
+        "--all",
+        action="store_true",
+        help="print every event (else a level's channels chosen events are folded to its first and last two)",
+    )
     s.set_defaults(func=lazy("astrobaby.controller.kbshow", "cmd_show"))
 
 

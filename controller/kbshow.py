@@ -1,4 +1,4 @@
-"""``astrobaby kb show KB.sqlite [--dot FILE]``: what a learner knows.
+"""``astrobaby kb show KB.sqlite [--top N] [--dot FILE] [--all]``: what a learner knows.
 
 Prints the levels with their goals and plans (coarsest first; numbered from 1,
 as the events and their details number them), the goal links (the level that
