@@ -304,6 +304,7 @@ def test_an_error_in_a_case_s_override_names_its_line_in_the_sweep_file(tmp_path
         ("paper_plane_cases.yaml", ["case1", "case2", "case3", "random"]),  # the three cases share one random baseline
         ("beacon_seeds.yaml", ["beacon", "random"]),
         ("beacon_permuted.yaml", [f"channel_permutation={k}" for k in range(1, 6)]),
+        ("review_off.yaml", [f"channel_permutation={k}+progress_window=null" for k in ("null", 1, 2, 3, 4, 5)]),
         ("v2_acceptance.yaml", ["beacon", "planar", "random-beacon", "random-planar"]),
         (  # each permutation meets its own random baseline (the permutation is part of the scenario)
             "v2_acceptance_permuted.yaml",
