@@ -5,7 +5,8 @@
 # 20 unpermuted against 20.  Compare run by run with beacon_permuted.yaml and beacon_seeds.yaml.  The data
 # were written by two sweeps of these same runs, the permuted and the unpermuted apart (permuted/ and
 # seeds/, their case names without the null permutation); a run of this file gives the same runs (checked
-# on seed 1: episodes.csv byte-identical).
+# on seed 1: episodes.csv byte-identical).  No random baseline: the runs are compared by their reach
+# (a ratio to random takes beacon_seeds.yaml's random runs, which do not use the learner).
 #
 #   astrobaby sweep scenarios/sweeps/review_off.yaml -o runs/sweeps/review_off
 #
