@@ -98,9 +98,17 @@ def kept_run_state(p) -> dict | None:
 class RunRecords:
     """The master's run record kept with a learner's knowledge (see :mod:`astrobaby.cosim.slave`,
     "Continuing a run"), for a learner with ``kb``, ``p`` and ``knowledge()``: it keeps the record
-    in the commit that saves its knowledge, and gives back the one its knowledge base resumed from."""
+    in the commit that saves its knowledge, and gives back the one its knowledge base resumed from.
+
+    Once a master keeps a record, the knowledge is saved with its records only (``kept_by_master``):
+    a commit of its own at an episode's end would put knowledge beside a record of another step."""
+
+    #: a master has kept a record with this learner's knowledge: the learner commits no more on its own
+    #: at an episode's end (it still does when it terminates)
+    kept_by_master = False
 
     def keep_run_state(self, record) -> None:
+        self.kept_by_master = True
         snapshot(self.kb, self.knowledge(), self.p, dict(record))
 
     def kept_run_state(self) -> dict | None:

@@ -171,13 +171,13 @@ class SchemaLearner(RunRecords, Slave):
         return {"levels": self.chain.describe(), "schemata": schemata, "killed": ab.killed, "events": events}
 
     def new_episode(self) -> None:
-        """No experience spans an episode reset; the knowledge base is committed."""
+        """No experience spans an episode reset; the knowledge is committed (unless a master keeps it)."""
         self.perception.restart()
         self.goodness.restart()
         self.decision.restart()
         self.chain.new_episode()
         self.progress.episode_end(self.chain.levels)
-        if self.kb is not None and self.step_count:
+        if self.kb is not None and self.step_count and not self.kept_by_master:
             snapshot(self.kb, self.knowledge(), self.p)
 
     # -- knowledge: records out, records in ----------------------------------------------

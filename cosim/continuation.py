@@ -1,5 +1,5 @@
-"""Continuing a run: the record a run keeps at each episode boundary and at its end, and how a run
-resumed from it takes it up.
+"""Continuing a run: the record a run keeps at episode boundaries (every ``checkpoint_every`` steps)
+and at its end, and how a run resumed from it takes it up.
 
 The record is the master's, JSON-able::
 
@@ -37,7 +37,7 @@ FORMAT = 1
 
 
 class Continuation(Manipulator):
-    """Keeps the record at each episode boundary (:meth:`keep`, one of the episodes' ``boundaries``)
+    """Keeps the record at episode boundaries (:meth:`keep`, one of the episodes' ``boundaries``)
     and when the run ends without an error; takes up ``record`` (that of the run resumed, or None)
     when it starts.  First among the manipulators, so that the episodes begin from its state.
 
@@ -51,12 +51,24 @@ class Continuation(Manipulator):
     carry : bool
         The record's last finished episode is not in the continued run's ``episodes.csv``: it is
         this run's first row.
+    every : int
+        Steps between two records kept during the run (the scenario's ``checkpoint_every``): at the
+        first episode's end, then at the first episode's end at least this many steps after the last
+        record (0: at every episode's end).  A kill loses the steps since the last record; a resumed
+        run gives the same rows whichever episode's end it continues from.
     """
 
     def __init__(
-        self, keepers: Sequence[str], episodes: Episodes | None, record: Mapping | None = None, carry: bool = False
+        self,
+        keepers: Sequence[str],
+        episodes: Episodes | None,
+        record: Mapping | None = None,
+        carry: bool = False,
+        every: int = 0,
     ):
         self.keepers, self.episodes, self.record, self.carry = list(keepers), episodes, record, carry
+        self.every = every
+        self._kept: int | None = None  # the step of the last record kept by this run
 
     def simulation_initialized(self, execution: Execution) -> None:
         if self.record is None:
@@ -73,7 +85,11 @@ class Continuation(Manipulator):
                 raise ScenarioError(f"the episodes' state of the run continued is not readable ({exc})") from None
 
     def keep(self, execution: Execution) -> None:
-        """Give the record of this moment (between two steps) to every keeper."""
+        """Give the record of this moment (an episode's end, between two steps) to every keeper, when
+        ``every`` steps have passed since the last (at the first episode's end of the run, always)."""
+        if self._kept is not None and execution.n - self._kept < self.every:
+            return
+        self._kept = execution.n
         self._keep(execution, ending=False)
 
     def simulation_ending(self, execution: Execution, error: BaseException | None) -> None:

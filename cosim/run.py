@@ -65,7 +65,7 @@ def run_scenario(
     log = None if built.episodes is None else EpisodeLog(out / "episodes.csv", built.episodes)
     first = 0 if record is None else record["step"]
     carry = record is not None and continue_files(record, Path(resume), out, spec, built, recorder, log)
-    continuation = Continuation(built.keepers, built.episodes, record, carry)
+    continuation = Continuation(built.keepers, built.episodes, record, carry, spec.checkpoint_every)
     observers = [recorder, Progress(built.steps, spec.name, enabled=progress), *observers]
     manipulators = [continuation]
     if built.episodes is not None:

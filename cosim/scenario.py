@@ -135,6 +135,8 @@ class ScenarioSpec(Params):
     connections: list[str] = []
     record: list[str] | None = None
     record_interval: Count = 1
+    # steps between the run's records kept at an episode's end (with the knowledge), 0: every episode's end
+    checkpoint_every: int = pydantic.Field(1000, ge=0, le=MAX_STEPS)
     episodes: EpisodesSpec | None = None
     step_rejection: RejectionSpec | None = None
     algebraic_loops: LoopSpec | None = None

@@ -63,7 +63,8 @@ Continuing a run.  What a component needs besides its files to continue a run
 exactly (its random generators' states) it gives as JSON-able data,
 :meth:`Slave.run_state`, and takes back, after ``setup``, through
 :meth:`Slave.continue_run`.  The master gathers these with its own state (the
-step, the episodes) into one record at each episode boundary and at the end, and
+step, the episodes) into one record at episode boundaries (the scenario's
+``checkpoint_every``) and at the end, and
 hands it to each component that keeps files (:meth:`Slave.keep_run_state`),
 which keeps it with them in the same commit; a component made with ``resume``
 gives back the record its files held (:meth:`Slave.kept_run_state`).  The

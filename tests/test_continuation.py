@@ -10,10 +10,13 @@ import sqlite3
 from pathlib import Path
 
 import pytest
+import yaml
 from policies import with_defaults
 
 from astrobaby.controller.knowledge import KnowledgeBase
 from astrobaby.cosim.cli import main
+from astrobaby.cosim.run import run_scenario
+from astrobaby.cosim.scenario import scenario_from_text
 
 ROOT = Path(__file__).resolve().parent.parent
 PLANAR = ROOT / "scenarios" / "beacon_planar.yaml"
@@ -198,3 +201,57 @@ def test_a_resume_refused_before_its_first_step_leaves_its_folder_as_it_was(tmp_
     assert len(err) == 1 and "damaged" in err[0], err
     after = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     assert after == before
+
+
+def scenario_every(every: int):
+    """beacon_planar.yaml with ``checkpoint_every: every``."""
+    data = yaml.safe_load(PLANAR.read_text(encoding="utf-8"))
+    data["checkpoint_every"] = every
+    return scenario_from_text(yaml.safe_dump(data, sort_keys=False), f"beacon_planar.yaml (every {every})")
+
+
+@pytest.fixture(scope="module")
+def checkpoints(tmp_path_factory) -> dict:
+    """Runs of TOTAL steps with a record kept at every episode's end, and every 700 steps: the steps of
+    the knowledge and of the record at each commit, and the run's folder."""
+    out = {}
+    real = KnowledgeBase.commit
+    for every in (0, 700):
+        commits = []
+
+        def commit(kb, commits=commits):
+            meta = kb.meta()  # what this commit makes durable (the connection sees its own writes)
+            commits.append((meta.get("step"), (meta.get("run_state") or {}).get("step")))
+            real(kb)
+
+        folder = tmp_path_factory.mktemp(f"every{every}") / "run"
+        with pytest.MonkeyPatch.context() as mp:
+            mp.setattr(KnowledgeBase, "commit", commit)
+            run_scenario(scenario_every(every), folder, steps=TOTAL, progress=False)
+        out[every] = (commits, folder)
+    return out
+
+
+@pytest.mark.parametrize("every", [0, 700])
+def test_the_knowledge_is_committed_with_the_run_record_at_the_episode_ends_checkpoint_every_asks(checkpoints, every):
+    commits, folder = checkpoints[every]
+    ends, due = [int(r["start_step"]) + int(r["steps"]) for r in rows(folder / "episodes.csv")], []
+    for end in ends:  # the first episode's end, then the first one at least `every` steps after the last
+        if not due or end - due[-1] >= every:
+            due.append(end)
+    assert len(ends) >= 4 and (every == 0 or len(due) < len(ends))  # some episode ends were skipped
+    assert [knowledge for knowledge, _ in commits] == [record for _, record in commits]  # never apart
+    assert [knowledge for knowledge, _ in commits] == due + [TOTAL]  # ... and the run's end
+
+
+def test_how_often_the_record_is_kept_changes_no_result(checkpoints):
+    (_, every), (_, some) = checkpoints[0], checkpoints[700]
+    for name in ("episodes.csv", "signals.csv"):
+        assert (every / name).read_bytes() == (some / name).read_bytes()
+    tables = {}
+    for folder in (every, some):
+        db = sqlite3.connect(folder / "kb.sqlite")
+        names = [t for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")]
+        tables[folder] = {t: sorted(map(repr, db.execute(f"SELECT * FROM {t}"))) for t in names}
+        db.close()
+    assert tables[every] == tables[some]

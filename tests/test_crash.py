@@ -4,8 +4,8 @@ point 8).
 Each kill during the steps: ``summary.json`` says the run was ``running`` (nothing after the kill
 could say more), the knowledge base passes SQLite's ``integrity_check``, ``episodes.csv`` holds whole
 rows numbered on from where the run began (0, or the episode the run it resumed was cut at) with no
-gap and no duplicate, and agrees with the run state the knowledge base keeps: its next episode and its
-step are those after the file's last row.  A kill after the steps (while the results are written)
+gap and no duplicate, and agrees with the run state the knowledge base keeps: that of an episode's end in
+the file, the last one due (``checkpoint_every``) before the kill.  A kill after the steps (while the results are written)
 leaves the files of a run that ended.  ``--resume`` from the killed folder starts and finishes, into
 another folder and into the folder itself."""
 
@@ -23,8 +23,11 @@ from pathlib import Path
 
 from test_interrupt import SCENARIO, assert_resumes
 
+from astrobaby.cosim.scenario import load_scenario
+
 ROOT = Path(__file__).resolve().parents[1]
 KILLS = 10  # half of them during a resumed run
+EVERY = load_scenario(SCENARIO).spec.checkpoint_every  # steps between the run states kept
 
 
 def start(out: Path, resume: Path | None) -> subprocess.Popen:
@@ -79,30 +82,35 @@ def resumed_from(source: Path) -> tuple[int, int]:
 
 def check_episodes(out: Path, first: tuple[int, int], killed: bool = True) -> None:
     """``episodes.csv`` in ``out``: whole rows from episode and step ``first`` on, with no gap and no
-    duplicate, ending where the knowledge base's run state says the run goes on -- at the step after
-    the last row when the run was killed (the state is kept at each episode's end; a kill between its
-    commit and the row's write leaves that row to the record), at the run's last step when it ended
-    (the episode in progress is lost)."""
+    duplicate.  When the run ended, the knowledge base's run state says it goes on at the run's last
+    step (the episode in progress is lost).  When it was killed, the state is that of an episode's
+    end in the file: the state is kept at the run's first episode's end, then at the first one at
+    least ``checkpoint_every`` steps after the last, each time before the episode's row is written --
+    so no row ends that far after the state's step, and a kill between the commit and the row's write
+    leaves that row to the record."""
     text = (out / "episodes.csv").read_text() if (out / "episodes.csv").is_file() else ""
     rows = list(csv.DictReader(text.splitlines()))
     assert not rows or text.endswith("\n")  # whole rows only
     assert [int(r["episode"]) for r in rows] == list(range(first[0], first[0] + len(rows)))
-    ends = first[1]
+    ends = [first[1]]  # the step after each row, the first's start first
     for r in rows:  # no gap, no duplicate
-        assert int(r["start_step"]) == ends
-        ends += int(r["steps"])
+        assert int(r["start_step"]) == ends[-1]
+        ends.append(ends[-1] + int(r["steps"]))
     record = kept(out)
     episode, step = begins(record)
-    if killed and episode == first[0] + len(rows) + 1:  # killed after the commit, before the row's write
-        last = record["episodes"]["last"]  # ... which the record holds: the run resumed from it writes it
-        assert (last["episode"], last["start_step"]) == (episode - 1, ends)
-        ends += last["steps"]
-    else:
+    if not killed:
         assert episode == first[0] + len(rows)
-    if killed:
-        assert step == ends
-    else:
-        assert step == json.loads((out / "summary.json").read_text())["steps"] >= ends
+        assert step == json.loads((out / "summary.json").read_text())["steps"] >= ends[-1]
+        return
+    if episode == first[0] + len(rows) + 1:  # killed after the commit, before the row's write
+        last = record["episodes"]["last"]  # ... which the record holds: the run resumed from it writes it
+        assert (last["episode"], last["start_step"]) == (episode - 1, ends[-1])
+        assert step == ends[-1] + last["steps"]
+        return
+    cut = episode - first[0]  # the rows before the record's episode
+    assert min(1, len(rows)) <= cut <= len(rows)  # the first episode's end keeps one
+    assert step == ends[cut]
+    assert all(end - step < EVERY for end in ends[cut + 1 :])  # ... and the next, once due
 
 
 def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resumes(tmp_path):
