@@ -71,6 +71,7 @@ class Chain:
                 p.decision.min_evidence,
                 p.decision.significance,
                 p.abduction.schema_scale,
+                p.perception.min_depth if p.attention.explored else 0,  # the scales anything reads
             ),
         )
 

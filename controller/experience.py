@@ -23,16 +23,15 @@ level, so that the user's desired threshold (``abduction.desired``) is dimension
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass
 from itertools import islice
+from typing import NamedTuple
 
 import numpy as np
 
 __all__ = ["Experience", "Goodness", "Trials", "replay"]
 
 
-@dataclass(frozen=True)
-class Experience:
+class Experience(NamedTuple):
     """s(t−1) = (percept, context), the action taken, the result percept, Δgoodness per level.
 
     ``dgoodness`` is aligned with the learner's chain of levels (coarsest first,

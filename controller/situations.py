@@ -58,11 +58,16 @@ class NestedIndex:
         self.min_depth = min_depth
         self.root = _Node()
         self.size = 0
+        self._full: dict[tuple[int, ...], list[_Node]] = {}  # the whole path of each finest cell made
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
         return [tuple(k >> s for k in key) for s in range(self.scales - 1, -1, -1)]
 
     def _nodes(self, key: tuple[int, ...], create: bool) -> list[_Node]:
+        """The nodes of ``key``'s cells, coarsest first: as far as they exist, or made (``create``)."""
+        known = self._full.get(key)
+        if known is not None:  # a cell's path is walked once (nodes are never removed)
+            return known
         node, out = self.root, []
         for cell in self._path(key):
             child = node.children.get(cell)
@@ -72,6 +77,8 @@ class NestedIndex:
                 child = node.children[cell] = _Node()
             out.append(child)
             node = child
+        if len(out) == self.scales:
+            self._full[key] = out
         return out
 
     def add(self, schema) -> None:
@@ -104,15 +111,11 @@ class NestedIndex:
 
     def search(self, key: tuple[int, ...]):
         """The best usable schema of the deepest cell on the way down, or None."""
-        node, found = self.root, None
-        for depth, cell in enumerate(self._path(key)):
-            node = node.children.get(cell)
-            if node is None:
-                break
-            if depth >= self.min_depth:
-                best = _clean(node)
-                if best is not None:
-                    found = best
+        found = None
+        for node in self._nodes(key, create=False)[self.min_depth :]:
+            best = _clean(node)
+            if best is not None:
+                found = best
         return found
 
 

@@ -47,6 +47,11 @@ class TypicalActions:
     :class:`NestedIndex`, its cost independent of how many situations are stored.
     The learner gives it ``perception.scales``, ``perception.min_depth``,
     ``decision.min_evidence`` and ``decision.significance``.
+
+    ``first_scale``: the coarsest scale whose cells keep statistics (0: every scale).  A search reads
+    the scales from ``min_depth`` on, and :meth:`relevance` over the situation cells the coarsest;
+    the learner passes ``min_depth`` when its relevance reads the random signal's statistics, which
+    are kept apart (``attention.explored``), so that no step updates cells nothing reads.
     """
 
     def __init__(
@@ -58,7 +63,11 @@ class TypicalActions:
         min_evidence: int,
         significance: float = 0.0,
         bar_scale: int = 0,
+        first_scale: int = 0,
     ):
+        if not 0 <= first_scale <= min_depth:
+            raise ValueError(f"first_scale {first_scale} must be in 0..min_depth ({min_depth})")
+        self.first_scale = first_scale
         self.channels, self.levels = channels, levels
         self.significance = significance
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
@@ -89,7 +98,7 @@ class TypicalActions:
         self._none_barred = [frozenset()] * channels
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
-        return [tuple([k >> s for k in key]) for s in range(self.scales - 1, -1, -1)]
+        return [tuple([k >> s for k in key]) for s in range(self.scales - 1 - self.first_scale, -1, -1)]
 
     def add(self, key: tuple[int, ...], levels, dgoodness: float, count: int = 1) -> None:
         """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
@@ -166,7 +175,7 @@ class TypicalActions:
             while stack:
                 node, depth = stack.pop()
                 for cell, child in node.children.items():
-                    if depth + 1 == self.scales:
+                    if depth + 1 == self.scales - self.first_scale:
                         keys.append(cell)
                     else:
                         stack.append((child, depth + 1))
@@ -233,8 +242,10 @@ class TypicalActions:
         if explored:
             node_n, node_total = self._explored_stats()
         else:
+            if depth < self.first_scale:
+                raise ValueError(f"no statistics kept at depth {depth} (the first is {self.first_scale})")
             nodes = [self.root]
-            for _ in range(depth + 1):
+            for _ in range(depth + 1 - self.first_scale):
                 nodes = [c for n in nodes for c in n.children.values()]
             node_n = np.array([node.n for node in nodes], dtype=float).reshape(-1, self.channels, self.levels)
             node_total = np.array([node.total for node in nodes], dtype=float).reshape(node_n.shape)
@@ -296,7 +307,7 @@ class TypicalActions:
         if self.barred:
             shift = self.bar_scale
             barred = self.barred.get(tuple([k >> shift for k in key]) if shift else key, barred)
-        for node in reversed(nodes[self.min_depth :]):
+        for node in reversed(nodes[self.min_depth - self.first_scale :]):
             still = []
             node_n, node_total = node.n, node.total
             for ch in missing:

@@ -6,6 +6,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from astrobaby.controller.decision import RandomSignal
 from astrobaby.controller.generalization import Feature, correlate, features, peak
@@ -109,6 +111,71 @@ def test_a_search_for_some_channels_answers_them_as_the_search_for_all():
             assert [some_value[ch] for ch in chosen] == [value[ch] for ch in chosen]
             assert all(some[ch] == -1 for ch in range(3) if ch not in chosen)
     assert answered > 50  # the statistics name typical commands, on more than one channel
+
+
+@settings(derandomize=True, database=None, max_examples=40, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.tuples(st.integers(-3, 3), st.integers(-3, 3), st.integers(-3, 3)),
+            st.lists(st.integers(0, 4), min_size=3, max_size=3),
+            st.floats(-3, 3),
+        ),
+        min_size=20,
+        max_size=300,
+    ),
+    st.integers(1, 3),
+)
+def test_statistics_kept_only_from_the_first_scale_read_answer_as_those_of_every_scale(steps, min_depth):
+    """The learner keeps no statistics at the scales coarser than ``min_depth`` when its relevance reads
+    the random signal's (``first_scale``): every search, quiet command, saved row and the relevance
+    from the first scale kept on are those of the statistics of every scale."""
+    same_answers_from_the_first_scale(steps, min_depth)
+
+
+@pytest.mark.parametrize("min_depth", [1, 2, 3])
+def test_statistics_from_the_first_scale_answer_many_searches_as_those_of_every_scale(min_depth):
+    rng = np.random.default_rng(min_depth)
+    steps = [
+        (tuple(rng.integers(-6, 6, size=3).tolist()), rng.integers(0, 5, size=3).tolist(), float(rng.normal()))
+        for _ in range(3000)
+    ]
+    assert same_answers_from_the_first_scale(steps, min_depth) > 30  # the searches name typical commands
+
+
+def same_answers_from_the_first_scale(steps, min_depth: int) -> int:
+    """Asserts the same answers of statistics kept from ``min_depth`` as of every scale; returns how many
+    channels the searches answered."""
+    every, kept = (
+        TypicalActions(3, 5, 4, min_depth, min_evidence=2, significance=0.5, bar_scale=1, first_scale=first)
+        for first in (0, min_depth)
+    )
+    for key, levels, dg in steps:
+        for ta in (every, kept):
+            ta.add(key, levels, dg)
+            ta.explore(key, levels, dg, [True, False, True])
+    keys = sorted({key for key, _, _ in steps} | {(0, 0, 0), (9, -9, 4)})
+    for key in keys:
+        for desired in (-1.0, 0.0, 0.5):
+            assert kept.search(key, desired) == every.search(key, desired)
+            assert kept.search(key, desired, [1]) == every.search(key, desired, [1])
+    np.testing.assert_array_equal(kept.quiet(), every.quiet())
+    rows = {"every": every.rows(everything=True), "kept": kept.rows(everything=True)}
+    assert sorted(rows["kept"]) == sorted(rows["every"])  # in another order: each tree's own walk
+    restored = {}
+    for name, first in (("every", 0), ("kept", min_depth)):  # a knowledge base's rows, in its order
+        restored[name] = TypicalActions(3, 5, 4, min_depth, min_evidence=2, significance=0.5, first_scale=first)
+        for key, n, total in rows[name]:
+            restored[name].load(key, n, total)
+    for key in keys:
+        assert restored["kept"].search(key, 0.0) == restored["every"].search(key, 0.0)
+    np.testing.assert_array_equal(kept.relevance(explored=True), every.relevance(explored=True))
+    # over the cells of a scale kept, met in another order (each tree's walk): the same sum, rounded apart
+    np.testing.assert_allclose(kept.relevance(depth=min_depth), every.relevance(depth=min_depth), rtol=1e-12)
+    with pytest.raises(ValueError, match="no statistics kept at depth 0"):
+        kept.relevance(depth=0)
+    assert kept.cells == every.cells == len({key for key, _, _ in steps})
+    return sum(b >= 0 for key in keys for b in every.search(key, -1.0)[0])
 
 
 def test_a_killed_schemas_commands_are_typical_no_more_in_its_situation_at_any_scale():
