@@ -10,6 +10,8 @@ stays.  What the learner adds is the difference; the ratio of the wall times is 
 
     python benchmarks/closed_loop.py               # [--steps 40000] [--repeat 1] [--profile]
 
+Each round prints its own ratio (the two sides one after the other, under the same load), and with
+``--repeat`` above 1 the median and range of those; the headline ratio is of the best of each side.
 ``--profile`` also runs the learner's side under cProfile and prints the functions with the most
 time of their own.  The learner's knowledge base is written into a temporary folder, as a run
 writes it; the post-run writers (the figures, the same work whatever the controller) are left out
@@ -21,6 +23,7 @@ from __future__ import annotations
 import argparse
 import cProfile
 import pstats
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -67,11 +70,21 @@ def main(argv: list[str] | None = None) -> int:
     run_module.write_results = lambda out, summary: {}  # no figures: the closed loop only
     learner, constant = load_scenario(SCENARIO), scenario_from_text(constant_scenario(), "beacon.yaml (constant)")
     best = {"learner": float("inf"), "constant": float("inf")}
+    ratios = []  # each round's own: the two sides one after the other, under the same load
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.repeat):
-            for name, scenario in (("constant", constant), ("learner", learner)):
-                best[name] = min(best[name], timed(scenario, Path(tmp) / f"{name}-{r}", args.steps))
-            print(f"round {r + 1}: constant {best['constant']:.2f} s, learner {best['learner']:.2f} s", flush=True)
+            took = {
+                name: timed(scenario, Path(tmp) / f"{name}-{r}", args.steps)
+                for name, scenario in (("constant", constant), ("learner", learner))
+            }
+            for name, seconds in took.items():
+                best[name] = min(best[name], seconds)
+            ratios.append(took["learner"] / took["constant"])
+            print(
+                f"round {r + 1}: constant {took['constant']:.2f} s, learner {took['learner']:.2f} s "
+                f"(ratio {ratios[-1]:.2f}); best so far {best['constant']:.2f} s and {best['learner']:.2f} s",
+                flush=True,
+            )
         if args.profile:
             prof = cProfile.Profile()
             prof.runcall(run_scenario, learner, Path(tmp) / "profiled", steps=args.steps, progress=False)
@@ -79,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
     one, other = best["learner"], best["constant"]
     print(f"beacon.yaml, {args.steps} steps: with the learner {one:.2f} s, with a constant schedule {other:.2f} s")
     print(f"ratio {one / other:.2f} (target <= 3); the learner adds {1e6 * (one - other) / args.steps:.0f} us per step")
+    if len(ratios) > 1:
+        print(f"each round's ratio: median {statistics.median(ratios):.2f}, {min(ratios):.2f}-{max(ratios):.2f}")
     return 0
 
 
