@@ -260,9 +260,9 @@ def outcome(summary: dict) -> str:
 
     Empty for a run without episodes that ran to its end.  ``schemata``: the sum of what the components report under that
     key in their summaries (the learner does).  A run a component ended says so: `` (terminated: plant asked
-    to end the simulation at t=1 s)``.  Commands a component clipped to its actuators' ranges (the sum of
-    what the components report under ``commands_clipped``, per channel) are a warning: `` (…, 1234 commands
-    clipped)``.
+    to end the simulation at t=1 s)``.  Commands a component clipped to its actuators' ranges (what the
+    components report under ``commands_clipped``, per channel) are a warning, last, with the channels that
+    clipped: `` (…, 1234 commands clipped: robot.main 1200, robot.yaw 34)``.
     """
     parts = []
     if summary.get("episodes"):
@@ -276,13 +276,16 @@ def outcome(summary: dict) -> str:
     ended = summary.get("terminated")
     if ended:
         parts.append(f"terminated: {ended['component']} asked to end the simulation at t={ended['time']:g} s")
-    clipped = sum(
-        sum(c["commands_clipped"].values())
-        for c in (summary.get("components") or {}).values()
+    clipped = {
+        f"{name}.{channel}": count
+        for name, c in (summary.get("components") or {}).items()
         if isinstance(c.get("commands_clipped"), dict)
-    )
+        for channel, count in c["commands_clipped"].items()
+        if count
+    }
     if clipped:
-        parts.append(f"{clipped} commands clipped")
+        where = ", ".join(f"{channel} {count}" for channel, count in clipped.items())
+        parts.append(f"{sum(clipped.values())} commands clipped: {where}")
     if not parts:
         return ""
     return f" ({', '.join(parts)})"

@@ -339,10 +339,12 @@ def test_a_run_s_last_line_says_what_it_achieved(tmp_path, capsys):
     tail = reached[-max(1, len(reached) // 5) :]
     summary = json.loads((out / "summary.json").read_text())
     schemata = summary["components"]["learner"]["schemata"]
-    clipped = sum(summary["components"]["robot"]["commands_clipped"].values())  # the learner's main < 0
+    clipped = summary["components"]["robot"]["commands_clipped"]["main"]  # the learner's main < 0
+    assert not any(n for ch, n in summary["components"]["robot"]["commands_clipped"].items() if ch != "main")
     assert (
         f"({len(rows)} episodes, {100 * sum(tail) / len(tail):.0f} % reached in the last fifth, "
-        f"{schemata:.0f} schemata{f', {clipped} commands clipped' if clipped else ''}) -> {out}/" in line
+        f"{schemata:.0f} schemata{f', {clipped} commands clipped: robot.main {clipped}' if clipped else ''}) -> {out}/"
+        in line
     ), line
     assert summary["reached_last_fifth"] == sum(tail) / len(tail)
 
@@ -369,7 +371,8 @@ def test_commands_clipped_are_counted_per_channel_and_the_last_line_warns(tmp_pa
     # the steps from t=0.99 s to 2 s: the schedule steps first, the robot's step to t=1 s takes its row of t=1 s
     assert clipped == {"main": 101, "roll": 0, "pitch": 0, "yaw": 101}
     line = capsys.readouterr().out.strip().splitlines()[-1]
-    assert re.fullmatch(rf"200 steps in [0-9.]+ s \(202 commands clipped\) -> {re.escape(str(out))}/", line), line
+    where = r"202 commands clipped: robot\.main 101, robot\.yaw 101"
+    assert re.fullmatch(rf"200 steps in [0-9.]+ s \({where}\) -> {re.escape(str(out))}/", line), line
 
 
 # -- numbers a run can honour: strict types, finite floats, bounded counts (issue 16, point 3) -------------
