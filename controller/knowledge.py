@@ -11,10 +11,10 @@ each with the step at which it happened.
 WAL journal mode; the learner commits when the master keeps its run record with
 the knowledge (at an episode's end, every ``checkpoint_every`` steps of the
 scenario), at every episode's end when no master keeps one (the learner exported
-as an FMU, in another tool's master), and when it terminates, so a run that stops on an error
-keeps what it had learned.  Closing checkpoints the WAL into the file, and a reader of
-a closed knowledge base leaves no ``-wal`` or ``-shm`` file beside it: a
-finished run's knowledge base is one file.
+as an FMU, in another tool's master), and when it terminates, so a run that stops
+on an error keeps what it had learned.  Closing checkpoints the WAL into the file,
+and a reader of a closed knowledge base leaves no ``-wal`` or ``-shm`` file beside
+it: a finished run's knowledge base is one file.
 
 Levels are numbered from 1 (level 1 pursues the creator's goal), in the
 tables, in the events and in their details (``coarse``).
