@@ -32,10 +32,12 @@ from astrobaby.cosim.errors import ParameterError
 __all__ = ["KnowledgeBase", "FORMAT", "VERSION", "check_file", "connect_read_only"]
 
 FORMAT = "astrobaby-kb"
-VERSION = 3
-#: the versions this astrobaby reads: 2 kept the experience statistics as JSON text, 3 as binary
-#: (a knowledge base of version 2 that a resumed run writes into becomes version 3)
-READS = ("2", "3")
+VERSION = 4
+#: the versions this astrobaby reads: 2 kept the experience statistics as JSON text, 3 as binary, 4 also
+#: the squares of the random signal's Δgoodness (``explored.sq``, the variance the attention's relevance
+#: reads).  A knowledge base of version 2 or 3 that a resumed run writes into becomes version 4; one whose
+#: random-signal statistics lack the squares is shown and reported, not resumed (:func:`check_resumable`).
+READS = ("2", "3", "4")
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -56,7 +58,7 @@ CREATE TABLE IF NOT EXISTS typical (
     PRIMARY KEY (level, key));
 CREATE TABLE IF NOT EXISTS explored (
     level INTEGER NOT NULL, row INTEGER NOT NULL, cell TEXT NOT NULL, n BLOB NOT NULL, total BLOB NOT NULL,
-    count INTEGER NOT NULL, PRIMARY KEY (level, row));
+    count INTEGER NOT NULL, sq BLOB, PRIMARY KEY (level, row));
 CREATE TABLE IF NOT EXISTS trials (seq INTEGER PRIMARY KEY, trial TEXT);
 CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, step INTEGER NOT NULL, kind TEXT NOT NULL,
@@ -108,6 +110,7 @@ class KnowledgeBase:
                 Path(str(self.path) + suffix).unlink(missing_ok=True)
         if not fresh:
             check_file(self.path)
+            check_resumable(self.path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         # one learner uses it at a time, but an FMU master may call it from several threads (libcosim)
         self.db = sqlite3.connect(self.path, check_same_thread=False)
@@ -116,6 +119,8 @@ class KnowledgeBase:
         # committed and the file stays whole; only a power cut can lose the last commits
         self.db.execute("PRAGMA synchronous=NORMAL")
         self.db.executescript(_SCHEMA)
+        if "sq" not in _columns(self.db)["explored"]:  # version 2 or 3, with no explored rows
+            self.db.execute("ALTER TABLE explored ADD COLUMN sq BLOB")
         self.db.executemany("INSERT OR IGNORE INTO meta VALUES (?, ?)", [("format", FORMAT), ("version", str(VERSION))])
         self.db.execute("UPDATE meta SET value=? WHERE key='version'", (str(VERSION),))  # what it writes now
         self.db.commit()
@@ -151,11 +156,11 @@ class KnowledgeBase:
         self.db.executemany("INSERT OR REPLACE INTO typical VALUES (?, ?, ?, ?)", rows)
 
     def save_explored(self, rows: list[tuple], whole: bool) -> None:
-        """``(level, row, cell, n, total, count)`` rows of the random signal's statistics (all of them
-        when ``whole``, else the changed ones)."""
+        """``(level, row, cell, n, total, count, sq)`` rows of the random signal's statistics (all of
+        them when ``whole``, else the changed ones)."""
         if whole:
             self.db.execute("DELETE FROM explored")
-        self.db.executemany("INSERT OR REPLACE INTO explored VALUES (?, ?, ?, ?, ?, ?)", rows)
+        self.db.executemany("INSERT OR REPLACE INTO explored VALUES (?, ?, ?, ?, ?, ?, ?)", rows)
 
     def save_trials(self, rows: list[tuple[int, str | None]], first: int | None) -> None:
         """``(seq, trial)`` rows of the recent steps; those before ``first`` are dropped (all: None)."""
@@ -271,11 +276,31 @@ def check_file(path: Path) -> None:
     if meta.get("version") not in READS:
         raise ParameterError(
             f"knowledge base {path}: version {meta.get('version')} is not supported "
-            f"(this astrobaby reads versions {' and '.join(READS)})",
+            f"(this astrobaby reads versions {', '.join(READS[:-1])} and {READS[-1]})",
             ("knowledge_base",),
         )
     if missing:
         raise ParameterError(f"knowledge base {path}: damaged ({', '.join(missing)} missing)", ("knowledge_base",))
+
+
+def check_resumable(path: Path) -> None:
+    """A ParameterError (one line) when the knowledge base at ``path`` (whole, :func:`check_file`) holds
+    random-signal statistics without their squares (versions 2 and 3): the attention's relevance
+    reads each cell's variance since version 4, and the squares cannot be made up afterwards."""
+    db = connect_read_only(path)
+    try:
+        have = _columns(db).get("explored")
+        lacking = have is not None and "sq" not in have and db.execute("SELECT 1 FROM explored LIMIT 1").fetchone()
+        version = dict(db.execute("SELECT key, value FROM meta")).get("version")
+    finally:
+        db.close()
+    if lacking:
+        raise ParameterError(
+            f"knowledge base {path}: version {version} keeps no squares of the random signal's Δgoodness, which "
+            f"the attention's relevance reads since version {VERSION}: it can be shown and reported, not resumed "
+            "(start the run afresh)",
+            ("knowledge_base",),
+        )
 
 
 def _columns(db: sqlite3.Connection) -> dict[str, list[str]]:
@@ -298,6 +323,8 @@ _FORMAT_COLUMNS = _format_columns()
 
 #: tables a knowledge base made before they were kept lacks (a writer adds them; readers take none)
 LATER_TABLES = ("explored", "trials")
+#: columns a knowledge base of an earlier version lacks (a writer adds them)
+LATER_COLUMNS = ("explored.sq",)
 
 
 def _missing_columns(db: sqlite3.Connection) -> list[str]:
@@ -310,5 +337,5 @@ def _missing_columns(db: sqlite3.Connection) -> list[str]:
         if table not in have:
             out.append(f"table {table}")
         else:
-            out += [f"column {table}.{c}" for c in columns if c not in have[table]]
+            out += [f"column {table}.{c}" for c in columns if c not in have[table] and f"{table}.{c}" not in LATER_COLUMNS]
     return out

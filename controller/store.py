@@ -159,9 +159,9 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
     )
     kb.save_explored(
         [
-            (lv.id, row, _numbers(list(cell)), pack_grid(n), pack_grid(total), count)
+            (lv.id, row, _numbers(list(cell)), pack_grid(n), pack_grid(total), count, pack_grid(sq))
             for lv in chain
-            for row, cell, n, total, count in lv.typical.explored_rows(everything=whole)
+            for row, cell, n, total, sq, count in lv.typical.explored_rows(everything=whole)
         ],
         whole,
     )
@@ -315,8 +315,8 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         lv = by_id.get(row["level"])
         if lv is not None:
             r = Record("explored", row)
-            n, total = r.grid("n", p.action_size, levels), r.grid("total", p.action_size, levels)
-            lv.typical.load_explored(r.count("row"), r.ints("cell"), n, total, r.count("count"))
+            n, total, sq = (r.grid(c, p.action_size, levels) for c in ("n", "total", "sq"))
+            lv.typical.load_explored(r.count("row"), r.ints("cell"), n, total, sq, r.count("count"))
     records = [Record("trials", row) for row in (kb.rows("trials", "seq") if kb.has("trials") else [])]
     trials = [(r.count("seq"), r.trial("trial", p.percept_size, p.action_size)) for r in records]
     kb.trials_saved = trials[-1][0] if trials else 0

@@ -31,7 +31,9 @@ class _StatsNode:
         # plain lists, not arrays: a handful of numbers per cell, updated every step
         self.n = [[0.0] * levels for _ in range(channels)]  # experiences per channel and level
         self.total = [[0.0] * levels for _ in range(channels)]  # their summed Δgoodness
-        self.sq: list | None = None  # summed squares, kept at the root only (TypicalActions.quiet)
+        #: summed squares: at the root (TypicalActions.quiet) and in the explored cells (the relevance's
+        #: variance); None elsewhere
+        self.sq: list | None = None
         self.count = 0
 
 
@@ -84,7 +86,7 @@ class TypicalActions:
         self._explored_row: dict[tuple[int, ...], int] = {}
         self._explored_changed: set[int] = set()
         self._explored_unsaved: set[int] = set()  # ... and since :meth:`explored_rows` reported them
-        self._explored_arrays = (np.zeros((0, channels, levels)), np.zeros((0, channels, levels)))
+        self._explored_arrays = tuple(np.zeros((0, channels, levels)) for _ in range(3))  # n, total, sq
         #: the experiences whose command was the bootstrap's random signal, per channel, in the cells of
         #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (``attention.explored``;
         #: the policy's own choices say which commands it preferred where, not what a command does)
@@ -131,6 +133,7 @@ class TypicalActions:
             node = self.explored.get(cell)
             if node is None:
                 node = self.explored[cell] = _StatsNode(self.channels, self.levels)
+                node.sq = [[0.0] * self.levels for _ in range(self.channels)]
                 self._explored_row[cell] = len(self._explored_rows)
                 self._explored_rows.append(node)
             known = self._explored_of[key] = (node, self._explored_row[cell])
@@ -138,12 +141,14 @@ class TypicalActions:
         self._explored_changed.add(row)
         self._explored_unsaved.add(row)
         node.count += 1
-        n, total = node.n, node.total
+        n, total, sq = node.n, node.total, node.sq
+        power = dgoodness * dgoodness
         levels = _indices(levels)
         for ch, (lv, r) in enumerate(zip(levels, random.tolist() if isinstance(random, np.ndarray) else random)):
             if r:
                 n[ch][lv] += 1
                 total[ch][lv] += dgoodness
+                sq[ch][lv] += power
 
     def _made(self, key: tuple[int, ...]) -> list[_StatsNode]:
         """The nodes of ``key``'s cells, coarsest first, made where missing."""
@@ -185,23 +190,21 @@ class TypicalActions:
         nodes = [self._made(k)[-1] for k in keys]
         return [(k, node.n, node.total) for k, node in zip(keys, nodes)]
 
-    def explored_rows(self, everything: bool = False) -> list[tuple[int, tuple[int, ...], list, list, int]]:
-        """``(row, cell, n, total, count)`` of the explored cells changed since the last call (all of
+    def explored_rows(self, everything: bool = False) -> list[tuple[int, tuple[int, ...], list, list, list, int]]:
+        """``(row, cell, n, total, sq, count)`` of the explored cells changed since the last call (all of
         them with ``everything``), in the order they were met: what :meth:`load_explored` needs."""
         rows = range(len(self._explored_rows)) if everything else sorted(self._explored_unsaved)
         self._explored_unsaved = set()
         cells = list(self.explored)
-        return [
-            (i, cells[i], self._explored_rows[i].n, self._explored_rows[i].total, self._explored_rows[i].count)
-            for i in rows
-        ]
+        nodes = self._explored_rows
+        return [(i, cells[i], nodes[i].n, nodes[i].total, nodes[i].sq, nodes[i].count) for i in rows]
 
-    def load_explored(self, row: int, cell: tuple[int, ...], n: list, total: list, count: int) -> None:
+    def load_explored(self, row: int, cell: tuple[int, ...], n: list, total: list, sq: list, count: int) -> None:
         """An explored cell's saved statistics (:meth:`explored_rows`), rows in order."""
         if row != len(self._explored_rows):
             raise ValueError(f"explored cell {row} out of order (expected {len(self._explored_rows)})")
         node = self.explored[cell] = _StatsNode(self.channels, self.levels)
-        node.n, node.total, node.count = n, total, count
+        node.n, node.total, node.sq, node.count = n, total, sq, count
         self._explored_row[cell] = row
         self._explored_rows.append(node)
 
@@ -233,14 +236,18 @@ class TypicalActions:
         """Per channel: how much its command explains Δgoodness, over the cells at ``depth``
         (with ``explored``: over the coarsest cells, from the random signal's experiences only).
 
-        In each cell the per-level means are compared with the cell's mean: the
-        weighted sum of squares, over the variance of a Δgoodness in its own units
-        (π/2 for a normal variable whose mean magnitude is 1), summed over the
-        cells, is χ² with one degree of freedom per compared level beyond the
-        first when the command does not matter; the result is its z-score.
+        In each cell the per-level means are compared with the cell's mean: the weighted sum of
+        squares over the variance of one Δgoodness, summed over the cells, is χ² with one degree of
+        freedom per compared level beyond the first when the command does not matter; the result is
+        its z-score.  With ``explored`` the variance is each cell's own, measured (the spread of the
+        channel's Δgoodness about its levels' means there: a one-way analysis of variance per cell),
+        so that a cell where everything moves a lot -- a pose where the other channels' effects are
+        large and change sign -- weighs no more than its evidence; without, it is assumed: π/2,
+        that of a normal variable whose mean magnitude is 1 (Δgoodness is in units of its mean
+        magnitude).
         """
         if explored:
-            node_n, node_total = self._explored_stats()
+            return self._relevance_explored(min_evidence)
         else:
             if depth < self.first_scale:
                 raise ValueError(f"no statistics kept at depth {depth} (the first is {self.first_scale})")
@@ -265,22 +272,48 @@ class TypicalActions:
             df = dfs.sum(axis=0).astype(float)
         return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
 
-    def _explored_stats(self) -> tuple[np.ndarray, np.ndarray]:
-        """The explored cells' ``n`` and ``total`` as arrays (cells in the order met, channels, levels):
-        the cells met since the last call appended, the changed ones copied in."""
-        n, total = self._explored_arrays
-        rows, changed, known = self._explored_rows, self._explored_changed, len(n)
+    def _relevance_explored(self, min_evidence: int) -> np.ndarray:
+        """:meth:`relevance` from the random signal's statistics, each cell's variance its own."""
+        node_n, node_total, node_sq = self._explored_stats()
+        if not len(node_n):
+            return np.zeros(self.channels)
+        ok = node_n >= min_evidence  # (cells, channels, levels)
+        n = np.where(ok, node_n, 0.0)
+        tot = np.where(ok, node_total, 0.0)
+        sq = np.where(ok, node_sq, 0.0)
+        ns, compared = n.sum(axis=2), ok.sum(axis=2)
+        mean0 = tot.sum(axis=2) / np.maximum(ns, 1)
+        mean = tot / np.maximum(n, 1)
+        within = sq.sum(axis=2) - (tot * mean).sum(axis=2)  # the squares about each level's mean
+        dof = ns - compared
+        variance = within / np.maximum(dof, 1)
+        counted = (compared >= 2) & (dof > 0) & (variance > 0)
+        between = (n * (mean - mean0[:, :, None]) ** 2).sum(axis=2)
+        terms = np.where(counted, between / np.where(counted, variance, 1.0), 0.0)
+        chi2 = terms.sum(axis=0)  # over the cells, in order (a reduction over the outer axis adds row by row)
+        df = np.where(counted, compared - 1, 0).sum(axis=0).astype(float)
+        return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
+
+    def _explored_stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The explored cells' ``n``, ``total`` and ``sq`` as arrays (cells in the order met, channels,
+        levels): the cells met since the last call appended, the changed ones copied in."""
+        arrays = self._explored_arrays
+        rows, changed, known = self._explored_rows, self._explored_changed, len(arrays[0])
+        fields = ("n", "total", "sq")
         if len(rows) > known:
             new = rows[known:]
             shape = (len(new), self.channels, self.levels)
-            n = np.concatenate([n, np.array([r.n for r in new], dtype=float).reshape(shape)])
-            total = np.concatenate([total, np.array([r.total for r in new], dtype=float).reshape(shape)])
+            arrays = tuple(
+                np.concatenate([a, np.array([getattr(r, f) for r in new], dtype=float).reshape(shape)])
+                for a, f in zip(arrays, fields)
+            )
         for i in changed:
             if i < known:
-                n[i], total[i] = rows[i].n, rows[i].total
+                for a, f in zip(arrays, fields):
+                    a[i] = getattr(rows[i], f)
         changed.clear()
-        self._explored_arrays = (n, total)
-        return n, total
+        self._explored_arrays = arrays
+        return arrays
 
     def search(
         self, key: tuple[int, ...], desired: float, channels: list[int] | None = None
