@@ -36,7 +36,8 @@ VERSION = 4
 #: the versions this astrobaby reads: 2 kept the experience statistics as JSON text, 3 as binary, 4 also
 #: the squares of the random signal's Δgoodness (``explored.sq``, the variance the attention's relevance
 #: reads).  A knowledge base of version 2 or 3 that a resumed run writes into becomes version 4; one whose
-#: random-signal statistics lack the squares is shown and reported, not resumed (:func:`check_resumable`).
+#: random-signal statistics lack the squares is shown and reported, not resumed
+#: (:meth:`KnowledgeBase.lacks_squares`).
 READS = ("2", "3", "4")
 
 _SCHEMA = """
@@ -110,7 +111,6 @@ class KnowledgeBase:
                 Path(str(self.path) + suffix).unlink(missing_ok=True)
         if not fresh:
             check_file(self.path)
-            check_resumable(self.path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         # one learner uses it at a time, but an FMU master may call it from several threads (libcosim)
         self.db = sqlite3.connect(self.path, check_same_thread=False)
@@ -194,6 +194,13 @@ class KnowledgeBase:
             self.db.execute("SELECT 1 FROM sqlite_master WHERE type='table' AND name=?", (table,)).fetchone()
             is not None
         )
+
+    def lacks_squares(self) -> bool:
+        """Whether the file holds random-signal statistics without their squares (versions 2 and 3),
+        which the attention's relevance reads since version 4 and which cannot be made up afterwards."""
+        if not self.has("explored") or "sq" in _columns(self.db)["explored"]:
+            return False
+        return self.db.execute("SELECT 1 FROM explored LIMIT 1").fetchone() is not None
 
     def rows(self, table: str, order: str = "id") -> list[sqlite3.Row]:
         self.db.row_factory = sqlite3.Row
@@ -283,26 +290,6 @@ def check_file(path: Path) -> None:
         raise ParameterError(f"knowledge base {path}: damaged ({', '.join(missing)} missing)", ("knowledge_base",))
 
 
-def check_resumable(path: Path) -> None:
-    """A ParameterError (one line) when the knowledge base at ``path`` (whole, :func:`check_file`) holds
-    random-signal statistics without their squares (versions 2 and 3): the attention's relevance
-    reads each cell's variance since version 4, and the squares cannot be made up afterwards."""
-    db = connect_read_only(path)
-    try:
-        have = _columns(db).get("explored")
-        lacking = have is not None and "sq" not in have and db.execute("SELECT 1 FROM explored LIMIT 1").fetchone()
-        version = dict(db.execute("SELECT key, value FROM meta")).get("version")
-    finally:
-        db.close()
-    if lacking:
-        raise ParameterError(
-            f"knowledge base {path}: version {version} keeps no squares of the random signal's Δgoodness, which "
-            f"the attention's relevance reads since version {VERSION}: it can be shown and reported, not resumed "
-            "(start the run afresh)",
-            ("knowledge_base",),
-        )
-
-
 def _columns(db: sqlite3.Connection) -> dict[str, list[str]]:
     tables = [t for (t,) in db.execute("SELECT name FROM sqlite_master WHERE type='table' ORDER BY rowid")]
     return {t: [c for (_, c, *_) in db.execute(f"PRAGMA table_info('{t}')")] for t in tables if t != "sqlite_sequence"}
@@ -337,5 +324,7 @@ def _missing_columns(db: sqlite3.Connection) -> list[str]:
         if table not in have:
             out.append(f"table {table}")
         else:
-            out += [f"column {table}.{c}" for c in columns if c not in have[table] and f"{table}.{c}" not in LATER_COLUMNS]
+            out += [
+                f"column {table}.{c}" for c in columns if c not in have[table] and f"{table}.{c}" not in LATER_COLUMNS
+            ]
     return out

@@ -19,7 +19,7 @@ from astrobaby.cosim.errors import ParameterError
 from .decision import command_levels
 from .experience import Trials
 from .generalization import Feature
-from .knowledge import KnowledgeBase
+from .knowledge import VERSION, KnowledgeBase
 from .levels import Goal, Level, Plan
 from .records import Damaged, Record, check_meta, pack_grid
 from .schema import Schema, Statistics
@@ -227,6 +227,13 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
     """The network saved by :func:`snapshot` (None when it holds no level yet), for a learner with
     parameters ``p``, command grid ``grid`` and levels made by ``make_level`` (:meth:`Chain.level`)."""
     meta = kb.meta()
+    if kb.lacks_squares():
+        raise ParameterError(
+            f"knowledge base {kb.path}: version {meta.get('version')} keeps no squares of the random signal's "
+            f"Δgoodness, which the attention's relevance reads since version {VERSION}: it can be shown and "
+            "reported, not resumed or run frozen (start the run afresh)",
+            ("knowledge_base",),
+        )
     if meta.get("percept_size") not in (None, p.percept_size) or meta.get("action_size") not in (None, p.action_size):
         raise ParameterError(
             f"knowledge base {kb.path}: made for {meta.get('percept_size')} percept and "

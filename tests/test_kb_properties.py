@@ -254,30 +254,66 @@ def test_a_resume_in_place_that_is_refused_writes_nothing(earlier, tmp_path):
     assert (src / "kb.sqlite").read_bytes() == before
 
 
-def test_a_kb_of_version_2_resumes_as_the_same_kb_of_version_3(earlier, tmp_path):
-    """Version 2 kept the experience statistics as JSON text, version 3 packs them: the same knowledge
-    in either encoding resumes into byte-identical episodes, and the version 2 file, resumed in
-    place, becomes version 3 (its old rows still read)."""
+def test_a_kb_of_version_2_or_3_resumes_as_the_same_kb_of_version_4(tmp_path):
+    """Version 2 kept the experience statistics as JSON text, 3 packs them, 4 adds the squares of the
+    random signal's statistics.  A knowledge base without random-signal statistics (``attention.explored``
+    off) in any of the three resumes into byte-identical episodes, and an earlier one, resumed in place,
+    becomes version 4 with the new column (its old rows still read)."""
+    scenario = tmp_path / "bp.yaml"
+    scenario.write_text(
+        with_learner(
+            (ROOT / "scenarios" / "beacon_planar.yaml").read_text(),
+            "generalization: {min_schemata: 300}",
+            "attention: {explored: false}",
+        )
+    )
+    first = tmp_path / "first"
+    assert cli(["run", str(scenario), "-o", str(first), "--steps", "1200", "--no-progress"], seconds=30)[0] == 0
     runs = {}
-    for version in ("3", "2"):
+    for version in ("4", "3", "2"):
         src = tmp_path / f"v{version}"
         src.mkdir()
-        (src / "kb.sqlite").write_bytes(earlier["kb"])
-        if version == "2":
-            with sqlite3.connect(src / "kb.sqlite") as db:
-                for table, key in (("typical", "key"), ("explored", "row")):
-                    rows = db.execute(f"SELECT level, {key}, n, total FROM {table}").fetchall()
-                    assert rows and all(isinstance(r[2], bytes) for r in rows)
-                    text = [(as_text(n), as_text(t), level, k) for level, k, n, t in rows]
-                    db.executemany(f"UPDATE {table} SET n=?, total=? WHERE level=? AND {key}=?", text)
-                db.execute("UPDATE meta SET value='2' WHERE key='version'")
-        args = ["run", str(earlier["scenario"]), "--resume", str(src), "--steps", "1500", "--no-progress"]
+        (src / "kb.sqlite").write_bytes((first / "kb.sqlite").read_bytes())
+        with sqlite3.connect(src / "kb.sqlite") as db:
+            assert db.execute("SELECT COUNT(*) FROM explored").fetchone()[0] == 0
+            if version != "4":
+                db.execute("ALTER TABLE explored DROP COLUMN sq")
+            if version == "2":
+                rows = db.execute("SELECT level, key, n, total FROM typical").fetchall()
+                assert rows and all(isinstance(r[2], bytes) for r in rows)
+                text = [(as_text(n), as_text(t), level, k) for level, k, n, t in rows]
+                db.executemany("UPDATE typical SET n=?, total=? WHERE level=? AND key=?", text)
+            db.execute("UPDATE meta SET value=? WHERE key='version'", (version,))
+        args = ["run", str(scenario), "--resume", str(src), "--steps", "1500", "--no-progress"]
         assert cli(args + ["-o", str(tmp_path / f"out{version}")], seconds=30)[0] == 0
         runs[version] = (tmp_path / f"out{version}" / "episodes.csv").read_bytes()
         assert cli(args + ["-o", str(src)], seconds=30)[0] == 0
         with sqlite3.connect(f"file:{src / 'kb.sqlite'}?immutable=1", uri=True) as db:
-            assert db.execute("SELECT value FROM meta WHERE key='version'").fetchone()[0] == "3"
-    assert runs["2"] == runs["3"] and runs["3"].count(b"\n") > 2
+            assert db.execute("SELECT value FROM meta WHERE key='version'").fetchone()[0] == "4"
+            assert "sq" in [c for (_, c, *_) in db.execute("PRAGMA table_info(explored)")]
+    assert runs["2"] == runs["4"] and runs["3"] == runs["4"] and runs["4"].count(b"\n") > 2
+
+
+def test_a_kb_of_version_3_with_random_signal_statistics_is_shown_not_resumed(earlier, tmp_path):
+    """Version 3 kept the random signal's statistics without their squares, whose variance the
+    attention's relevance reads since version 4: such a knowledge base is refused for a resume in one
+    line, exit code 2, its file untouched, and ``kb show`` still reads it."""
+    run = tmp_path / "run"
+    run.mkdir()
+    kb = run / "kb.sqlite"
+    kb.write_bytes(earlier["kb"])
+    with sqlite3.connect(kb) as db:
+        assert db.execute("SELECT COUNT(*) FROM explored").fetchone()[0] > 0
+        db.execute("ALTER TABLE explored DROP COLUMN sq")
+        db.execute("UPDATE meta SET value='3' WHERE key='version'")
+    before = kb.read_bytes()
+    args = ["run", str(earlier["scenario"]), "--resume", str(run), "--steps", "1500", "--no-progress"]
+    for out in (tmp_path / "out", run):
+        code, _, err = cli(args + ["-o", str(out)], seconds=30)
+        assert code == 2 and "version 3 keeps no squares of the random signal" in err and "not resumed" in err, err
+        assert kb.read_bytes() == before
+    code, shown, _ = cli(["kb", "show", str(kb)], seconds=30)
+    assert code == 0 and "level 2" in shown
 
 
 def as_text(packed: bytes) -> str:
