@@ -5,9 +5,11 @@ relevance (:meth:`~astrobaby.controller.typical.TypicalActions.relevance`, a z-s
 a channel's command changes the level's Δgoodness) is at least ``attention.focus`` of the most
 relevant one's.  With ``attention.explored`` the relevance is read from the random signal's
 experiences only, and a level's channels are set once its best z-score reaches
-:data:`Attention.FOCUS_Z`; with ``decomposition.mode`` ``parallel`` a channel wanted by several
-levels goes to the one for which it is most relevant relative to that level's best channel (the
-levels act at once, so a channel can serve one of them only).  A channel taken from a level for
+:data:`Attention.FOCUS_Z`; with ``decomposition.mode`` ``parallel`` the channels the sub-goal levels
+want are theirs, a plan's level choosing among the others (it gets what their channels do through
+its sub-goals), and a channel wanted by several sub-goal levels goes to the one for which it is
+most relevant relative to that level's best channel (the levels act at once, so a channel can
+serve one of them only).  A channel taken from a level for
 good (``Level.excluded``, :mod:`~astrobaby.controller.progress`) is not given back to it.  Each change
 of the channels a level commands is a ``channels chosen`` event, with the relevance it was chosen by
 (an empty list: the level commands nothing until the attention gives it a channel again).
@@ -55,6 +57,8 @@ class Attention:
             lv.commands = (z >= self.focus * top) & (z > 0) if top > 0 else np.zeros(len(z), dtype=bool)
             if top > 0:
                 share[lv.id] = z / top
+        if self.parallel and len(share) > 1:
+            self._sub_goals_first(chain, share, z_of)
         if self.parallel and len(share) > 1:  # a channel wanted by several levels: the one it matters most to
             subs = [lv for lv in chain if lv.id in share]
             owner = np.argmax(np.array([share[lv.id] for lv in subs]), axis=0)
@@ -66,3 +70,21 @@ class Attention:
                     channels = np.flatnonzero(lv.commands).tolist()
                     z = [round(v, 3) if np.isfinite(v) else None for v in z_of[lv.id].tolist()]  # None: excluded
                     self.events("channels chosen", lv.id, None, channels=channels, relevance=z)
+
+    def _sub_goals_first(self, chain: list[Level], share: dict, z_of: dict) -> None:
+        """The channels the sub-goal levels want are theirs; a plan's level chooses among the others.
+
+        A plan's level passed its features to its sub-goal levels as goals ("make f = c"), and what a
+        channel of theirs does to the plan's own goal, it does through those features: the sub-goals
+        are how the plan's level gets it (Sec. II-B(2)(c), task decomposition).  So a plan's level
+        takes the channels that matter most to it among those no sub-goal level wants."""
+        subs = [lv for lv in chain if lv.id in share and lv.plan is None and lv.goal.features]
+        taken = np.logical_or.reduce([lv.commands for lv in subs]) if subs else None
+        if taken is None or not taken.any():
+            return
+        for lv in chain:
+            if lv.id in share and lv.plan is not None:
+                z = np.where(taken, -np.inf, z_of[lv.id])
+                top = z.max()
+                lv.commands = (z >= self.focus * top) & (z > 0) if top > 0 else np.zeros(len(z), dtype=bool)
+                share[lv.id] = z / top if top > 0 else np.full(len(z), -np.inf)
