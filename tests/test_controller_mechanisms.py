@@ -356,6 +356,44 @@ def test_explored_relevance_reads_the_random_signal_only():
     assert z[1] > 10 and abs(z[0]) < 3
 
 
+def test_explored_relevance_weighs_each_cell_by_its_own_variance():
+    """A channel whose command moves Δgoodness a lot, with a sign that changes within the cell (a couple
+    that turns one angle into another, by the pose), explains nothing on average; under the assumed
+    variance (π/2) its big, noisy level means look relevant, under each cell's measured variance they
+    do not, and the channel with a small effect of one sign stands out."""
+    ta = TypicalActions(channels=3, levels=5, scales=2, min_depth=0, min_evidence=3)
+    rng = np.random.default_rng(11)
+    for _ in range(8000):
+        key = (int(rng.integers(-4, 4)), 0)
+        levels = rng.integers(0, 5, size=3)
+        pose = rng.choice([-1.0, 1.0])  # not in the key: the cell mixes both
+        d = 0.3 * (levels[0] - 2) + 3.0 * pose * (levels[1] - 2) + rng.normal(0, 0.5)
+        ta.explore(key, levels, d, np.ones(3, dtype=bool))
+    n, total, sq = (np.array(a) for a in ta._explored_stats())
+    ok = n >= 3
+    mean = np.where(ok, total, 0) / np.maximum(n, 1)
+    mean0 = np.where(ok, total, 0).sum(axis=2) / np.maximum(np.where(ok, n, 0).sum(axis=2), 1)
+    assumed = (np.where(ok, n, 0) * (mean - mean0[:, :, None]) ** 2).sum(axis=2).sum(axis=0) / (np.pi / 2)
+    dof = np.where(ok.sum(axis=2) >= 2, ok.sum(axis=2) - 1, 0).sum(axis=0)
+    assert (assumed[1] - dof[1]) / np.sqrt(2 * dof[1]) > 10  # what the assumed variance would say
+    z = ta.relevance(explored=True)
+    assert z[0] > 10 and abs(z[1]) < 3 and abs(z[2]) < 3
+
+
+def test_explored_relevance_is_kept_exactly_through_its_saved_rows():
+    """The random signal's statistics, squares included, saved and loaded back give the same relevance."""
+    ta = TypicalActions(channels=2, levels=5, scales=2, min_depth=0, min_evidence=3)
+    rng = np.random.default_rng(3)
+    for _ in range(2000):
+        key = (int(rng.integers(-4, 4)), int(rng.integers(-2, 2)))
+        levels = rng.integers(0, 5, size=2)
+        ta.explore(key, levels, 0.4 * (levels[1] - 2) + rng.normal(), rng.random(2) < 0.7)
+    again = TypicalActions(channels=2, levels=5, scales=2, min_depth=0, min_evidence=3)
+    for row in ta.explored_rows(everything=True):
+        again.load_explored(*row)
+    np.testing.assert_array_equal(again.relevance(explored=True), ta.relevance(explored=True))
+
+
 def test_a_new_level_judges_the_remembered_trials_as_the_live_goodness_would():
     """replay: the second difference of the new goal's cost, in the level's running units,
     credited to the step before, and nothing across an episode restart."""

@@ -175,6 +175,22 @@ def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(t
         kb.close()
 
 
+def test_a_plan_s_level_chooses_among_the_channels_its_sub_goal_levels_do_not_want():
+    """In ``parallel``, a channel that matters most to the creator's level and to a sub-goal level (a
+    couple that turns the thrust toward the goal, and turns the sub-goal's angle) goes to the sub-goal
+    level; the creator's level takes what matters most to it among the rest (the main engine), where
+    a tie of the two shares (1.0 each) gave it to the creator's level, and the main engine to nobody."""
+    top = Level(1, Goal((), 0.0), 0, typical=Relevance([19.9, 1.6, 40.6, 3.6]))
+    top.plan = object()
+    levels = [top, level(2, 1, [0.7, -0.8, -0.8, 10.6], [0] * 4), level(3, 2, [0.4, -0.1, 9.3, 1.2], [0] * 4)]
+    for lv in levels:
+        lv.commands = None  # none chosen yet
+    events = Events(lambda: 0)
+    Attention(0.5, explored=True, parallel=True, events=events)(levels)
+    assert [np.flatnonzero(lv.commands).tolist() for lv in levels] == [[0], [3], [2]]
+    assert [e["channels"] for e in events.items] == [[0], [3], [2]]
+
+
 def test_each_change_of_a_level_s_channels_is_an_event_and_a_level_left_with_none_says_so():
     """The attention's choices are events ("channels chosen", with the relevance they were made by); in
     ``parallel``, two levels whose most relevant channel is the same: the first keeps it, and the event
