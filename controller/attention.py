@@ -5,10 +5,10 @@ relevance (:meth:`~astrobaby.controller.typical.TypicalActions.relevance`, a z-s
 a channel's command changes the level's Δgoodness) is at least ``attention.focus`` of the most
 relevant one's.  With ``attention.explored`` the relevance is read from the random signal's
 experiences only, and a level's channels are set once its best z-score reaches
-:data:`Attention.FOCUS_Z`; with ``decomposition.mode`` ``parallel`` the channels the sub-goal levels
-want are theirs, a plan's level choosing among the others (it gets what their channels do through
-its sub-goals), and a channel wanted by several sub-goal levels goes to the one for which it is
-most relevant relative to that level's best channel (the levels act at once, so a channel can
+:data:`Attention.FOCUS_Z`; with ``decomposition.mode`` ``parallel`` the channel most relevant to a
+sub-goal level is its own, a plan's level choosing among the others (it gets what that channel does
+through its sub-goal), and a channel wanted by several levels goes to the one for which it is most
+relevant relative to that level's best channel (the levels act at once, so a channel can
 serve one of them only).  A channel taken from a level for
 good (``Level.excluded``, :mod:`~astrobaby.controller.progress`) is not given back to it.  Each change
 of the channels a level commands is a ``channels chosen`` event, with the relevance it was chosen by
@@ -72,15 +72,21 @@ class Attention:
                     self.events("channels chosen", lv.id, None, channels=channels, relevance=z)
 
     def _sub_goals_first(self, chain: list[Level], share: dict, z_of: dict) -> None:
-        """The channels the sub-goal levels want are theirs; a plan's level chooses among the others.
+        """The channel that matters most to a sub-goal level is its own; a plan's level chooses among
+        the others.
 
         A plan's level passed its features to its sub-goal levels as goals ("make f = c"), and what a
-        channel of theirs does to the plan's own goal, it does through those features: the sub-goals
-        are how the plan's level gets it (Sec. II-B(2)(c), task decomposition).  So a plan's level
-        takes the channels that matter most to it among those no sub-goal level wants."""
-        subs = [lv for lv in chain if lv.id in share and lv.plan is None and lv.goal.features]
-        taken = np.logical_or.reduce([lv.commands for lv in subs]) if subs else None
-        if taken is None or not taken.any():
+        sub-goal's own channel does to the plan's goal, it does through that feature: the sub-goal is
+        how the plan's level gets it (Sec. II-B(2)(c), task decomposition).  So a plan's level takes the
+        channels that matter most to it among those that are no sub-goal level's most relevant one;
+        the rest are shared out as before."""
+        taken = None
+        for lv in chain:
+            if lv.id in share and lv.plan is None and lv.goal.features and lv.commands.any():
+                best = np.zeros(len(lv.commands), dtype=bool)
+                best[np.argmax(np.where(lv.commands, z_of[lv.id], -np.inf))] = True
+                taken = best if taken is None else taken | best
+        if taken is None:
             return
         for lv in chain:
             if lv.id in share and lv.plan is not None:

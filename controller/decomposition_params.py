@@ -27,9 +27,9 @@ class DecompositionParams(Params):
         description='``goal``: the plan is one goal "make f = c" of the next finer level; ``string``: one '
         "sub-goal per feature, pursued one at a time in order, each by its own level; ``parallel``: "
         "every sub-goal pursued at once, each by its level on the channels that matter most to it (a "
-        "channel wanted by several sub-goal levels goes to the one it matters most to, relative to that "
-        "level's most relevant channel); the plan's level commands channels no sub-goal level wants, and "
-        "acts once all are met.",
+        "channel wanted by several levels goes to the one it matters most to, relative to that level's "
+        "most relevant channel, and a sub-goal level's most relevant channel is its own); the plan's "
+        "level acts once all are met.",
     )
     met_fraction: Fraction = Field(
         0.2,

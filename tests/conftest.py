@@ -17,9 +17,11 @@ def root() -> Path:
 
 @pytest.fixture(scope="session")
 def quick_3d_run(tmp_path_factory) -> Path:
-    """A results folder of beacon.yaml with its first generalization over 600 schemata (not 3000), 1800
-    steps: at step 1200 the learner finds both angles (x1 yaw, x2 pitch) and passes each to a finer level
-    of its own (``decomposition.mode: parallel``).  Read it, do not write into it (copy it first)."""
+    """A results folder of beacon.yaml with its first generalization over 1500 schemata (not 6000), 4000
+    steps: at step 3200 the learner finds both angles (x1 yaw, x2 pitch) and passes each to a finer level
+    of its own (``decomposition.mode: parallel``), and by step 3500 each of the three levels commands a
+    channel (600 schemata passed the goals at step 1200, with too few random trials for the attention to
+    give the finer levels a channel within 8000 steps).  Read it, do not write into it (copy it first)."""
     from astrobaby.cosim.cli import main
 
     tmp = tmp_path_factory.mktemp("quick3d")
@@ -27,11 +29,11 @@ def quick_3d_run(tmp_path_factory) -> Path:
     scenario.write_text(
         with_learner(
             with_defaults((ROOT / "scenarios" / "beacon.yaml").read_text(), "generalization"),
-            "generalization: {min_schemata: 600}",
+            "generalization: {min_schemata: 1500}",
         )
     )
     out = tmp / "run"
-    assert main(["run", str(scenario), "-o", str(out), "--steps", "1800", "--no-progress"]) == 0
+    assert main(["run", str(scenario), "-o", str(out), "--steps", "4000", "--no-progress"]) == 0
     return out
 
 

@@ -160,7 +160,7 @@ def test_baselines_turn_towards_the_beacon_and_thrust_only_when_aligned(factory)
 
 @pytest.fixture(scope="session")
 def analysed_3d(quick_3d_run, tmp_path_factory) -> tuple[Path, dict]:
-    """The analysis of a copy of ``quick_3d_run`` (conftest.py): at step 1200 the learner finds both
+    """The analysis of a copy of ``quick_3d_run`` (conftest.py): at step 3200 the learner finds both
     angles (x1 yaw, x2 pitch) and passes each to a level of its own."""
     out = tmp_path_factory.mktemp("beacon3d") / "run"
     shutil.copytree(quick_3d_run, out)

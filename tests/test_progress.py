@@ -191,6 +191,18 @@ def test_a_plan_s_level_chooses_among_the_channels_its_sub_goal_levels_do_not_wa
     assert [e["channels"] for e in events.items] == [[0], [3], [2]]
 
 
+def test_a_sub_goal_level_keeps_only_its_most_relevant_channel_from_the_plan_s_level():
+    """A channel a sub-goal level wants beside its best one (with a low ``focus``, a noise-level z) is
+    not reserved for it: the creator's level, to which it matters most, takes it."""
+    top = Level(1, Goal((), 0.0), 0, typical=Relevance([18.9, 0.7, 1.5, 1.8]))
+    top.plan = object()
+    levels = [top, level(2, 1, [-0.9, 0.7, 0.2, 13.9], [0] * 4), level(3, 2, [0.66, 0.0, 12.3, -1.2], [0] * 4)]
+    for lv in levels:
+        lv.commands = None
+    Attention(0.05, explored=True, parallel=True, events=Events(lambda: 0))(levels)
+    assert [np.flatnonzero(lv.commands).tolist() for lv in levels] == [[0], [1, 3], [2]]
+
+
 def test_each_change_of_a_level_s_channels_is_an_event_and_a_level_left_with_none_says_so():
     """The attention's choices are events ("channels chosen", with the relevance they were made by); in
     ``parallel``, two levels whose most relevant channel is the same: the first keeps it, and the event
