@@ -137,10 +137,12 @@ def test_the_knowledge_base_keeps_the_records_and_the_channels_taken(tmp_path):
 
 
 def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(tmp_path):
-    """beacon.yaml (the defaults' generalization), seed 10, reviewed every 3 episodes: the goal is passed at
-    step 5 900 and a level loses a channel at step 7 779.  Cut at 7 379 (an episode's end, with the level's
-    records begun and the drop still ahead) and resumed, the run gives the same rows as one run, the channel
-    dropped at the same step."""
+    """beacon.yaml (the defaults' generalization), seed 3, reviewed every 3 episodes, each level commanding
+    every channel of at least a twentieth of its best one's relevance (with the defaults' half, each level
+    commands one channel here, and there is nothing to drop): the goal is passed at step 5 600 and a level
+    loses a channel at step 6 717.  Cut at 6 423 (an episode's end, with the level's records begun and the
+    drop still ahead) and resumed, the run gives the same rows as one run, the channel dropped at the same
+    step."""
     from pathlib import Path
 
     from policies import with_defaults
@@ -152,25 +154,25 @@ def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(t
     text = with_defaults(text, "generalization")  # the first generalization over 3000 schemata, not 6000
     scenario = tmp_path / "beacon.yaml"
     scenario.write_text(
-        text.replace("      target: 0.0\n", "      target: 0.0\n      attention: {progress_window: 3}\n")
+        text.replace("      target: 0.0\n", "      target: 0.0\n      attention: {progress_window: 3, focus: 0.05}\n")
     )
     whole, out = tmp_path / "whole", tmp_path / "cut"
 
     def run(folder, steps, *more):
         return main(
-            ["run", str(scenario), "-o", str(folder), "--seed", "10", "--steps", str(steps), "--no-progress", *more]
+            ["run", str(scenario), "-o", str(folder), "--seed", "3", "--steps", str(steps), "--no-progress", *more]
         )
 
     assert run(whole, 9000) == 0
     with open(whole / "episodes.csv", newline="") as f:  # the cut is an episode's end
-        assert 7379 in {int(r["start_step"]) for r in csv.DictReader(f)}
-    assert run(out, 7379) == 0
-    assert run(out, 9000 - 7379, "--resume", str(out)) == 0
+        assert 6423 in {int(r["start_step"]) for r in csv.DictReader(f)}
+    assert run(out, 6423) == 0
+    assert run(out, 9000 - 6423, "--resume", str(out)) == 0
     for name in ("episodes.csv", "signals.csv"):
         assert (out / name).read_bytes() == (whole / name).read_bytes()
     kb = KnowledgeBase(out / "kb.sqlite", fresh=False, read_only=True)
     try:
-        assert kb.event_steps("channel dropped") == [7779]
+        assert kb.event_steps("channel dropped") == [6717]
     finally:
         kb.close()
 

@@ -14,14 +14,14 @@ from runs import rows, run
 from astrobaby.controller.typical import TypicalActions
 
 ROOT = Path(__file__).resolve().parent.parent
-STEPS = 9000
+STEPS = 12000
 
 
 def scenario(folder: Path) -> Path:
-    """beacon.yaml (seed 3: on seeds 1 and 2 no kill within STEPS changes a command) with pruning on, judged
-    early enough that kills come within STEPS."""
+    """beacon.yaml (seed 1: on seeds 2-5 no kill within 9000 steps changes a command, on seed 3 none within
+    12 000) with pruning on, judged early enough that kills come within STEPS."""
     spec = yaml.safe_load((ROOT / "scenarios" / "beacon.yaml").read_text())
-    spec["seed"] = 3
+    spec["seed"] = 1
     learner = spec["components"]["learner"]["parameters"]
     learner.pop("generalization")  # the first generalization over the defaults' 3000 schemata, not 6000
     learner["pruning"] = {"bayes": True, "min_trials": 3, "kill_threshold": 0.45}
