@@ -247,50 +247,41 @@ class TypicalActions:
         magnitude).
         """
         if explored:
-            return self._relevance_explored(min_evidence)
-        else:
-            if depth < self.first_scale:
-                raise ValueError(f"no statistics kept at depth {depth} (the first is {self.first_scale})")
-            nodes = [self.root]
-            for _ in range(depth + 1 - self.first_scale):
-                nodes = [c for n in nodes for c in n.children.values()]
-            node_n = np.array([node.n for node in nodes], dtype=float).reshape(-1, self.channels, self.levels)
-            node_total = np.array([node.total for node in nodes], dtype=float).reshape(node_n.shape)
-        chi2, df = np.zeros(self.channels), np.zeros(self.channels)
-        if len(node_n):  # every cell at once: (cells, channels, levels)
-            ok = node_n >= min_evidence
-            n = np.where(ok, node_n, 0.0)
-            tot = np.where(ok, node_total, 0.0)
-            ns = n.sum(axis=2)
-            mean0 = tot.sum(axis=2) / np.maximum(ns, 1)
-            mean = tot / np.maximum(n, 1)
-            counted = ok.sum(axis=2) >= 2
-            terms = np.where(counted, (n * (mean - mean0[:, :, None]) ** 2).sum(axis=2), 0.0) / (np.pi / 2)
-            dfs = np.where(counted, ok.sum(axis=2) - 1, 0)
-            # summed cell by cell, in order, as a running total from zero (accumulate is sequential)
-            chi2 = np.add.accumulate(np.concatenate([chi2[None, :], terms]), axis=0)[-1]
-            df = dfs.sum(axis=0).astype(float)
-        return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
+            return self._z(*self._explored_stats(), min_evidence)
+        if depth < self.first_scale:
+            raise ValueError(f"no statistics kept at depth {depth} (the first is {self.first_scale})")
+        nodes = [self.root]
+        for _ in range(depth + 1 - self.first_scale):
+            nodes = [c for n in nodes for c in n.children.values()]
+        node_n = np.array([node.n for node in nodes], dtype=float).reshape(-1, self.channels, self.levels)
+        node_total = np.array([node.total for node in nodes], dtype=float).reshape(node_n.shape)
+        return self._z(node_n, node_total, None, min_evidence)
 
-    def _relevance_explored(self, min_evidence: int) -> np.ndarray:
-        """:meth:`relevance` from the random signal's statistics, each cell's variance its own."""
-        node_n, node_total, node_sq = self._explored_stats()
+    def _z(self, node_n: np.ndarray, node_total: np.ndarray, node_sq: np.ndarray | None, min_evidence: int):
+        """:meth:`relevance` of statistics ``(cells, channels, levels)``: with ``node_sq`` each cell's
+        variance measured, without it assumed (π/2)."""
+        chi2, df = np.zeros(self.channels), np.zeros(self.channels)
         if not len(node_n):
-            return np.zeros(self.channels)
-        ok = node_n >= min_evidence  # (cells, channels, levels)
+            return chi2
+        ok = node_n >= min_evidence
         n = np.where(ok, node_n, 0.0)
         tot = np.where(ok, node_total, 0.0)
-        sq = np.where(ok, node_sq, 0.0)
         ns, compared = n.sum(axis=2), ok.sum(axis=2)
         mean0 = tot.sum(axis=2) / np.maximum(ns, 1)
         mean = tot / np.maximum(n, 1)
-        within = sq.sum(axis=2) - (tot * mean).sum(axis=2)  # the squares about each level's mean
-        dof = ns - compared
-        variance = within / np.maximum(dof, 1)
-        counted = (compared >= 2) & (dof > 0) & (variance > 0)
+        counted = compared >= 2
+        if node_sq is None:
+            variance = np.pi / 2
+        else:  # the squares about each level's mean, over their degrees of freedom
+            within = np.where(ok, node_sq, 0.0).sum(axis=2) - (tot * mean).sum(axis=2)
+            dof = ns - compared
+            variance = within / np.maximum(dof, 1)
+            counted &= (dof > 0) & (variance > 0)
+            variance = np.where(counted, variance, 1.0)
         between = (n * (mean - mean0[:, :, None]) ** 2).sum(axis=2)
-        terms = np.where(counted, between / np.where(counted, variance, 1.0), 0.0)
-        chi2 = terms.sum(axis=0)  # over the cells, in order (a reduction over the outer axis adds row by row)
+        terms = np.where(counted, between / variance, 0.0)
+        # summed cell by cell, in order, as a running total from zero (accumulate is sequential)
+        chi2 = np.add.accumulate(np.concatenate([chi2[None, :], terms]), axis=0)[-1]
         df = np.where(counted, compared - 1, 0).sum(axis=0).astype(float)
         return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
 

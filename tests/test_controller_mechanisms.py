@@ -359,8 +359,9 @@ def test_explored_relevance_reads_the_random_signal_only():
 def test_explored_relevance_weighs_each_cell_by_its_own_variance():
     """A channel whose command moves Δgoodness a lot, with a sign that changes within the cell (a couple
     that turns one angle into another, by the pose), explains nothing on average; under the assumed
-    variance (π/2) its big, noisy level means look relevant, under each cell's measured variance they
-    do not, and the channel with a small effect of one sign stands out."""
+    variance (π/2, the plain statistics' relevance) its big, noisy level means look relevant, under each
+    cell's measured variance (the random signal's) they do not, and the channel with a small effect of
+    one sign stands out."""
     ta = TypicalActions(channels=3, levels=5, scales=2, min_depth=0, min_evidence=3)
     rng = np.random.default_rng(11)
     for _ in range(8000):
@@ -368,14 +369,9 @@ def test_explored_relevance_weighs_each_cell_by_its_own_variance():
         levels = rng.integers(0, 5, size=3)
         pose = rng.choice([-1.0, 1.0])  # not in the key: the cell mixes both
         d = 0.3 * (levels[0] - 2) + 3.0 * pose * (levels[1] - 2) + rng.normal(0, 0.5)
+        ta.add(key, levels, d)
         ta.explore(key, levels, d, np.ones(3, dtype=bool))
-    n, total, sq = (np.array(a) for a in ta._explored_stats())
-    ok = n >= 3
-    mean = np.where(ok, total, 0) / np.maximum(n, 1)
-    mean0 = np.where(ok, total, 0).sum(axis=2) / np.maximum(np.where(ok, n, 0).sum(axis=2), 1)
-    assumed = (np.where(ok, n, 0) * (mean - mean0[:, :, None]) ** 2).sum(axis=2).sum(axis=0) / (np.pi / 2)
-    dof = np.where(ok.sum(axis=2) >= 2, ok.sum(axis=2) - 1, 0).sum(axis=0)
-    assert (assumed[1] - dof[1]) / np.sqrt(2 * dof[1]) > 10  # what the assumed variance would say
+    assert ta.relevance(depth=1)[1] > 10  # the same experiences, the variance assumed
     z = ta.relevance(explored=True)
     assert z[0] > 10 and abs(z[1]) < 3 and abs(z[2]) < 3
 
