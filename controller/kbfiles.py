@@ -35,17 +35,34 @@ def open_knowledge(p) -> KnowledgeBase | None:
 def read_knowledge(p, grid: np.ndarray, make_level: Callable[..., Level]) -> Knowledge | None:
     """The knowledge in the knowledge base of a learner with parameters ``p`` that resumes or is frozen
     (see :func:`restore`), read through a read-only connection: a damaged one is a ParameterError
-    naming it, and nothing has been written into it."""
-    kb = KnowledgeBase(Path(p.run_dir) / p.knowledge_base, fresh=False, read_only=True)
+    naming it, and nothing has been written into it.
+
+    A refused copy (:func:`take_knowledge`: a run resumed into another folder) is removed, and the
+    error names the earlier run's file, the one the user gave."""
+    path = Path(p.run_dir) / p.knowledge_base
+    source = None if p.resume is None else Path(p.resume) / p.knowledge_base
+    copied = source is not None and source.resolve() != path.resolve()
+    kb = None
     try:
-        return restore(kb, p, grid, make_level)
-    except AstrobabyError:
-        raise
-    except Exception as exc:
-        what = " ".join((str(exc) if isinstance(exc, Damaged) else f"{type(exc).__name__}: {exc}").split())
-        raise ParameterError(f"knowledge base {kb.path}: damaged ({what})") from exc
+        try:
+            kb = KnowledgeBase(path, fresh=False, read_only=True)
+            return restore(kb, p, grid, make_level)
+        except AstrobabyError:
+            raise
+        except Exception as exc:
+            what = " ".join((str(exc) if isinstance(exc, Damaged) else f"{type(exc).__name__}: {exc}").split())
+            raise ParameterError(f"knowledge base {path}: damaged ({what})") from exc
+    except ParameterError as exc:
+        if not copied:
+            raise
+        if kb is not None:
+            kb.close()
+            kb = None
+        path.unlink(missing_ok=True)  # the refused copy goes; the earlier run's file is as it was
+        raise ParameterError(exc.message.replace(str(path), str(source)), exc.path) from exc
     finally:
-        kb.close()
+        if kb is not None:
+            kb.close()
 
 
 def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -> None:

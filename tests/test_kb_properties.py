@@ -297,7 +297,8 @@ def test_a_kb_of_version_2_or_3_resumes_as_the_same_kb_of_version_4(tmp_path):
 def test_a_kb_of_version_3_with_random_signal_statistics_is_shown_not_resumed(earlier, tmp_path):
     """Version 3 kept the random signal's statistics without their squares, whose variance the
     attention's relevance reads since version 4: such a knowledge base is refused for a resume in one
-    line, exit code 2, its file untouched, and ``kb show`` still reads it."""
+    line that names the file given, exit code 2, its file untouched, no copy of it left in another
+    output folder, and ``kb show`` still reads it."""
     run = tmp_path / "run"
     run.mkdir()
     kb = run / "kb.sqlite"
@@ -311,7 +312,9 @@ def test_a_kb_of_version_3_with_random_signal_statistics_is_shown_not_resumed(ea
     for out in (tmp_path / "out", run):
         code, _, err = cli(args + ["-o", str(out)], seconds=30)
         assert code == 2 and "version 3 keeps no squares of the random signal" in err and "not resumed" in err, err
+        assert f"knowledge base {kb}:" in err and len(err.strip().splitlines()) == 1, err
         assert kb.read_bytes() == before
+    assert not list((tmp_path / "out").glob("kb.sqlite*"))
     code, shown, _ = cli(["kb", "show", str(kb)], seconds=30)
     assert code == 0 and "level 2" in shown
 
