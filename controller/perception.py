@@ -14,7 +14,9 @@ channel (space) and a lag in steps (time):
 The learner knows nothing of its channels, not even their scale: the quantum
 of each channel is calibrated from its own spread during the first
 ``perception.calibration_steps`` steps (the random moves of the bootstrap) and
-then frozen, ``quantum = std / bins`` (``perception.bins``).
+then frozen, ``quantum = std / bins`` (``perception.bins``); a change's (``perception.context_change``)
+standard deviation leaves out the rare jumps of a channel that wraps round or resets
+(:class:`Calibration`).
 
 Nested resolutions (Sec. II-B(2)(a), search time): coarser cells are exact
 unions of finer ones -- the cell at scale ``2^k`` is ``floor(key / 2^k)`` of
@@ -32,23 +34,44 @@ __all__ = ["Calibration", "Perception"]
 
 
 class Calibration:
-    """Running mean and variance of each channel (Welford), frozen into quanta."""
+    """Running mean and variance of each channel (Welford), frozen into quanta; with ``robust``, the
+    values are kept, so that a few jumps far out of the rest can be left out of the spread."""
 
-    def __init__(self, n: int):
+    #: a value further than this many robust standard deviations from the median is a jump
+    JUMP = 5.0
+
+    def __init__(self, n: int, robust: bool = False):
         self.n = 0
         self.mean = np.zeros(n)
         self.m2 = np.zeros(n)
+        self._values: list[np.ndarray] | None = [] if robust else None
 
     def add(self, x: np.ndarray) -> None:
         self.n += 1
         d = x - self.mean
         self.mean += d / self.n
         self.m2 += d * (x - self.mean)
+        if self._values is not None:
+            self._values.append(np.array(x, dtype=float))
 
     def quanta(self, bins: float) -> np.ndarray:
-        """``std / bins`` per channel; a channel that never moved gets quantum 1."""
-        std = np.sqrt(self.m2 / max(self.n - 1, 1))
-        return np.where(std > 1e-12, std / bins, 1.0)
+        """``spread / bins`` per channel; a channel that never moved gets quantum 1.
+
+        The spread is the standard deviation.  With ``robust``, that of the values within
+        :attr:`JUMP` robust standard deviations (1.4826 times the median absolute deviation) of the
+        median: a channel that wraps round jumps by its whole range, and one such jump in 100 steps
+        makes a standard deviation of 0.63 out of changes of a few hundredths.  A channel with no
+        such jump keeps its standard deviation."""
+        spread = np.sqrt(self.m2 / max(self.n - 1, 1))
+        if self._values and self.n >= 2:
+            x = np.array(self._values)
+            centre = np.median(x, axis=0)
+            scale = 1.482602218505602 * np.median(np.abs(x - centre), axis=0)
+            for ch in range(x.shape[1]):
+                kept = x[np.abs(x[:, ch] - centre[ch]) <= self.JUMP * scale[ch], ch]
+                if scale[ch] > 1e-12 and 2 <= len(kept) < len(x):
+                    spread[ch] = kept.std(ddof=1)
+        return np.where(spread > 1e-12, spread / bins, 1.0)
 
 
 class Perception:
@@ -75,7 +98,7 @@ class Perception:
     def __init__(self, n: int, bins: float, lag: int, calibration_steps: int, change: bool = False):
         self.n = n
         self.change = change
-        self.change_calibration = Calibration(n)
+        self.change_calibration = Calibration(n, robust=True)  # a jump (a wrap, a reset) is not a change's spread
         self.change_quanta: np.ndarray | None = None
         self.bins = bins
         self.lag = lag

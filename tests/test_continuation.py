@@ -167,18 +167,18 @@ def test_the_learner_continues_exactly_after_its_goal_was_passed(tmp_path):
 BEACON = ROOT / "scenarios" / "beacon.yaml"
 
 
-@pytest.mark.parametrize("cut", [4000, 8020])
+@pytest.mark.parametrize("cut", [4000, 8051])
 def test_in_3d_the_learner_continues_exactly_before_and_after_its_goal_was_passed(tmp_path, cut):
-    """beacon.yaml (seed 1, the defaults' generalization): the goal is passed at step 6 400.  Cut at 4000, the trials a new level
-    replays must be kept; cut at 8020, the statistics of the random signal that attention reads and
+    """beacon.yaml (seed 1, the defaults' generalization): the goal is passed at step 5 200.  Cut at 4000, the trials a new level
+    replays must be kept; cut at 8051, the statistics of the random signal that attention reads and
     each level's warm-up count (both episode ends)."""
     whole, out = tmp_path / "whole", tmp_path / "cut"
     beacon = tmp_path / "beacon.yaml"  # the first generalization over the defaults' 3000 schemata
     beacon.write_text(with_defaults(BEACON.read_text(), "generalization"))
     assert run(whole, 9000, scenario=beacon) == 0
-    assert {cut, 8020} <= {int(r["start_step"]) for r in rows(whole / "episodes.csv")}
+    assert {cut, 8051} <= {int(r["start_step"]) for r in rows(whole / "episodes.csv")}
     assert run(out, cut, scenario=beacon) == 0
-    assert kb_meta(out)["next_level"] == (2 if cut < 5900 else 4)
+    assert kb_meta(out)["next_level"] == (2 if cut < 5200 else 4)
     assert run(out, 9000 - cut, "--resume", str(out), scenario=beacon) == 0
     assert (out / "episodes.csv").read_bytes() == (whole / "episodes.csv").read_bytes()
     assert (out / "signals.csv").read_bytes() == (whole / "signals.csv").read_bytes()

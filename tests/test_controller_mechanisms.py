@@ -31,6 +31,23 @@ def test_quanta_are_calibrated_from_the_channels_own_spread_then_frozen():
     np.testing.assert_array_equal(per.quanta, frozen)
 
 
+def test_a_jump_in_the_calibration_does_not_coarsen_a_channel_s_quantum():
+    """A channel that wraps round once in the calibration (a jump of 2π among changes of a few
+    hundredths) keeps the quantum of its ordinary changes: the spread is robust, not the standard
+    deviation, which that one jump makes ten times larger."""
+    rng = np.random.default_rng(3)
+    per = Perception(2, bins=1.0, lag=1, calibration_steps=100, change=True)
+    x = np.array([3.0, 3.0])
+    for step in range(100):
+        x = x + rng.normal(0, 0.05, 2)
+        if step == 50:
+            x[0] -= 2 * np.pi  # channel 0 wraps round; channel 1 does not
+        per.observe(x.copy())
+    assert per.calibrated
+    np.testing.assert_allclose(per.change_quanta, [0.05, 0.05], rtol=0.25)
+    assert per.change_quanta[0] < 1.5 * per.change_quanta[1]
+
+
 def test_context_is_the_percept_lag_steps_ago_and_an_episode_forgets_it():
     per = Perception(1, bins=1.0, lag=2, calibration_steps=1)
     for v in (1.0, 2.0, 3.0):

@@ -104,9 +104,10 @@ def test_stage_1_with_channels_permuted_finds_the_permuted_angle_channels(tmp_pa
 
 
 def test_stage_1_aims_where_the_schemata_goodness_peaks_not_at_the_good_schemata_mean(tmp_path):
-    """beacon.yaml, seed 5 (a development seed): the good schemata's mean holds the nose 0.15 rad off the
-    beacon on one angle, and the robot flies past it; the vertex of the goodness curve over every schema
-    (``generalization.peak_window``, the default) finds the same features within 0.06 rad of it."""
+    """beacon.yaml, seed 5 (a development seed): the good schemata's mean holds the nose 0.085 rad off the
+    beacon on one angle (0.15 rad before the changes' quanta left out their jumps, 2026-12-25); the vertex
+    of the goodness curve over every schema (``generalization.peak_window``, the default) finds the same
+    features within 0.06 rad of it."""
     mean = tmp_path / "mean.yaml"
     mean.write_text(BEACON.read_text().replace("{min_schemata: 6000}", "{min_schemata: 6000, peak_window: null}"))
     assert "peak_window: null" in mean.read_text()
@@ -114,7 +115,7 @@ def test_stage_1_aims_where_the_schemata_goodness_peaks_not_at_the_good_schemata
     _, by_peak = run(tmp_path, "peak", "--steps", "10200", "--seed", "5")
     before, after = first_findings(by_mean), first_findings(by_peak)
     assert [(f["feature"], f["step"]) for f in before] == [(f["feature"], f["step"]) for f in after]
-    assert max(abs(f["c"]) for f in before) > 0.1, before
+    assert max(abs(f["c"]) for f in before) > 0.08, before
     assert max(abs(f["c"]) for f in after) < 0.06, after
     assert [f["good_mean"] for f in after] == [f["c"] for f in before]  # the mean it moved from, in the event
     assert_stage_1(by_peak)
@@ -450,11 +451,12 @@ def test_in_3d_the_attitude_level_learns_to_null_the_angle_it_was_given(tmp_path
 
 def test_case_3_bayes_pruning_keeps_the_number_of_schemata_bounded(tmp_path):
     """The paper's case 3 in 3-D ("1000 random moves ... a Bayes estimator ... the number of schemata
-    remains constant"), scenarios/paper_3d_case3.yaml, seed 1: over the last quarter of 16 000 steps
-    the count grows < 5 % (the sweep's ``schema_growth_last_quarter``) while schemata are killed."""
+    remains constant"), scenarios/paper_3d_case3.yaml, seed 1: over the last quarter of 20 000 steps
+    the count grows < 5 % (the sweep's ``schema_growth_last_quarter``) while schemata are killed (the
+    first kill at step 12 700, 2026-12-25)."""
     from astrobaby.sweep.tables import growth_last_quarter
 
-    out, _ = run(tmp_path, "case3", "--steps", "16000", scenario=ROOT / "scenarios" / "paper_3d_case3.yaml")
+    out, _ = run(tmp_path, "case3", "--steps", "20000", scenario=ROOT / "scenarios" / "paper_3d_case3.yaml")
     with open(out / "episodes.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     ends = np.array([int(r["start_step"]) + int(r["steps"]) for r in rows])

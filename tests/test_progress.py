@@ -137,12 +137,13 @@ def test_the_knowledge_base_keeps_the_records_and_the_channels_taken(tmp_path):
 
 
 def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(tmp_path):
-    """beacon.yaml (the defaults' generalization), seed 3, reviewed every 3 episodes, each level commanding
-    every channel of at least a twentieth of its best one's relevance (with the defaults' half, each level
-    commands one channel here, and there is nothing to drop): the goal is passed at step 5 600 and a level
-    loses a channel at step 6 717.  Cut at 6 423 (an episode's end, with the level's records begun and the
-    drop still ahead) and resumed, the run gives the same rows as one run, the channel dropped at the same
-    step."""
+    """beacon.yaml (the defaults' generalization), seed 4, reviewed every 3 episodes, each level commanding
+    every channel of at least a twentieth of its best one's relevance: the goal is passed at step 5 300, the
+    attention re-chooses channels at 5 700 and again at 7 900 (level 1 gives channel 1 back).  Cut at 7 551
+    (an episode's end, with the levels' records begun and the re-choice still ahead) and resumed, the run
+    gives the same rows as one run, the channels re-chosen at the same steps.  (The review's own drop,
+    which this test cut before on seed 3, fires on none of seeds 1-13 since the changes' quanta leave out
+    their jumps, 2026-12-25: each level commands its best channel; tests above drop by hand.)"""
     from pathlib import Path
 
     from policies import with_defaults
@@ -160,21 +161,26 @@ def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(t
 
     def run(folder, steps, *more):
         return main(
-            ["run", str(scenario), "-o", str(folder), "--seed", "3", "--steps", str(steps), "--no-progress", *more]
+            ["run", str(scenario), "-o", str(folder), "--seed", "4", "--steps", str(steps), "--no-progress", *more]
         )
+
+    def chosen(folder):
+        kb = KnowledgeBase(folder / "kb.sqlite", fresh=False, read_only=True)
+        try:
+            return kb.event_steps("channels chosen")
+        finally:
+            kb.close()
 
     assert run(whole, 9000) == 0
     with open(whole / "episodes.csv", newline="") as f:  # the cut is an episode's end
-        assert 6423 in {int(r["start_step"]) for r in csv.DictReader(f)}
-    assert run(out, 6423) == 0
-    assert run(out, 9000 - 6423, "--resume", str(out)) == 0
+        assert 7551 in {int(r["start_step"]) for r in csv.DictReader(f)}
+    assert 7900 in chosen(whole) and max(chosen(whole)) == 7900
+    assert run(out, 7551) == 0
+    assert 7900 not in chosen(out)
+    assert run(out, 9000 - 7551, "--resume", str(out)) == 0
     for name in ("episodes.csv", "signals.csv"):
         assert (out / name).read_bytes() == (whole / name).read_bytes()
-    kb = KnowledgeBase(out / "kb.sqlite", fresh=False, read_only=True)
-    try:
-        assert kb.event_steps("channel dropped") == [6717]
-    finally:
-        kb.close()
+    assert chosen(out) == chosen(whole)
 
 
 def test_a_plan_s_level_chooses_among_the_channels_its_sub_goal_levels_do_not_want():

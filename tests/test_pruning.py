@@ -14,12 +14,13 @@ from runs import rows, run
 from astrobaby.controller.typical import TypicalActions
 
 ROOT = Path(__file__).resolve().parent.parent
-STEPS = 12000
+STEPS = 17000
 
 
 def scenario(folder: Path) -> Path:
-    """beacon.yaml (seed 1: on seeds 2-5 no kill within 9000 steps changes a command, on seed 3 none within
-    12 000) with pruning on, judged early enough that kills come within STEPS."""
+    """beacon.yaml (seed 1: its first kill at step 8 264, the first command a kill changes at 16 600; on seeds
+    1-4 no kill changes a command within 12 000, 2026-12-25) with pruning on, judged early enough that kills
+    come within STEPS."""
     spec = yaml.safe_load((ROOT / "scenarios" / "beacon.yaml").read_text())
     spec["seed"] = 1
     learner = spec["components"]["learner"]["parameters"]

@@ -17,7 +17,7 @@ from runs import rows, run
 from astrobaby.cosim.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
-STEPS = 12000
+STEPS = 20000  # the level forms at step 18 600 (2026-12-25)
 PREFIX = "learner.command_levels["
 
 
