@@ -68,7 +68,9 @@ class PerceptionParams(Params):
     context_change: bool = Field(
         True,
         description="The context enters a situation as the change ``percept - context`` over the lag, on quanta "
-        "calibrated from the change's own spread, instead of as the old percept on the percept's quanta.",
+        "calibrated from the change's own spread (its standard deviation without the values beyond 5 robust "
+        "standard deviations of the median: the jumps of a channel that wraps round or resets), instead of as the "
+        "old percept on the percept's quanta.",
     )
     calibration_steps: PosInt = Field(
         100,
