@@ -42,10 +42,10 @@ from .sections import (
     section,
     stages_section,
 )
-from .stages import detect, windows
+from .stages import Settling, detect, first_event, settling, windows
 from .traces import axis_trace, learner_name
 
-__all__ = ["analyze", "Options"]
+__all__ = ["analyze", "Options", "stage3_settling"]
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
@@ -159,22 +159,34 @@ def _axis_results(run: Run, plant: Plant, opts: Options) -> tuple[list[AxisResul
             continue
         late, first = _late_rows(trace, run, opts.late)
         series = windows(trace, run.events, opts.window)
+        stages = detect(
+            run.events, series, threshold=opts.chatter_threshold, channel=_angle_channel(run, plant, learner, axis)
+        )
+        settled = None if stages.level_formed is None else settling(trace, stages.level_formed)
         results.append(
             AxisResult(
-                trace,
-                late,
-                characterise(trace, levels, late),
-                series,
-                detect(
-                    run.events,
-                    series,
-                    threshold=opts.chatter_threshold,
-                    channel=_angle_channel(run, plant, learner, axis),
-                ),
-                fit_law(trace, levels, late),
+                trace, late, characterise(trace, levels, late), series, stages, fit_law(trace, levels, late), settled
             )
         )
     return results, missing, first
+
+
+def stage3_settling(path: Path, episodes: int = 20) -> list[Settling]:
+    """What stage 3's level changed on each axis of the run in ``path`` where it formed
+    (:func:`~astrobaby.analysis.stages.settling`): the figures a sweep reports of it."""
+    run = load_run(Path(path))
+    plant = robot_plant(run)
+    learner = learner_name(run)
+    out = []
+    for axis in plant.axes:
+        trace = axis_trace(run, plant, axis)
+        if trace is None:
+            continue
+        formed = first_event(run.events, ("bang-bang goal passed",), channel=_angle_channel(run, plant, learner, axis))
+        found = None if formed is None else settling(trace, int(formed["step"]), episodes)
+        if found is not None:
+            out.append(found)
+    return out
 
 
 def analyze(path: Path, opts: Options | None = None) -> dict:

@@ -22,7 +22,7 @@ from .bangbang import Characterisation  # noqa: E402
 from .describing import Loop, MeasuredLaw, gain_balance, predict, relay, simulate_loop  # noqa: E402
 from .law import Law  # noqa: E402
 from .stagemarks import mark_stages  # noqa: E402
-from .stages import Stages, Window, series_arrays  # noqa: E402
+from .stages import Settling, Stages, Window, series_arrays  # noqa: E402
 from .traces import (
     Trace,  # noqa: E402
     half_cycles,  # noqa: E402
@@ -53,6 +53,7 @@ class AxisResult:
     series: list[Window]
     stages: Stages
     law: Law | None
+    settling: Settling | None = None  # what stage 3's level changed, when it formed
 
 
 def _fmt(x, digits=3) -> str:
@@ -92,6 +93,7 @@ def stages_section(results: list[AxisResult], has_learner: bool, step: float, th
                 if st.oscillation_free_by
                 else f"chatter amplitude < {threshold:g} rad, or a delta feature",
             ),
+            *_settled(r.settling),
         ):
             rows.append(
                 {
@@ -116,6 +118,21 @@ def stages_section(results: list[AxisResult], has_learner: bool, step: float, th
         "bang-bang, and the angle error stops oscillating; None means not reached. " + "; ".join(parts) + "."
     )
     return section("stages", "The paper's stages", text, rows, figs)
+
+
+def _settled(s: Settling | None) -> list[tuple]:
+    """The stages table's row of what stage 3's level changed (none when it did not form)."""
+    if s is None:
+        return []
+    return [
+        (
+            "3 its level's effect",
+            s.step,
+            f"over the {s.episodes} episodes before it and as many after: chatter amplitude "
+            f"{_fmt(s.chatter_before)} -> {_fmt(s.chatter_after)} rad, overshoot {_fmt(s.overshoot_before)} -> "
+            f"{_fmt(s.overshoot_after)} rad (the peak error between the first and second zero crossings)",
+        )
+    ]
 
 
 def _plot_series(r: AxisResult, threshold: float, path: Path) -> None:

@@ -15,7 +15,8 @@
    first feature on the delta of the axis's channel the learner found (the
    paper's third stage uses deltas), whichever comes first.
 
-A stage not reached is ``None``.
+A stage not reached is ``None``.  What stage 3's level changed (:func:`settling`): the angle error's
+chatter amplitude and overshoot over the episodes before its event and as many after.
 """
 
 from __future__ import annotations
@@ -25,9 +26,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bangbang import Characterisation, attitude_levels, characterise
-from .traces import Trace
+from .traces import Trace, half_cycles
 
-__all__ = ["Stages", "Window", "windows", "detect", "series_arrays"]
+__all__ = [
+    "Settling",
+    "Stages",
+    "Window",
+    "windows",
+    "detect",
+    "first_event",
+    "overshoots",
+    "settling",
+    "series_arrays",
+]
 
 
 @dataclass(frozen=True)
@@ -65,7 +76,7 @@ def windows(trace: Trace, events: list[dict] | None, size: int) -> list[Window]:
     return out
 
 
-def _first_event(
+def first_event(
     events: list[dict] | None, kinds: tuple[str, ...], feature_kind: str | None = None, channel: int | None = None
 ):
     """The first event of ``kinds`` (of ``feature_kind``; on percept ``channel``), or None."""
@@ -94,11 +105,11 @@ def detect(
     features of stages 1 and 3 are those on it (None: on any channel).
     """
     kinds = ("feature found",) if channel is not None else ("feature found", "goal passed")
-    first = _first_event(events, kinds, channel=channel)
+    first = first_event(events, kinds, channel=channel)
     null_angle = None if first is None else int(first["step"])
     feature = None
     if first is not None:
-        found = _first_event(events, ("feature found",), channel=channel)
+        found = first_event(events, ("feature found",), channel=channel)
         feature = None if found is None else f"{found.get('feature')} = {found.get('c', float('nan')):.4g}"
     bang = None
     if null_angle is not None:
@@ -124,11 +135,11 @@ def detect(
             ):
                 chatter = w.start
                 break
-    delta = _first_event(events, ("feature found",), "delta", channel)
+    delta = first_event(events, ("feature found",), "delta", channel)
     delta_step = None if delta is None else int(delta["step"])
     candidates = [(s, by) for s, by in ((chatter, "chatter"), (delta_step, "delta feature")) if s is not None]
     free, by = min(candidates) if candidates else (None, None)
-    formed = _first_event(events, ("bang-bang goal passed",), channel=channel)
+    formed = first_event(events, ("bang-bang goal passed",), channel=channel)
     return Stages(
         null_angle,
         feature,
@@ -153,3 +164,64 @@ def series_arrays(series: list[Window]) -> dict[str, np.ndarray]:
         "saturated": arr(w.stats.saturated for w in series),
         "amplitude": arr(w.stats.amplitude for w in series),
     }
+
+
+@dataclass(frozen=True)
+class Settling:
+    """The angle error over the ``episodes`` episodes before stage 3's level formed (the episode it formed
+    in left out) and as many after: the chatter amplitude (the median half-cycle peak, rad) and the
+    overshoot (the median of :func:`overshoots`, rad); None where there is none."""
+
+    step: int
+    episodes: int
+    chatter_before: float | None
+    chatter_after: float | None
+    overshoot_before: float | None
+    overshoot_after: float | None
+
+    @property
+    def chatter_drop(self) -> float | None:
+        return _ratio(self.chatter_before, self.chatter_after)
+
+    @property
+    def overshoot_drop(self) -> float | None:
+        return _ratio(self.overshoot_before, self.overshoot_after)
+
+
+def _ratio(before: float | None, after: float | None) -> float | None:
+    return before / after if before is not None and after is not None and after > 0 else None
+
+
+def _median(x: np.ndarray) -> float | None:
+    return float(np.median(x)) if x.size else None
+
+
+def overshoots(e: np.ndarray, episode: np.ndarray) -> np.ndarray:
+    """Per episode that crosses its target: the peak ``|e|`` from its first zero crossing to its second (to
+    the episode's end when there is none) -- how far the angle swings through the target once it first
+    gets there.  A jump of π or more (a wrap) is not a crossing."""
+    out = []
+    for k in np.unique(episode[episode >= 0]):
+        x = e[episode == k]
+        x = x[np.isfinite(x)]
+        crossing = np.flatnonzero((np.sign(x[1:]) != np.sign(x[:-1])) & (np.abs(np.diff(x)) < np.pi)) + 1
+        if crossing.size:
+            end = crossing[1] if crossing.size > 1 else len(x)
+            out.append(float(np.max(np.abs(x[crossing[0] : end]))))
+    return np.array(out)
+
+
+def settling(trace: Trace, step: int, episodes: int = 20) -> Settling | None:
+    """:class:`Settling` around ``step`` (stage 3's event): up to ``episodes`` episodes on each side, as many
+    on both; None when either side has none."""
+    at = trace.episode[min(np.searchsorted(trace.step, step), len(trace.step) - 1)]
+    known = np.unique(trace.episode[trace.episode >= 0])
+    n = min(episodes, int(np.sum(known < at)), int(np.sum(known > at)))
+    if n < 1:
+        return None
+    sides = []
+    for rows in ((trace.episode >= at - n) & (trace.episode < at), (trace.episode > at) & (trace.episode <= at + n)):
+        peaks, _, _ = half_cycles(trace.e[rows], trace.episode[rows], trace.dt)
+        sides.append((_median(peaks), _median(overshoots(trace.e[rows], trace.episode[rows]))))
+    (cb, ob), (ca, oa) = sides
+    return Settling(int(step), n, cb, ca, ob, oa)

@@ -28,6 +28,9 @@ least one), as ``astrobaby run``'s last line counts them:
   with no schema by then;
 * ``n_schemata``, ``n_killed`` -- schemata alive and killed at the end (what the components'
   summaries report as ``schemata`` and ``killed``);
+* ``stage3_chatter_drop``, ``stage3_overshoot_drop`` -- with stage 3's levels (``damping.form``): the
+  angle error's chatter amplitude and overshoot over the 20 episodes before a level formed against
+  as many after, the median over the axes where one formed (:func:`stage3_figures`; above 1: it fell);
 * ``wall_time_s`` -- the run's wall time.
 """
 
@@ -49,6 +52,7 @@ __all__ = [
     "last_fifth",
     "steps_to_half_reach",
     "growth_last_quarter",
+    "stage3_figures",
     "write_sweep_csv",
     "read_sweep_csv",
     "read_typed_csv",
@@ -67,6 +71,8 @@ FIGURES = (
     "schema_growth_last_quarter",
     "n_schemata",
     "n_killed",
+    "stage3_chatter_drop",
+    "stage3_overshoot_drop",
     "wall_time_s",
 )
 #: episodes in the window of ``steps_to_half_reach``
@@ -90,6 +96,8 @@ def run_figures(run: Path) -> dict[str, Any]:
     for figure, key in (("n_schemata", "schemata"), ("n_killed", "killed")):
         counts = [c[key] for c in components if isinstance(c.get(key), (int, float))]
         out[figure] = float(sum(counts)) if counts else None
+    if any(e.get("kind") == "bang-bang goal passed" for c in components for e in c.get("events") or ()):
+        out.update(stage3_figures(run))
     if episodes is None:
         out["episodes"] = 0
         return out
@@ -114,6 +122,28 @@ def run_figures(run: Path) -> dict[str, Any]:
             out["steps_over_t_optimal"] = float(
                 np.median(episodes["steps"][tail][ok] / episodes["t_optimal"][tail][ok])
             )
+    return out
+
+
+def stage3_figures(run: Path) -> dict[str, float | None]:
+    """``stage3_chatter_drop`` and ``stage3_overshoot_drop``: the angle error's chatter amplitude and
+    overshoot over the 20 episodes before stage 3's level formed, over those of as many after, the median
+    over the axes where it formed (:func:`~astrobaby.analysis.analyze.stage3_settling`; None without
+    them, or on a plant the analysis does not read)."""
+    from astrobaby.analysis.analyze import stage3_settling  # python-control and the traces: only here
+    from astrobaby.analysis.runs import RunError
+
+    try:
+        found = stage3_settling(run)
+    except RunError:
+        found = []
+    out = {}
+    for figure, drops in (
+        ("stage3_chatter_drop", [s.chatter_drop for s in found]),
+        ("stage3_overshoot_drop", [s.overshoot_drop for s in found]),
+    ):
+        known = [d for d in drops if d is not None]
+        out[figure] = float(np.median(known)) if known else None
     return out
 
 
