@@ -210,19 +210,14 @@ class Chain:
     def damp(self, bangbang: Level, saturated: float) -> Level:
         """Stage 3 (:mod:`~astrobaby.controller.damping`): a new level at the chain's end with the goal
         "make f = c and df = 0" of the bang-bang level's goal "make f = c" (f a percept channel): f's
-        band the met fraction of the bang-bang level's band (``decomposition.met_fraction``), df's the
-        change's quantum at its resolution; its situations are the bang-bang level's cells.
+        band, and df's, the met fraction of the bang-bang level's band (``decomposition.met_fraction``;
+        df is f's change over the lag, in f's units); its situations are the bang-bang level's cells.
         ``saturated``: the share of the level's rule commands at a bound, for the event."""
         (f,) = bangbang.goal.features
-        i = f.channels[0]
-        per = self.perception
-        quanta = per.change_quanta if per.change else per.quanta
         g = bangbang.goal
+        band = g.band[0] * self.p.decomposition.met_fraction
         goal = Goal(
-            (f, Feature("delta", (i,))),
-            (g.target[0], 0.0),
-            (g.band[0] * self.p.decomposition.met_fraction, float(quanta[i]) / bangbang.fine),
-            self.p.decomposition.anticipation,
+            (f, Feature("delta", f.channels)), (g.target[0], 0.0), (band, band), self.p.decomposition.anticipation
         )
         fine = self.level(self.next_level, goal, self.clock(), bangbang.channels, bangbang.fine)
         fine.within, fine.commands = bangbang.id, bangbang.commands
@@ -236,7 +231,7 @@ class Chain:
             None,
             coarse=bangbang.id,
             goal=goal.describe(),
-            channels=[i],
+            channels=list(f.channels),
             saturated=saturated,
         )
         return fine

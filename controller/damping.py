@@ -6,11 +6,17 @@ motion."  A sub-goal's level ("make f = c") that brings f into its band by bang-
 leaves f swinging inside the band: there no command improves its goal (its cost is least at c), so
 the bootstrap's random signal acts (in the default scenario, seed 1, late in the run: half of the
 sub-goal levels' decisions).  Its objective -- f brought to c without swinging through it -- becomes the goal
-"make f = c and df = 0" (df: f's change over the lag; f's band the met fraction of the bang-bang
-level's) of a new level, at the chain's end.  Inside the bang-bang level's band, on its channels,
-that level acts where the bang-bang level knows no rule; it learns from every experience, as every
-level does, and where it knows no rule either the bootstrap's random signal acts as before.  Its
-situations are the bang-bang level's cells: what is finer is its goal.
+"make f = c and df = 0" of a new level, at the chain's end (df: f's change over the lag, in f's units;
+both bands the met fraction of the bang-bang level's band, ``decomposition.met_fraction``).  Within
+that band, on the bang-bang level's channels, the new level acts where the bang-bang level knows no
+rule; it learns from every experience, as every level does, and where it knows no rule either the
+bootstrap's random signal acts as before.  Its situations are the bang-bang level's cells: what is
+finer is its goal.
+
+The two bands are one: a change over the lag as large as the band weighs as much as being the band
+off c.  With df's band the change's quantum (about a seventeenth of f's band in the default scenario)
+the level learned to stop f wherever it was, away from c; acting in the whole of the bang-bang
+level's band, it fought that level's pull towards c there (docs/notebook.md, 2026-12-25).
 
 When: once no more goals can be passed (``generalization.max_levels``), at each run of the
 correlation engine, a sub-goal's level whose last ``damping.decisions`` rule commands were at a

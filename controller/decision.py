@@ -324,8 +324,9 @@ class Decision:
             self.acted = self.acted or lv
 
     def _act(self, lv: Level, action: list, percept: np.ndarray, context: np.ndarray, noise: list) -> None:
-        """``lv``'s typical commands in the open channels; inside ``lv``'s band, in those it has no rule
-        for, its stage-3 level's (``lv.hold``: the bang-bang level's objective, :mod:`~astrobaby.controller.damping`);
+        """``lv``'s typical commands in the open channels; within ``decomposition.met_fraction`` of ``lv``'s
+        band (its stage-3 level's goal's), in those it has no rule for, its stage-3 level's (``lv.hold``: the
+        bang-bang level's objective, :mod:`~astrobaby.controller.damping`);
         with ``bootstrap.per_level``, the bootstrap's random signal in those of its channels still open.
         With ``damping.form``, the commands of ``lv``'s rules are counted (``lv.bangbang``: all, and
         those at a bound)."""
@@ -335,7 +336,11 @@ class Decision:
         self._fill(lv, action, percept, context)
         if counted:
             self._tally(lv, action, was_open)
-        if hold is not None and lv.commands is not None and lv.goal.met(percept, context):
+        if (
+            hold is not None
+            and lv.commands is not None
+            and lv.goal.met(percept, context, self.p.decomposition.met_fraction)
+        ):
             hold.commands = lv.commands
             self._fill(hold, action, percept, context)
         if self.p.bootstrap.per_level:

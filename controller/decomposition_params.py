@@ -76,10 +76,12 @@ class DampingParams(Params):
     goal, the next (the highest) resolution level is formed where the system learns how to provide the
     oscillation free motion"; controller/damping.py).  Once no more goals can be passed and a sub-goal's
     level ("make f = c", f a percept channel) commands bang-bang -- its rules' commands at a bound of
-    the action set -- a new level gets the goal "make f = c and df = 0" (df: f's change over the lag):
-    inside the bang-bang level's band, on its channels, it acts where that level knows no rule (there
-    the bootstrap's random signal acted).  Needs ``decomposition.mode`` ``string`` or ``parallel``.
-    Off by default: on the default scenario's seeds 1-20 its goal was reached less often (docs/notebook.md)."""
+    the action set -- a new level gets the goal "make f = c and df = 0" (df: f's change over the lag; both
+    bands ``decomposition.met_fraction`` of the bang-bang level's): within that fraction of the bang-bang
+    level's band, on its channels, it acts where that level knows no rule (there the bootstrap's random
+    signal acted).  Needs ``decomposition.mode`` ``string`` or ``parallel``.  Off by default: on the
+    default scenario's seeds 1-20 it forms on 17, flies faster on 13 of those and cuts the overshoot by
+    1.6x, but the chatter by 1.2x only (docs/experiments.md)."""
 
     form: bool = Field(False, description="Form stage 3's levels (false: the chain ends with stage 2's levels).")
     saturated: Fraction = Field(

@@ -1,12 +1,11 @@
 # beacon.yaml with stage 3 (the paper's Sec. III: "If the control objectives of the bang-bang
 # control are considered to be a new goal, the next (the highest) resolution level is formed where
 # the system learns how to provide the oscillation free motion"): once an attitude level's control is
-# bang-bang, a new level with the goal "make f = c and df = 0" acts inside its band where that level
-# has no rule (controller/damping.py, docs/learner.md).  Off by default: measured on seeds 1-20 with
-# the defaults' 3000 baby schemata before the first generalization, it reached the beacon less often;
-# with this file's 6000 (2026-12-22) the level forms on 18 seeds, and the chatter falls after it as much
-# as it does without it (1.69x against 1.65x; docs/experiments.md).  Compare with beacon.yaml:
-# scenarios/sweeps/stage3_seeds.yaml.
+# bang-bang, a new level with the goal "make f = c and df = 0" (both bands the met fifth of that
+# level's) acts within that fifth where that level has no rule (controller/damping.py, docs/learner.md).
+# Off by default: on seeds 1-20 (2026-12-25) the level forms on 17; the overshoot falls 1.6x after it
+# and the chatter 1.2x (1.1x and 1.0x without stage 3), and the flights are 3 % faster
+# (docs/experiments.md).  Compare with beacon.yaml: scenarios/sweeps/stage3_seeds.yaml.
 #
 # The paper's protocol ("LEARNING CURVES"): all knowledge deleted except the
 # bootstrap; the robot at a random pose, the beacon at a random position; when

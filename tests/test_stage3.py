@@ -10,11 +10,14 @@ import json
 import sqlite3
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from runs import rows, run
 
+from astrobaby.analysis.analyze import stage3_settling
 from astrobaby.cosim.cli import main
+from astrobaby.sweep.tables import run_figures
 
 ROOT = Path(__file__).resolve().parent.parent
 STEPS = 20000  # the level forms at step 18 600 (2026-12-25)
@@ -105,3 +108,20 @@ def test_a_resumed_learner_keeps_the_level_in_its_band(formed, tmp_path):
     assert len(again) == 1  # the one of the first run, carried in the knowledge base
     table = rows(tmp_path / "resumed" / "signals.csv")
     assert any(float(v) == event["level"] for r in table for k, v in r.items() if k.startswith(PREFIX))
+
+
+def test_analyze_and_the_sweep_say_what_the_level_changed(formed, capsys):
+    """`analyze`'s stages table has a row of the angle error's chatter and overshoot over the episodes
+    before the level formed and as many after; a sweep's row has their drops (before over after), the
+    median over the axes where a level formed."""
+    _, out = formed
+    capsys.readouterr()
+    assert main(["analyze", str(out), "--no-baselines"]) == 0
+    stages = next(s for s in json.loads((out / "analysis.json").read_text())["sections"] if s["id"] == "stages")
+    rows = [r for r in stages["table"] if r["stage"] == "3 its level's effect"]
+    found = stage3_settling(out)
+    assert found and [r["step"] for r in rows] == [s.step for s in found]
+    assert all(s.episodes >= 1 and s.chatter_before > 0 and s.overshoot_after > 0 for s in found)
+    figures = run_figures(out)
+    assert figures["stage3_chatter_drop"] == pytest.approx(float(np.median([s.chatter_drop for s in found])))
+    assert figures["stage3_overshoot_drop"] == pytest.approx(float(np.median([s.overshoot_drop for s in found])))
