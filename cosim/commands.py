@@ -192,7 +192,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     earlier = [n for n in earlier_run(out) if (Path(out) / n).resolve() != args.scenario.resolve()]
     continues = args.resume is not None and Path(args.resume).resolve() == Path(out).resolve()
     if earlier and not continues:
-        if not args.overwrite:
+        if not args.overwrite and not never_stepped(out):
             scenario.cleanup()
             raise ScenarioError(
                 f"{out}: holds an earlier run ({', '.join(earlier)}); give --overwrite to replace it, another -o, "
@@ -243,6 +243,21 @@ def earlier_run(out: Path) -> list[str]:
     for name in list(names):  # a SQLite file's journal and WAL files go with it
         names |= {name + "-wal", name + "-shm", name + "-journal"}
     return sorted(n for n in names if (out / n).exists())
+
+
+def never_stepped(out: Path) -> bool:
+    """The earlier run in ``out`` ended in an error before its first step (a refused resume, a component
+    that failed to start): its files hold nothing it made, and a run may take the folder without
+    ``--overwrite``."""
+    try:
+        summary = json.loads((Path(out) / "summary.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    return (
+        isinstance(summary, dict)
+        and summary.get("status") == "error"
+        and summary.get("steps") == (summary.get("first_step") or 0)
+    )
 
 
 def remove_run(out: Path, names: list[str]) -> None:

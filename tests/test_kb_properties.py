@@ -317,6 +317,10 @@ def test_a_kb_of_version_3_with_random_signal_statistics_is_shown_not_resumed(ea
     assert not list((tmp_path / "out").glob("kb.sqlite*"))
     code, shown, _ = cli(["kb", "show", str(kb)], seconds=30)
     assert code == 0 and "level 2" in shown
+    # the refused run never stepped: a run from scratch takes its folder without --overwrite
+    code, _, err = cli(["run", str(earlier["scenario"]), "--steps", "20", "--no-progress", "-o", str(tmp_path / "out")])
+    assert code == 0, err
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["status"] == "ok"
 
 
 def as_text(packed: bytes) -> str:
