@@ -42,7 +42,7 @@ from .sections import (
     section,
     stages_section,
 )
-from .stages import Settling, detect, first_event, settling, windows
+from .stages import SETTLING_EPISODES, Settling, detect, first_event, settling, windows
 from .traces import axis_trace, learner_name
 
 __all__ = ["analyze", "Options", "stage3_settling"]
@@ -171,7 +171,7 @@ def _axis_results(run: Run, plant: Plant, opts: Options) -> tuple[list[AxisResul
     return results, missing, first
 
 
-def stage3_settling(path: Path, episodes: int = 20) -> list[Settling]:
+def stage3_settling(path: Path, episodes: int = SETTLING_EPISODES) -> list[Settling]:
     """What stage 3's level changed on each axis of the run in ``path`` where it formed
     (:func:`~astrobaby.analysis.stages.settling`): the figures a sweep reports of it."""
     run = load_run(Path(path))

@@ -29,6 +29,7 @@ from .bangbang import Characterisation, attitude_levels, characterise
 from .traces import Trace, half_cycles
 
 __all__ = [
+    "SETTLING_EPISODES",
     "Settling",
     "Stages",
     "Window",
@@ -166,6 +167,10 @@ def series_arrays(series: list[Window]) -> dict[str, np.ndarray]:
     }
 
 
+#: episodes on each side of stage 3's event that :func:`settling` compares
+SETTLING_EPISODES = 20
+
+
 @dataclass(frozen=True)
 class Settling:
     """The angle error over the ``episodes`` episodes before stage 3's level formed (the episode it formed
@@ -211,7 +216,7 @@ def overshoots(e: np.ndarray, episode: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-def settling(trace: Trace, step: int, episodes: int = 20) -> Settling | None:
+def settling(trace: Trace, step: int, episodes: int = SETTLING_EPISODES) -> Settling | None:
     """:class:`Settling` around ``step`` (stage 3's event): up to ``episodes`` episodes on each side, as many
     on both; None when either side has none."""
     at = trace.episode[min(np.searchsorted(trace.step, step), len(trace.step) - 1)]
