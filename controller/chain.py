@@ -5,7 +5,8 @@ creator's goal.  When the correlation engine finds a feature the good schemata k
 actuator level becomes the coarse level "IF <empty> ∧ goal THEN make f = c" -- it keeps its
 number, goal and schemata and now holds the plan -- and the plan's sub-goal "make f = c" is passed
 down to a new, finer actuator level (with ``decomposition.mode`` ``string`` or ``parallel``, one
-level per sub-goal of the plan's string).  A plan met with a good Δgoodness is refined; with
+level per sub-goal of the plan's string).  A plan met (within ``decomposition.met_fraction`` of its
+bands) with a good Δgoodness is refined; with
 ``decomposition.refine_goals`` its sub-goals follow the refined c.
 """
 
@@ -147,10 +148,12 @@ class Chain:
     # -- plans --------------------------------------------------------------------------
 
     def refine_plans(self, e: Experience) -> None:
-        """Each level whose plan the experience met: its plan refined when the experience was good."""
+        """Each level whose plan the experience met within ``decomposition.met_fraction`` of its bands: its
+        plan refined when the experience was good.  Over the whole band the good experiences are wherever
+        the policy holds f, and their mean drifts away from c; within the fraction it stays near."""
         p = self.p
         for lv, dgl in zip(self.levels, e.dgoodness):
-            if lv.plan is not None and lv.plan.met(e.percept, e.context):
+            if lv.plan is not None and lv.plan.met(e.percept, e.context, p.decomposition.met_fraction):
                 if dgl > p.abduction.desired:
                     lv.plan.refine(lv.plan.values(e.percept, e.context), e.action)
                     if p.decomposition.refine_goals:

@@ -53,7 +53,7 @@ class DecompositionParams(Params):
     refine_goals: bool = Field(
         True,
         description="A passed goal's c follows its plan's c, which is refined by averaging over the good "
-        "experiences with the plan met.",
+        "experiences with every feature within ``met_fraction`` of its band.",
     )
     anticipation: Annotated[float, Field(ge=0)] = Field(
         6.0,

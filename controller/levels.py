@@ -84,8 +84,8 @@ class Plan:
     """ "IF <empty> ∧ goal THEN make f = c" with the action that serves the goal once f ≈ c.
 
     ``c`` and ``action`` are refined by averaging every time a good experience
-    is met with every f inside its band (Sec. III: "this number is refined
-    every time the same schema is encountered").
+    is met with every f within ``decomposition.met_fraction`` of its band (Sec. III:
+    "this number is refined every time the same schema is encountered").
     """
 
     features: tuple[Feature, ...]
@@ -97,10 +97,10 @@ class Plan:
     def values(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
         return np.array([f.value(percept, context) for f in self.features])
 
-    def met(self, percept: np.ndarray, context: np.ndarray) -> bool:
-        """Every |f − c| within its band (in plain floats: asked several times a step)."""
+    def met(self, percept: np.ndarray, context: np.ndarray, fraction: float = 1.0) -> bool:
+        """Every |f − c| within ``fraction`` of its band (in plain floats: asked several times a step)."""
         return all(
-            abs(f.value(percept, context) - c) <= b
+            abs(f.value(percept, context) - c) <= fraction * b
             for f, c, b in zip(self.features, self.c.tolist(), self.band.tolist())
         )
 

@@ -153,13 +153,13 @@ def test_a_folder_whose_files_have_other_columns_is_not_appended_to(tmp_path, ca
 
 
 def test_the_learner_continues_exactly_after_its_goal_was_passed(tmp_path):
-    """Cut at 6864 (an episode's end), after the first generalization made a second level."""
+    """Cut at 6905 (an episode's end), after the first generalization made a second level."""
     whole, out = tmp_path / "whole", tmp_path / "cut"
     assert run(whole, 7200) == 0
-    assert 6864 in {int(r["start_step"]) for r in rows(whole / "episodes.csv")}  # the cut is an episode's end
-    assert run(out, 6864) == 0
+    assert 6905 in {int(r["start_step"]) for r in rows(whole / "episodes.csv")}  # the cut is an episode's end
+    assert run(out, 6905) == 0
     assert kb_meta(out)["next_level"] == 3  # two levels: the goal was passed
-    assert run(out, 7200 - 6864, "--resume", str(out)) == 0
+    assert run(out, 7200 - 6905, "--resume", str(out)) == 0
     assert (out / "episodes.csv").read_bytes() == (whole / "episodes.csv").read_bytes()
     assert (out / "signals.csv").read_bytes() == (whole / "signals.csv").read_bytes()
 
@@ -167,16 +167,16 @@ def test_the_learner_continues_exactly_after_its_goal_was_passed(tmp_path):
 BEACON = ROOT / "scenarios" / "beacon.yaml"
 
 
-@pytest.mark.parametrize("cut", [4000, 8051])
+@pytest.mark.parametrize("cut", [4000, 8101])
 def test_in_3d_the_learner_continues_exactly_before_and_after_its_goal_was_passed(tmp_path, cut):
     """beacon.yaml (seed 1, the defaults' generalization): the goal is passed at step 5 200.  Cut at 4000, the trials a new level
-    replays must be kept; cut at 8051, the statistics of the random signal that attention reads and
+    replays must be kept; cut at 8101, the statistics of the random signal that attention reads and
     each level's warm-up count (both episode ends)."""
     whole, out = tmp_path / "whole", tmp_path / "cut"
     beacon = tmp_path / "beacon.yaml"  # the first generalization over the defaults' 3000 schemata
     beacon.write_text(with_defaults(BEACON.read_text(), "generalization"))
     assert run(whole, 9000, scenario=beacon) == 0
-    assert {cut, 8051} <= {int(r["start_step"]) for r in rows(whole / "episodes.csv")}
+    assert {cut, 8101} <= {int(r["start_step"]) for r in rows(whole / "episodes.csv")}
     assert run(out, cut, scenario=beacon) == 0
     assert kb_meta(out)["next_level"] == (2 if cut < 5200 else 4)
     assert run(out, 9000 - cut, "--resume", str(out), scenario=beacon) == 0

@@ -139,7 +139,7 @@ def test_the_knowledge_base_keeps_the_records_and_the_channels_taken(tmp_path):
 def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(tmp_path):
     """beacon.yaml (the defaults' generalization), seed 4, reviewed every 3 episodes, each level commanding
     every channel of at least a twentieth of its best one's relevance: the goal is passed at step 5 300, the
-    attention re-chooses channels at 5 700 and again at 7 900 (level 1 gives channel 1 back).  Cut at 7 551
+    attention re-chooses channels at 5 700 and again at 8 900 (level 1 gives channel 1 back).  Cut at 8 510
     (an episode's end, with the levels' records begun and the re-choice still ahead) and resumed, the run
     gives the same rows as one run, the channels re-chosen at the same steps.  (The review's own drop,
     which this test cut before on seed 3, fires on none of seeds 1-13 since the changes' quanta leave out
@@ -173,11 +173,11 @@ def test_a_run_cut_while_its_levels_keep_records_resumes_to_the_same_re_choice(t
 
     assert run(whole, 9000) == 0
     with open(whole / "episodes.csv", newline="") as f:  # the cut is an episode's end
-        assert 7551 in {int(r["start_step"]) for r in csv.DictReader(f)}
-    assert 7900 in chosen(whole) and max(chosen(whole)) == 7900
-    assert run(out, 7551) == 0
-    assert 7900 not in chosen(out)
-    assert run(out, 9000 - 7551, "--resume", str(out)) == 0
+        assert 8510 in {int(r["start_step"]) for r in csv.DictReader(f)}
+    assert 8900 in chosen(whole) and max(chosen(whole)) == 8900
+    assert run(out, 8510) == 0
+    assert 8900 not in chosen(out)
+    assert run(out, 9000 - 8510, "--resume", str(out)) == 0
     for name in ("episodes.csv", "signals.csv"):
         assert (out / name).read_bytes() == (whole / name).read_bytes()
     assert chosen(out) == chosen(whole)

@@ -14,15 +14,15 @@ from runs import rows, run
 from astrobaby.controller.typical import TypicalActions
 
 ROOT = Path(__file__).resolve().parent.parent
-STEPS = 17000
+STEPS = 14000
 
 
 def scenario(folder: Path) -> Path:
-    """beacon.yaml (seed 1: its first kill at step 8 264, the first command a kill changes at 16 600; on seeds
-    1-4 no kill changes a command within 12 000, 2026-12-25) with pruning on, judged early enough that kills
-    come within STEPS."""
+    """beacon.yaml (seed 2: its first kill at step 6 993, the first command a kill changes at 13 240; on seed 1
+    the first is at 23 335, 2026-12-25, with the plan refined within the met fifth) with pruning on, judged
+    early enough that kills come within STEPS."""
     spec = yaml.safe_load((ROOT / "scenarios" / "beacon.yaml").read_text())
-    spec["seed"] = 1
+    spec["seed"] = 2
     learner = spec["components"]["learner"]["parameters"]
     learner.pop("generalization")  # the first generalization over the defaults' 3000 schemata, not 6000
     learner["pruning"] = {"bayes": True, "min_trials": 3, "kill_threshold": 0.45}
