@@ -29,7 +29,7 @@ from astrobaby.cosim.variables import parse_connection
 from astrobaby.plant.parameters import RobotParams, sensor_groups
 
 from .attitude import Axis, Plant, robot_plant
-from .bangbang import attitude_levels, characterise
+from .bangbang import attitude_levels, characterise, stage3_levels
 from .describing import Loop
 from .law import fit_law
 from .runs import Run, RunError, load_run
@@ -150,7 +150,7 @@ def _angle_channel(run: Run, plant: Plant, learner: str | None, axis: Axis) -> i
 
 def _axis_results(run: Run, plant: Plant, opts: Options) -> tuple[list[AxisResult], list[str], int]:
     results, missing, first = [], [], 0
-    levels = attitude_levels(run.events)
+    levels, stage3 = attitude_levels(run.events), stage3_levels(run.events)
     learner = learner_name(run)
     for axis in plant.axes:
         trace = axis_trace(run, plant, axis)
@@ -165,7 +165,13 @@ def _axis_results(run: Run, plant: Plant, opts: Options) -> tuple[list[AxisResul
         settled = None if stages.level_formed is None else settling(trace, stages.level_formed)
         results.append(
             AxisResult(
-                trace, late, characterise(trace, levels, late), series, stages, fit_law(trace, levels, late), settled
+                trace,
+                late,
+                characterise(trace, levels, late, stage3),
+                series,
+                stages,
+                fit_law(trace, levels, late),
+                settled,
             )
         )
     return results, missing, first

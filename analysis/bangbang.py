@@ -8,6 +8,9 @@ window of steps):
   ``saturated_all``: the same over every non-zero command on the channel;
 * ``random_share``: the fraction of the rows whose command on the channel was the bootstrap's
   random signal (the learner's ``command_levels`` -1: no rule there yet); None without a learner;
+* ``stage3_share``: the fraction of the rows whose command came from a stage-3 level (one made by a
+  "bang-bang goal passed" event); None when the run has none.  Its commands are
+  not the attitude level's: ``saturated`` is of the bang-bang levels' commands alone;
 * ``switching_rate``: sign changes of the (non-zero) command per second;
 * chatter of the angle error: the typical half-cycle peak ``|e|``
   (``amplitude``, rad, the median over half-cycles) and the angular frequency
@@ -22,7 +25,7 @@ import numpy as np
 
 from .traces import Trace, half_cycles
 
-__all__ = ["Characterisation", "characterise", "attitude_levels", "attitude_commands"]
+__all__ = ["Characterisation", "characterise", "attitude_levels", "stage3_levels", "attitude_commands"]
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,7 @@ class Characterisation:
     amplitude: float | None  # rad
     omega: float | None  # rad/s
     random_share: float | None = None  # of the rows, the random signal's commands on the channel
+    stage3_share: float | None = None  # of the rows, a stage-3 level's commands on the channel
 
     @property
     def period(self) -> float | None:
@@ -53,14 +57,24 @@ class Characterisation:
             "chatter frequency (rad/s)": self.omega,
             "chatter period (s)": self.period,
             "random signal's share": self.random_share,
+            "stage-3 level's share": self.stage3_share,
         }
 
 
+def _levels_of(events: list[dict] | None, kind: str) -> set[int]:
+    return {int(e["level"]) for e in events or () if e["kind"] == kind and e["level"] is not None}
+
+
 def attitude_levels(events: list[dict] | None) -> set[int]:
-    """The learner's levels that pursue a passed goal ("goal passed" events, and stage 3's "bang-bang goal
-    passed")."""
-    kinds = ("goal passed", "bang-bang goal passed")
-    return {int(e["level"]) for e in events or () if e["kind"] in kinds and e["level"] is not None}
+    """The learner's levels that pursue a goal passed by a plan ("goal passed" events): the attitude
+    levels whose control is, by stage 2, bang-bang.  Stage 3's levels are apart (:func:`stage3_levels`)."""
+    return _levels_of(events, "goal passed")
+
+
+def stage3_levels(events: list[dict] | None) -> set[int]:
+    """The levels stage 3 made ("bang-bang goal passed" events): their commands damp inside a bang-bang
+    level's band, and need not be at a bound."""
+    return _levels_of(events, "bang-bang goal passed")
 
 
 def attitude_commands(trace: Trace, levels: set[int], rows: np.ndarray) -> np.ndarray:
@@ -78,8 +92,9 @@ def _fraction(x: np.ndarray) -> float | None:
     return float(np.mean(x)) if x.size else None
 
 
-def characterise(trace: Trace, levels: set[int], rows: np.ndarray) -> Characterisation:
-    """Characterise ``trace`` over ``rows`` (a boolean mask), see the module docstring."""
+def characterise(trace: Trace, levels: set[int], rows: np.ndarray, stage3: set[int] = frozenset()) -> Characterisation:
+    """Characterise ``trace`` over ``rows`` (a boolean mask), see the module docstring; ``levels`` the
+    attitude levels, ``stage3`` stage 3's levels (:func:`stage3_levels`)."""
     bound = trace.axis.bound * (1 - 1e-6)
     att = attitude_commands(trace, levels, rows)
     every = rows & np.isfinite(trace.u) & (np.abs(trace.u) > 1e-9)
@@ -102,4 +117,5 @@ def characterise(trace: Trace, levels: set[int], rows: np.ndarray) -> Characteri
         amplitude=float(np.median(peaks)) if peaks.size else None,
         omega=float(np.pi / np.mean(durations)) if durations.size else None,
         random_share=_fraction(trace.level[known] < 0),
+        stage3_share=_fraction(np.isin(trace.level[known], list(stage3))) if stage3 else None,
     )

@@ -164,6 +164,7 @@ def bangbang_section(results: list[AxisResult], note: str, figures: Path) -> dic
             f"{_fmt(r.stats.switching_rate)} switches per second, chatter of "
             f"{_fmt(r.stats.amplitude)} rad at {_fmt(r.stats.omega)} rad/s"
             + ("" if r.stats.random_share is None else f", {_fmt(r.stats.random_share)} of its commands random")
+            + ("" if r.stats.stage3_share is None else f", {_fmt(r.stats.stage3_share)} stage 3's level's")
         )
         name = f"chatter_{r.trace.axis.name}.png"
         _plot_chatter(r, figures / name)
@@ -172,7 +173,8 @@ def bangbang_section(results: list[AxisResult], note: str, figures: Path) -> dic
         "How bang-bang the attitude control is in the late episodes: the share of non-zero attitude "
         "commands at the bound, how often the command changes sign, the amplitude (median "
         "half-cycle peak) and frequency of the angle error's oscillation, and the share of the channel's "
-        "commands that were the bootstrap's random signal. " + "; ".join(parts) + ". " + note
+        "commands that were the bootstrap's random signal (and, where stage 3 formed, its level's, which are not "
+        "counted among the attitude commands). " + "; ".join(parts) + ". " + note
     )
     return section("bangbang", "Bang-bang characterisation", text, rows, figs)
 

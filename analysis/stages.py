@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bangbang import Characterisation, attitude_levels, characterise
+from .bangbang import Characterisation, attitude_levels, characterise, stage3_levels
 from .traces import Trace, half_cycles
 
 __all__ = [
@@ -68,12 +68,12 @@ class Stages:
 
 def windows(trace: Trace, events: list[dict] | None, size: int) -> list[Window]:
     """Characterisation of consecutive windows of ``size`` steps."""
-    levels = attitude_levels(events)
+    levels, stage3 = attitude_levels(events), stage3_levels(events)
     out = []
     for start in range(0, int(trace.step[-1]) + 1, size):
         rows = (trace.step >= start) & (trace.step < start + size)
         if rows.any():
-            out.append(Window(start, characterise(trace, levels, rows)))
+            out.append(Window(start, characterise(trace, levels, rows, stage3)))
     return out
 
 

@@ -125,3 +125,30 @@ def test_analyze_and_the_sweep_say_what_the_level_changed(formed, capsys):
     figures = run_figures(out)
     assert figures["stage3_chatter_drop"] == pytest.approx(float(np.median([s.chatter_drop for s in found])))
     assert figures["stage3_overshoot_drop"] == pytest.approx(float(np.median([s.overshoot_drop for s in found])))
+
+
+def test_the_level_s_commands_are_counted_apart_from_the_bang_bang_level_s(formed):
+    """The bang-bang table's attitude commands are the bang-bang levels' alone; stage 3's level's are
+    its own share of the channel's commands (its commands need not be at a bound)."""
+    from astrobaby.analysis.attitude import robot_plant
+    from astrobaby.analysis.bangbang import attitude_levels, characterise, stage3_levels
+    from astrobaby.analysis.runs import load_run
+    from astrobaby.analysis.traces import axis_trace
+
+    _, out = formed
+    run_ = load_run(out)
+    levels, stage3 = attitude_levels(run_.events), stage3_levels(run_.events)
+    assert stage3 and not stage3 & levels
+    plant = robot_plant(run_)
+    shares = []
+    for axis in plant.axes:
+        trace = axis_trace(run_, plant, axis)
+        rows = trace.step >= 0
+        apart, together = characterise(trace, levels, rows, stage3), characterise(trace, levels | stage3, rows)
+        known = np.isfinite(trace.level)
+        ours = known & np.isin(trace.level, list(stage3))
+        assert apart.stage3_share == pytest.approx(np.count_nonzero(ours) / np.count_nonzero(known))
+        assert apart.commands == together.commands - np.count_nonzero(ours & (np.abs(trace.u) > 1e-9))
+        shares.append(apart.stage3_share)
+    assert max(shares) > 0
+    assert characterise(trace, levels, rows).stage3_share is None  # no stage-3 levels given
