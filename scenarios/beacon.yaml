@@ -12,9 +12,9 @@
 # sub-goals pursued at once, each level on the channel its random trials showed to
 # matter, the rest at mid-range, and rules whose Bayes estimate of success is low
 # killed (docs/learner.md, docs/notebook.md).
-# Measured 2026-12-24 with scenarios/sweeps/beacon_seeds.yaml (last fifth of the
+# Measured 2026-12-25 with scenarios/sweeps/beacon_seeds.yaml (last fifth of the
 # episodes, mean distance_per_step against a random policy on the same seed), seeds 1-20:
-# median 3.9x (2.7-5.0x), beacon reached in a median 98 % (82-100 %); the settings were
+# median 4.5x (3.8-6.0x), beacon reached in a median 99 % (87-100 %); the settings were
 # chosen on seeds 1-3, pruning, min_schemata and the aim's peak on seeds 1-20.  See README.md
 # and docs/experiments.md.
 name: beacon
