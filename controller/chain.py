@@ -26,6 +26,7 @@ from .parameters import LearnerParams
 from .perception import Perception
 from .situations import NestedIndex
 from .typical import TypicalActions
+from .verdict import Verdict
 
 __all__ = ["Chain"]
 
@@ -51,6 +52,7 @@ class Chain:
         #: the creator's goal is judged ahead: it was seen to pass its target (:meth:`watch`)
         self.goal_ahead = False
         self._side = 0.0  # the sign of the creator's error at this episode's last step (0: none yet)
+        self.verdict = Verdict(params.generalization, events)  # the plan judged
 
     def level(
         self, id_: int, goal: Goal, step: int, channels: tuple[int, ...] | None = None, fine: float = 1.0
@@ -76,12 +78,20 @@ class Chain:
             ),
         )
 
-    def load(self, levels: list[Level], next_level: int, trials: list | None = None, goal_ahead: bool = False) -> None:
+    def load(
+        self,
+        levels: list[Level],
+        next_level: int,
+        trials: list | None = None,
+        goal_ahead: bool = False,
+        verdict: dict | None = None,
+    ) -> None:
         """The chain of a knowledge base (:func:`~astrobaby.controller.store.restore`), the trials
-        it kept, and whether the creator's goal was judged ahead."""
+        it kept, whether the creator's goal was judged ahead, and the record of the plan's judgement."""
         self.levels, self.next_level, self.goal_ahead = levels, next_level, goal_ahead
         if trials:
             self.trials.load(trials)
+        self.verdict.load(verdict)
 
     @property
     def actuator(self) -> Level:
@@ -117,6 +127,7 @@ class Chain:
         ahead, as a passed goal "make f = c" is, it does); a goal that never passes its target (a
         magnitude brought to 0) is judged as it is.  The learner's own data decide, once.
         """
+        self.verdict.observe(abs(goal - self.p.target))
         if self.goal_ahead or self.p.decomposition.goal_anticipation is not None:
             return None
         error = goal - self.p.target
@@ -139,11 +150,17 @@ class Chain:
         self.events("goal judged ahead", first.id, None, anticipation=h, dropped=len(dropped))
         return dropped
 
-    def new_episode(self) -> None:
-        """An episode starts: the trials mark the restart, and the creator's error's sign at the last
-        step is forgotten."""
+    def new_episode(self) -> list:
+        """An episode starts: the trials mark the restart, the creator's error's sign at the last step
+        is forgotten, and the plan is judged (:mod:`~astrobaby.controller.verdict`).  Returns the
+        schemata dropped with a plan of no use (none: an empty list)."""
         self.trials.append(None)
         self._side = 0.0
+        first = self.levels[0]
+        if self.verdict.episode_end(first.id if first.plan is not None else None):
+            self.verdict.dropped(sum(not s.killed for s in first.schemata))
+            return self.drop_plan()
+        return []
 
     # -- plans --------------------------------------------------------------------------
 
@@ -196,6 +213,21 @@ class Chain:
         goals = plan.subgoals(d.anticipation) if d.sequence else [plan.subgoal(d.anticipation)]
         for goal in goals:
             self.sub_level(coarse, goal)
+
+    def drop_plan(self) -> list:
+        """The plan judged of no use (:mod:`~astrobaby.controller.verdict`): the creator's level is the
+        actuator level again, with its schemata and experience statistics, and the finer levels go.
+        Returns their schemata (no longer counted)."""
+        first, gone = self.levels[0], self.levels[1:]
+        lv = self.level(first.id, first.goal, first.created, first.channels, first.fine)
+        lv.typical, lv.schemata, lv.changed = first.typical, first.schemata, first.changed
+        lv.scale, lv.seen = first.scale, first.seen  # its channels: the attention's again
+        for s in lv.schemata:
+            lv.index.add(s)
+        self.levels = [lv]
+        self.trials = Trials(self.p.attention.trials)  # a new level replays the steps from now on
+        self.events("plan dropped", lv.id, None, plan=first.plan.describe(), levels=[g.id for g in gone])
+        return [s for g in gone for s in g.schemata]
 
     def sub_level(self, coarse: Level, goal: Goal) -> Level:
         """A new finer actuator level at the end of the chain, pursuing ``goal`` for ``coarse``."""

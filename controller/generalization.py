@@ -283,13 +283,14 @@ class Generalization:
             peak_window=p.peak_window,
         )
 
-    def of_schemata(self, schemata: list, depth: int):
+    def of_schemata(self, schemata: list, depth: int, minimum: int | None = None):
         """``(finding, alive, x, k, g)`` over the live ``schemata`` (percepts, contexts, mean Δgoodness),
-        or None when it is not time (too few, or ``depth`` levels already) or nothing was found."""
+        or None when it is not time (too few -- ``minimum``, else ``min_schemata`` -- or ``depth`` levels
+        already) or nothing was found."""
         if depth >= self.p.max_levels:
             return None
         alive = [s for s in schemata if not s.killed]
-        if len(alive) < self.p.min_schemata:
+        if len(alive) < (minimum or self.p.min_schemata):
             return None
         x = np.array([s.percept for s in alive])
         k = np.array([s.context for s in alive])

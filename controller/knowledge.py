@@ -74,6 +74,8 @@ EVENT_KINDS = (
     "goal judged ahead",
     "channel dropped",
     "channels chosen",
+    "plan judged",
+    "plan dropped",
     "schema promoted",
     "schema killed",
 )

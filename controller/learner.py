@@ -4,8 +4,8 @@ Inputs ``percept`` (a vector of any length: numbers, nothing else) and ``goal`` 
 creator's cost is ``|goal - target|``), output ``action``.  Everything it knows it found itself.
 This module is the adapter; each of the paper's mechanisms is a part of its own: perception,
 experience (Δgoodness), abduction (baby schemata and their refinement), generalization (the correlation
-engine), the chain of levels and goal passing, attention (which channels a level commands), re-evaluation
-(of the channels, when a level makes no progress), the decision policy and the bootstrap, events, and the
+engine), the chain of levels, goal passing and the plan's judgement, attention (which channels a level commands),
+re-evaluation (of the channels, when a level makes no progress), the decision policy and the bootstrap, events, and the
 store (the semantic network in SQLite, records out and records in).  One step: perceive -> learn from the
 last step's experience -> generalize (every ``generalization.every`` steps after ``random_moves``) -> decide.
 """
@@ -125,7 +125,7 @@ class SchemaLearner(RunRecords, Slave):
         chain, attention = self.chain, self.attention
         attention(chain.levels)
         self.damping(chain)
-        found = self.generalization.of_schemata(chain.actuator.schemata, chain.depth())
+        found = self.generalization.of_schemata(chain.actuator.schemata, chain.depth(), chain.verdict.min_schemata)
         if found is not None:
             chain.pass_goal(*found)
             if attention.explored:
@@ -175,7 +175,7 @@ class SchemaLearner(RunRecords, Slave):
         self.perception.restart()
         self.goodness.restart()
         self.decision.restart()
-        self.chain.new_episode()
+        self.abduction.uncount(self.chain.new_episode())  # a plan of no use goes with its levels' schemata
         self.progress.episode_end(self.chain.levels)
         if self.kb is not None and self.step_count and not self.kept_by_master:
             snapshot(self.kb, self.knowledge(), self.p)
@@ -187,12 +187,12 @@ class SchemaLearner(RunRecords, Slave):
         c, per = self.chain, self.perception
         trials = c.trials if self.p.attention.explored and c.growing else None
         k = (c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count)
-        return Knowledge(*k, self.decision.signal.state, trials, c.goal_ahead)
+        return Knowledge(*k, self.decision.signal.state, trials, c.goal_ahead, c.verdict.records())
 
     def _load(self, k: Knowledge | None) -> None:
         if k is None:
             return
-        self.chain.load(k.levels, k.next_level, k.trials, k.goal_ahead)
+        self.chain.load(k.levels, k.next_level, k.trials, k.goal_ahead, k.verdict)
         self.abduction.load_counts(**k.counts)
         self.perception.load(k.quanta, k.change_quanta)
         self.step_count = k.step

@@ -215,6 +215,27 @@ class GeneralizationParams(Params):
         description="Depth of the plan hierarchy: the correlation engine makes a new plan from the baby schemata "
         "while there are fewer than ``max_levels - 1`` plans (2: one generalization; 1: none).",
     )
+    judge_after: PosInt | None = Field(
+        30,
+        description="Episodes after a plan is made when it is judged, once (controller/verdict.py): the mean over "
+        "the last ``judge_window`` of them of the paper's learning-curve value (the creator's cost at an "
+        "episode's first step over the episode's steps) against that of the episodes without a plan; at most "
+        "``judge_margin`` above, the plan is dropped and the next generalization waits for twice as many live "
+        "baby schemata (the paper's case 1). Assumes episodes (a reset notifies the learner). null: never "
+        "judged.",
+    )
+    judge_window: PosInt = Field(10, description="Episodes of the plan's judgement (``judge_after``) averaged.")
+    judge_margin: Annotated[float, Field(ge=0)] = Field(
+        0.25,
+        description="The gain of the learning-curve value over the episodes without a plan (a fraction of it) "
+        "that a plan must show when judged (``judge_after``).",
+    )
+
+    @pydantic.model_validator(mode="after")
+    def _judged(self) -> GeneralizationParams:
+        if self.judge_after is not None and self.judge_window > self.judge_after:
+            raise ValueError(f"judge_window must be <= judge_after ({self.judge_after})")
+        return self
 
 
 class AttentionParams(Params):

@@ -85,6 +85,8 @@ class Knowledge:
     trials: Trials | list | None = None
     #: the creator's goal is judged ahead, the learner's choice (:meth:`~astrobaby.controller.chain.Chain.watch`)
     goal_ahead: bool = False
+    #: the record of the plan's judgement (:meth:`~astrobaby.controller.verdict.Verdict.records`; None: none kept)
+    verdict: dict | None = None
 
 
 def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: dict | None = None) -> None:
@@ -200,6 +202,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         bangbang={str(lv.id): list(lv.bangbang) for lv in chain if any(lv.bangbang)},
         signal_rng=k.rng,
         goal_ahead=k.goal_ahead,
+        verdict=k.verdict,
     )
     if run_state is not None:
         kb.set_meta(run_state=run_state)
@@ -368,4 +371,5 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         meta.get("signal_rng") if p.resume is not None and not p.frozen else None,  # a stream goes on when resumed
         trials,
         ahead,
+        meta.get("verdict"),
     )
