@@ -10,6 +10,9 @@
 # higher is better, like the paper's Fig. 10a), schemata.png (schemata alive and
 # killed vs steps, like Fig. 10b; no kills here).  The paper: case 1 rises but is
 # less stable than case 2.  Over 20 seeds: scenarios/sweeps/paper_3d_cases.yaml.
+# A plan from 100 schemata is often of no use (seed 1: hold a distance of 32 m); it is
+# judged 30 episodes after it was made and dropped (generalization.judge_after,
+# controller/verdict.py), and the next one waits for twice as many schemata.
 name: paper_3d_case1
 description: the paper's learning-curve case 1 in 3-D (generalization from the first 100 baby schemata)
 seed: 1
