@@ -9,6 +9,7 @@ import sqlite3
 from pathlib import Path
 
 import pytest
+import yaml
 from runs import rows, run
 
 from astrobaby.controller.events import Events
@@ -92,20 +93,27 @@ def events(folder: Path, *kinds: str) -> list[dict]:
         db.close()
 
 
-STEPS, CUT = 12600, 11455  # case 1, seed 1: the plan of step 300 judged at 11 855; CUT: an episode's end before
+#: case 1, seed 1, judged after 10 episodes over 5 (the defaults' 30 and 10 judge it at step 11 855): the plan of step
+#: 300 judged at step 4 000, another passed at 4 300; CUT: an episode's end before the judgement
+STEPS, CUT = 4800, 3600
 
 
 @pytest.fixture(scope="module")
-def case1(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("case1") / "run"
-    run(CASE1, out, STEPS)
-    return out
+def case1(tmp_path_factory) -> tuple[Path, Path]:
+    folder = tmp_path_factory.mktemp("case1")
+    spec = yaml.safe_load(CASE1.read_text())
+    spec["components"]["learner"]["parameters"]["generalization"].update({"judge_after": 10, "judge_window": 5})
+    scenario = folder / "case1.yaml"
+    scenario.write_text(yaml.safe_dump(spec, sort_keys=False))  # key order kept: it orders the episodes' draws
+    run(scenario, folder / "run", STEPS)
+    return scenario, folder / "run"
 
 
 def test_case_1_drops_the_plan_of_its_first_100_schemata_and_finds_another(case1):
     """From its first 100 baby schemata (step 300) case 1 aims at a distance of 32 m and an angle of 0.93
-    rad; after 30 episodes as slow as the random moves the plan goes with its three levels, and the
+    rad; after episodes as slow as the random moves the plan goes with its three levels, and the
     creator's level collects baby schemata until it holds twice as many, then passes another goal."""
+    _, case1 = case1
     found = events(case1, "goal passed", "plan judged", "plan dropped")
     first = [e for e in found if e["kind"] == "goal passed" and e["step"] == 300]
     judged = next(e for e in found if e["kind"] == "plan judged")
@@ -129,10 +137,11 @@ def test_case_1_drops_the_plan_of_its_first_100_schemata_and_finds_another(case1
 
 
 def test_a_run_cut_before_the_judgement_resumes_to_the_same_drop(case1, tmp_path):
+    scenario, case1 = case1
     out = tmp_path / "cut"
-    run(CASE1, out, CUT)
+    run(scenario, out, CUT)
     assert not events(out, "plan judged")
-    run(CASE1, out, STEPS - CUT, "--resume", str(out))
+    run(scenario, out, STEPS - CUT, "--resume", str(out))
     for name in ("episodes.csv", "signals.csv"):
         assert (out / name).read_bytes() == (case1 / name).read_bytes()
     assert events(out, "plan judged", "plan dropped") == events(case1, "plan judged", "plan dropped")
