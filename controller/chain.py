@@ -91,7 +91,7 @@ class Chain:
         self.levels, self.next_level, self.goal_ahead = levels, next_level, goal_ahead
         if trials:
             self.trials.load(trials)
-        self.verdict.load(verdict)
+        self.verdict.load(verdict, levels[0].plan is not None)
 
     @property
     def actuator(self) -> Level:

@@ -83,8 +83,11 @@ class Verdict:
             "min_schemata": self.min_schemata,
         }
 
-    def load(self, r: dict | None) -> None:
+    def load(self, r: dict | None, planned: bool) -> None:
+        """The record :meth:`records` gave; None from a knowledge base written before plans were judged,
+        whose plan (``planned``) then counts as judged and kept."""
         if not r:
+            self.judged = planned
             return
         self.steps, self.start = int(r["steps"]), float(r["start"])
         self.before = [float(r["before"][0]), int(r["before"][1])]

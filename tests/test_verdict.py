@@ -73,9 +73,20 @@ def test_never_judged_with_judge_after_null_and_its_record_round_trips():
     for _ in range(13):
         v.observe(2.5)
     w, _ = verdict()
-    w.load(json.loads(json.dumps(v.records())))  # through the knowledge base's JSON
+    w.load(json.loads(json.dumps(v.records())), True)  # through the knowledge base's JSON
     assert w.records() == v.records()
     assert episodes(w, [0.05] * 30, 1) == episodes(v, [0.05] * 30, 1)
+
+
+def test_a_plan_from_a_knowledge_base_that_kept_no_judgement_is_not_judged():
+    """A knowledge base written before plans were judged: its plan was made long ago (the episodes since
+    then are not the ones after it), so it counts as judged and kept."""
+    v, said = verdict()
+    v.load(None, True)
+    assert set(episodes(v, [0.03] * 40, 1)) == {None} and not said
+    v.load(None, False)
+    episodes(v, [0.03] * 3, None)
+    assert episodes(v, [0.03] * 30, 1)[-1] is True  # a plan made after it is judged
 
 
 def test_a_judgement_window_longer_than_its_wait_is_refused():
