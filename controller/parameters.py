@@ -216,13 +216,14 @@ class GeneralizationParams(Params):
         "while there are fewer than ``max_levels - 1`` plans (2: one generalization; 1: none).",
     )
     judge_after: PosInt | None = Field(
-        30,
+        None,
         description="Episodes after a plan is made when it is judged, once (controller/verdict.py): the mean over "
         "the last ``judge_window`` of them of the paper's learning-curve value (the creator's cost at an "
         "episode's first step over the episode's steps) against that of the episodes without a plan; at most "
         "``judge_margin`` above, the plan is dropped and the next generalization waits for twice as many live "
-        "baby schemata (the paper's case 1). Assumes episodes (a reset notifies the learner). null: never "
-        "judged.",
+        "baby schemata (the paper's case 1, which generalizes from 100 schemata: 30). Assumes episodes (a reset "
+        "notifies the learner), and that a plan of use shows within them: a slow one is dropped too (null, the "
+        "default: never judged).",
     )
     judge_window: PosInt = Field(10, description="Episodes of the plan's judgement (``judge_after``) averaged.")
     judge_margin: Annotated[float, Field(ge=0)] = Field(

@@ -41,7 +41,9 @@ components:
       action_size: 4
       action: {low: -1.0, high: 1.0, levels: 5}
       target: 0.0
-      generalization: {min_schemata: 100}   # the case: generalize from the start (the defaults wait for 3000)
+      # the case: generalize from the start (the defaults wait for 3000 schemata); a plan from so few is
+      # often of no use, and is judged 30 episodes after it was made (the defaults never judge a plan)
+      generalization: {min_schemata: 100, judge_after: 30}
       pruning: {bayes: false}   # no Bayes-estimator pruning (the defaults prune: case 3)
 connections:
   - learner.percept <- robot.sensors

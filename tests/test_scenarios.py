@@ -51,7 +51,7 @@ def test_open_loop_translate_moves_by_half_a_t_squared(tmp_path):
 PAPER_CASES = {"paper_plane_case1": (0, False), "paper_plane_case2": (1000, False), "paper_plane_case3": (1000, True)}
 #: the 3-D family: the learner's generalization and pruning blocks, beyond beacon.yaml's
 PAPER_3D_CASES = {
-    "paper_3d_case1": ({"min_schemata": 100}, {"bayes": False}),
+    "paper_3d_case1": ({"min_schemata": 100, "judge_after": 30}, {"bayes": False}),
     "paper_3d_case2": ({"random_moves": 1000}, {"bayes": False}),
     "paper_3d_case3": ({"random_moves": 1000}, {"bayes": True}),
 }

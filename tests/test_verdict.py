@@ -50,7 +50,7 @@ def test_a_plan_that_leaves_the_learning_curve_where_it_was_is_dropped_once_judg
 
 
 def test_a_plan_that_improves_the_learning_curve_is_kept_and_never_judged_again():
-    v, said = verdict()
+    v, said = verdict(judge_after=30)
     episodes(v, [0.03] * 4, None)
     judged = episodes(v, [0.03] * 20 + [0.039] * 10 + [0.0] * 40, 2)  # 0.039 > 1.25 × 0.03
     assert judged[29] is False and judged.count(False) == 1 and judged.count(True) == 0
@@ -64,15 +64,15 @@ def test_without_episodes_before_the_plan_its_first_window_is_the_measure():
     assert episodes(v, [0.04] * 8 + [0.06] * 4, 1)[-1] is False
 
 
-def test_never_judged_with_judge_after_null_and_its_record_round_trips():
-    v, _ = verdict(judge_after=None)
+def test_never_judged_by_default_and_its_record_round_trips():
+    v, _ = verdict()  # judge_after null
     assert set(episodes(v, [0.03] * 50, 1)) == {None}
-    v, _ = verdict()
+    v, _ = verdict(judge_after=30)
     episodes(v, [0.02, 0.03], None)
     episodes(v, [0.04] * 7, 1)
     for _ in range(13):
         v.observe(2.5)
-    w, _ = verdict()
+    w, _ = verdict(judge_after=30)
     w.load(json.loads(json.dumps(v.records())), True)  # through the knowledge base's JSON
     assert w.records() == v.records()
     assert episodes(w, [0.05] * 30, 1) == episodes(v, [0.05] * 30, 1)
@@ -81,7 +81,7 @@ def test_never_judged_with_judge_after_null_and_its_record_round_trips():
 def test_a_plan_from_a_knowledge_base_that_kept_no_judgement_is_not_judged():
     """A knowledge base written before plans were judged: its plan was made long ago (the episodes since
     then are not the ones after it), so it counts as judged and kept."""
-    v, said = verdict()
+    v, said = verdict(judge_after=30)
     v.load(None, True)
     assert set(episodes(v, [0.03] * 40, 1)) == {None} and not said
     v.load(None, False)
