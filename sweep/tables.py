@@ -22,6 +22,8 @@ least one), as ``astrobaby run``'s last line counts them:
   takes; empty if no such window);
 * ``spread_second_half`` -- the standard deviation of ``distance_per_step`` over the second half of
   the finished episodes (how steady the learning curve is: the paper's case 2 against case 1);
+* ``relative_spread_second_half`` -- that standard deviation over the mean (the coefficient of
+  variation: how steady, whatever the curve's height; empty when the mean is not above 0);
 * ``schema_growth_last_quarter`` -- the relative growth of the episodes' logged ``n_schemata`` over
   the last quarter of the run's steps (from the last episode ending by three quarters of them to the
   last one; whether the schema count levels off, the paper's case 3); empty without that column or
@@ -68,6 +70,7 @@ FIGURES = (
     "steps_over_t_optimal",
     "steps_to_half_reach",
     "spread_second_half",
+    "relative_spread_second_half",
     "schema_growth_last_quarter",
     "n_schemata",
     "n_killed",
@@ -111,7 +114,10 @@ def run_figures(run: Path) -> dict[str, Any]:
     if "distance_per_step" in episodes:
         out["distance_per_step_last_fifth"] = float(np.mean(episodes["distance_per_step"][tail]))
         if n >= 2:
-            out["spread_second_half"] = float(np.std(episodes["distance_per_step"][n // 2 :]))
+            half = episodes["distance_per_step"][n // 2 :]
+            out["spread_second_half"] = float(np.std(half))
+            mean = float(np.mean(half))
+            out["relative_spread_second_half"] = out["spread_second_half"] / mean if mean > 0 else None
     if "n_schemata" in episodes and "start_step" in episodes and "steps" in episodes:
         out["schema_growth_last_quarter"] = growth_last_quarter(
             episodes["start_step"] + episodes["steps"], episodes["n_schemata"]

@@ -118,6 +118,7 @@ def test_run_figures_are_over_the_last_fifth_of_the_episodes(tmp_path):
     assert (got["n_schemata"], got["n_killed"], got["wall_time_s"]) == (7.0, 2.0, 3.25)
     assert got["ratio_to_random"] is None
     assert got["spread_second_half"] == pytest.approx(np.std([0.06, 0.07, 0.08, 0.09, 0.10]))  # episodes 5-9
+    assert got["relative_spread_second_half"] == pytest.approx(np.std([0.06, 0.07, 0.08, 0.09, 0.10]) / 0.08)
     assert got["schema_growth_last_quarter"] == 0.0  # 7 schemata throughout
 
 
