@@ -3,7 +3,9 @@
 1. *null-angle goal*: the learner's first "feature found" event on the axis's
    angle -- a feature made of the percept channel that carries it ("make f =
    c": a generalization found the angle to keep constant); when the channel is
-   not known, the first "feature found" or "goal passed" event on any;
+   not known, the first "feature found" or "goal passed" event on any.  The
+   findings of a plan the learner dropped later ("plan dropped",
+   ``generalization.judge_after``) are not stage 1: the first after the last drop is;
 2. *bang-bang*: the first window of steps, after stage 1, in which at least
    ``saturation`` (90 %) of the attitude level's non-zero commands sit at the
    channel's bound;
@@ -77,6 +79,16 @@ def windows(trace: Trace, events: list[dict] | None, size: int) -> list[Window]:
     return out
 
 
+def _of_kept_plans(events: list[dict] | None) -> list[dict]:
+    """``events`` without the findings and goal passings of plans dropped later (at or before the last
+    "plan dropped" event's step)."""
+    drops = [int(e["step"]) for e in events or () if e["kind"] == "plan dropped"]
+    if not drops:
+        return list(events or ())
+    last = max(drops)
+    return [e for e in events if not (e["kind"] in ("feature found", "goal passed") and int(e["step"]) <= last)]
+
+
 def first_event(
     events: list[dict] | None, kinds: tuple[str, ...], feature_kind: str | None = None, channel: int | None = None
 ):
@@ -106,11 +118,12 @@ def detect(
     features of stages 1 and 3 are those on it (None: on any channel).
     """
     kinds = ("feature found",) if channel is not None else ("feature found", "goal passed")
-    first = first_event(events, kinds, channel=channel)
+    kept = _of_kept_plans(events)
+    first = first_event(kept, kinds, channel=channel)
     null_angle = None if first is None else int(first["step"])
     feature = None
     if first is not None:
-        found = first_event(events, ("feature found",), channel=channel)
+        found = first_event(kept, ("feature found",), channel=channel)
         feature = None if found is None else f"{found.get('feature')} = {found.get('c', float('nan')):.4g}"
     bang = None
     if null_angle is not None:

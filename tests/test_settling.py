@@ -45,3 +45,18 @@ def test_the_chatter_and_overshoot_before_an_event_are_set_against_as_many_episo
     assert s.chatter_drop == pytest.approx(4.0, rel=0.02) and s.overshoot_drop == pytest.approx(4.0, rel=0.02)
     assert settling(t, int(t.step[t.episode == 0][3])) is None  # nothing before the first episode
     assert settling(t, int(t.step[-1])) is None  # nor after the last
+
+
+def test_stage_1_is_the_finding_of_the_plan_kept_not_of_one_dropped():
+    """Case 1 (generalization.judge_after): the plan found at step 300 is dropped at 4 000 and another
+    is found at 4 300; stage 1 on the angle of channel 1 is the second finding."""
+    from astrobaby.analysis.stages import detect
+
+    def found(step, c):
+        return {"step": step, "kind": "feature found", "feature": "x1", "channels": [1], "c": c}
+
+    events = [found(300, 0.93), {"step": 4000, "kind": "plan dropped", "level": 1}, found(4300, 0.02)]
+    stages = detect(events, [], channel=1)
+    assert (stages.null_angle, stages.null_angle_feature) == (4300, "x1 = 0.02")
+    kept = detect(events[:1], [], channel=1)
+    assert (kept.null_angle, kept.null_angle_feature) == (300, "x1 = 0.93")
