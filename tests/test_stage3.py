@@ -7,7 +7,6 @@ commands instead of 2000 and the defaults' first generalization, so that the lev
 from __future__ import annotations
 
 import json
-import sqlite3
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +15,7 @@ import yaml
 from runs import rows, run
 
 from astrobaby.analysis.analyze import stage3_settling
+from astrobaby.analysis.runs import read_events
 from astrobaby.cosim.cli import main
 from astrobaby.sweep.tables import run_figures
 
@@ -35,12 +35,7 @@ def scenario(folder: Path, form: bool) -> Path:
 
 
 def events(run_dir: Path, kind: str) -> list[dict]:
-    db = sqlite3.connect(run_dir / "kb.sqlite")
-    try:
-        found = db.execute("SELECT step, level, detail FROM events WHERE kind = ? ORDER BY id", (kind,)).fetchall()
-    finally:
-        db.close()
-    return [{"step": s, "level": lv, **json.loads(d)} for s, lv, d in found]
+    return [e for e in read_events(run_dir / "kb.sqlite") if e["kind"] == kind]
 
 
 @pytest.fixture(scope="module")

@@ -12,6 +12,7 @@ import pytest
 import yaml
 from runs import rows, run
 
+from astrobaby.analysis.runs import read_events
 from astrobaby.controller.events import Events
 from astrobaby.controller.parameters import GeneralizationParams
 from astrobaby.controller.verdict import Verdict
@@ -95,13 +96,7 @@ def test_a_judgement_window_longer_than_its_wait_is_refused():
 
 
 def events(folder: Path, *kinds: str) -> list[dict]:
-    db = sqlite3.connect(folder / "kb.sqlite")
-    try:
-        marks = ",".join("?" * len(kinds))
-        found = db.execute(f"SELECT step, kind, level, detail FROM events WHERE kind IN ({marks}) ORDER BY id", kinds)
-        return [{"step": s, "kind": k, "level": lv, **json.loads(d)} for s, k, lv, d in found]
-    finally:
-        db.close()
+    return [e for e in read_events(folder / "kb.sqlite") if e["kind"] in kinds]
 
 
 #: case 1, seed 1, judged after 10 episodes over 5 (the defaults' 30 and 10 judge it at step 11 855): the plan of step
