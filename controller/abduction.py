@@ -59,7 +59,7 @@ class Abduction:
         """One experience: the statistics of every level of ``chain``; then, at ``level`` (the one
         pursuing, Δgoodness ``dg`` there), refine the schema that acted, or abduce a baby schema
         from a random move.  ``explored``: the channels the random signal gave (``attention.explored``)."""
-        levels = self.command_levels(e.action)
+        levels = np.array(self.command_levels(e.action), dtype=np.int64)  # as the statistics' kernels take them
         for lv, d in zip(chain, e.dgoodness):
             key = self.perception.key(e.percept, e.context, lv.channels, lv.fine)
             lv.typical.add(key, levels, d)

@@ -34,10 +34,12 @@ def _packer(count: int) -> struct.Struct:
     return struct.Struct(f"<{count}d")
 
 
-def pack_grid(values: list[list[float]]) -> bytes:
-    """A grid of numbers (the experience statistics of a cell: a list per channel) as the knowledge
-    base keeps it since version 3: little-endian float64, row after row -- exact, and written many
-    times faster than their text."""
+def pack_grid(values: list[list[float]] | np.ndarray) -> bytes:
+    """A grid of numbers (the experience statistics of a cell: a list or array row per channel) as the
+    knowledge base keeps it since version 3: little-endian float64, row after row -- exact, and written
+    many times faster than their text."""
+    if isinstance(values, np.ndarray):
+        return values.astype("<f8", order="C", copy=False).tobytes()
     return _packer(len(values) * len(values[0])).pack(*chain.from_iterable(values))
 
 

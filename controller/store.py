@@ -186,7 +186,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         seen={str(lv.id): lv.seen for lv in chain},
         fine={str(lv.id): lv.fine for lv in chain},
         commands={str(lv.id): None if lv.commands is None else [bool(c) for c in lv.commands] for lv in chain},
-        quiet_sq={str(lv.id): lv.typical.root.sq for lv in chain},
+        quiet_sq={str(lv.id): lv.typical.quiet_squares() for lv in chain},
         excluded={str(lv.id): [bool(c) for c in lv.excluded] for lv in chain if lv.excluded is not None},
         progress={
             str(lv.id): {
@@ -300,7 +300,7 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
         lv.typical = made.typical
         sq = (meta.get("quiet_sq") or {}).get(str(lv.id))
         if sq is not None:
-            lv.typical.root.sq = sq
+            lv.typical.load_quiet_squares(sq)
         if plan is None:
             lv.index = made.index
         chain.append(lv)

@@ -9,32 +9,35 @@ the attention how much each channel's command matters (:meth:`TypicalActions.rel
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 __all__ = ["TypicalActions"]
 
 
-def _indices(levels) -> list[int]:
-    """Command level indices as a plain list (from an array, a list, or any sequence)."""
-    if isinstance(levels, np.ndarray):
-        return levels.tolist()
-    return levels if type(levels) is list else [int(v) for v in levels]
+def _indices(levels) -> np.ndarray:
+    """Command level indices as the kernels take them (from an array, a list, or any sequence)."""
+    if type(levels) is np.ndarray and levels.dtype == np.int64:
+        return levels
+    return np.array(levels, dtype=np.int64)
 
 
-class _StatsNode:
-    __slots__ = ("children", "n", "total", "sq", "count")
+class _Grown:
+    """Arrays of shape ``(rows, channels, levels)`` (and ``(rows,)``) that grow by doubling: the
+    statistics of the cells met, a row each, in the order met."""
 
-    def __init__(self, channels: int, levels: int) -> None:
-        self.children: dict[tuple[int, ...], _StatsNode] = {}
-        # plain lists, not arrays: a handful of numbers per cell, updated every step
-        self.n = [[0.0] * levels for _ in range(channels)]  # experiences per channel and level
-        self.total = [[0.0] * levels for _ in range(channels)]  # their summed Δgoodness
-        #: summed squares: at the root (TypicalActions.quiet) and in the explored cells (the relevance's
-        #: variance); None elsewhere
-        self.sq: list | None = None
-        self.count = 0
+    def __init__(self, channels: int, levels: int, grids: int, counts=float) -> None:
+        self.grids = [np.zeros((16, channels, levels)) for _ in range(grids)]
+        self.counts = np.zeros(16, dtype=counts)  # experiences per cell
+        self.rows = 0
+
+    def new(self) -> int:
+        """The next row (zeros)."""
+        row = self.rows
+        if row == len(self.counts):
+            self.grids = [np.concatenate([g, np.zeros_like(g)]) for g in self.grids]
+            self.counts = np.concatenate([self.counts, np.zeros_like(self.counts)])
+        self.rows += 1
+        return row
 
 
 class TypicalActions:
@@ -54,6 +57,9 @@ class TypicalActions:
     the scales from ``min_depth`` on, and :meth:`relevance` over the situation cells the coarsest;
     the learner passes ``min_depth`` when its relevance reads the random signal's statistics, which
     are kept apart (``attention.explored``), so that no step updates cells nothing reads.
+
+    The statistics are arrays, a row per cell (row 0 the root, over every situation), updated and
+    searched by compiled loops (:mod:`~astrobaby.controller.typical_kernels`).
     """
 
     def __init__(
@@ -69,35 +75,44 @@ class TypicalActions:
     ):
         if not 0 <= first_scale <= min_depth:
             raise ValueError(f"first_scale {first_scale} must be in 0..min_depth ({min_depth})")
+        from . import typical_kernels as kernels  # numba, imported by the learner only (not by `validate`)
+
+        self._kernels = kernels
         self.first_scale = first_scale
         self.channels, self.levels = channels, levels
         self.significance = significance
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
-        self.root = _StatsNode(channels, levels)
-        self.root.sq = [[0.0] * levels for _ in range(channels)]
+        #: the cells' experiences per channel and level, and their summed Δgoodness (row 0: the root)
+        self._cells = _Grown(channels, levels, 2)
+        self._cells.new()
+        self._children: list[dict[tuple[int, ...], int]] = [{}]  # per row: its finer cells' rows
+        self._root_sq = np.zeros((channels, levels))  # summed squares over every situation (:meth:`quiet`)
         self.cells = 0
-        #: the nodes of each finest cell met, coarsest first (a step's cell is met again and again:
+        #: the rows of each finest cell met, coarsest first (a step's cell is met again and again:
         #: its path is walked once)
-        self._nodes: dict[tuple[int, ...], list[_StatsNode]] = {}
-        #: the explored statistics of each finest cell's coarsest cell, and its row in the arrays
-        #: :meth:`relevance` reads (kept up to date for the rows changed since it last read them)
-        self._explored_of: dict[tuple[int, ...], tuple[_StatsNode, int]] = {}
-        self._explored_rows: list[_StatsNode] = []
-        self._explored_row: dict[tuple[int, ...], int] = {}
-        self._explored_changed: set[int] = set()
-        self._explored_unsaved: set[int] = set()  # ... and since :meth:`explored_rows` reported them
-        self._explored_arrays = tuple(np.zeros((0, channels, levels)) for _ in range(3))  # n, total, sq
+        self._nodes: dict[tuple[int, ...], np.ndarray] = {}
         #: the experiences whose command was the bootstrap's random signal, per channel, in the cells of
         #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (``attention.explored``;
-        #: the policy's own choices say which commands it preferred where, not what a command does)
-        self.explored: dict[tuple[int, ...], _StatsNode] = {}
+        #: the policy's own choices say which commands it preferred where, not what a command does);
+        #: n, total and summed squares, a row per cell in the order met
+        self._explored = _Grown(channels, levels, 3, counts=np.int64)
+        self._explored_row: dict[tuple[int, ...], int] = {}  # by cell
+        self._explored_cells: list[tuple[int, ...]] = []  # by row
+        self._explored_of: dict[tuple[int, ...], int] = {}  # by finest cell
+        self._explored_unsaved: set[int] = set()  # rows changed since :meth:`explored_rows` reported them
         #: finest cells changed since :meth:`rows` last reported them (for the knowledge base)
         self.dirty: set[tuple[int, ...]] = set()
         #: per schema cell, per channel: the command levels a killed schema's rule named there, which a
         #: search from a finest cell within it no longer answers with (:meth:`bar`)
         self.barred: dict[tuple[int, ...], list[frozenset[int]]] = {}
+        self._barred_mask: dict[tuple[int, ...], np.ndarray] = {}  # ... as (channels, levels) flags
+        self._none_barred = np.zeros((channels, levels), dtype=bool)
         self.bar_scale = bar_scale  # the schema cells' nested scales above the finest (abduction.schema_scale)
-        self._none_barred = [frozenset()] * channels
+        self._barred_of: dict[tuple[int, ...], np.ndarray] = {}  # ... by finest cell, as searched since the last bar
+        self._wanted = {None: np.ones(channels, dtype=bool)}  # the channels a search answers, as flags
+        self._best = np.full(channels, -1, dtype=np.int64)
+        self._value = np.zeros(channels)
+        self._need, self._significance = float(min_evidence), float(significance)
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
         return [tuple([k >> s for k in key]) for s in range(self.scales - 1 - self.first_scale, -1, -1)]
@@ -105,63 +120,46 @@ class TypicalActions:
     def add(self, key: tuple[int, ...], levels, dgoodness: float, count: int = 1) -> None:
         """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
         command ``levels`` (indices)."""
-        levels = _indices(levels)
-        pairs = list(enumerate(levels))
+        nodes = self._nodes.get(key)
+        if nodes is None:
+            nodes = self._made(key)
+        cells = self._cells
+        n, total = cells.grids
         gain, power = dgoodness * count, dgoodness * dgoodness * count
-        node = self.root
-        node.count += count
-        n, sq = node.n, node.sq
-        for ch, lv in pairs:
-            n[ch][lv] += count
-            sq[ch][lv] += power
-        for node in self._made(key):  # coarsest first
-            node.count += count
-            n, total = node.n, node.total
-            for ch, lv in pairs:
-                n[ch][lv] += count
-                total[ch][lv] += gain
-        if node.count == count:  # a new finest cell
-            self.cells += 1
+        if self._kernels.add(n, total, self._root_sq, cells.counts, nodes, _indices(levels), float(count), gain, power):
+            self.cells += 1  # a new finest cell
         self.dirty.add(key)
 
     def explore(self, key: tuple[int, ...], levels, dgoodness: float, random) -> None:
         """An experience in situation ``key`` whose channels ``random`` (a mask) had the random signal."""
-        known = self._explored_of.get(key)
-        if known is None:
+        row = self._explored_of.get(key)
+        if row is None:
             shift = self.scales - 1
             cell = tuple([k >> shift for k in key])
-            node = self.explored.get(cell)
-            if node is None:
-                node = self.explored[cell] = _StatsNode(self.channels, self.levels)
-                node.sq = [[0.0] * self.levels for _ in range(self.channels)]
-                self._explored_row[cell] = len(self._explored_rows)
-                self._explored_rows.append(node)
-            known = self._explored_of[key] = (node, self._explored_row[cell])
-        node, row = known
-        self._explored_changed.add(row)
+            row = self._explored_row.get(cell)
+            if row is None:
+                row = self._explored_row[cell] = self._explored.new()
+                self._explored_cells.append(cell)
+            self._explored_of[key] = row
         self._explored_unsaved.add(row)
-        node.count += 1
-        n, total, sq = node.n, node.total, node.sq
-        power = dgoodness * dgoodness
-        levels = _indices(levels)
-        for ch, (lv, r) in enumerate(zip(levels, random.tolist() if isinstance(random, np.ndarray) else random)):
-            if r:
-                n[ch][lv] += 1
-                total[ch][lv] += dgoodness
-                sq[ch][lv] += power
+        e = self._explored
+        n, total, sq = e.grids
+        random = random if type(random) is np.ndarray else np.array(random, dtype=bool)
+        self._kernels.explore(n, total, sq, e.counts, row, _indices(levels), random, dgoodness, dgoodness * dgoodness)
 
-    def _made(self, key: tuple[int, ...]) -> list[_StatsNode]:
-        """The nodes of ``key``'s cells, coarsest first, made where missing."""
+    def _made(self, key: tuple[int, ...]) -> np.ndarray:
+        """The rows of ``key``'s cells, coarsest first, made where missing."""
         nodes = self._nodes.get(key)
         if nodes is None:
-            nodes, node = [], self.root
+            rows, row = [], 0
             for cell in self._path(key):
-                child = node.children.get(cell)
+                child = self._children[row].get(cell)
                 if child is None:
-                    child = node.children[cell] = _StatsNode(self.channels, self.levels)
-                nodes.append(child)
-                node = child
-            self._nodes[key] = nodes
+                    child = self._children[row][cell] = self._cells.new()
+                    self._children.append({})
+                rows.append(child)
+                row = child
+            nodes = self._nodes[key] = np.array(rows, dtype=np.int64)
         return nodes
 
     def bar(self, cell: tuple[int, ...], levels) -> None:
@@ -169,17 +167,31 @@ class TypicalActions:
         ``cell`` (a schema's cell, ``bar_scale`` nested scales coarser than the finest) no longer names
         these command levels (indices, per channel) typical, at any scale.  The experiences stay in
         the statistics: the pooled means, the relevance and the quiet command still count them."""
-        barred = self.barred.get(cell, self._none_barred)
-        self.barred[cell] = [b | {lv} for b, lv in zip(barred, _indices(levels))]
+        levels = _indices(levels).tolist()
+        barred = self.barred.get(cell, [frozenset()] * self.channels)
+        self.barred[cell] = [b | {lv} for b, lv in zip(barred, levels)]
+        mask = self._barred_mask.setdefault(cell, np.zeros((self.channels, self.levels), dtype=bool))
+        mask[np.arange(self.channels), levels] = True
+        self._barred_of.clear()
 
-    def rows(self, everything: bool = False) -> list[tuple[tuple[int, ...], list, list]]:
+    def statistics(self) -> dict[tuple[tuple[int, ...], ...], tuple[float, list, list]]:
+        """Every cell's ``(count, n, total)``, by its path of cells from the root (``()``)."""
+        cells = self._cells
+        out, stack = {}, [((), 0)]
+        while stack:
+            path, row = stack.pop()
+            out[path] = (float(cells.counts[row]), cells.grids[0][row].tolist(), cells.grids[1][row].tolist())
+            stack.extend((path + (cell,), child) for cell, child in self._children[row].items())
+        return out
+
+    def rows(self, everything: bool = False) -> list[tuple[tuple[int, ...], np.ndarray, np.ndarray]]:
         """``(key, n, total)`` of the finest cells changed since the last call (all of them with
         ``everything``): what :meth:`load` needs to rebuild these statistics exactly."""
         if everything:
-            keys, stack = [], [(self.root, 0)]
+            keys, stack = [], [(0, 0)]
             while stack:
-                node, depth = stack.pop()
-                for cell, child in node.children.items():
+                row, depth = stack.pop()
+                for cell, child in self._children[row].items():
                     if depth + 1 == self.scales - self.first_scale:
                         keys.append(cell)
                     else:
@@ -187,47 +199,61 @@ class TypicalActions:
         else:
             keys = sorted(self.dirty)
         self.dirty = set()
-        nodes = [self._made(k)[-1] for k in keys]
-        return [(k, node.n, node.total) for k, node in zip(keys, nodes)]
+        n, total = self._cells.grids
+        finest = [self._made(k)[-1] for k in keys]
+        return list(zip(keys, n[finest], total[finest]))
 
-    def explored_rows(self, everything: bool = False) -> list[tuple[int, tuple[int, ...], list, list, list, int]]:
+    def explored_rows(
+        self, everything: bool = False
+    ) -> list[tuple[int, tuple[int, ...], np.ndarray, np.ndarray, np.ndarray, int]]:
         """``(row, cell, n, total, sq, count)`` of the explored cells changed since the last call (all of
         them with ``everything``), in the order they were met: what :meth:`load_explored` needs."""
-        rows = range(len(self._explored_rows)) if everything else sorted(self._explored_unsaved)
+        e = self._explored
+        rows = range(e.rows) if everything else sorted(self._explored_unsaved)
         self._explored_unsaved = set()
-        cells = list(self.explored)
-        nodes = self._explored_rows
-        return [(i, cells[i], nodes[i].n, nodes[i].total, nodes[i].sq, nodes[i].count) for i in rows]
+        n, total, sq = (g[rows] for g in e.grids)
+        cells, counts = self._explored_cells, e.counts[rows].tolist()
+        return [(i, cells[i], *grids, count) for i, grids, count in zip(rows, zip(n, total, sq), counts)]
 
     def load_explored(self, row: int, cell: tuple[int, ...], n: list, total: list, sq: list, count: int) -> None:
         """An explored cell's saved statistics (:meth:`explored_rows`), rows in order."""
-        if row != len(self._explored_rows):
-            raise ValueError(f"explored cell {row} out of order (expected {len(self._explored_rows)})")
-        node = self.explored[cell] = _StatsNode(self.channels, self.levels)
-        node.n, node.total, node.sq, node.count = n, total, sq, count
+        e = self._explored
+        if row != e.rows:
+            raise ValueError(f"explored cell {row} out of order (expected {e.rows})")
+        e.new()
+        for grid, values in zip(e.grids, (n, total, sq)):
+            grid[row] = values
+        e.counts[row] = count
         self._explored_row[cell] = row
-        self._explored_rows.append(node)
+        self._explored_cells.append(cell)
 
     def load(self, key: tuple[int, ...], n: list, total: list) -> None:
         """Add a finest cell's saved statistics (:meth:`rows`) back into every scale."""
         count = sum(n[0])
-        pairs = [(ch, lv) for ch in range(self.channels) for lv in range(self.levels)]
-        self.root.count += count
-        for ch, lv in pairs:
-            self.root.n[ch][lv] += n[ch][lv]
-        for node in self._made(key):
-            node.count += count
-            for ch, lv in pairs:
-                node.n[ch][lv] += n[ch][lv]
-                node.total[ch][lv] += total[ch][lv]
+        n, total = np.asarray(n, dtype=float), np.asarray(total, dtype=float)
+        cells = self._cells
+        rows = self._made(key)
+        cells.counts[0] += count
+        cells.grids[0][0] += n
+        cells.counts[rows] += count
+        cells.grids[0][rows] += n
+        cells.grids[1][rows] += total
         self.cells += 1
+
+    def quiet_squares(self) -> list[list[float]]:
+        """The summed squared Δgoodness per channel and level over every situation (:meth:`quiet`)."""
+        return self._root_sq.tolist()
+
+    def load_quiet_squares(self, sq: list[list[float]]) -> None:
+        """:meth:`quiet_squares` of a knowledge base."""
+        self._root_sq[:] = sq
 
     def quiet(self) -> np.ndarray:
         """Per channel: the command level that changed this goal's goodness least (the smallest mean
         squared Δgoodness over every situation), -1 while fewer than two levels have ``min_evidence``
         (the command of the channels no level commands, with ``decomposition.others`` ``quiet``)."""
         out = []
-        for ns, sq in zip(self.root.n, self.root.sq):
+        for ns, sq in zip(self._cells.grids[0][0].tolist(), self._root_sq.tolist()):
             known = [(sq[lv] / n, lv) for lv, n in enumerate(ns) if n >= self.min_evidence]
             out.append(min(known)[1] if len(known) >= 2 else -1)
         return np.array(out)
@@ -250,61 +276,24 @@ class TypicalActions:
             return self._z(*self._explored_stats(), min_evidence)
         if depth < self.first_scale:
             raise ValueError(f"no statistics kept at depth {depth} (the first is {self.first_scale})")
-        nodes = [self.root]
+        rows = [0]
         for _ in range(depth + 1 - self.first_scale):
-            nodes = [c for n in nodes for c in n.children.values()]
-        node_n = np.array([node.n for node in nodes], dtype=float).reshape(-1, self.channels, self.levels)
-        node_total = np.array([node.total for node in nodes], dtype=float).reshape(node_n.shape)
-        return self._z(node_n, node_total, None, min_evidence)
+            rows = [c for r in rows for c in self._children[r].values()]
+        n, total = self._cells.grids
+        return self._z(n[rows], total[rows], None, min_evidence)
 
     def _z(self, node_n: np.ndarray, node_total: np.ndarray, node_sq: np.ndarray | None, min_evidence: int):
         """:meth:`relevance` of statistics ``(cells, channels, levels)``: with ``node_sq`` each cell's
         variance measured, without it assumed (π/2)."""
-        chi2, df = np.zeros(self.channels), np.zeros(self.channels)
-        if not len(node_n):
-            return chi2
-        ok = node_n >= min_evidence
-        n = np.where(ok, node_n, 0.0)
-        tot = np.where(ok, node_total, 0.0)
-        ns, compared = n.sum(axis=2), ok.sum(axis=2)
-        mean0 = tot.sum(axis=2) / np.maximum(ns, 1)
-        mean = tot / np.maximum(n, 1)
-        counted = compared >= 2
-        if node_sq is None:
-            variance = np.pi / 2
-        else:  # the squares about each level's mean, over their degrees of freedom
-            within = np.where(ok, node_sq, 0.0).sum(axis=2) - (tot * mean).sum(axis=2)
-            dof = ns - compared
-            variance = within / np.maximum(dof, 1)
-            counted &= (dof > 0) & (variance > 0)
-            variance = np.where(counted, variance, 1.0)
-        between = (n * (mean - mean0[:, :, None]) ** 2).sum(axis=2)
-        terms = np.where(counted, between / variance, 0.0)
-        # summed cell by cell, in order, as a running total from zero (accumulate is sequential)
-        chi2 = np.add.accumulate(np.concatenate([chi2[None, :], terms]), axis=0)[-1]
-        df = np.where(counted, compared - 1, 0).sum(axis=0).astype(float)
-        return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
+        measured = node_sq is not None
+        return self._kernels.relevance(
+            node_n, node_total, node_sq if measured else node_n, measured, float(min_evidence)
+        )
 
     def _explored_stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The explored cells' ``n``, ``total`` and ``sq`` as arrays (cells in the order met, channels,
-        levels): the cells met since the last call appended, the changed ones copied in."""
-        arrays = self._explored_arrays
-        rows, changed, known = self._explored_rows, self._explored_changed, len(arrays[0])
-        fields = ("n", "total", "sq")
-        if len(rows) > known:
-            new = rows[known:]
-            shape = (len(new), self.channels, self.levels)
-            arrays = tuple(
-                np.concatenate([a, np.array([getattr(r, f) for r in new], dtype=float).reshape(shape)])
-                for a, f in zip(arrays, fields)
-            )
-        for i in changed:
-            if i < known:
-                for a, f in zip(arrays, fields):
-                    a[i] = getattr(rows[i], f)
-        changed.clear()
-        self._explored_arrays = arrays
-        return arrays
+        """The explored cells' ``n``, ``total`` and ``sq`` (cells in the order met, channels, levels)."""
+        e = self._explored
+        return tuple(g[: e.rows] for g in e.grids)
 
     def search(
         self, key: tuple[int, ...], desired: float, channels: list[int] | None = None
@@ -317,45 +306,38 @@ class TypicalActions:
         """
         nodes = self._nodes.get(key)
         if nodes is None:  # a cell not met yet: the part of its path that exists
-            nodes, node = [], self.root
+            rows, row = [], 0
             for cell in self._path(key):
-                node = node.children.get(cell)
-                if node is None:
+                row = self._children[row].get(cell)
+                if row is None:
                     break
-                nodes.append(node)
-        best = [-1] * self.channels
-        value = [-math.inf] * self.channels
-        missing = range(self.channels) if channels is None else channels
-        need, sig = self.min_evidence, self.significance
+                rows.append(row)
+            nodes = np.array(rows, dtype=np.int64)
         barred = self._none_barred
-        if self.barred:
-            shift = self.bar_scale
-            barred = self.barred.get(tuple([k >> shift for k in key]) if shift else key, barred)
-        for node in reversed(nodes[self.min_depth - self.first_scale :]):
-            still = []
-            node_n, node_total = node.n, node.total
-            for ch in missing:
-                ns, ts, out = node_n[ch], node_total[ch], barred[ch]
-                top, top_value, compared, lv = -1, -math.inf, 0, -1
-                for n, t in zip(ns, ts):
-                    lv += 1
-                    if n >= need and lv not in out:
-                        compared += 1
-                        m = t / n
-                        if m > top_value:
-                            top, top_value = lv, m
-                # with `significance`, the command must matter here: beat the channel's pooled mean by
-                # more than `significance` standard errors (``decision.significance``; Δgoodness is in
-                # units of its own typical size)
-                if (
-                    compared >= 2
-                    and top_value > desired
-                    and (sig <= 0 or top_value - sum(ts) / max(sum(ns), 1) > sig / math.sqrt(max(ns[top], 1)))
-                ):
-                    best[ch], value[ch] = top, top_value
-                else:
-                    still.append(ch)
-            missing = still
-            if not missing:
-                break
-        return best, value
+        if self._barred_mask:
+            barred = self._barred_of.get(key)
+            if barred is None:
+                shift = self.bar_scale
+                cell = tuple([k >> shift for k in key]) if shift else key
+                barred = self._barred_of[key] = self._barred_mask.get(cell, self._none_barred)
+        asked = None if channels is None else tuple(channels)
+        wanted = self._wanted.get(asked)
+        if wanted is None:
+            wanted = self._wanted[asked] = np.zeros(self.channels, dtype=bool)
+            wanted[list(asked)] = True
+        n, total = self._cells.grids
+        best, value = self._best, self._value
+        self._kernels.search(
+            n,
+            total,
+            nodes,
+            self.min_depth - self.first_scale,
+            wanted,
+            barred,
+            self._need,
+            self._significance,
+            float(desired),
+            best,
+            value,
+        )
+        return best.tolist(), value.tolist()

@@ -177,7 +177,10 @@ def same_answers_from_the_first_scale(steps, min_depth: int) -> int:
             assert kept.search(key, desired) == every.search(key, desired)
             assert kept.search(key, desired, [1]) == every.search(key, desired, [1])
     np.testing.assert_array_equal(kept.quiet(), every.quiet())
-    rows = {"every": every.rows(everything=True), "kept": kept.rows(everything=True)}
+    rows = {
+        name: [(k, n.tolist(), t.tolist()) for k, n, t in ta.rows(everything=True)]
+        for name, ta in (("every", every), ("kept", kept))
+    }
     assert sorted(rows["kept"]) == sorted(rows["every"])  # in another order: each tree's own walk
     restored = {}
     for name, first in (("every", 0), ("kept", min_depth)):  # a knowledge base's rows, in its order
@@ -510,13 +513,6 @@ def test_the_context_as_a_change_gets_quanta_of_its_own():
     assert key == (int(np.floor(1.0 / per.quanta[0])), int(np.floor(0.1 / per.change_quanta[0])))
 
 
-def _stats(node, out, path=()):
-    out[path] = (node.count, node.n, node.total)
-    for cell, child in node.children.items():
-        _stats(child, out, path + (cell,))
-    return out
-
-
 def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
     """Snapshot, then restore into a frozen learner: every level's experience statistics (at every
     nested scale), its commanded channels, quiet commands and killed rules come back as they were, so a frozen
@@ -545,14 +541,14 @@ def test_the_knowledge_base_keeps_what_the_learner_acts_on(tmp_path):
         v += 0.2 * 0.5 * live.get(["action"])[0][0]
         x += 0.2 * v
     assert len(live.chain.levels) >= 2 and any(lv.commands is not None for lv in live.chain.levels)
-    before = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in live.chain.levels]
+    before = [(lv.id, lv.typical.statistics(), lv.typical.quiet_squares(), lv.commands) for lv in live.chain.levels]
     quiet = [lv.typical.quiet().tolist() for lv in live.chain.levels]
     barred = [lv.typical.barred for lv in live.chain.levels]
     assert any(barred), "no schema was killed"
     live.terminate()
     frozen = schema_learner("f", dict(params, frozen=True))
     frozen.setup(0.0)
-    after = [(lv.id, _stats(lv.typical.root, {}), lv.typical.root.sq, lv.commands) for lv in frozen.chain.levels]
+    after = [(lv.id, lv.typical.statistics(), lv.typical.quiet_squares(), lv.commands) for lv in frozen.chain.levels]
     assert [a[0] for a in after] == [b[0] for b in before]
     for (_, s0, sq0, c0), (_, s1, sq1, c1) in zip(before, after):
         assert s1.keys() == s0.keys()

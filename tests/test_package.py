@@ -90,12 +90,12 @@ def test_python_m_astrobaby_is_the_command_line(tmp_path):
 
 
 def test_the_command_line_imports_a_command_s_module_only_when_it_runs(tmp_path):
-    """``validate`` loads none of python-control, SciPy, Matplotlib, pythonfmu and Exudyn (the plant is
-    checked, not built); ``--help`` and a command's ``--help`` not even NumPy."""
+    """``validate`` loads none of python-control, SciPy, Matplotlib, pythonfmu, Exudyn and numba (the plant
+    and the learner are checked, not built); ``--help`` and a command's ``--help`` not even NumPy."""
     probe = (
         "import sys\nfrom astrobaby.cosim.cli import main\n"
         "try:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
-        "heavy = ('control', 'scipy', 'matplotlib', 'pythonfmu', 'exudyn', 'numpy')\n"
+        "heavy = ('control', 'scipy', 'matplotlib', 'pythonfmu', 'exudyn', 'numba', 'numpy')\n"
         "print(' '.join(sorted(m for m in heavy if m in sys.modules)))\n"
     )
 

@@ -1,0 +1,76 @@
+"""The compiled statistics give the numbers of the formulas they compile, to the last bit.
+
+The typical actions' loops run compiled (controller/typical_kernels.py) so that a run's episodes are
+those of the plain code they replaced, byte for byte.  The relevance is the one whose arithmetic is
+long enough to go wrong quietly: here it is checked against its formula written in NumPy.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from astrobaby.controller.typical import TypicalActions
+
+
+def relevance_formula(node_n, node_total, node_sq, min_evidence):
+    """TypicalActions.relevance's z-score, in NumPy: per cell, the levels with ``min_evidence``
+    compared with the cell's mean (χ² over an assumed variance π/2, or each cell's measured one)."""
+    channels = node_n.shape[1]
+    if not len(node_n):
+        return np.zeros(channels)
+    ok = node_n >= min_evidence
+    n, tot = np.where(ok, node_n, 0.0), np.where(ok, node_total, 0.0)
+    ns, compared = n.sum(axis=2), ok.sum(axis=2)
+    mean0, mean = tot.sum(axis=2) / np.maximum(ns, 1), tot / np.maximum(n, 1)
+    counted = compared >= 2
+    if node_sq is None:
+        variance = np.pi / 2
+    else:
+        within = np.where(ok, node_sq, 0.0).sum(axis=2) - (tot * mean).sum(axis=2)
+        dof = ns - compared
+        variance = within / np.maximum(dof, 1)
+        counted &= (dof > 0) & (variance > 0)
+        variance = np.where(counted, variance, 1.0)
+    between = (n * (mean - mean0[:, :, None]) ** 2).sum(axis=2)
+    terms = np.where(counted, between / variance, 0.0)
+    chi2 = np.add.accumulate(np.concatenate([np.zeros((1, channels)), terms]), axis=0)[-1]
+    df = np.where(counted, compared - 1, 0).sum(axis=0).astype(float)
+    return (chi2 - df) / np.sqrt(2 * np.maximum(df, 1))
+
+
+@settings(derandomize=True, database=None, max_examples=300, deadline=None)
+@given(
+    st.integers(0, 30),  # cells
+    st.integers(1, 5),  # channels
+    st.integers(2, 7),  # command levels
+    st.integers(1, 4),  # min_evidence
+    st.integers(0, 2**32 - 1),
+    st.booleans(),
+)
+def test_the_compiled_relevance_is_its_formula_to_the_last_bit(cells, channels, levels, min_evidence, seed, measured):
+    rng = np.random.default_rng(seed)
+    n = rng.integers(0, 12, size=(cells, channels, levels)).astype(float)
+    total = rng.normal(size=n.shape) * n * 10.0 ** rng.integers(-4, 4)
+    sq = total**2 / np.maximum(n, 1) + rng.random(n.shape) * n if measured else None
+    ta = TypicalActions(channels, levels, scales=2, min_depth=0, min_evidence=1)
+    z = ta._z(n, total, sq, min_evidence)
+    assert z.tobytes() == relevance_formula(n, total, sq, min_evidence).tobytes()
+
+
+def test_the_relevance_of_a_learners_statistics_is_its_formula():
+    """Through the public method, over statistics grown by experiences (the arrays as the learner keeps
+    them, rows of cells met in order)."""
+    rng = np.random.default_rng(5)
+    ta = TypicalActions(channels=3, levels=5, scales=3, min_depth=1, min_evidence=2)
+    for _ in range(4000):
+        key = tuple(rng.integers(-6, 6, size=2).tolist())
+        levels = rng.integers(0, 5, size=3)
+        dg = float(levels[1] - 2) * 0.5 + rng.normal()
+        ta.add(key, levels, dg)
+        ta.explore(key, levels, dg, rng.random(3) < 0.5)
+    n, total, sq = (np.array(a) for a in ta._explored_stats())
+    z = ta.relevance(explored=True, min_evidence=3)
+    assert z.tobytes() == relevance_formula(n, total, sq, 3).tobytes()
+    assert z[1] > 5 and z[1] == z.max()  # the channel that matters stands out
