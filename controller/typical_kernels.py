@@ -96,48 +96,108 @@ def search(n, total, path, start, wanted, barred, need, significance, desired, b
 
 
 @njit(cache=True)
+def _block(a, lo, n):
+    """NumPy's pairwise sum of ``a[lo:lo + n]``, ``n`` at most 128 (``pairwise_sum`` in NumPy's
+    ``loops_utils.h.src``): in order below 8 values, else eight running sums, then the rest in order."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - n % 8:
+        r0 += a[lo + i]
+        r1 += a[lo + i + 1]
+        r2 += a[lo + i + 2]
+        r3 += a[lo + i + 3]
+        r4 += a[lo + i + 4]
+        r5 += a[lo + i + 5]
+        r6 += a[lo + i + 6]
+        r7 += a[lo + i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@njit(cache=True)
+def _pairwise(a, lo, n):
+    """NumPy's pairwise sum of ``a[lo:lo + n]``: above 128 values the sum of its halves (the first a
+    multiple of 8), each summed so -- NumPy's recursion, walked here with a stack (numba's cache does
+    not keep recursive functions)."""
+    if n <= 128:
+        return _block(a, lo, n)
+    los, ns, states = np.empty(64, np.int64), np.empty(64, np.int64), np.empty(64, np.int64)
+    values = np.empty(64)
+    los[0], ns[0], states[0] = lo, n, 0
+    top, count = 1, 0
+    while top:
+        lo, n, state = los[top - 1], ns[top - 1], states[top - 1]
+        if n <= 128:
+            top -= 1
+            values[count] = _block(a, lo, n)
+            count += 1
+            continue
+        half = n // 2
+        half -= half % 8
+        if state == 2:  # both halves summed: combine them
+            top -= 1
+            values[count - 2] = values[count - 2] + values[count - 1]
+            count -= 1
+            continue
+        states[top - 1] = state + 1
+        los[top], ns[top], states[top] = (lo, half, 0) if state == 0 else (lo + half, n - half, 0)
+        top += 1
+    return values[0]
+
+
+@njit(cache=True)
+def _sum(a):
+    """A reduction's sum as NumPy gives it: from zero, plus the pairwise sum of the values."""
+    return 0.0 + _pairwise(a, 0, a.shape[0])
+
+
+@njit(cache=True)
 def relevance(node_n, node_total, node_sq, measured, min_evidence):
     """:meth:`~astrobaby.controller.typical.TypicalActions.relevance` of statistics ``(cells, channels,
     levels)``: per channel the z-score of the χ² summed over the cells, each cell's variance measured
-    from ``node_sq`` (``measured``) or assumed π/2.  Every sum runs in the order NumPy's reductions of
-    fewer than eight values run (from zero, one value after the other)."""
+    from ``node_sq`` (``measured``) or assumed π/2.  The sums over a cell's levels are NumPy's (``_sum``),
+    the sum over the cells a running total from zero (as ``np.add.accumulate``)."""
     cells, channels, levels = node_n.shape
     chi2 = np.zeros(channels)
     df = np.zeros(channels, dtype=np.int64)
     if cells == 0:
         return chi2
+    n, t, sq = np.empty(levels), np.empty(levels), np.empty(levels)
+    products, between = np.empty(levels), np.empty(levels)
     for r in range(cells):
         for c in range(channels):
-            ns, tots, squares, products, compared = 0.0, 0.0, 0.0, 0.0, 0
+            compared = 0
             for lv in range(levels):
-                if node_n[r, c, lv] >= min_evidence:
-                    compared += 1
-                    ns += node_n[r, c, lv]
-                    tots += node_total[r, c, lv]
-                    if measured:
-                        squares += node_sq[r, c, lv]
-                        products += node_total[r, c, lv] * (node_total[r, c, lv] / max(node_n[r, c, lv], 1.0))
-                else:
-                    ns += 0.0
-                    tots += 0.0
-                    squares += 0.0
-                    products += 0.0
-            mean0 = tots / max(ns, 1.0)
+                ok = node_n[r, c, lv] >= min_evidence
+                compared += ok
+                n[lv] = node_n[r, c, lv] if ok else 0.0
+                t[lv] = node_total[r, c, lv] if ok else 0.0
+                sq[lv] = node_sq[r, c, lv] if ok else 0.0
+                products[lv] = t[lv] * (t[lv] / max(n[lv], 1.0))
+            ns = _sum(n)
+            mean0 = _sum(t) / max(ns, 1.0)
             counted = compared >= 2
             variance = math.pi / 2
             if measured:
                 dof = ns - compared
-                variance = (squares - products) / max(dof, 1.0)
+                variance = (_sum(sq) - _sum(products)) / max(dof, 1.0)
                 counted = counted and dof > 0 and variance > 0
                 if not counted:
                     variance = 1.0
-            between = 0.0
             for lv in range(levels):
-                k = node_n[r, c, lv] if node_n[r, c, lv] >= min_evidence else 0.0
-                t = node_total[r, c, lv] if node_n[r, c, lv] >= min_evidence else 0.0
-                d = t / max(k, 1.0) - mean0
-                between += k * (d * d)
-            chi2[c] += between / variance if counted else 0.0
+                d = t[lv] / max(n[lv], 1.0) - mean0
+                between[lv] = n[lv] * (d * d)
+            chi2[c] += _sum(between) / variance if counted else 0.0
             if counted:
                 df[c] += compared - 1
     out = np.empty(channels)

@@ -2,7 +2,8 @@
 
 The typical actions' loops run compiled (controller/typical_kernels.py) so that a run's episodes are
 those of the plain code they replaced, byte for byte.  The relevance is the one whose arithmetic is
-long enough to go wrong quietly: here it is checked against its formula written in NumPy.
+long enough to go wrong quietly: here it is checked against its formula written in NumPy, whose sums
+over a cell's levels are pairwise from eight values on.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ def relevance_formula(node_n, node_total, node_sq, min_evidence):
 @given(
     st.integers(0, 30),  # cells
     st.integers(1, 5),  # channels
-    st.integers(2, 7),  # command levels
+    st.sampled_from([2, 5, 7, 8, 9, 15, 16, 17, 40, 129, 200]),  # command levels: NumPy sums 8 or more pairwise
     st.integers(1, 4),  # min_evidence
     st.integers(0, 2**32 - 1),
     st.booleans(),
