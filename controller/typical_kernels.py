@@ -1,11 +1,13 @@
-"""The typical-action statistics' loops, compiled (numba): a step's update and search.
+"""The typical-action statistics' loops, compiled (numba): a step's update, the search, the relevance.
 
 :class:`~astrobaby.controller.typical.TypicalActions` keeps its statistics in arrays of shape
-``(cells, channels, levels)``; these walk a cell's path of nested cells through them.  Each is the
-plain loop it replaces, in the same order of the same IEEE double operations (numba compiles without
-``fastmath``), so a run gives the same numbers to the last bit as the Python it replaced; they run
-about ten times faster, which is most of what the learner spends on its statistics each step
-(benchmarks/closed_loop.py).  Compiled on first use, and cached beside this file (``cache``).
+``(cells, channels, levels)``; these walk a cell's path of nested cells through them.  Each does the
+same IEEE double operations in the same order as the plain Python and NumPy it replaced (numba
+compiles without ``fastmath``; the relevance sums a cell's levels as NumPy's reductions do), so a run
+gives the same numbers to the last bit.  A search's loop takes about 2 µs where the Python took 13
+(benchmarks/README.md, closed loop).  Compiled on first use and cached beside this file (``cache``);
+imported by :class:`~astrobaby.controller.typical.TypicalActions` when it is made, so that commands
+that only read a scenario do not load numba.
 """
 
 from __future__ import annotations
