@@ -41,6 +41,7 @@ def build(n: int, rng: np.random.Generator, spread: int):
         nested.add(s)
         flat.add(s)
         typical.add(key, rng.integers(0, 5, size=4), float(rng.normal()))
+    typical.search(keys[0], 0.0)  # numba loads the compiled search once a process (0.3 s): not a query's cost
     return keys, nested, flat, typical
 
 
