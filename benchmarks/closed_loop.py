@@ -12,10 +12,11 @@ stays.  What the learner adds is the difference; the ratio of the wall times is 
 
 Each round prints its own ratio (the two sides one after the other, under the same load), and with
 ``--repeat`` above 1 the median and range of those; the headline ratio is of the best of each side.
-``--profile`` also runs the learner's side under cProfile and prints the functions with the most
-time of their own.  The learner's knowledge base is written into a temporary folder, as a run
-writes it; the post-run writers (the figures, the same work whatever the controller) are left out
-of both timings, so that the ratio is the closed loop's.
+The CPU time of each side (this process's) is printed as well: what other jobs on the machine take
+is not in it.  ``--profile`` also runs the learner's side under cProfile and prints the functions
+with the most time of their own.  The learner's knowledge base is written into a temporary folder,
+as a run writes it; the post-run writers (the figures, the same work whatever the controller) are
+left out of both timings, so that the ratio is the closed loop's.
 """
 
 from __future__ import annotations
@@ -55,10 +56,12 @@ def constant_scenario() -> str:
     return yaml.safe_dump(data, sort_keys=False)
 
 
-def timed(scenario, out: Path, steps: int) -> float:
-    t0 = time.perf_counter()
+def timed(scenario, out: Path, steps: int) -> tuple[float, float]:
+    """Wall and CPU seconds of one run (the CPU time of this process: what other jobs on the machine
+    take from it is not in it)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     run_scenario(scenario, out, steps=steps, progress=False)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,6 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     run_module.write_results = lambda out, summary: {}  # no figures: the closed loop only
     learner, constant = load_scenario(SCENARIO), scenario_from_text(constant_scenario(), "beacon.yaml (constant)")
     best = {"learner": float("inf"), "constant": float("inf")}
+    cpu = {"learner": float("inf"), "constant": float("inf")}
     ratios = []  # each round's own: the two sides one after the other, under the same load
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(args.repeat):
@@ -77,11 +81,12 @@ def main(argv: list[str] | None = None) -> int:
                 name: timed(scenario, Path(tmp) / f"{name}-{r}", args.steps)
                 for name, scenario in (("constant", constant), ("learner", learner))
             }
-            for name, seconds in took.items():
+            for name, (seconds, cpu_seconds) in took.items():
                 best[name] = min(best[name], seconds)
-            ratios.append(took["learner"] / took["constant"])
+                cpu[name] = min(cpu[name], cpu_seconds)
+            ratios.append(took["learner"][0] / took["constant"][0])
             print(
-                f"round {r + 1}: constant {took['constant']:.2f} s, learner {took['learner']:.2f} s "
+                f"round {r + 1}: constant {took['constant'][0]:.2f} s, learner {took['learner'][0]:.2f} s "
                 f"(ratio {ratios[-1]:.2f}); best so far {best['constant']:.2f} s and {best['learner']:.2f} s",
                 flush=True,
             )
@@ -94,6 +99,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"ratio {one / other:.2f} (target <= 3); the learner adds {1e6 * (one - other) / args.steps:.0f} us per step")
     if len(ratios) > 1:
         print(f"each round's ratio: median {statistics.median(ratios):.2f}, {min(ratios):.2f}-{max(ratios):.2f}")
+    print(
+        f"CPU time, best of each side: {cpu['learner']:.2f} s and {cpu['constant']:.2f} s, ratio {cpu['learner'] / cpu['constant']:.2f}"
+    )
     return 0
 
 
