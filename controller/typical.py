@@ -75,6 +75,8 @@ class TypicalActions:
     ):
         if not 0 <= first_scale <= min_depth:
             raise ValueError(f"first_scale {first_scale} must be in 0..min_depth ({min_depth})")
+        if first_scale >= scales:  # every cell's path holds a scale: the compiled loops index its finest
+            raise ValueError(f"first_scale {first_scale} must be < scales ({scales})")
         from . import typical_kernels as kernels  # numba, imported by the learner only (not by `validate`)
 
         self._kernels = kernels

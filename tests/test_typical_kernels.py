@@ -9,6 +9,7 @@ over a cell's levels are pairwise from eight values on.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -75,3 +76,10 @@ def test_the_relevance_of_a_learners_statistics_is_its_formula():
     z = ta.relevance(explored=True, min_evidence=3)
     assert z.tobytes() == relevance_formula(n, total, sq, 3).tobytes()
     assert z[1] > 5 and z[1] == z.max()  # the channel that matters stands out
+
+
+def test_statistics_keep_at_least_one_scale():
+    """The compiled loops index a cell's finest scale: statistics with no scale kept are refused, not
+    walked out of their arrays."""
+    with pytest.raises(ValueError, match="first_scale 2 must be < scales"):
+        TypicalActions(channels=2, levels=5, scales=2, min_depth=2, min_evidence=1, first_scale=2)
