@@ -122,20 +122,25 @@ class TypicalActions:
     def add(self, key: tuple[int, ...], levels, dgoodness: float, count: int = 1) -> None:
         """``count`` experiences of mean ``dgoodness``: in situation ``key`` the channels took
         command ``levels`` (indices)."""
+        levels = _indices(levels)
         nodes = self._nodes.get(key)
-        if nodes is None:
-            nodes = self._made(key)
+        if nodes is None:  # a new cell: its levels checked before its rows are made
+            nodes = self._made(self._checked(key, levels))
         cells = self._cells
         n, total = cells.grids
         gain, power = dgoodness * count, dgoodness * dgoodness * count
-        if self._kernels.add(n, total, self._root_sq, cells.counts, nodes, _indices(levels), float(count), gain, power):
-            self.cells += 1  # a new finest cell
+        made = self._kernels.add(n, total, self._root_sq, cells.counts, nodes, levels, float(count), gain, power)
+        if made < 0:  # the compiled loop checked them and added nothing
+            self._checked(key, levels)
+        self.cells += made  # a new finest cell
         self.dirty.add(key)
 
     def explore(self, key: tuple[int, ...], levels, dgoodness: float, random) -> None:
         """An experience in situation ``key`` whose channels ``random`` (a mask) had the random signal."""
+        levels = _indices(levels)
         row = self._explored_of.get(key)
         if row is None:
+            self._checked(key, levels)
             shift = self.scales - 1
             cell = tuple([k >> shift for k in key])
             row = self._explored_row.get(cell)
@@ -143,11 +148,23 @@ class TypicalActions:
                 row = self._explored_row[cell] = self._explored.new()
                 self._explored_cells.append(cell)
             self._explored_of[key] = row
-        self._explored_unsaved.add(row)
         e = self._explored
         n, total, sq = e.grids
         random = random if type(random) is np.ndarray else np.array(random, dtype=bool)
-        self._kernels.explore(n, total, sq, e.counts, row, _indices(levels), random, dgoodness, dgoodness * dgoodness)
+        if not self._kernels.explore(n, total, sq, e.counts, row, levels, random, dgoodness, dgoodness * dgoodness):
+            self._checked(key, levels)
+            raise IndexError(f"random-signal mask of {len(random)} channels, not {self.channels}")
+        self._explored_unsaved.add(row)
+
+    def _checked(self, key: tuple[int, ...], levels: np.ndarray) -> tuple[int, ...]:
+        """``key``, once ``levels`` are command level indices of this grid (else IndexError: the compiled
+        loops check no bounds, and refuse such levels without adding anything)."""
+        values = levels.tolist()
+        if len(values) != self.channels or values and not (min(values) >= 0 and max(values) < self.levels):
+            raise IndexError(
+                f"command levels {values}: one per channel ({self.channels}), each in 0..{self.levels - 1}"
+            )
+        return key
 
     def _made(self, key: tuple[int, ...]) -> np.ndarray:
         """The rows of ``key``'s cells, coarsest first, made where missing."""
@@ -169,7 +186,9 @@ class TypicalActions:
         ``cell`` (a schema's cell, ``bar_scale`` nested scales coarser than the finest) no longer names
         these command levels (indices, per channel) typical, at any scale.  The experiences stay in
         the statistics: the pooled means, the relevance and the quiet command still count them."""
-        levels = _indices(levels).tolist()
+        indices = _indices(levels)
+        self._checked(cell, indices)  # before anything is barred
+        levels = indices.tolist()
         barred = self.barred.get(cell, [frozenset()] * self.channels)
         self.barred[cell] = [b | {lv} for b, lv in zip(barred, levels)]
         mask = self._barred_mask.setdefault(cell, np.zeros((self.channels, self.levels), dtype=bool))

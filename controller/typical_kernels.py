@@ -24,8 +24,11 @@ __all__ = ["add", "explore", "relevance", "search"]
 def add(n, total, root_sq, counts, path, levels, count, gain, power):
     """``count`` experiences, their summed Δgoodness ``gain`` and squares ``power``, of command
     ``levels`` (per channel): into the root (cell 0: ``n`` and ``root_sq``) and the cells of ``path``
-    (``n`` and ``total``); True when the finest of them is new."""
+    (``n`` and ``total``).  1 when the finest of them is new, else 0; -1, and nothing added, unless
+    ``levels`` hold one of the grid's levels per channel (no bounds are checked in compiled code)."""
     channels = levels.shape[0]
+    if not _known(levels, n):
+        return -1
     counts[0] += count
     for ch in range(channels):
         lv = levels[ch]
@@ -38,12 +41,16 @@ def add(n, total, root_sq, counts, path, levels, count, gain, power):
             lv = levels[ch]
             n[cell, ch, lv] += count
             total[cell, ch, lv] += gain
-    return counts[path[path.shape[0] - 1]] == count
+    return 1 if counts[path[path.shape[0] - 1]] == count else 0
 
 
 @njit(cache=True)
 def explore(n, total, sq, counts, row, levels, random, dgoodness, power):
-    """An experience in explored cell ``row``: for the channels ``random`` marks, of command ``levels``."""
+    """An experience in explored cell ``row``: for the channels ``random`` marks, of command ``levels``;
+    False, and nothing added, unless ``levels`` hold one of the grid's levels per channel (and
+    ``random`` a mark per channel)."""
+    if not _known(levels, n) or random.shape[0] != levels.shape[0]:
+        return False
     counts[row] += 1
     for ch in range(levels.shape[0]):
         if random[ch]:
@@ -51,6 +58,19 @@ def explore(n, total, sq, counts, row, levels, random, dgoodness, power):
             n[row, ch, lv] += 1.0
             total[row, ch, lv] += dgoodness
             sq[row, ch, lv] += power
+    return True
+
+
+@njit(cache=True)
+def _known(levels, n):
+    """``levels`` hold one level index per channel of statistics ``n`` (cells, channels, levels)."""
+    if levels.shape[0] != n.shape[1]:
+        return False
+    count = n.shape[2]
+    for lv in levels:
+        if lv < 0 or lv >= count:
+            return False
+    return True
 
 
 @njit(cache=True)

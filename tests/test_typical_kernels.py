@@ -83,3 +83,24 @@ def test_statistics_keep_at_least_one_scale():
     walked out of their arrays."""
     with pytest.raises(ValueError, match="first_scale 2 must be < scales"):
         TypicalActions(channels=2, levels=5, scales=2, min_depth=2, min_evidence=1, first_scale=2)
+
+
+def test_a_command_level_off_the_grid_is_refused_and_adds_nothing():
+    """Compiled code checks no bounds: a level index off the grid is refused before anything is added."""
+    ta = TypicalActions(channels=2, levels=5, scales=2, min_depth=0, min_evidence=1)
+    ta.add((0, 0), [1, 2], 1.0)
+    ta.explore((0, 0), [1, 2], 1.0, [True, True])
+    before = (ta.statistics(), ta.quiet_squares(), [r[2:] for r in ta.explored_rows(everything=True)], ta.cells)
+    for bad in ([1, 5], [-1, 0], [1]):
+        for key in ((0, 0), (0, 1)):  # a cell met before, and a new one
+            with pytest.raises(IndexError, match="one per channel \\(2\\), each in 0..4"):
+                ta.add(key, bad, 1.0)
+            with pytest.raises(IndexError, match="one per channel \\(2\\), each in 0..4"):
+                ta.explore(key, bad, 1.0, [True, True])
+    with pytest.raises(IndexError, match="one per channel"):
+        ta.bar((0, 0), [0, 7])
+    assert ta.barred == {}  # nothing barred by the refused kill
+    with pytest.raises(IndexError, match="random-signal mask of 1 channels, not 2"):
+        ta.explore((0, 0), [1, 2], 1.0, [True])
+    after = (ta.statistics(), ta.quiet_squares(), [r[2:] for r in ta.explored_rows(everything=True)], ta.cells)
+    assert repr(after) == repr(before)
