@@ -53,7 +53,10 @@ def kill_under_way(proc: subprocess.Popen, out: Path, delay: float) -> bool:
 
 
 def kept(out: Path) -> dict | None:
-    """The run state the knowledge base in ``out`` keeps (None: none yet), after its integrity check."""
+    """The run state the knowledge base in ``out`` keeps (None: none yet, or no knowledge base: a run
+    killed while its components were still being set up), after its integrity check."""
+    if not (out / "kb.sqlite").is_file():
+        return None
     kb = sqlite3.connect(f"file:{out / 'kb.sqlite'}?mode=ro", uri=True)
     try:
         assert kb.execute("PRAGMA integrity_check").fetchall() == [("ok",)]
@@ -116,9 +119,10 @@ def check_episodes(out: Path, first: tuple[int, int], killed: bool = True) -> No
 def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resumes(tmp_path):
     rng = random.Random(16)
     killed, source, first = 0, None, (0, 0)
+    sound = None  # the last run that left a knowledge base, and where its rows began
     for n in range(KILLS):
         out = tmp_path / f"run{n}"
-        resume = source if n % 2 else None  # fresh, then a resume of it, and so on
+        resume = source if n % 2 and source is not None else None  # fresh, then a resume of it, and so on
         first = resumed_from(resume) if resume else (0, 0)
         cut = kill_under_way(start(out, resume), out, rng.uniform(0.2, 2.0))
         # a kill can land after the steps ended, while the results are written: the summary then says
@@ -129,7 +133,21 @@ def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resume
         else:
             check_episodes(out, first, killed=False)
         source = out
+        if not (out / "kb.sqlite").is_file():  # killed before the learner opened its knowledge: no rows either,
+            assert not (out / "episodes.csv").is_file() or not (out / "episodes.csv").read_text().strip()
+            refused = subprocess.run(  # ... and nothing to resume, which --resume says in one line
+                [sys.executable, "-m", "astrobaby", "run", str(SCENARIO), "--resume", str(out), "-o", str(out) + "-r"],
+                capture_output=True,
+                text=True,
+                cwd=ROOT,
+                timeout=120,
+            )
+            assert refused.returncode == 2 and "no kb.sqlite there" in refused.stderr, refused.stderr
+            source = None  # the next run starts afresh
+        else:
+            sound = (out, first)
     assert killed >= KILLS - 2  # a kill that came after the run ended is not a test of anything
+    source, first = sound
     assert_resumes(source, tmp_path / "last", 50)
     check_episodes(tmp_path / "last", resumed_from(source), killed=False)
     assert_resumes(source, source, 50)  # in place: the rows after the cut removed, the new ones appended
