@@ -131,7 +131,8 @@ class TypicalActions:
         gain, power = dgoodness * count, dgoodness * dgoodness * count
         made = self._kernels.add(n, total, self._root_sq, cells.counts, nodes, levels, float(count), gain, power)
         if made < 0:  # the compiled loop checked them and added nothing
-            self._checked(key, levels)
+            self._checked(key, levels)  # which names what is wrong with them
+            raise IndexError(f"command levels {levels.tolist()} refused by the statistics")
         self.cells += made  # a new finest cell
         self.dirty.add(key)
 
