@@ -82,7 +82,6 @@ class TypicalActions:
         self._kernels = kernels
         self.first_scale = first_scale
         self.channels, self.levels = channels, levels
-        self.significance = significance
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
         #: the cells' experiences per channel and level, and their summed Δgoodness (row 0: the root)
         self._cells = _Grown(channels, levels, 2)
@@ -104,10 +103,9 @@ class TypicalActions:
         self._explored_unsaved: set[int] = set()  # rows changed since :meth:`explored_rows` reported them
         #: finest cells changed since :meth:`rows` last reported them (for the knowledge base)
         self.dirty: set[tuple[int, ...]] = set()
-        #: per schema cell, per channel: the command levels a killed schema's rule named there, which a
-        #: search from a finest cell within it no longer answers with (:meth:`bar`)
-        self.barred: dict[tuple[int, ...], list[frozenset[int]]] = {}
-        self._barred_mask: dict[tuple[int, ...], np.ndarray] = {}  # ... as (channels, levels) flags
+        #: per schema cell, the command levels a killed schema's rule named there, as (channels, levels)
+        #: flags: a search from a finest cell within it no longer answers with them (:meth:`bar`)
+        self._barred_mask: dict[tuple[int, ...], np.ndarray] = {}
         self._none_barred = np.zeros((channels, levels), dtype=bool)
         self.bar_scale = bar_scale  # the schema cells' nested scales above the finest (abduction.schema_scale)
         self._barred_of: dict[tuple[int, ...], np.ndarray] = {}  # ... by finest cell, as searched since the last bar
@@ -189,12 +187,16 @@ class TypicalActions:
         the statistics: the pooled means, the relevance and the quiet command still count them."""
         indices = _indices(levels)
         self._checked(cell, indices)  # before anything is barred
-        levels = indices.tolist()
-        barred = self.barred.get(cell, [frozenset()] * self.channels)
-        self.barred[cell] = [b | {lv} for b, lv in zip(barred, levels)]
         mask = self._barred_mask.setdefault(cell, np.zeros((self.channels, self.levels), dtype=bool))
-        mask[np.arange(self.channels), levels] = True
+        mask[np.arange(self.channels), indices] = True
         self._barred_of.clear()
+
+    @property
+    def barred(self) -> dict[tuple[int, ...], list[frozenset[int]]]:
+        """Per schema cell, per channel: the command levels barred there (:meth:`bar`)."""
+        return {
+            cell: [frozenset(np.flatnonzero(row).tolist()) for row in mask] for cell, mask in self._barred_mask.items()
+        }
 
     def statistics(self) -> dict[tuple[tuple[int, ...], ...], tuple[float, list, list]]:
         """Every cell's ``(count, n, total)``, by its path of cells from the root (``()``)."""

@@ -72,7 +72,8 @@ def test_the_relevance_of_a_learners_statistics_is_its_formula():
         dg = float(levels[1] - 2) * 0.5 + rng.normal()
         ta.add(key, levels, dg)
         ta.explore(key, levels, dg, rng.random(3) < 0.5)
-    n, total, sq = (np.array(a) for a in ta._explored_stats())
+    rows = ta.explored_rows(everything=True)  # in the order met, as the relevance reads them
+    n, total, sq = (np.array([r[i] for r in rows]) for i in (2, 3, 4))
     z = ta.relevance(explored=True, min_evidence=3)
     assert z.tobytes() == relevance_formula(n, total, sq, 3).tobytes()
     assert z[1] > 5 and z[1] == z.max()  # the channel that matters stands out
