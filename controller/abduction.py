@@ -62,9 +62,10 @@ class Abduction:
         levels = np.array(self.command_levels(e.action), dtype=np.int64)  # as the statistics' kernels take them
         for lv, d in zip(chain, e.dgoodness):
             key = self.perception.key(e.percept, e.context, lv.channels, lv.fine)
-            lv.typical.add(key, levels, d)
-            if explored is not None:
-                lv.typical.explore(key, levels, d, explored)
+            if explored is None:
+                lv.typical.add(key, levels, d)
+            else:
+                lv.typical.learn(key, levels, d, explored)
         acted = e.acted
         if isinstance(acted, Schema) and acted.level == level.id and not acted.killed:
             self.refine(acted, level, e, dg)
@@ -79,7 +80,8 @@ class Abduction:
         ``abduction.schema_scale`` nested scales coarser than the level's finest."""
         key = self.perception.key(e.percept, e.context, level.channels, level.fine)
         if self.p.abduction.schema_scale:
-            key = tuple(k >> self.p.abduction.schema_scale for k in key)
+            shift = self.p.abduction.schema_scale
+            key = tuple([k >> shift for k in key])
         command = e.action.tolist()  # compared as plain lists: a handful of numbers, many times a step
         for s in level.index.exact(key):
             if s.action.tolist() == command:

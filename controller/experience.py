@@ -68,8 +68,11 @@ class Goodness:
         self._rates: list[float] | None = None
 
     def remember(self, percept, context, action, acted) -> None:
-        """What was seen and done this step, for the experience of the next."""
-        self._prev = (percept.copy(), None if context is None else context.copy(), action.copy(), acted)
+        """What was seen and done this step, for the experience of the next.  The arrays are kept, not
+        copied: the learner gives perception's own percepts and the step's new action, which nothing
+        changes afterwards (and perception knows its own percepts again: their cells are not computed
+        twice, :meth:`Perception.key`)."""
+        self._prev = (percept, context, action, acted)
 
     def experience(self, chain, percept: np.ndarray, context: np.ndarray, goal: float) -> Experience | None:
         """The experience that ended with this percept (Δgoodness for each level of ``chain``), or None

@@ -69,9 +69,10 @@ class Goal:
         """Every |f − c| within ``fraction`` of its band (never, for the creator's goal)."""
         if not self.features:
             return False
-        return all(
-            abs(f.value(percept, context) - c) <= fraction * b for f, c, b in zip(self.features, self.target, self.band)
-        )
+        for f, c, b in zip(self.features, self.target, self.band):  # a loop, not all(): on the hot path
+            if not abs(f.value(percept, context) - c) <= fraction * b:
+                return False
+        return True
 
     def describe(self) -> str:
         if not self.features:
@@ -99,10 +100,10 @@ class Plan:
 
     def met(self, percept: np.ndarray, context: np.ndarray, fraction: float = 1.0) -> bool:
         """Every |f − c| within ``fraction`` of its band (in plain floats: asked several times a step)."""
-        return all(
-            abs(f.value(percept, context) - c) <= fraction * b
-            for f, c, b in zip(self.features, self.c.tolist(), self.band.tolist())
-        )
+        for f, c, b in zip(self.features, self.c.tolist(), self.band.tolist()):
+            if not abs(f.value(percept, context) - c) <= fraction * b:
+                return False
+        return True
 
     def refine(self, values: np.ndarray, action: np.ndarray) -> None:
         self.n += 1

@@ -109,6 +109,11 @@ class Perception:
         self._quanta: dict = {}  # (channels, fine) -> (channel indices, quanta, change quanta) as floats
         self._keys: dict = {}  # the cells asked for this step, by (channels, fine, percept, context)
         self._last_keys: dict = {}  # ... and the step before (its experience is learned from now)
+        #: this step's percept and context (perception's own arrays, never changed), the cells asked for
+        #: them by (channels, fine), and their values as plain floats; and the step before's: known by
+        #: identity, with no bytes compared
+        self._now: tuple = (None, None, {}, None, None)
+        self._before: tuple = self._now
 
     def load(self, quanta: np.ndarray | None, change_quanta: np.ndarray | None) -> None:
         """The quanta of a knowledge base (those it has)."""
@@ -123,6 +128,7 @@ class Perception:
         self._quanta.clear()
         self._keys.clear()
         self._last_keys.clear()
+        self._now = self._before = (None, None, {}, None, None)
 
     @property
     def calibrated(self) -> bool:
@@ -133,6 +139,9 @@ class Perception:
         x = np.asarray(percept, dtype=float)
         self.history.append(x.copy())
         self._last_keys, self._keys = self._keys, {}
+        context = self.context
+        self._before = self._now
+        self._now = (self.history[-1], context, {}, x.tolist(), None if context is None else context.tolist())
         if self.quanta is None:
             self.calibration.add(x)
             if self.change and len(self.history) > self.lag:
@@ -165,6 +174,15 @@ class Perception:
         channels of f.  ``fine``: the level's resolution relative to the
         calibrated one (a finer level divides the quanta by it).
         """
+        now = self._now
+        if percept is not now[0] or context is not now[1]:
+            now = self._before
+        if percept is now[0] and context is now[1]:  # this step's percept or the last one's: its own arrays
+            cells = now[2]
+            known = cells.get((channels, fine))
+            if known is None:
+                known = cells[channels, fine] = self._cells(now[3], now[4], channels, fine)
+            return known
         memo = (channels, fine, percept.tobytes(), context.tobytes())
         known = self._keys.get(memo)
         if known is None:
@@ -172,6 +190,12 @@ class Perception:
         if known is not None:  # the cell of this step's or the last step's percept, asked again
             self._keys[memo] = known
             return known
+        self._keys[memo] = key = self._cells(percept.tolist(), context.tolist(), channels, fine)
+        return key
+
+    def _cells(self, x: list[float], k: list[float], channels: tuple[int, ...] | None, fine: float):
+        """:meth:`key` of percept ``x`` and context ``k`` (plain floats: the same IEEE arithmetic as
+        NumPy's, faster), computed."""
         quanta = self._quanta.get((channels, fine))
         if quanta is None:  # the divisors of this level's channels at its resolution, once
             q = self.quanta / fine
@@ -179,10 +203,8 @@ class Perception:
             idx = range(self.n) if channels is None else list(channels)
             quanta = self._quanta[channels, fine] = (list(idx), [float(q[i]) for i in idx], [float(qc[i]) for i in idx])
         idx, q, qc = quanta
-        x, k = percept.tolist(), context.tolist()  # plain floats: the same IEEE arithmetic as NumPy's, faster
         if self.change:
             cells = [floor(x[i] / a) for i, a in zip(idx, q)] + [floor((x[i] - k[i]) / a) for i, a in zip(idx, qc)]
         else:
             cells = [floor(x[i] / a) for i, a in zip(idx, q)] + [floor(k[i] / a) for i, a in zip(idx, qc)]
-        self._keys[memo] = key = tuple(cells)
-        return key
+        return tuple(cells)

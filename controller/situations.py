@@ -61,7 +61,7 @@ class NestedIndex:
         self._full: dict[tuple[int, ...], list[_Node]] = {}  # the whole path of each finest cell made
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
-        return [tuple(k >> s for k in key) for s in range(self.scales - 1, -1, -1)]
+        return [tuple([k >> s for k in key]) for s in range(self.scales - 1, -1, -1)]  # lists: faster than generators
 
     def _nodes(self, key: tuple[int, ...], create: bool) -> list[_Node]:
         """The nodes of ``key``'s cells, coarsest first: as far as they exist, or made (``create``)."""

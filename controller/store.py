@@ -151,14 +151,7 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
             )
         lv.changed.clear()
     kb.save_levels(levels, links)
-    kb.save_typical(
-        [
-            (lv.id, _numbers(list(key)), pack_grid(n), pack_grid(total))
-            for lv in chain
-            for key, n, total in lv.typical.rows(everything=whole)
-        ],
-        whole,
-    )
+    kb.save_typical([row for lv in chain for row in _typical_rows(lv, whole)], whole)
     kb.save_explored(
         [
             (lv.id, row, _numbers(list(cell)), pack_grid(n), pack_grid(total), count, pack_grid(sq))
@@ -208,6 +201,20 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         kb.set_meta(run_state=run_state)
     kb.commit()
     kb.step_saved = knowledge.step
+
+
+def _typical_rows(level, whole: bool) -> list[tuple[int, str, bytes, bytes]]:
+    """The rows of ``level``'s typical statistics (its finest cells changed since the last snapshot, all
+    of them when ``whole``): each cell's ``n`` and ``total`` packed (:func:`pack_grid`) as slices of its
+    level's block, packed at once."""
+    keys, n, total = level.typical.rows(everything=whole)
+    if not keys:
+        return []
+    size, n, total = n[0].nbytes, pack_grid(n), pack_grid(total)
+    return [
+        (level.id, _numbers(list(key)), n[i : i + size], total[i : i + size])
+        for key, i in zip(keys, range(0, len(n), size))
+    ]
 
 
 def _save_trials(kb: KnowledgeBase, trials: Trials | None, whole: bool) -> None:

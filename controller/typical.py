@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .explored import Explored, Grown
+
 __all__ = ["TypicalActions"]
 
 
@@ -19,25 +21,6 @@ def _indices(levels) -> np.ndarray:
     if type(levels) is np.ndarray and levels.dtype == np.int64:
         return levels
     return np.array(levels, dtype=np.int64)
-
-
-class _Grown:
-    """Arrays of shape ``(rows, channels, levels)`` (and ``(rows,)``) that grow by doubling: the
-    statistics of the cells met, a row each, in the order met."""
-
-    def __init__(self, channels: int, levels: int, grids: int, counts=float) -> None:
-        self.grids = [np.zeros((16, channels, levels)) for _ in range(grids)]
-        self.counts = np.zeros(16, dtype=counts)  # experiences per cell
-        self.rows = 0
-
-    def new(self) -> int:
-        """The next row (zeros)."""
-        row = self.rows
-        if row == len(self.counts):
-            self.grids = [np.concatenate([g, np.zeros_like(g)]) for g in self.grids]
-            self.counts = np.concatenate([self.counts, np.zeros_like(self.counts)])
-        self.rows += 1
-        return row
 
 
 class TypicalActions:
@@ -84,7 +67,7 @@ class TypicalActions:
         self.channels, self.levels = channels, levels
         self.scales, self.min_depth, self.min_evidence = scales, min_depth, min_evidence
         #: the cells' experiences per channel and level, and their summed Δgoodness (row 0: the root)
-        self._cells = _Grown(channels, levels, 2)
+        self._cells = Grown(channels, levels, 2)
         self._cells.new()
         self._children: list[dict[tuple[int, ...], int]] = [{}]  # per row: its finer cells' rows
         self._root_sq = np.zeros((channels, levels))  # summed squares over every situation (:meth:`quiet`)
@@ -92,15 +75,9 @@ class TypicalActions:
         #: the rows of each finest cell met, coarsest first (a step's cell is met again and again:
         #: its path is walked once)
         self._nodes: dict[tuple[int, ...], np.ndarray] = {}
-        #: the experiences whose command was the bootstrap's random signal, per channel, in the cells of
-        #: the coarsest scale: what :meth:`relevance` reads with ``explored`` (``attention.explored``;
-        #: the policy's own choices say which commands it preferred where, not what a command does);
-        #: n, total and summed squares, a row per cell in the order met
-        self._explored = _Grown(channels, levels, 3, counts=np.int64)
-        self._explored_row: dict[tuple[int, ...], int] = {}  # by cell
-        self._explored_cells: list[tuple[int, ...]] = []  # by row
-        self._explored_of: dict[tuple[int, ...], int] = {}  # by finest cell
-        self._explored_unsaved: set[int] = set()  # rows changed since :meth:`explored_rows` reported them
+        #: the experiences whose command was the bootstrap's random signal, in the cells of the coarsest
+        #: scale: what :meth:`relevance` reads with ``explored`` (``attention.explored``)
+        self._explored = Explored(channels, levels, scales - 1, kernels)
         #: finest cells changed since :meth:`rows` last reported them (for the knowledge base)
         self.dirty: set[tuple[int, ...]] = set()
         #: per schema cell, the command levels a killed schema's rule named there, as (channels, levels)
@@ -137,23 +114,40 @@ class TypicalActions:
     def explore(self, key: tuple[int, ...], levels, dgoodness: float, random) -> None:
         """An experience in situation ``key`` whose channels ``random`` (a mask) had the random signal."""
         levels = _indices(levels)
-        row = self._explored_of.get(key)
-        if row is None:
-            self._checked(key, levels)
-            shift = self.scales - 1
-            cell = tuple([k >> shift for k in key])
-            row = self._explored_row.get(cell)
-            if row is None:
-                row = self._explored_row[cell] = self._explored.new()
-                self._explored_cells.append(cell)
-            self._explored_of[key] = row
         e = self._explored
-        n, total, sq = e.grids
+        row = e.row(key)
+        if row is None:
+            row = e.made(self._checked(key, levels))
+        g = e.grown
+        n, total, sq = g.grids
         random = random if type(random) is np.ndarray else np.array(random, dtype=bool)
-        if not self._kernels.explore(n, total, sq, e.counts, row, levels, random, dgoodness, dgoodness * dgoodness):
+        if not self._kernels.explore(n, total, sq, g.counts, row, levels, random, dgoodness, dgoodness * dgoodness):
             self._checked(key, levels)
             raise IndexError(f"random-signal mask of {len(random)} channels, not {self.channels}")
-        self._explored_unsaved.add(row)
+        e.changed(row)
+
+    def learn(self, key: tuple[int, ...], levels: np.ndarray, dgoodness: float, random: np.ndarray) -> None:
+        """:meth:`add` of one experience and :meth:`explore` of it (``levels`` an int64 array, ``random``
+        a bool array): a learning step's two updates of a level, in one compiled call once both of
+        ``key``'s rows exist."""
+        nodes, row = self._nodes.get(key), self._explored.row(key)
+        if nodes is None or row is None:  # a cell met for the first time: its rows made, its levels checked
+            self.add(key, levels, dgoodness)
+            self.explore(key, levels, dgoodness, random)
+            return
+        cells, g = self._cells, self._explored.grown
+        n, total = cells.grids
+        en, etotal, esq = g.grids
+        made = self._kernels.learn(
+            n, total, self._root_sq, cells.counts, nodes, levels, dgoodness, dgoodness * dgoodness,
+            en, etotal, esq, g.counts, row, random,
+        )  # fmt: skip
+        if made < 0:  # the compiled loop checked them and added nothing
+            self._checked(key, levels)
+            raise IndexError(f"command levels {levels.tolist()} or a random-signal mask refused by the statistics")
+        self.cells += made
+        self.dirty.add(key)
+        self._explored.changed(row)
 
     def _checked(self, key: tuple[int, ...], levels: np.ndarray) -> tuple[int, ...]:
         """``key``, once ``levels`` are command level indices of this grid (else IndexError: the compiled
@@ -208,9 +202,10 @@ class TypicalActions:
             stack.extend((path + (cell,), child) for cell, child in self._children[row].items())
         return out
 
-    def rows(self, everything: bool = False) -> list[tuple[tuple[int, ...], np.ndarray, np.ndarray]]:
-        """``(key, n, total)`` of the finest cells changed since the last call (all of them with
-        ``everything``): what :meth:`load` needs to rebuild these statistics exactly."""
+    def rows(self, everything: bool = False) -> tuple[list[tuple[int, ...]], np.ndarray, np.ndarray]:
+        """``(keys, n, total)`` of the finest cells changed since the last call (all of them with
+        ``everything``), ``n`` and ``total`` of shape ``(cells, channels, levels)``: what :meth:`load`
+        needs, cell by cell, to rebuild these statistics exactly."""
         if everything:
             keys, stack = [], [(0, 0)]
             while stack:
@@ -224,32 +219,19 @@ class TypicalActions:
             keys = sorted(self.dirty)
         self.dirty = set()
         n, total = self._cells.grids
-        finest = [self._made(k)[-1] for k in keys]
-        return list(zip(keys, n[finest], total[finest]))
+        finest = np.fromiter((self._made(k)[-1] for k in keys), dtype=np.int64, count=len(keys))
+        return keys, n[finest], total[finest]
 
     def explored_rows(
         self, everything: bool = False
     ) -> list[tuple[int, tuple[int, ...], np.ndarray, np.ndarray, np.ndarray, int]]:
         """``(row, cell, n, total, sq, count)`` of the explored cells changed since the last call (all of
         them with ``everything``), in the order they were met: what :meth:`load_explored` needs."""
-        e = self._explored
-        rows = range(e.rows) if everything else sorted(self._explored_unsaved)
-        self._explored_unsaved = set()
-        n, total, sq = (g[rows] for g in e.grids)
-        cells, counts = self._explored_cells, e.counts[rows].tolist()
-        return [(i, cells[i], *grids, count) for i, grids, count in zip(rows, zip(n, total, sq), counts)]
+        return self._explored.rows(everything)
 
     def load_explored(self, row: int, cell: tuple[int, ...], n: list, total: list, sq: list, count: int) -> None:
         """An explored cell's saved statistics (:meth:`explored_rows`), rows in order."""
-        e = self._explored
-        if row != e.rows:
-            raise ValueError(f"explored cell {row} out of order (expected {e.rows})")
-        e.new()
-        for grid, values in zip(e.grids, (n, total, sq)):
-            grid[row] = values
-        e.counts[row] = count
-        self._explored_row[cell] = row
-        self._explored_cells.append(cell)
+        self._explored.load(row, cell, n, total, sq, count)
 
     def load(self, key: tuple[int, ...], n: list, total: list) -> None:
         """Add a finest cell's saved statistics (:meth:`rows`) back into every scale."""
@@ -297,7 +279,7 @@ class TypicalActions:
         magnitude).
         """
         if explored:
-            return self._z(*self._explored_stats(), min_evidence)
+            return self._explored.relevance(float(min_evidence))
         if depth < self.first_scale:
             raise ValueError(f"no statistics kept at depth {depth} (the first is {self.first_scale})")
         rows = [0]
@@ -313,11 +295,6 @@ class TypicalActions:
         return self._kernels.relevance(
             node_n, node_total, node_sq if measured else node_n, measured, float(min_evidence)
         )
-
-    def _explored_stats(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The explored cells' ``n``, ``total`` and ``sq`` (cells in the order met, channels, levels)."""
-        e = self._explored
-        return tuple(g[: e.rows] for g in e.grids)
 
     def search(
         self, key: tuple[int, ...], desired: float, channels: list[int] | None = None

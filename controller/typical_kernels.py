@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["add", "explore", "relevance", "search"]
+__all__ = ["add", "explore", "learn", "relevance", "relevance_terms", "relevance_total", "search"]
 
 
 @njit(cache=True)
@@ -59,6 +59,20 @@ def explore(n, total, sq, counts, row, levels, random, dgoodness, power):
             total[row, ch, lv] += dgoodness
             sq[row, ch, lv] += power
     return True
+
+
+@njit(cache=True)
+def learn(n, total, root_sq, counts, path, levels, dgoodness, power, en, etotal, esq, ecounts, row, random):
+    """One experience of Δgoodness ``dgoodness`` (``power`` its square): :func:`add` of it (a count of
+    one) into the cells of ``path``, then :func:`explore` into explored cell ``row`` (statistics ``en``,
+    ``etotal``, ``esq``, ``ecounts``) -- one call for the two a learning step makes at each level.  As
+    :func:`add`, 1 when the finest cell is new, else 0; -1, and nothing added to either, unless
+    ``levels`` hold one of the grid's levels per channel and ``random`` a mark per channel."""
+    if not _known(levels, n) or not _known(levels, en) or random.shape[0] != levels.shape[0]:
+        return -1
+    made = add(n, total, root_sq, counts, path, levels, 1.0, dgoodness * 1.0, power * 1.0)
+    explore(en, etotal, esq, ecounts, row, levels, random, dgoodness, power)
+    return made
 
 
 @njit(cache=True)
@@ -187,16 +201,25 @@ def _sum(a):
 def relevance(node_n, node_total, node_sq, measured, min_evidence):
     """:meth:`~astrobaby.controller.typical.TypicalActions.relevance` of statistics ``(cells, channels,
     levels)``: per channel the z-score of the χ² summed over the cells, each cell's variance measured
-    from ``node_sq`` (``measured``) or assumed π/2.  The sums over a cell's levels are NumPy's (``_sum``),
-    the sum over the cells a running total from zero (as ``np.add.accumulate``)."""
-    cells, channels, levels = node_n.shape
-    chi2 = np.zeros(channels)
-    df = np.zeros(channels, dtype=np.int64)
-    if cells == 0:
-        return chi2
+    from ``node_sq`` (``measured``) or assumed π/2 (:func:`relevance_terms` of every cell, then
+    :func:`relevance_total`)."""
+    cells, channels, _ = node_n.shape
+    chi2 = np.zeros((cells, channels))
+    df = np.zeros((cells, channels), dtype=np.int64)
+    relevance_terms(node_n, node_total, node_sq, measured, min_evidence, np.arange(cells), chi2, df)
+    return relevance_total(chi2, df, cells)
+
+
+@njit(cache=True)
+def relevance_terms(node_n, node_total, node_sq, measured, min_evidence, rows, chi2, df):
+    """Each cell of ``rows``' term of the χ² per channel, into ``chi2[row]``, and its degrees of freedom,
+    into ``df[row]`` (0 and 0 where the cell does not count): a cell's terms depend on its own
+    statistics only, so that a cell unchanged keeps them.  The sums over a cell's levels are NumPy's
+    (``_sum``)."""
+    _, channels, levels = node_n.shape
     n, t, sq = np.empty(levels), np.empty(levels), np.empty(levels)
     products, between = np.empty(levels), np.empty(levels)
-    for r in range(cells):
+    for r in rows:
         for c in range(channels):
             compared = 0
             for lv in range(levels):
@@ -219,10 +242,22 @@ def relevance(node_n, node_total, node_sq, measured, min_evidence):
             for lv in range(levels):
                 d = t[lv] / max(n[lv], 1.0) - mean0
                 between[lv] = n[lv] * (d * d)
-            chi2[c] += _sum(between) / variance if counted else 0.0
-            if counted:
-                df[c] += compared - 1
+            chi2[r, c] = _sum(between) / variance if counted else 0.0
+            df[r, c] = compared - 1 if counted else 0
+
+
+@njit(cache=True)
+def relevance_total(chi2, df, cells):
+    """The z-score per channel of the terms of the first ``cells`` cells (:func:`relevance_terms`):
+    their χ² summed as a running total from zero, in the cells' order (as ``np.add.accumulate``)."""
+    channels = chi2.shape[1]
+    total = np.zeros(channels)
+    dof = np.zeros(channels, dtype=np.int64)
+    for r in range(cells):
+        for c in range(channels):
+            total[c] += chi2[r, c]
+            dof[c] += df[r, c]
     out = np.empty(channels)
     for c in range(channels):
-        out[c] = (chi2[c] - df[c]) / math.sqrt(2 * max(float(df[c]), 1.0))
+        out[c] = (total[c] - dof[c]) / math.sqrt(2 * max(float(dof[c]), 1.0))
     return out

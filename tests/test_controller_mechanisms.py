@@ -58,6 +58,28 @@ def test_context_is_the_percept_lag_steps_ago_and_an_episode_forgets_it():
     assert per.context is None
 
 
+@pytest.mark.parametrize("change", [False, True])
+def test_a_situations_cells_are_the_same_asked_with_perceptions_own_arrays_or_with_copies(change):
+    """Perception knows this step's and the last step's percepts by identity (their cells computed once);
+    the cells asked with copies, with other arrays, or for another level's channels are the same numbers."""
+    rng = np.random.default_rng(2)
+    per = Perception(3, bins=2.0, lag=1, calibration_steps=20, change=change)
+    last = None
+    for _ in range(60):
+        per.observe(rng.normal(size=3))
+        if per.context is None or not per.calibrated:
+            continue
+        now = (per.percept, per.context)
+        for channels, fine in ((None, 1.0), ((0, 2), 1.0), ((1,), 2.0)):
+            for x, k in (now, last) if last is not None else (now,):
+                key = per.key(x, k, channels, fine)
+                assert key == per.key(x.copy(), k.copy(), channels, fine)
+                fresh = Perception(3, bins=2.0, lag=1, calibration_steps=1, change=change)
+                fresh.load(per.quanta, per.change_quanta)
+                assert key == fresh.key(x.copy(), k.copy(), channels, fine)
+        last = now
+
+
 def test_nested_cells_are_unions_of_finer_cells():
     idx = NestedIndex(scales=4, min_depth=0)
     for key in [(5, -3), (-8, 7)]:
@@ -178,7 +200,7 @@ def same_answers_from_the_first_scale(steps, min_depth: int) -> int:
             assert kept.search(key, desired, [1]) == every.search(key, desired, [1])
     np.testing.assert_array_equal(kept.quiet(), every.quiet())
     rows = {
-        name: [(k, n.tolist(), t.tolist()) for k, n, t in ta.rows(everything=True)]
+        name: [(k, n.tolist(), t.tolist()) for k, n, t in zip(*ta.rows(everything=True))]
         for name, ta in (("every", every), ("kept", kept))
     }
     assert sorted(rows["kept"]) == sorted(rows["every"])  # in another order: each tree's own walk

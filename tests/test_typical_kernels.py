@@ -61,19 +61,30 @@ def test_the_compiled_relevance_is_its_formula_to_the_last_bit(cells, channels, 
     assert z.tobytes() == relevance_formula(n, total, sq, min_evidence).tobytes()
 
 
+def experiences(rng, steps):
+    """``(key, levels, dg, random)`` of 3 channels in 2-D cells, the second channel's command moving Δgoodness."""
+    for _ in range(steps):
+        key = tuple(rng.integers(-6, 6, size=2).tolist())
+        levels = rng.integers(0, 5, size=3)
+        dg = float(levels[1] - 2) * 0.5 + rng.normal()
+        yield key, levels, dg, rng.random(3) < 0.5
+
+
+def explored_arrays(ta):
+    """The explored cells' n, total and sq, in the order met (as the relevance reads them)."""
+    rows = ta.explored_rows(everything=True)
+    return (np.array([r[i] for r in rows]) for i in (2, 3, 4))
+
+
 def test_the_relevance_of_a_learners_statistics_is_its_formula():
     """Through the public method, over statistics grown by experiences (the arrays as the learner keeps
     them, rows of cells met in order)."""
     rng = np.random.default_rng(5)
     ta = TypicalActions(channels=3, levels=5, scales=3, min_depth=1, min_evidence=2)
-    for _ in range(4000):
-        key = tuple(rng.integers(-6, 6, size=2).tolist())
-        levels = rng.integers(0, 5, size=3)
-        dg = float(levels[1] - 2) * 0.5 + rng.normal()
+    for key, levels, dg, random in experiences(rng, 4000):
         ta.add(key, levels, dg)
-        ta.explore(key, levels, dg, rng.random(3) < 0.5)
-    rows = ta.explored_rows(everything=True)  # in the order met, as the relevance reads them
-    n, total, sq = (np.array([r[i] for r in rows]) for i in (2, 3, 4))
+        ta.explore(key, levels, dg, random)
+    n, total, sq = explored_arrays(ta)
     z = ta.relevance(explored=True, min_evidence=3)
     assert z.tobytes() == relevance_formula(n, total, sq, 3).tobytes()
     assert z[1] > 5 and z[1] == z.max()  # the channel that matters stands out
@@ -105,3 +116,41 @@ def test_a_command_level_off_the_grid_is_refused_and_adds_nothing():
         ta.explore((0, 0), [1, 2], 1.0, [True])
     after = (ta.statistics(), ta.quiet_squares(), [r[2:] for r in ta.explored_rows(everything=True)], ta.cells)
     assert repr(after) == repr(before)
+
+
+def test_the_relevance_asked_between_experiences_is_that_of_all_the_cells_anew():
+    """The relevance keeps each explored cell's terms from one call to the next and recomputes only the
+    cells changed since: asked again and again between experiences (and with another ``min_evidence``),
+    it gives, to the bit, the relevance of a copy of the statistics asked only once."""
+    rng = np.random.default_rng(11)
+    ta = TypicalActions(channels=3, levels=5, scales=3, min_depth=1, min_evidence=2)
+    for step, (key, levels, dg, random) in enumerate(experiences(rng, 3000)):
+        ta.learn(key, levels, dg, random)
+        if step % 97 == 0:
+            evidence = 2 if step % 3 else 3
+            n, total, sq = explored_arrays(ta)
+            fresh = TypicalActions(channels=3, levels=5, scales=3, min_depth=1, min_evidence=2)
+            z = ta.relevance(explored=True, min_evidence=evidence)
+            assert z.tobytes() == fresh._z(n, total, sq, evidence).tobytes()
+
+
+def test_a_learning_step_is_its_add_and_its_explore():
+    """``learn`` (one compiled call for a level's two updates) leaves the statistics exactly as ``add``
+    then ``explore`` do, and refuses what they refuse, adding nothing."""
+    rng = np.random.default_rng(3)
+    one = TypicalActions(channels=2, levels=5, scales=3, min_depth=1, min_evidence=1)
+    two = TypicalActions(channels=2, levels=5, scales=3, min_depth=1, min_evidence=1)
+    for _ in range(500):
+        key = tuple(rng.integers(-3, 3, size=3).tolist())
+        levels, dg, random = rng.integers(0, 5, size=2), float(rng.normal()), rng.random(2) < 0.5
+        one.learn(key, levels, dg, random)
+        two.add(key, levels, dg)
+        two.explore(key, levels, dg, random)
+    state = lambda ta: repr((ta.statistics(), ta.quiet_squares(), ta.explored_rows(everything=True), ta.cells))  # noqa: E731
+    assert state(one) == state(two)
+    key = next(iter(one.dirty))  # a cell met: the compiled path
+    before = state(one)
+    for levels, random in (([1, 5], [True, True]), ([-1, 0], [True, True]), ([1, 2], [True])):
+        with pytest.raises(IndexError):
+            one.learn(key, np.array(levels, dtype=np.int64), 1.0, np.array(random))
+    assert state(one) == before
