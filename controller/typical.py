@@ -23,6 +23,29 @@ def _indices(levels) -> np.ndarray:
     return np.array(levels, dtype=np.int64)
 
 
+_loaded = False
+
+
+def _load_kernels() -> None:
+    """Every compiled loop loaded (from its cache, or compiled) for the arguments the statistics give
+    it, by a throwaway set of statistics, once per process: the learner's setup pays for it rather
+    than its first steps, and what numba makes meanwhile (tens of thousands of objects) is made before
+    the run's first step, where :meth:`Execution.run <astrobaby.cosim.execution.Execution.run>` keeps
+    it out of the garbage collector's passes."""
+    global _loaded
+    if _loaded:
+        return
+    _loaded = True
+    ta = TypicalActions(channels=2, levels=3, scales=2, min_depth=1, min_evidence=1)
+    levels, random = np.array([0, 1], dtype=np.int64), np.array([True, False])
+    for _ in range(2):  # a new cell, then one met: both paths of a learning step
+        ta.learn((0, 0), levels, 0.5, random)
+    ta.add((0, 0), levels, 0.5, 2)
+    ta.search((0, 0), 0.0, [0])
+    ta.relevance(explored=True)
+    ta.relevance(depth=1)
+
+
 class TypicalActions:
     """G[E] per situation: "a generalized statement of experience is declared
     typical for a particular situation" (Sec. II-B(2)(b)).
@@ -90,6 +113,7 @@ class TypicalActions:
         self._best = np.full(channels, -1, dtype=np.int64)
         self._value = np.zeros(channels)
         self._need, self._significance = float(min_evidence), float(significance)
+        _load_kernels()
 
     def _path(self, key: tuple[int, ...]) -> list[tuple[int, ...]]:
         return [tuple([k >> s for k in key]) for s in range(self.scales - 1 - self.first_scale, -1, -1)]

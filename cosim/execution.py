@@ -21,6 +21,7 @@ results written so far stay on disk.
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Sequence
 from typing import Any
 
@@ -147,10 +148,19 @@ class Execution:
         honoured before each step (:attr:`interrupted` then holds it), and ends a step whose slave
         abandons a call after it (:class:`~astrobaby.cosim.errors.StepInterrupted`).  Errors propagate
         after :meth:`close`.
+
+        What exists once the slaves are set up (their libraries, their loaded knowledge) lives as long
+        as the run: it is kept out of the cyclic garbage collector's passes while the run steps
+        (``gc.freeze``; given back at the end), which would otherwise walk it all again each time the
+        collector looks at the oldest objects -- a tenth of a second each, with numba loaded.
         """
         error: BaseException | None = None
+        frozen = False
         try:
             self.initialize()
+            if gc.get_freeze_count() == 0:  # not inside someone else's freeze: theirs stays theirs
+                gc.freeze()
+                frozen = True
             while self.n < self.first_step + steps:
                 if self.stop_request is not None:
                     self.interrupted = self.stop_request
@@ -163,6 +173,8 @@ class Execution:
             error = exc
             raise
         finally:
+            if frozen:
+                gc.unfreeze()
             self.close(error)
         return self.n
 
