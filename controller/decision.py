@@ -185,7 +185,6 @@ class Decision:
         self._mid = [grid.shape[1] // 2] * m
         self.acted: Level | None = None
         self.explored = np.ones(m, dtype=bool)
-        self.source = np.full(m, -1.0)
         self._explored: list[bool] = [True] * m
         self._source: list[float] = [-1.0] * m
         self._count = params.damping.form
@@ -199,8 +198,13 @@ class Decision:
         m = len(action)
         self.acted = None
         self.explored = np.ones(m, dtype=bool)
-        self.source = np.full(m, -1.0)
+        self._source = [-1.0] * m
         return action
+
+    @property
+    def source(self) -> np.ndarray:
+        """Per channel, the id of the level that commanded it in the last decision (-1: random)."""
+        return np.array(self._source, dtype=float)
 
     def restart(self) -> None:
         """A new episode: nothing acted, the random signal draws anew."""
@@ -302,7 +306,6 @@ class Decision:
                 action[ch] = noise[ch]
                 explored[ch] = True
         self.explored = np.array(explored)
-        self.source = np.array(self._source, dtype=float)
         return np.array(action)
 
     def _fill(self, lv: Level, action: list, percept: np.ndarray, context: np.ndarray) -> None:

@@ -146,7 +146,7 @@ class SchemaLearner(RunRecords, Slave):
         if name == "acting_level":
             return float(-1 if acted is None else acted.id if isinstance(acted, Level) else acted.level)
         if name == "command_levels":
-            return self.decision.source.copy()
+            return self.decision.source  # a new array each time
         if name in ("percept", "goal"):
             return self.percept.copy() if name == "percept" else self.goal_value
         raise KeyError(f"{self.name}: no variable {name!r}")
