@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from slaves import euler, integrator
+from slaves import Integrator, euler, integrator
 
 from astrobaby.cosim.algorithm import FixedStepAlgorithm, topological_order
 from astrobaby.cosim.errors import ConnectionSpecError, SlaveError, StepError
@@ -166,3 +166,39 @@ def test_every_slave_failing_in_a_step_is_named_in_one_error(kind):
     assert str(info.value) == "step at t=0 with dt=0.1 failed: e returned discard; i: RuntimeError: boom"
     assert info.value.__cause__ is boom
     assert ex.n == 0 and s.slaves["late"].t == pytest.approx(DT)
+
+
+def test_a_run_keeps_its_setup_out_of_the_collector_and_gives_it_back():
+    """While a run steps, what existed after the slaves' setup is frozen (``gc.freeze``: the collector's
+    passes no longer walk it); at the end, after an error too, the collector has it back. A host that
+    froze objects of its own keeps them frozen: the run leaves its freeze alone."""
+    import gc
+
+    seen = []
+
+    class Look(Integrator):
+        def step(self, t, dt):
+            seen.append(gc.get_freeze_count())
+            return super().step(t, dt)
+
+    def system(nan_at=None):
+        s = System()
+        s.add_slave(Look("probe", integrator("probe", {}).p))
+        if nan_at is not None:
+            s.add_slave(integrator("bad", {"nan_at": nan_at}))
+        return FixedStepAlgorithm(s, read=[parse_ref("probe.x")] + ([parse_ref("bad.x")] if nan_at else []))
+
+    assert gc.get_freeze_count() == 0
+    Execution(system(), DT).run(3)
+    assert len(seen) == 3 and min(seen) > 0 and gc.get_freeze_count() == 0
+    with pytest.raises(SlaveError):
+        Execution(system(nan_at=0.2), DT).run(10)
+    assert gc.get_freeze_count() == 0
+    gc.freeze()  # the host's own
+    try:
+        host = gc.get_freeze_count()
+        seen.clear()
+        Execution(system(), DT).run(2)
+        assert seen == [host, host] and gc.get_freeze_count() == host
+    finally:
+        gc.unfreeze()
