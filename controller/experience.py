@@ -91,10 +91,13 @@ class Goodness:
         dg = [self.judge(lv, r - r0) for lv, r, r0 in zip(chain, rates, old_rates)]
         # a discontinuity of the actuator level's goal (the finest of stages 1 and 2; stage 3's levels
         # come after it) drops the experience
-        if next(d for d, lv in zip(reversed(dg), reversed(chain)) if lv.within is None) is None:
-            return None
-        p, k, a, acted = prev
-        return Experience(p, k, a, acted, percept.copy(), tuple(0.0 if d is None else d for d in dg))
+        for d, lv in zip(reversed(dg), reversed(chain)):
+            if lv.within is None:
+                if d is None:
+                    return None
+                break
+        p, k, a, acted = prev  # the result: perception's own array, as the percept before it
+        return Experience(p, k, a, acted, percept, tuple([0.0 if d is None else d for d in dg]))
 
     @classmethod
     def judge(cls, level, d: float) -> float | None:

@@ -6,13 +6,17 @@ that a scenario's learner becomes the random policy by its ``type:`` alone).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 
 from astrobaby.cosim.slave import Variable
 
+from .levels import Level
 from .parameters import LearnerParams
 
-__all__ = ["action_grid", "learner_variables"]
+__all__ = ["action_grid", "learner_outputs", "learner_variables"]
 
 
 def action_grid(params: LearnerParams) -> np.ndarray:
@@ -42,3 +46,20 @@ def learner_variables(params: LearnerParams) -> list[Variable]:
             description="per action channel, the level whose rule or plan gave its command (-1: random)",
         ),
     ]
+
+
+def learner_outputs(learner) -> dict[str, Callable[[], Any]]:
+    """Each variable's value of a set-up ``schema-learner`` (its parts as made by this setup), by name:
+    what its ``get`` gives the master (an array a new one each time)."""
+    ab, d = learner.abduction, learner.decision
+    acting = lambda a: float(-1 if a is None else a.id if isinstance(a, Level) else a.level)  # noqa: E731
+    return {
+        "action": lambda: learner.action.copy(),
+        "n_schemata": lambda: float(ab.created - ab.killed),
+        "n_killed": lambda: float(ab.killed),
+        "n_levels": lambda: float(len(learner.chain.levels)),
+        "acting_level": lambda: acting(d.acted),
+        "command_levels": lambda: d.source,
+        "percept": lambda: learner.percept.copy(),
+        "goal": lambda: learner.goal_value,
+    }

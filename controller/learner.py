@@ -27,10 +27,9 @@ from .decision import Decision, RandomSignal, pursuing
 from .events import Events
 from .experience import Experience, Goodness
 from .generalization import Generalization
-from .interface import action_grid, learner_variables
+from .interface import action_grid, learner_outputs, learner_variables
 from .kbfiles import RunRecords, open_knowledge, read_knowledge, take_knowledge
 from .knowledge import KnowledgeBase
-from .levels import Level
 from .parameters import LearnerParams
 from .perception import Perception
 from .progress import Progress
@@ -70,6 +69,7 @@ class SchemaLearner(RunRecords, Slave):
         self.goodness = Goodness()
         self.percept, self.goal_value = np.zeros(p.percept_size), 0.0
         self.action = self.grid[:, self.grid.shape[1] // 2].copy()
+        self._outputs = learner_outputs(self)  # the outputs' values, by name, over this setup's parts
         if p.run_dir is not None and (p.resume is not None or p.frozen):
             self._load(read_knowledge(p, self.grid, self.chain.level))  # read and checked before anything writes
         self.kb = None if p.frozen else open_knowledge(p)  # frozen: it reads its knowledge, never writes it
@@ -133,23 +133,11 @@ class SchemaLearner(RunRecords, Slave):
             self.goodness.restart()
 
     def get(self, names: Sequence[str]) -> list[Any]:
-        return [self._output(n) for n in names]
-
-    def _output(self, name: str) -> Any:
-        ab, acted = self.abduction, self.decision.acted
-        if name == "action":
-            return self.action.copy()
-        if name in ("n_schemata", "n_killed"):
-            return float(ab.created - ab.killed if name == "n_schemata" else ab.killed)
-        if name == "n_levels":
-            return float(len(self.chain.levels))
-        if name == "acting_level":
-            return float(-1 if acted is None else acted.id if isinstance(acted, Level) else acted.level)
-        if name == "command_levels":
-            return self.decision.source  # a new array each time
-        if name in ("percept", "goal"):
-            return self.percept.copy() if name == "percept" else self.goal_value
-        raise KeyError(f"{self.name}: no variable {name!r}")
+        try:
+            outputs = [self._outputs[n] for n in names]
+        except KeyError as exc:
+            raise KeyError(f"{self.name}: no variable {exc.args[0]!r}") from None
+        return [f() for f in outputs]
 
     def reset(self, start_time: float) -> None:
         """Start over with no knowledge (the bootstrap only)."""
