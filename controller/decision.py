@@ -189,8 +189,22 @@ class Decision:
         self._source: list[float] = [-1.0] * m
         self._count = params.damping.form
         self._bounds = [(row[0], row[-1]) for row in self._grid]
+        self._command_lists: dict[int, tuple[np.ndarray, list[bool]]] = {}  # by the array's id
         #: ``decide(chain, percept, context) -> action``, the policy chosen once
         self.decide = self._sequence if params.decomposition.sequence else self._decomposition
+
+    def _commands(self, lv: Level) -> list[bool] | None:
+        """``lv.commands`` as a list (None: every channel), converted once per array: a level's commanded
+        channels are replaced by a new array, never changed in place."""
+        c = lv.commands
+        if c is None:
+            return None
+        known = self._command_lists.get(id(c))
+        if known is None or known[0] is not c:  # (the array is held: its id is not taken by another)
+            if len(self._command_lists) > 64:
+                self._command_lists.clear()
+            known = self._command_lists[id(c)] = (c, c.tolist())
+        return known[1]
 
     def random(self) -> np.ndarray:
         """The bootstrap alone (no situation yet): the random signal to every channel."""
@@ -310,7 +324,7 @@ class Decision:
 
     def _fill(self, lv: Level, action: list, percept: np.ndarray, context: np.ndarray) -> None:
         """The open channels of ``action`` that ``lv`` has a typical command for (and commands)."""
-        commands = None if lv.commands is None else lv.commands.tolist()
+        commands = self._commands(lv)
         wanted = [ch for ch, a in enumerate(action) if a is None and (commands is None or commands[ch])]
         if not wanted:
             return
@@ -352,7 +366,7 @@ class Decision:
     def _tally(self, lv: Level, action: list, was_open: list) -> None:
         """Count the commands ``lv``'s rules just gave its channels, and those at a bound (stage 3's
         judgement of a bang-bang control, :mod:`~astrobaby.controller.damping`)."""
-        counts, commands, src = lv.bangbang, lv.commands.tolist(), self._source
+        counts, commands, src = lv.bangbang, self._commands(lv), self._source
         for ch, a in enumerate(action):
             if was_open[ch] and commands[ch] and a is not None and src[ch] == lv.id:
                 counts[0] += 1
@@ -363,7 +377,7 @@ class Decision:
         """The bootstrap at one level: "IF <no rule for this situation> THEN <random signal>" to the
         open channels ``lv`` commands -- so that a level with no rule where a coarser plan is met
         explores there instead of leaving its channels to the plan (which would never teach it)."""
-        commands = None if lv.commands is None else lv.commands.tolist()
+        commands = self._commands(lv)
         explored = self._explored
         for ch, a in enumerate(action):
             if a is None and (commands is None or commands[ch]):

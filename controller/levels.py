@@ -154,7 +154,7 @@ class Level:
     #: times their parent's)
     fine: float = 1.0
     #: the actuator channels it commands (None: every channel it has a typical command for; set with
-    #: ``attention.focus``)
+    #: ``attention.focus``); replaced by a new array when it changes, never changed in place
     commands: np.ndarray | None = None
     #: the actuator channels taken from it for good when a level made no progress
     #: (:mod:`~astrobaby.controller.progress`; None: none)
