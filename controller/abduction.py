@@ -14,9 +14,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .decision import CommandLevels
 from .events import Events
 from .experience import Experience
+from .interface import CommandLevels
 from .levels import Level
 from .parameters import LearnerParams
 from .perception import Perception

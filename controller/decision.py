@@ -22,31 +22,7 @@ import numpy as np
 
 from .levels import Level
 
-__all__ = ["Decision", "RandomSignal", "CommandLevels", "command_levels", "sub_goal_levels", "pursuing"]
-
-
-def command_levels(grid: np.ndarray, action: np.ndarray) -> np.ndarray:
-    """The column of ``grid`` (``(channels, levels)``) nearest each channel's command in ``action``."""
-    return np.abs(grid - action[:, None]).argmin(axis=1)
-
-
-class CommandLevels:
-    """:func:`command_levels` of one grid as a list, by a look-up where every command is one of the
-    grid's values (as the decision's are; the nearest column is then the one equal to it), else the
-    nearest column."""
-
-    def __init__(self, grid: np.ndarray):
-        self.grid = grid
-        self._column = [{v: i for i, v in reversed(list(enumerate(row)))} for row in grid.tolist()]
-
-    def __call__(self, action: np.ndarray) -> list[int]:
-        out = []
-        for column, a in zip(self._column, action.tolist()):
-            c = column.get(a)
-            if c is None:  # between the grid's values: the nearest
-                return command_levels(self.grid, action).tolist()
-            out.append(c)
-        return out
+__all__ = ["Decision", "RandomSignal", "sub_goal_levels", "pursuing"]
 
 
 def sub_goal_levels(chain: list[Level]) -> list[Level]:
@@ -293,7 +269,7 @@ class Decision:
 
     def _nearest(self, action: list[float]) -> list[float]:
         """Each channel's grid value nearest its command in ``action`` (the first of two as near, as
-        :func:`command_levels`), in plain floats."""
+        :func:`~astrobaby.controller.interface.command_levels`), in plain floats."""
         out = []
         for row, a in zip(self._grid, action):
             best, gap = row[0], abs(row[0] - a)

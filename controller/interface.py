@@ -1,4 +1,5 @@
-"""What the learner shows the master: its variables, and the values each actuator channel can take.
+"""What the learner shows the master: its variables, and the values each actuator channel can take
+(and which of them a command is).
 
 Shared by the ``schema-learner`` and the ``random-policy`` (which has the learner's interface, so
 that a scenario's learner becomes the random policy by its ``type:`` alone).
@@ -16,7 +17,7 @@ from astrobaby.cosim.slave import Variable
 from .levels import Level
 from .parameters import LearnerParams
 
-__all__ = ["action_grid", "learner_outputs", "learner_variables"]
+__all__ = ["CommandLevels", "action_grid", "command_levels", "learner_outputs", "learner_variables"]
 
 
 def action_grid(params: LearnerParams) -> np.ndarray:
@@ -25,6 +26,30 @@ def action_grid(params: LearnerParams) -> np.ndarray:
     low = np.broadcast_to(np.asarray(a.low, dtype=float), (m,))
     high = np.broadcast_to(np.asarray(a.high, dtype=float), (m,))
     return np.linspace(low, high, a.levels).T
+
+
+def command_levels(grid: np.ndarray, action: np.ndarray) -> np.ndarray:
+    """The column of ``grid`` (``(channels, levels)``) nearest each channel's command in ``action``."""
+    return np.abs(grid - action[:, None]).argmin(axis=1)
+
+
+class CommandLevels:
+    """:func:`command_levels` of one grid as a list, by a look-up where every command is one of the
+    grid's values (as the decision's are; the nearest column is then the one equal to it), else the
+    nearest column."""
+
+    def __init__(self, grid: np.ndarray):
+        self.grid = grid
+        self._column = [{v: i for i, v in reversed(list(enumerate(row)))} for row in grid.tolist()]
+
+    def __call__(self, action: np.ndarray) -> list[int]:
+        out = []
+        for column, a in zip(self._column, action.tolist()):
+            c = column.get(a)
+            if c is None:  # between the grid's values: the nearest
+                return command_levels(self.grid, action).tolist()
+            out.append(c)
+        return out
 
 
 def learner_variables(params: LearnerParams) -> list[Variable]:

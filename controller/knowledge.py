@@ -32,13 +32,14 @@ from astrobaby.cosim.errors import ParameterError
 __all__ = ["KnowledgeBase", "FORMAT", "VERSION", "check_file", "connect_read_only"]
 
 FORMAT = "astrobaby-kb"
-VERSION = 4
+VERSION = 5
 #: the versions this astrobaby reads: 2 kept the experience statistics as JSON text, 3 as binary, 4 also
 #: the squares of the random signal's Δgoodness (``explored.sq``, the variance the attention's relevance
-#: reads).  A knowledge base of version 2 or 3 that a resumed run writes into becomes version 4; one whose
-#: random-signal statistics lack the squares is shown and reported, not resumed
-#: (:meth:`KnowledgeBase.lacks_squares`).
-READS = ("2", "3", "4")
+#: reads), 5 also a schema's mean percept and context and the recent trials packed (float64; a row of an
+#: earlier version, as text, still reads).  A knowledge base of an earlier version that a resumed run
+#: writes into becomes version 5; one whose random-signal statistics lack the squares is shown and
+#: reported, not resumed (:meth:`KnowledgeBase.lacks_squares`).
+READS = ("2", "3", "4", "5")
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -51,7 +52,7 @@ CREATE TABLE IF NOT EXISTS goal_links (
     coarse INTEGER NOT NULL, fine INTEGER NOT NULL, goal TEXT NOT NULL, PRIMARY KEY (coarse, fine));
 CREATE TABLE IF NOT EXISTS schemata (
     id INTEGER PRIMARY KEY, level INTEGER NOT NULL, key TEXT NOT NULL, action TEXT NOT NULL,
-    percept TEXT NOT NULL, context TEXT NOT NULL, n INTEGER NOT NULL, mean REAL NOT NULL,
+    percept BLOB NOT NULL, context BLOB NOT NULL, n INTEGER NOT NULL, mean REAL NOT NULL,
     successes INTEGER NOT NULL, promoted INTEGER NOT NULL, killed INTEGER NOT NULL,
     created INTEGER NOT NULL, active INTEGER NOT NULL);
 CREATE TABLE IF NOT EXISTS typical (
@@ -60,7 +61,7 @@ CREATE TABLE IF NOT EXISTS typical (
 CREATE TABLE IF NOT EXISTS explored (
     level INTEGER NOT NULL, row INTEGER NOT NULL, cell TEXT NOT NULL, n BLOB NOT NULL, total BLOB NOT NULL,
     count INTEGER NOT NULL, sq BLOB, PRIMARY KEY (level, row));
-CREATE TABLE IF NOT EXISTS trials (seq INTEGER PRIMARY KEY, trial TEXT);
+CREATE TABLE IF NOT EXISTS trials (seq INTEGER PRIMARY KEY, trial BLOB);
 CREATE TABLE IF NOT EXISTS events (
     id INTEGER PRIMARY KEY AUTOINCREMENT, step INTEGER NOT NULL, kind TEXT NOT NULL,
     level INTEGER, schema INTEGER, detail TEXT NOT NULL);

@@ -36,11 +36,26 @@ def _packer(count: int) -> struct.Struct:
 
 def pack_grid(values: list[list[float]] | np.ndarray) -> bytes:
     """A grid of numbers (the experience statistics of a cell: a list or array row per channel) as the
-    knowledge base keeps it since version 3: little-endian float64, row after row -- exact, and written
-    many times faster than their text."""
+    knowledge base keeps it since version 3, or an array of any shape (a schema's mean percept, since
+    version 5): little-endian float64, row after row -- exact, and written many times faster than their
+    text."""
     if isinstance(values, np.ndarray):
         return values.astype("<f8", order="C", copy=False).tobytes()
     return _packer(len(values) * len(values[0])).pack(*chain.from_iterable(values))
+
+
+@cache
+def _trial_packer(percept_size: int, action_size: int) -> struct.Struct:
+    return struct.Struct(f"<{2 * percept_size}d{action_size}q{action_size}?")
+
+
+def pack_trial(trial: tuple) -> bytes:
+    """A remembered step ``(percept, context, command levels, random)`` as the knowledge base keeps it since
+    version 5: the percept's and the context's float64, the levels' int64 and the random flags' bytes,
+    little-endian."""
+    percept, context, levels, random = trial
+    packer = _trial_packer(len(percept), len(levels))
+    return packer.pack(*percept.tolist(), *context.tolist(), *levels, *random.tolist())
 
 
 class Damaged(ValueError):
@@ -135,9 +150,15 @@ class Record:
             raise self._bad(column, what) from None
 
     def floats(self, column: str, n: int | None = None) -> np.ndarray:
-        """A JSON list of finite numbers (``n`` of them when given)."""
+        """A JSON list of finite numbers (``n`` of them when given), or ``n`` packed (:func:`pack_grid`)."""
         what = f"a list of {n} finite numbers" if n is not None else "a list of finite numbers"
-        x = self._json(column, what)
+        data = self.row[column]
+        if isinstance(data, bytes):
+            if n is None or len(data) != 8 * n:
+                raise self._bad(column, what)
+            x = list(_packer(n).unpack(data))
+        else:
+            x = self._json(column, what)
         if not _numbers(x, n):
             raise self._bad(column, what)
         return np.array(x, dtype=float)
@@ -190,7 +211,15 @@ class Record:
         if text is None:
             return None
         what = f"[percept, context, command levels, random] of {percept_size} and {action_size} channels"
-        x = self._json(column, what)
+        if isinstance(text, bytes):  # packed (:func:`pack_trial`)
+            packer = _trial_packer(percept_size, action_size)
+            if len(text) != packer.size:
+                raise self._bad(column, what)
+            flat, n = packer.unpack(text), 2 * percept_size
+            x = [list(flat[:percept_size]), list(flat[percept_size:n]), list(flat[n : n + action_size])]
+            x.append([int(b) for b in flat[n + action_size :]])
+        else:
+            x = self._json(column, what)
         if not (
             isinstance(x, list)
             and len(x) == 4

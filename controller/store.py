@@ -16,12 +16,12 @@ import numpy as np
 
 from astrobaby.cosim.errors import ParameterError
 
-from .decision import command_levels
 from .experience import Trials
 from .generalization import Feature
-from .knowledge import VERSION, KnowledgeBase
+from .interface import command_levels
+from .knowledge import KnowledgeBase
 from .levels import Goal, Level, Plan
-from .records import Damaged, Record, check_meta, pack_grid
+from .records import Damaged, Record, check_meta, pack_grid, pack_trial
 from .schema import Schema, Statistics
 
 __all__ = ["Knowledge", "snapshot", "restore", "feature_text", "parse_feature"]
@@ -138,8 +138,8 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
                     lv.id,
                     _numbers(list(s.key)),
                     _vec(s.action),
-                    _vec(s.percept),
-                    _vec(s.context),
+                    pack_grid(s.percept),
+                    pack_grid(s.context),
                     s.stats.n,
                     s.stats.mean,
                     s.stats.successes,
@@ -225,10 +225,7 @@ def _save_trials(kb: KnowledgeBase, trials: Trials | None, whole: bool) -> None:
             kb.save_trials([], None)
             kb.trials_saved = 0
         return
-    rows = [
-        (seq, None if t is None else _numbers([t[0].tolist(), t[1].tolist(), list(t[2]), t[3].astype(int).tolist()]))
-        for seq, t in trials.since(0 if whole else kb.trials_saved)
-    ]
+    rows = [(seq, None if t is None else pack_trial(t)) for seq, t in trials.since(0 if whole else kb.trials_saved)]
     kb.save_trials(rows, trials.made - len(trials.items) + 1)
     kb.trials_saved = trials.made
 
@@ -240,7 +237,7 @@ def restore(kb: KnowledgeBase, p, grid: np.ndarray, make_level: Callable[..., Le
     if kb.lacks_squares():
         raise ParameterError(
             f"knowledge base {kb.path}: version {meta.get('version')} keeps no squares of the random signal's "
-            f"Δgoodness, which the attention's relevance reads since version {VERSION}: it can be shown and "
+            f"Δgoodness, which the attention's relevance reads since version 4: it can be shown and "
             "reported, not resumed or run frozen (start the run afresh)",
             ("knowledge_base",),
         )

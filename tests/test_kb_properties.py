@@ -21,6 +21,7 @@ import sqlite3
 import struct
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -254,11 +255,12 @@ def test_a_resume_in_place_that_is_refused_writes_nothing(earlier, tmp_path):
     assert (src / "kb.sqlite").read_bytes() == before
 
 
-def test_a_kb_of_version_2_or_3_resumes_as_the_same_kb_of_version_4(tmp_path):
+def test_a_kb_of_an_earlier_version_resumes_as_the_same_kb_of_version_5(tmp_path):
     """Version 2 kept the experience statistics as JSON text, 3 packs them, 4 adds the squares of the
-    random signal's statistics.  A knowledge base without random-signal statistics (``attention.explored``
-    off) in any of the three resumes into byte-identical episodes, and an earlier one, resumed in place,
-    becomes version 4 with the new column (its old rows still read)."""
+    random signal's statistics, 5 packs a schema's mean percept and context and the recent trials.  A
+    knowledge base without random-signal statistics (``attention.explored`` off) in any of the four
+    resumes into byte-identical episodes, and an earlier one, resumed in place, becomes version 5 with
+    the new column (its old rows still read)."""
     scenario = tmp_path / "bp.yaml"
     scenario.write_text(
         with_learner(
@@ -270,13 +272,18 @@ def test_a_kb_of_version_2_or_3_resumes_as_the_same_kb_of_version_4(tmp_path):
     first = tmp_path / "first"
     assert cli(["run", str(scenario), "-o", str(first), "--steps", "1200", "--no-progress"], seconds=30)[0] == 0
     runs = {}
-    for version in ("4", "3", "2"):
+    for version in ("5", "4", "3", "2"):
         src = tmp_path / f"v{version}"
         src.mkdir()
         (src / "kb.sqlite").write_bytes((first / "kb.sqlite").read_bytes())
         with sqlite3.connect(src / "kb.sqlite") as db:
             assert db.execute("SELECT COUNT(*) FROM explored").fetchone()[0] == 0
-            if version != "4":
+            if version != "5":  # a schema's numbers as text
+                rows = db.execute("SELECT id, percept, context FROM schemata").fetchall()
+                assert rows and all(isinstance(r[1], bytes) for r in rows)
+                text = [(as_list(x), as_list(k), i) for i, x, k in rows]
+                db.executemany("UPDATE schemata SET percept=?, context=? WHERE id=?", text)
+            if version in ("3", "2"):
                 db.execute("ALTER TABLE explored DROP COLUMN sq")
             if version == "2":
                 rows = db.execute("SELECT level, key, n, total FROM typical").fetchall()
@@ -289,9 +296,31 @@ def test_a_kb_of_version_2_or_3_resumes_as_the_same_kb_of_version_4(tmp_path):
         runs[version] = (tmp_path / f"out{version}" / "episodes.csv").read_bytes()
         assert cli(args + ["-o", str(src)], seconds=30)[0] == 0
         with sqlite3.connect(f"file:{src / 'kb.sqlite'}?immutable=1", uri=True) as db:
-            assert db.execute("SELECT value FROM meta WHERE key='version'").fetchone()[0] == "4"
+            assert db.execute("SELECT value FROM meta WHERE key='version'").fetchone()[0] == "5"
             assert "sq" in [c for (_, c, *_) in db.execute("PRAGMA table_info(explored)")]
-    assert runs["2"] == runs["4"] and runs["3"] == runs["4"] and runs["4"].count(b"\n") > 2
+    assert runs["2"] == runs["5"] and runs["3"] == runs["5"] and runs["4"] == runs["5"] and runs["5"].count(b"\n") > 2
+
+
+def test_the_trials_of_an_earlier_version_read_as_the_packed_ones():
+    """A remembered step kept as version 4's JSON text and as version 5's packed bytes reads back the same;
+    a packed one of the wrong size, or with a number not finite, is refused as damaged."""
+    from astrobaby.controller.records import Damaged, Record, pack_trial
+
+    trial = (
+        np.array([0.25, -1e-9, 3.0]),
+        np.array([1.5, 2.0, -7.125]),
+        [0, 4, 2, 6],
+        np.array([True, False, False, True]),
+    )
+    text = json.dumps([trial[0].tolist(), trial[1].tolist(), trial[2], trial[3].astype(int).tolist()])
+    read = [Record("trials", {"seq": 1, "trial": v}).trial("trial", 3, 4) for v in (text, pack_trial(trial))]
+    for a, b in zip(*read):
+        assert np.array_equal(a, b) and type(a) is type(b)
+    assert np.array_equal(read[1][0], trial[0]) and read[1][2] == trial[2]
+    nan = (np.array([0.25, math.nan, 3.0]), *trial[1:])
+    for bad in (pack_trial(trial)[:-1], pack_trial(nan)):
+        with pytest.raises(Damaged, match="trials 1: trial is"):
+            Record("trials", {"seq": 1, "trial": bad}).trial("trial", 3, 4)
 
 
 def test_a_kb_of_version_3_with_random_signal_statistics_is_shown_not_resumed(earlier, tmp_path):
@@ -321,6 +350,11 @@ def test_a_kb_of_version_3_with_random_signal_statistics_is_shown_not_resumed(ea
     code, _, err = cli(["run", str(earlier["scenario"]), "--steps", "20", "--no-progress", "-o", str(tmp_path / "out")])
     assert code == 0, err
     assert json.loads((tmp_path / "out" / "summary.json").read_text())["status"] == "ok"
+
+
+def as_list(packed: bytes) -> str:
+    """A packed vector as version 4's JSON text."""
+    return json.dumps(list(struct.unpack(f"<{len(packed) // 8}d", packed)))
 
 
 def as_text(packed: bytes) -> str:
