@@ -243,7 +243,8 @@ class TypicalActions:
             keys = sorted(self.dirty)
         self.dirty = set()
         n, total = self._cells.grids
-        finest = np.fromiter((self._made(k)[-1] for k in keys), dtype=np.int64, count=len(keys))
+        nodes = self._nodes  # every cell reported was made (add, learn, load)
+        finest = np.fromiter((nodes[k][-1] for k in keys), dtype=np.int64, count=len(keys))
         return keys, n[finest], total[finest]
 
     def explored_rows(
