@@ -10,7 +10,11 @@ search the learner decides with (:class:`astrobaby.controller.typical.TypicalAct
 is timed too.  Situations are random 6-dimensional cells (3 channels and their
 context), as the beacon scenario's actuator level has.
 
-Run: ``python benchmarks/learner_decision.py [--queries 2000] [--flat-max 100000]``.
+Run: ``python benchmarks/learner_decision.py [--queries 2000] [--flat-queries 50] [--rounds 5]``.
+
+The three sizes are built first, then each search is timed over the same queries ``--rounds`` times, the
+sizes in turn, the best round of each kept: a search takes about a microsecond, so a round of 2000 is a few
+milliseconds, which one wake-up of another process, or a slower minute of a shared machine, can double.
 """
 
 from __future__ import annotations
@@ -46,6 +50,7 @@ def build(n: int, rng: np.random.Generator, spread: int):
 
 
 def per_query(fn, queries) -> float:
+    """µs per query, over one pass of ``queries``."""
     t0 = time.perf_counter()
     for q in queries:
         fn(q)
@@ -56,19 +61,29 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--queries", type=int, default=2000)
     ap.add_argument("--flat-queries", type=int, default=50, help="queries for the (slow) flat scan")
+    ap.add_argument(
+        "--rounds", type=int, default=5, help="passes over the queries, sizes in turn, best kept (the flat scan: one)"
+    )
     args = ap.parse_args()
     rng = np.random.default_rng(0)
-    print(f"{'stored':>8}  {'nested us':>10}  {'typical us':>10}  {'flat us':>10}  {'flat/nested':>11}")
-    first = None
-    for n in (1_000, 10_000, 100_000):
+    sizes = (1_000, 10_000, 100_000)
+    built = {}
+    for n in sizes:
         keys, nested, flat, typical = build(n, rng, spread=40)
-        queries = [keys[i] for i in rng.integers(0, n, size=args.queries)]
-        t_nested = per_query(nested.search, queries)
-        t_typical = per_query(partial(typical.search, desired=0.0), queries)
+        built[n] = (nested, flat, typical, [keys[i] for i in rng.integers(0, n, size=args.queries)])
+    best = {n: [float("inf")] * 2 for n in sizes}
+    for _ in range(args.rounds):  # the sizes in turn, each round: each sees the machine as the others do
+        for n in sizes:
+            nested, _, typical, queries = built[n]
+            t = (per_query(nested.search, queries), per_query(partial(typical.search, desired=0.0), queries))
+            best[n] = [min(a, b) for a, b in zip(best[n], t)]
+    print(f"{'stored':>8}  {'nested us':>10}  {'typical us':>10}  {'flat us':>10}  {'flat/nested':>11}")
+    for n in sizes:
+        _, flat, _, queries = built[n]
         t_flat = per_query(flat.search, queries[: args.flat_queries])
-        first = first or t_nested
+        t_nested, t_typical = best[n]
         print(f"{n:>8}  {t_nested:>10.2f}  {t_typical:>10.2f}  {t_flat:>10.1f}  {t_flat / t_nested:>11.0f}")
-    print(f"nested search at 1e5 / at 1e3 = {t_nested / first:.2f} (target <= 2)")
+    print(f"nested search at 1e5 / at 1e3 = {best[sizes[-1]][0] / best[sizes[0]][0]:.2f} (target <= 2)")
 
 
 if __name__ == "__main__":
