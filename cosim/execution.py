@@ -150,9 +150,9 @@ class Execution:
         after :meth:`close`.
 
         What exists once the slaves are set up (their libraries, their loaded knowledge) lives as long
-        as the run: it is kept out of the cyclic garbage collector's passes while the run steps
-        (``gc.freeze``; given back at the end), which would otherwise walk it all again each time the
-        collector looks at the oldest objects -- a tenth of a second each, with numba loaded.
+        as the run: it is kept out of the cyclic garbage collector's passes while the run steps and its
+        slaves terminate (``gc.freeze``; given back at the end), which would otherwise walk it all again
+        each time the collector looks at the oldest objects -- a tenth of a second each, with numba loaded.
         """
         error: BaseException | None = None
         frozen = False
@@ -173,9 +173,11 @@ class Execution:
             error = exc
             raise
         finally:
-            if frozen:
-                gc.unfreeze()
-            self.close(error)
+            try:
+                self.close(error)  # the slaves' last writes (a learner's knowledge) still frozen out
+            finally:
+                if frozen:
+                    gc.unfreeze()
         return self.n
 
     def close(self, error: BaseException | None = None) -> None:
