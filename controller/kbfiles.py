@@ -8,6 +8,7 @@ through a read-only connection: a damaged file is refused before anything is wri
 
 from __future__ import annotations
 
+import os
 import sqlite3
 from collections.abc import Callable
 from pathlib import Path
@@ -82,16 +83,21 @@ def take_knowledge(earlier: str | Path, run_dir: str | Path | None, name: str) -
         return  # resumed into its own folder: it continues in place
     dest = run_dir / name
     run_dir.mkdir(parents=True, exist_ok=True)
-    a, b = connect_read_only(src), sqlite3.connect(dest)  # the earlier run's file is only read
+    copy = Path(str(dest) + ".new")  # renamed into place once whole: a kill mid-copy leaves no kb.sqlite
+    copy.unlink(missing_ok=True)
+    a, b = connect_read_only(src), sqlite3.connect(copy)  # the earlier run's file is only read
     try:
         a.backup(b)
     except sqlite3.DatabaseError as exc:
         b.close()
-        dest.unlink(missing_ok=True)
+        copy.unlink(missing_ok=True)
         raise ParameterError(f"{src} is not an astrobaby knowledge base ({exc})", ("resume",)) from None
     finally:
         a.close()
         b.close()
+    for suffix in ("-wal", "-shm"):  # of an earlier file of that name, which the copy replaces
+        Path(str(dest) + suffix).unlink(missing_ok=True)
+    os.replace(copy, dest)
 
 
 def kept_run_state(p) -> dict | None:

@@ -23,6 +23,7 @@ tables, in the events and in their details (``coarse``).
 from __future__ import annotations
 
 import json
+import os
 import sqlite3
 from pathlib import Path
 from typing import Any
@@ -82,6 +83,21 @@ EVENT_KINDS = (
 )
 
 
+def _made_whole(path: Path) -> None:
+    """A new, empty knowledge base at ``path`` (its tables and its format): made beside it and renamed into
+    place, so that a run killed while it is made leaves no file rather than one without its tables."""
+    new = Path(str(path) + ".new")
+    new.unlink(missing_ok=True)
+    db = sqlite3.connect(new)
+    try:
+        db.executescript(_SCHEMA)
+        db.executemany("INSERT INTO meta VALUES (?, ?)", [("format", FORMAT), ("version", str(VERSION))])
+        db.commit()
+    finally:
+        db.close()
+    os.replace(new, path)
+
+
 class KnowledgeBase:
     """One SQLite file holding a learner's semantic network.
 
@@ -109,12 +125,13 @@ class KnowledgeBase:
             check_file(self.path)
             self.db = connect_read_only(self.path)
             return
-        if fresh and self.path.exists():
+        if fresh:
             for suffix in ("", "-wal", "-shm"):
                 Path(str(self.path) + suffix).unlink(missing_ok=True)
-        if not fresh:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            _made_whole(self.path)
+        else:
             check_file(self.path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         # one learner uses it at a time, but an FMU master may call it from several threads (libcosim)
         self.db = sqlite3.connect(self.path, check_same_thread=False)
         self.db.execute("PRAGMA journal_mode=WAL")

@@ -152,3 +152,39 @@ def test_a_run_killed_at_random_moments_leaves_a_sound_knowledge_base_and_resume
     check_episodes(tmp_path / "last", resumed_from(source), killed=False)
     assert_resumes(source, source, 50)  # in place: the rows after the cut removed, the new ones appended
     check_episodes(source, first, killed=False)
+
+
+def test_a_knowledge_base_appears_whole_or_not_at_all(tmp_path, monkeypatch):
+    """A new knowledge base, and the copy a resumed run takes of an earlier one, are made beside their place and
+    renamed into it: a run that dies before the rename (here: the rename itself fails) leaves no ``kb.sqlite``,
+    never one without its tables (a kill once landed there: the file had no ``meta``)."""
+    from astrobaby.controller import kbfiles, knowledge
+
+    def killed(*_):
+        raise SystemExit("killed")
+
+    def dies(make) -> None:
+        with monkeypatch.context() as m:
+            m.setattr(knowledge.os, "replace", killed)  # the module os, as kbfiles sees it too
+            try:
+                make()
+            except SystemExit:
+                return
+        raise AssertionError("the knowledge base was not renamed into place")
+
+    path = tmp_path / "run" / "kb.sqlite"
+    dies(lambda: knowledge.KnowledgeBase(path, fresh=True))
+    assert not path.exists()
+    kb = knowledge.KnowledgeBase(path, fresh=True)  # the leftover of the dead run is no obstacle
+    kb.event(1, "level created", 1, None)
+    kb.close()
+    knowledge.check_file(path)
+    assert sorted(p.name for p in path.parent.iterdir()) == ["kb.sqlite"]
+    copy = tmp_path / "copy" / "kb.sqlite"
+    dies(lambda: kbfiles.take_knowledge(path.parent, copy.parent, "kb.sqlite"))
+    assert not copy.exists()
+    kbfiles.take_knowledge(path.parent, copy.parent, "kb.sqlite")
+    knowledge.check_file(copy)
+    assert sorted(p.name for p in copy.parent.iterdir()) == ["kb.sqlite"]
+    with sqlite3.connect(f"file:{copy}?mode=ro", uri=True) as db:
+        assert db.execute("SELECT kind FROM events").fetchall() == [("level created",)]
