@@ -107,11 +107,9 @@ class Perception:
         self.quanta: np.ndarray | None = None
         self.history: deque[np.ndarray] = deque(maxlen=lag + 1)
         self._quanta: dict = {}  # (channels, fine) -> (channel indices, quanta, change quanta) as floats
-        self._keys: dict = {}  # the cells asked for this step, by (channels, fine, percept, context)
-        self._last_keys: dict = {}  # ... and the step before (its experience is learned from now)
         #: this step's percept and context (perception's own arrays, never changed), the cells asked for
-        #: them by (channels, fine), and their values as plain floats; and the step before's: known by
-        #: identity, with no bytes compared
+        #: them by (channels, fine), and their values as plain floats; and the step before's (its experience
+        #: is learned from now): known by identity, with no bytes compared
         self._now: tuple = (None, None, {}, None, None)
         self._before: tuple = self._now
 
@@ -126,8 +124,6 @@ class Perception:
     def _forget(self) -> None:
         """New quanta: the divisors and the cells computed with the old ones are forgotten."""
         self._quanta.clear()
-        self._keys.clear()
-        self._last_keys.clear()
         self._now = self._before = (None, None, {}, None, None)
 
     @property
@@ -138,7 +134,6 @@ class Perception:
         """Take in this step's percept (calibrating until the quanta are frozen)."""
         x = np.asarray(percept, dtype=float)
         self.history.append(x.copy())
-        self._last_keys, self._keys = self._keys, {}
         context = self.context
         self._before = self._now
         self._now = (self.history[-1], context, {}, x.tolist(), None if context is None else context.tolist())
@@ -183,15 +178,7 @@ class Perception:
             if known is None:
                 known = cells[channels, fine] = self._cells(now[3], now[4], channels, fine)
             return known
-        memo = (channels, fine, percept.tobytes(), context.tobytes())
-        known = self._keys.get(memo)
-        if known is None:
-            known = self._last_keys.get(memo)
-        if known is not None:  # the cell of this step's or the last step's percept, asked again
-            self._keys[memo] = known
-            return known
-        self._keys[memo] = key = self._cells(percept.tolist(), context.tolist(), channels, fine)
-        return key
+        return self._cells(percept.tolist(), context.tolist(), channels, fine)  # other arrays (a trial replayed)
 
     def _cells(self, x: list[float], k: list[float], channels: tuple[int, ...] | None, fine: float):
         """:meth:`key` of percept ``x`` and context ``k`` (plain floats: the same IEEE arithmetic as
