@@ -226,7 +226,7 @@ def _save_trials(kb: KnowledgeBase, trials: Trials | None, whole: bool) -> None:
             kb.trials_saved = 0
         return
     rows = [(seq, None if t is None else pack_trial(t)) for seq, t in trials.since(0 if whole else kb.trials_saved)]
-    kb.save_trials(rows, trials.made - len(trials.items) + 1)
+    kb.save_trials(rows, None if whole else trials.made - len(trials.items) + 1)  # whole: none else kept
     kb.trials_saved = trials.made
 
 

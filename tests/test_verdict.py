@@ -8,13 +8,17 @@ import json
 import sqlite3
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from runs import rows, run
 
 from astrobaby.analysis.runs import read_events
 from astrobaby.controller.events import Events
+from astrobaby.controller.experience import Trials
+from astrobaby.controller.knowledge import KnowledgeBase
 from astrobaby.controller.parameters import GeneralizationParams
+from astrobaby.controller.store import _save_trials
 from astrobaby.controller.verdict import Verdict
 from astrobaby.cosim.params import ParameterError, validate
 
@@ -151,3 +155,20 @@ def test_a_run_cut_before_the_judgement_resumes_to_the_same_drop(case1, tmp_path
     for name in ("episodes.csv", "signals.csv"):
         assert (out / name).read_bytes() == (case1 / name).read_bytes()
     assert events(out, "plan judged", "plan dropped") == events(case1, "plan judged", "plan dropped")
+
+
+def test_the_trials_started_over_by_a_drop_replace_every_trial_the_knowledge_base_kept(tmp_path):
+    """A drop starts the recent trials over (numbered from 1 again): the next snapshot of the whole chain
+    keeps those alone, not also the older ones under higher numbers, which a resumed run would replay."""
+    kb = KnowledgeBase(tmp_path / "kb.sqlite", fresh=True)
+    trial = (np.zeros(3), np.ones(3), [0, 1, 2, 3], np.zeros(4, dtype=bool))
+    before, after = Trials(10), Trials(10)
+    for _ in range(7):
+        before.append(trial)
+    after.append(None)
+    after.append(trial)
+    _save_trials(kb, before, whole=True)
+    _save_trials(kb, after, whole=True)  # the chain changed with the drop: the whole chain is written
+    kb.commit()
+    assert [seq for (seq,) in kb.db.execute("SELECT seq FROM trials ORDER BY seq")] == [1, 2]
+    kb.close()
