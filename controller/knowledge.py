@@ -116,9 +116,10 @@ class KnowledgeBase:
     def __init__(self, path: str | Path, fresh: bool, read_only: bool = False):
         self.path = Path(path)
         self.read_only = read_only
-        #: the chain of levels (their ids) whose schemata were last written whole
+        #: the chain of levels, (id, created) of each, at this learner's last snapshot (None: none yet)
         self.chain_saved: tuple[tuple[int, int], ...] | None = None
         self.trials_saved = 0  # the number of the last trial written
+        self.trials_of: object | None = None  # ... of these trials (a drop starts new ones)
         #: the learner's step at the last snapshot (None: none yet)
         self.step_saved: int | None = None
         if read_only:
@@ -168,19 +169,33 @@ class KnowledgeBase:
     def save_schemata(self, rows: list[tuple]) -> None:
         self.db.executemany("INSERT OR REPLACE INTO schemata VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", rows)
 
-    def save_typical(self, rows: list[tuple], whole: bool) -> None:
-        """``(level, key, n, total)`` rows of the typical actions' finest cells (all of them when
-        ``whole``, else the changed ones)."""
-        if whole:
-            self.db.execute("DELETE FROM typical")
-        self.db.executemany("INSERT OR REPLACE INTO typical VALUES (?, ?, ?, ?)", rows)
+    def forget_levels(self, ids: list[int] | None) -> None:
+        """Delete the schemata and experience statistics of the levels ``ids`` (None: of every level)."""
+        where, args = ("", ()) if ids is None else (f" WHERE level IN ({', '.join('?' * len(ids))})", tuple(ids))
+        for table in ("schemata", "typical", "explored"):
+            self.db.execute(f"DELETE FROM {table}{where}", args)
 
-    def save_explored(self, rows: list[tuple], whole: bool) -> None:
-        """``(level, row, cell, n, total, count, sq)`` rows of the random signal's statistics (all of
-        them when ``whole``, else the changed ones)."""
-        if whole:
-            self.db.execute("DELETE FROM explored")
-        self.db.executemany("INSERT OR REPLACE INTO explored VALUES (?, ?, ?, ?, ?, ?, ?)", rows)
+    def mark_active(self, level: int) -> None:
+        """The schemata of ``level`` are the active (actuator) level's, the others not."""
+        self.db.execute("UPDATE schemata SET active = (level = ?) WHERE active != (level = ?)", (level, level))
+
+    def save_typical(self, rows: list[tuple]) -> None:
+        """``(level, key, n, total)`` rows of the typical actions' finest cells, each written over the
+        one it had (updated in place: a row moved to the table's end would dirty two pages)."""
+        self.db.executemany(
+            "INSERT INTO typical VALUES (?, ?, ?, ?) "
+            "ON CONFLICT (level, key) DO UPDATE SET n = excluded.n, total = excluded.total",
+            rows,
+        )
+
+    def save_explored(self, rows: list[tuple]) -> None:
+        """``(level, row, cell, n, total, count, sq)`` rows of the random signal's statistics, each
+        written over the one it had."""
+        self.db.executemany(
+            "INSERT INTO explored VALUES (?, ?, ?, ?, ?, ?, ?) ON CONFLICT (level, row) DO UPDATE SET "
+            "cell = excluded.cell, n = excluded.n, total = excluded.total, count = excluded.count, sq = excluded.sq",
+            rows,
+        )
 
     def save_trials(self, rows: list[tuple[int, str | None]], first: int | None) -> None:
         """``(seq, trial)`` rows of the recent steps; those before ``first`` are dropped (all: None)."""

@@ -92,17 +92,25 @@ class Knowledge:
 def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: dict | None = None) -> None:
     """Write the semantic network and commit (once per episode, and at the end).
 
-    Levels and links are rewritten; schemata only when they changed since the last
-    snapshot (all of them when the chain of levels changed); nothing when the knowledge is
-    saved at its step already (the master kept its record with it just before an episode's
-    reset), or without a knowledge base (None: frozen, or no run folder).  ``run_state``: the
-    master's record of the run at this moment (opaque here), kept in the same commit.
+    Levels and links are rewritten; a level's schemata and statistics only where they changed since
+    the last snapshot -- all of them for a level made since (and everything at a learner's first
+    snapshot); the rows of the levels that went are deleted; nothing when the knowledge is saved at
+    its step already (the master kept its record with it just before an episode's reset), or without
+    a knowledge base (None: frozen, or no run folder).  ``run_state``: the master's record of the run
+    at this moment (opaque here), kept in the same commit.
     """
     if kb is None or run_state is None and kb.step_saved == knowledge.step:
         return
     chain = knowledge.levels
     shape = tuple((lv.id, lv.created) for lv in chain)  # a level made anew changes it
-    whole = kb.chain_saved != shape
+    saved = kb.chain_saved
+    whole = saved is None  # this learner's first: what the file holds may be another's
+    fresh = {i for i, _ in shape} if whole else {i for i, c in shape if (i, c) not in saved}
+    if whole:
+        kb.forget_levels(None)
+    elif saved != shape:  # the levels made anew lose their old rows, those gone all of theirs
+        kb.forget_levels(sorted(fresh | ({i for i, _ in saved} - {i for i, _ in shape})))
+        kb.mark_active(chain[-1].id)
     levels, links, schemata = [], [], []
     for pos, lv in enumerate(chain):
         plan = lv.plan
@@ -128,8 +136,9 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
         coarse = _passed_by(chain, pos)
         if coarse is not None:
             links.append((coarse.id, lv.id, g.describe()))
-        for s in lv.schemata if whole else lv.changed:
-            if s.saved and not whole:
+        every = lv.id in fresh
+        for s in lv.schemata if every else lv.changed:
+            if s.saved and not every:
                 continue
             s.saved = True
             schemata.append(
@@ -151,19 +160,16 @@ def snapshot(kb: KnowledgeBase | None, knowledge: Knowledge, params, run_state: 
             )
         lv.changed.clear()
     kb.save_levels(levels, links)
-    kb.save_typical([row for lv in chain for row in _typical_rows(lv, whole)], whole)
+    kb.save_typical([row for lv in chain for row in _typical_rows(lv, lv.id in fresh)])
     kb.save_explored(
         [
             (lv.id, row, _numbers(list(cell)), pack_grid(n), pack_grid(total), count, pack_grid(sq))
             for lv in chain
-            for row, cell, n, total, sq, count in lv.typical.explored_rows(everything=whole)
-        ],
-        whole,
+            for row, cell, n, total, sq, count in lv.typical.explored_rows(everything=lv.id in fresh)
+        ]
     )
     _save_trials(kb, knowledge.trials, whole)
-    if whole:
-        kb.db.execute("DELETE FROM schemata")
-        kb.chain_saved = shape
+    kb.chain_saved = shape
     kb.save_schemata(schemata)
     k = knowledge
     kb.set_meta(
@@ -218,13 +224,16 @@ def _typical_rows(level, whole: bool) -> list[tuple[int, str, bytes, bytes]]:
 
 
 def _save_trials(kb: KnowledgeBase, trials: Trials | None, whole: bool) -> None:
-    """The trials that came since the last snapshot (all of them when ``whole``); none once no level
-    can be made any more (``trials`` None)."""
+    """The trials that came since the last snapshot (all of them when ``whole``, or when they started
+    over: a plan dropped, :meth:`~astrobaby.controller.chain.Chain.drop_plan`); none once no level can
+    be made any more (``trials`` None)."""
     if trials is None:
         if kb.trials_saved:
             kb.save_trials([], None)
             kb.trials_saved = 0
         return
+    whole = whole or trials is not kb.trials_of
+    kb.trials_of = trials
     rows = [(seq, None if t is None else pack_trial(t)) for seq, t in trials.since(0 if whole else kb.trials_saved)]
     kb.save_trials(rows, None if whole else trials.made - len(trials.items) + 1)  # whole: none else kept
     kb.trials_saved = trials.made

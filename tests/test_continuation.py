@@ -12,7 +12,9 @@ from pathlib import Path
 import pytest
 import yaml
 from policies import with_defaults
+from runs import rewritten
 
+from astrobaby.analysis.runs import read_events
 from astrobaby.controller.knowledge import KnowledgeBase
 from astrobaby.cosim.cli import main
 from astrobaby.cosim.run import run_scenario
@@ -162,6 +164,14 @@ def test_the_learner_continues_exactly_after_its_goal_was_passed(tmp_path):
     assert run(out, 7200 - 6905, "--resume", str(out)) == 0
     assert (out / "episodes.csv").read_bytes() == (whole / "episodes.csv").read_bytes()
     assert (out / "signals.csv").read_bytes() == (whole / "signals.csv").read_bytes()
+
+
+def test_a_knowledge_base_written_before_and_after_a_goal_passed_holds_what_one_snapshot_does(tmp_path):
+    """beacon_planar.yaml: the creator's level is the actuator level (its schemata marked active) in the
+    snapshots up to step 5 400, and a coarse level after the goal passed then."""
+    assert run(tmp_path / "run", 7200) == 0
+    assert [e["step"] for e in read_events(tmp_path / "run" / "kb.sqlite") if e["kind"] == "goal passed"] == [5400]
+    rewritten(PLANAR, tmp_path / "run", tmp_path / "again")
 
 
 BEACON = ROOT / "scenarios" / "beacon.yaml"

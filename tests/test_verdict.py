@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from runs import rows, run
+from runs import rewritten, rows, run
 
 from astrobaby.analysis.runs import read_events
 from astrobaby.controller.events import Events
@@ -172,3 +172,11 @@ def test_the_trials_started_over_by_a_drop_replace_every_trial_the_knowledge_bas
     kb.commit()
     assert [seq for (seq,) in kb.db.execute("SELECT seq FROM trials ORDER BY seq")] == [1, 2]
     kb.close()
+
+
+def test_a_knowledge_base_written_along_its_plans_and_a_drop_holds_what_one_snapshot_does(case1, tmp_path):
+    """Case 1's levels made (three at step 300, two at 4300) and dropped (step 4000): no dropped level's
+    rows left, none missed."""
+    scenario, case1 = case1
+    assert {e["kind"] for e in events(case1, "plan dropped", "goal passed")} == {"plan dropped", "goal passed"}
+    rewritten(scenario, case1, tmp_path)
