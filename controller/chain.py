@@ -169,12 +169,13 @@ class Chain:
         plan refined when the experience was good.  Over the whole band the good experiences are wherever
         the policy holds f, and their mean drifts away from c; within the fraction it stays near."""
         p = self.p
+        desired, fraction = p.abduction.desired, p.decomposition.met_fraction
         for lv, dgl in zip(self.levels, e.dgoodness):
-            if lv.plan is not None and lv.plan.met(e.percept, e.context, p.decomposition.met_fraction):
-                if dgl > p.abduction.desired:
-                    lv.plan.refine(lv.plan.values(e.percept, e.context), e.action)
-                    if p.decomposition.refine_goals:
-                        self.refine_goals(lv.plan)
+            plan = lv.plan
+            if plan is not None and dgl > desired and plan.met(e.percept, e.context, fraction):
+                plan.refine([f.value(e.percept, e.context) for f in plan.features], e.action)
+                if p.decomposition.refine_goals:
+                    self.refine_goals(plan)
 
     def refine_goals(self, plan: Plan) -> None:
         """The sub-goals "make f = c" take their plan's refined c (Sec. III: "sensor_n is not exactly

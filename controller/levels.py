@@ -105,10 +105,15 @@ class Plan:
                 return False
         return True
 
-    def refine(self, values: np.ndarray, action: np.ndarray) -> None:
+    def refine(self, values, action) -> None:
+        """``values`` of the features and ``action`` (sequences of numbers) averaged into c and the action,
+        in place: in plain floats, the same IEEE operations as NumPy's on the arrays (asked most steps)."""
         self.n += 1
-        self.c += (values - self.c) / self.n
-        self.action += (action - self.action) / self.n
+        n = self.n
+        self.c[:] = [c + (v - c) / n for c, v in zip(self.c.tolist(), np.asarray(values, dtype=float).tolist())]
+        self.action[:] = [
+            a + (u - a) / n for a, u in zip(self.action.tolist(), np.asarray(action, dtype=float).tolist())
+        ]
 
     def channels(self) -> tuple[int, ...]:
         """The percept channels the plan's features are made of."""
