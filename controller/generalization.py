@@ -287,10 +287,11 @@ class Generalization:
         """``(finding, alive, x, k, g)`` over the live ``schemata`` (percepts, contexts, mean Δgoodness),
         or None when it is not time (too few -- ``minimum``, else ``min_schemata`` -- or ``depth`` levels
         already) or nothing was found."""
-        if depth >= self.p.max_levels:
+        least = minimum or self.p.min_schemata
+        if depth >= self.p.max_levels or len(schemata) < least:  # (the live ones are no more than all)
             return None
         alive = [s for s in schemata if not s.killed]
-        if len(alive) < (minimum or self.p.min_schemata):
+        if len(alive) < least:
             return None
         x = np.array([s.percept for s in alive])
         k = np.array([s.context for s in alive])
