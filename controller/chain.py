@@ -17,6 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from .damping import dampable
 from .decision import sub_goal_levels
 from .events import Events
 from .experience import Experience, Trials, replay
@@ -43,7 +44,8 @@ class Chain:
         clock: Callable[[], int],
     ):
         self.p, self.perception, self.events, self.clock = params, perception, events, clock
-        #: recent steps, for a new level's relevance (``attention.explored``), kept while levels can be made
+        #: recent steps, for a new level's relevance (``attention.explored``) and a stage-3 level's first
+        #: statistics, kept while such levels can be made (:attr:`keeping`)
         self.trials = Trials(params.attention.trials)
         self.levels_per_channel = levels_per_channel
         fixed = params.decomposition.goal_anticipation
@@ -105,6 +107,14 @@ class Chain:
     def depth(self) -> int:
         """Levels with a plan, plus the actuator level."""
         return 1 + sum(lv.plan is not None for lv in self.levels)
+
+    @property
+    def keeping(self) -> bool:
+        """The recent steps are kept (with ``attention.explored``): a goal can still be passed, or (with
+        ``damping.form``) a stage-3 level still formed, which replays them (:meth:`damp`)."""
+        if self.growing:
+            return True
+        return self.p.damping.form and any(lv.hold is None and dampable(lv) for lv in sub_goal_levels(self.levels))
 
     @property
     def growing(self) -> bool:
@@ -258,6 +268,11 @@ class Chain:
         fine = self.level(self.next_level, goal, self.clock(), bangbang.channels, bangbang.fine)
         fine.within, fine.commands = bangbang.id, bangbang.commands
         bangbang.hold = fine
+        if self.p.attention.explored:  # the recent steps judged by its goal: its first statistics
+            for percept, context, levels, random, dg in replay(fine, self.trials):
+                key = self.perception.key(percept, context, fine.channels, fine.fine)
+                fine.typical.add(key, levels, dg)
+                fine.typical.explore(key, levels, dg, random)
         self.next_level += 1
         self.levels.append(fine)
         self.events("level created", fine.id, None, goal=goal.describe())

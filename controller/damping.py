@@ -11,7 +11,10 @@ both bands the met fraction of the bang-bang level's band, ``decomposition.met_f
 that band, on the bang-bang level's channels, the new level acts where the bang-bang level knows no
 rule; it learns from every experience, as every level does, and where it knows no rule either the
 bootstrap's random signal acts as before.  Its situations are the bang-bang level's cells: what is
-finer is its goal.
+finer is its goal.  It starts from the recent steps (``attention.trials``, kept until every level
+that can have a stage-3 level has one): each judged by its goal as if it had been there, into its
+statistics -- "by trial and error, the space robot learns the function of its actuators" (Sec. I),
+without redoing the trials -- so that it knows rules from the step it forms.
 
 The two bands are one: a change over the lag as large as the band weighs as much as being the band
 off c.  With df's band the change's quantum (about a seventeenth of f's band in the default scenario)
@@ -32,7 +35,14 @@ from __future__ import annotations
 
 from .decision import sub_goal_levels
 
-__all__ = ["Damping"]
+__all__ = ["Damping", "dampable"]
+
+
+def dampable(level) -> bool:
+    """A sub-goal's level whose goal can be passed on to a stage-3 level: one percept channel (the change of
+    a compound feature is not a feature of the correlation engine's)."""
+    f = level.goal.features
+    return len(f) == 1 and f[0].kind == "channel"
 
 
 class Damping:
@@ -51,6 +61,5 @@ class Damping:
             if lv.hold is not None or rules < self.p.decisions:
                 continue
             lv.bangbang = [0, 0]
-            f = lv.goal.features
-            if len(f) == 1 and f[0].kind == "channel" and at_bound >= self.p.saturated * rules:
+            if dampable(lv) and at_bound >= self.p.saturated * rules:
                 chain.damp(lv, at_bound / rules)

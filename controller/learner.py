@@ -107,7 +107,7 @@ class SchemaLearner(RunRecords, Slave):
         else:
             self.action = self.decision.random()
         self.goodness.remember(per.percept, context, self.action, self.decision.acted)
-        if self.p.attention.explored and context is not None and self.chain.growing:
+        if self.p.attention.explored and context is not None and self.chain.keeping:
             levels = self.abduction.command_levels(self.action)
             self.chain.trials.append((per.percept.copy(), context.copy(), levels, self.decision.explored.copy()))
         return StepStatus.OK
@@ -173,7 +173,7 @@ class SchemaLearner(RunRecords, Slave):
     def knowledge(self) -> Knowledge:
         """What the knowledge base keeps of this learner."""
         c, per = self.chain, self.perception
-        trials = c.trials if self.p.attention.explored and c.growing else None
+        trials = c.trials if self.p.attention.explored and c.keeping else None
         k = (c.levels, c.next_level, self.abduction.counts(), per.quanta, per.change_quanta, self.step_count)
         return Knowledge(*k, self.decision.signal.state, trials, c.goal_ahead, c.verdict.records())
 

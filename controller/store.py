@@ -80,8 +80,9 @@ class Knowledge:
     change_quanta: np.ndarray | None
     step: int
     rng: dict | None = None
-    #: the recent steps a new level replays (:class:`~astrobaby.controller.experience.Trials`), while a
-    #: level can still be made; restored: their ``(number, trial)`` rows
+    #: the recent steps a new level replays (:class:`~astrobaby.controller.experience.Trials`), while such a
+    #: level can still be made (:attr:`~astrobaby.controller.chain.Chain.keeping`); restored: their
+    #: ``(number, trial)`` rows
     trials: Trials | list | None = None
     #: the creator's goal is judged ahead, the learner's choice (:meth:`~astrobaby.controller.chain.Chain.watch`)
     goal_ahead: bool = False
@@ -225,8 +226,8 @@ def _typical_rows(level, whole: bool) -> list[tuple[int, str, bytes, bytes]]:
 
 def _save_trials(kb: KnowledgeBase, trials: Trials | None, whole: bool) -> None:
     """The trials that came since the last snapshot (all of them when ``whole``, or when they started
-    over: a plan dropped, :meth:`~astrobaby.controller.chain.Chain.drop_plan`); none once no level can
-    be made any more (``trials`` None)."""
+    over: a plan dropped, :meth:`~astrobaby.controller.chain.Chain.drop_plan`); none once no level that
+    replays them can be made any more (``trials`` None)."""
     if trials is None:
         if kb.trials_saved:
             kb.save_trials([], None)

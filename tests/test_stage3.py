@@ -147,3 +147,43 @@ def test_the_level_s_commands_are_counted_apart_from_the_bang_bang_level_s(forme
         shares.append(apart.stage3_share)
     assert max(shares) > 0
     assert characterise(trace, levels, rows).stage3_share is None  # no stage-3 levels given
+
+
+def test_a_run_cut_before_the_level_forms_resumes_to_the_same_level(formed, tmp_path):
+    """The recent steps the new level starts from are kept in the knowledge base until it forms: a run cut at
+    the last episode's end before the event, after the chain stopped growing, gives the same rows resumed."""
+    folder, out = formed
+    event = events(out, "bang-bang goal passed")[0]
+    grown = max(e["step"] for e in events(out, "goal passed"))
+    cut = max(int(r["start_step"]) for r in rows(out / "episodes.csv") if grown < int(r["start_step"]) < event["step"])
+    path, cut_run = scenario(folder, True), tmp_path / "cut"
+    run(path, cut_run, cut)
+    assert not events(cut_run, "bang-bang goal passed")
+    run(path, cut_run, STEPS - cut, "--resume", str(cut_run))
+    for name in ("episodes.csv", "signals.csv"):
+        assert (cut_run / name).read_bytes() == (out / name).read_bytes()
+
+
+def test_the_new_level_starts_from_the_recent_steps_judged_by_its_goal():
+    """Its statistics hold, from the step it forms, every recent step that its goal judges (``replay``):
+    the robot's trials, without redoing them."""
+    from astrobaby.controller import schema_learner
+    from astrobaby.controller.experience import replay
+    from astrobaby.controller.generalization import Feature
+    from astrobaby.controller.levels import Goal, Level
+
+    live = schema_learner("l", {"percept_size": 3, "action_size": 4, "damping": {"form": True}, "seed": 2})
+    live.setup(0.0)
+    rng = np.random.default_rng(0)
+    for k in range(400):  # calibrated, and the recent steps kept (a goal can still be passed)
+        live.set({"percept": rng.normal(size=3), "goal": 1.0})
+        live.step(0.2 * k, 0.2)
+    assert len(live.chain.trials.items) > 300
+    goal = Goal((Feature("channel", (1,)),), (0.0,), (0.5,))
+    attitude = live.chain.level(7, goal, 0, (1,))
+    attitude.commands = np.array([False, True, False, False])
+    live.chain.levels.append(attitude)
+    fine = live.chain.damp(attitude, 0.95)
+    judged = list(replay(Level(0, fine.goal, 0), live.chain.trials))
+    count, n, _ = fine.typical.statistics()[()]
+    assert count == len(judged) > 300 and np.sum(n, axis=1).tolist() == [len(judged)] * 4
