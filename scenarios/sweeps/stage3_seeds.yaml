@@ -3,7 +3,7 @@
 #
 #   astrobaby sweep scenarios/sweeps/stage3_seeds.yaml -o runs/sweeps/stage3_seeds
 #
-# 60 runs of 40 000 steps: about 10 min on 2 cores (20 of them took 205 s on 2026-12-22).  The acceptance seeds: --seeds 101:120.
+# 60 runs of 40 000 steps: about 5 min on 2 cores (270-350 s on 2026-12-25).  The acceptance seeds: --seeds 101:120.
 name: stage3_seeds
 cases:
   stage2: {scenario: ../beacon.yaml}
