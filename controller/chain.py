@@ -183,7 +183,7 @@ class Chain:
         for lv, dgl in zip(self.levels, e.dgoodness):
             plan = lv.plan
             if plan is not None and dgl > desired and plan.met(e.percept, e.context, fraction):
-                plan.refine([f.value(e.percept, e.context) for f in plan.features], e.action)
+                plan.refine(plan.values(e.percept, e.context), e.action)
                 if p.decomposition.refine_goals:
                     self.refine_goals(plan)
 
@@ -271,8 +271,7 @@ class Chain:
         if self.p.attention.explored:  # the recent steps judged by its goal: its first statistics
             for percept, context, levels, random, dg in replay(fine, self.trials):
                 key = self.perception.key(percept, context, fine.channels, fine.fine)
-                fine.typical.add(key, levels, dg)
-                fine.typical.explore(key, levels, dg, random)
+                fine.typical.learn(key, np.asarray(levels, dtype=np.int64), dg, np.asarray(random, dtype=bool))
         self.next_level += 1
         self.levels.append(fine)
         self.events("level created", fine.id, None, goal=goal.describe())

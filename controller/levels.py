@@ -95,8 +95,9 @@ class Plan:
     action: np.ndarray
     n: int
 
-    def values(self, percept: np.ndarray, context: np.ndarray) -> np.ndarray:
-        return np.array([f.value(percept, context) for f in self.features])
+    def values(self, percept: np.ndarray, context: np.ndarray) -> list[float]:
+        """The features of one percept and context, in plain floats."""
+        return [f.value(percept, context) for f in self.features]
 
     def met(self, percept: np.ndarray, context: np.ndarray, fraction: float = 1.0) -> bool:
         """Every |f − c| within ``fraction`` of its band (in plain floats: asked several times a step)."""
@@ -110,7 +111,7 @@ class Plan:
         in place: in plain floats, the same IEEE operations as NumPy's on the arrays (asked most steps)."""
         self.n += 1
         n = self.n
-        self.c[:] = [c + (v - c) / n for c, v in zip(self.c.tolist(), np.asarray(values, dtype=float).tolist())]
+        self.c[:] = [c + (v - c) / n for c, v in zip(self.c.tolist(), values)]
         self.action[:] = [
             a + (u - a) / n for a, u in zip(self.action.tolist(), np.asarray(action, dtype=float).tolist())
         ]
