@@ -137,9 +137,12 @@ class Plan:
         return "IF <empty> AND goal THEN make " + " and ".join(parts)
 
 
-@dataclass
+@dataclass(eq=False)
 class Level:
-    """One level of resolution: its goal, and either baby schemata (the actuator level) or a plan."""
+    """One level of resolution: its goal, and either baby schemata (the actuator level) or a plan.
+
+    A level is compared by identity (``eq=False``): two levels are never the same for having equal
+    fields, and finding one in the chain (``chain.index(level)``, each step) compares no fields."""
 
     id: int
     goal: Goal
