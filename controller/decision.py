@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .doublets import Doublets
 from .levels import Level
 
 __all__ = ["Decision", "RandomSignal", "sub_goal_levels", "pursuing"]
@@ -164,6 +165,7 @@ class Decision:
         self._explored: list[bool] = [True] * m
         self._source: list[float] = [-1.0] * m
         self._count = params.damping.form
+        self._doublets = Doublets(self._grid) if params.damping.form and params.damping.doublets else None
         self._bounds = [(row[0], row[-1]) for row in self._grid]
         self._command_lists: dict[int, tuple[np.ndarray, list[bool]]] = {}  # by the array's id
         #: ``decide(chain, percept, context) -> action``, the policy chosen once
@@ -200,10 +202,14 @@ class Decision:
         """A new episode: nothing acted, the random signal draws anew."""
         self.acted = None
         self.signal.restart()
+        if self._doublets is not None:
+            self._doublets.restart()
 
     def _begin(self) -> tuple[list, list]:
         noise = self.signal().tolist()
         m = len(noise)
+        if self._doublets is not None:
+            self._doublets.begin()
         self.acted = None
         self._explored = [False] * m
         self._source = [-1.0] * m
@@ -320,6 +326,8 @@ class Decision:
         """``lv``'s typical commands in the open channels; within ``decomposition.met_fraction`` of ``lv``'s
         band (its stage-3 level's goal's), in those it has no rule for, its stage-3 level's (``lv.hold``: the
         bang-bang level's objective, :mod:`~astrobaby.controller.damping`);
+        where neither knows a rule, with ``damping.doublets``, the random signal as doublets
+        (:mod:`~astrobaby.controller.doublets`);
         with ``bootstrap.per_level``, the bootstrap's random signal in those of its channels still open.
         With ``damping.form``, the commands of ``lv``'s rules are counted (``lv.bangbang``: all, and
         those at a bound)."""
@@ -336,6 +344,11 @@ class Decision:
         ):
             hold.commands = lv.commands
             self._fill(hold, action, percept, context)
+            if self._doublets is not None:  # where neither knows a rule: the random signal as doublets
+                for ch, c in enumerate(self._commands(lv)):
+                    if c and action[ch] is None:
+                        action[ch] = self._doublets(ch, noise[ch])
+                        self._explored[ch] = True
         if self.p.bootstrap.per_level:
             self._bootstrap(lv, action, noise)
 

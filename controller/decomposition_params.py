@@ -80,8 +80,8 @@ class DampingParams(Params):
     bands ``decomposition.met_fraction`` of the bang-bang level's): within that fraction of the bang-bang
     level's band, on its channels, it acts where that level knows no rule (there the bootstrap's random
     signal acted).  Needs ``decomposition.mode`` ``string`` or ``parallel``.  Off by default: on the
-    default scenario's seeds 1-20 it forms on 17, flies faster on 13 of those and cuts the overshoot by
-    1.6x, but the chatter by 1.2x only (docs/experiments.md)."""
+    default scenario's seeds 1-20 it forms on 18 and cuts the overshoot by 1.8x and the chatter by 2.0x, on the
+    acceptance seeds 101-120 by 1.9x and 1.6x only (docs/experiments.md)."""
 
     form: bool = Field(False, description="Form stage 3's levels (false: the chain ends with stage 2's levels).")
     saturated: Fraction = Field(
@@ -89,6 +89,14 @@ class DampingParams(Params):
         description="Fraction of a sub-goal level's rule commands (on the channels it commands) at a bound of the "
         "action set over ``decisions`` of them: the level's control counts as bang-bang, and its "
         "objective is passed on.",
+    )
+    doublets: bool = Field(
+        True,
+        description="Within a bang-bang level's band where its stage-3 level acts, where neither knows a rule: "
+        "the bootstrap's random signal on its channels as doublets, a random command and at the next step "
+        "its mirror about mid-range, so that exploring there sets nothing swinging (assumes the mid-range "
+        "command is a rest command, as ``bootstrap.explore: doublet``; false: the random signal as "
+        "elsewhere). Seeds 1-20: the chatter drop 1.6x -> 2.0x (docs/notebook.md).",
     )
     decisions: PosInt = Field(
         2000,

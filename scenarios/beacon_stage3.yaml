@@ -3,9 +3,11 @@
 # the system learns how to provide the oscillation free motion"): once an attitude level's control is
 # bang-bang, a new level with the goal "make f = c and df = 0" (both bands the met fifth of that
 # level's) acts within that fifth where that level has no rule, starting from the recent steps judged
-# by its goal (controller/damping.py, docs/learner.md).  Off by default: on seeds 1-20 (2026-12-25) the
-# level forms on 18; over the 20 episodes after it against the 20 before, the overshoot falls 1.9x and
-# the chatter 1.6x, and the flights are as fast as without it (docs/experiments.md).  Compare with
+# by its goal; where neither level knows a rule there, the random signal comes as doublets
+# (controller/damping.py, controller/doublets.py, docs/learner.md).  Off by default: on seeds 1-20
+# (2026-12-25) the level forms on 18; over the 20 episodes after it against the 20 before, the
+# overshoot falls 1.8x and the chatter 2.0x (1.9x and 1.6x on the acceptance seeds 101-120), and the
+# flights are as fast as without it (docs/experiments.md).  Compare with
 # beacon.yaml: scenarios/sweeps/stage3_seeds.yaml.
 #
 # The paper's protocol ("LEARNING CURVES"): all knowledge deleted except the

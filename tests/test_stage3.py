@@ -187,3 +187,54 @@ def test_the_new_level_starts_from_the_recent_steps_judged_by_its_goal():
     judged = list(replay(Level(0, fine.goal, 0), live.chain.trials))
     count, n, _ = fine.typical.statistics()[()]
     assert count == len(judged) > 300 and np.sum(n, axis=1).tolist() == [len(judged)] * 4
+
+
+def test_where_neither_level_knows_a_rule_the_random_signal_comes_as_doublets():
+    """Within the bang-bang level's band, where neither it nor its stage-3 level knows a rule, each random
+    command on its channel is followed by its mirror about mid-range (``damping.doublets``); with the
+    switch off, the same random signal is given as it comes; a new episode starts no second half."""
+    from astrobaby.controller import schema_learner
+    from astrobaby.controller.doublets import Doublets
+    from astrobaby.controller.generalization import Feature
+    from astrobaby.controller.levels import Goal
+
+    def decisions(doublets: bool, steps: int = 12, restart_at: int | None = None) -> list[float]:
+        params = {"percept_size": 3, "action_size": 4, "seed": 2, "attention": {"explored": False}}
+        live = schema_learner("l", params | {"damping": {"form": True, "doublets": doublets}})
+        live.setup(0.0)
+        rng = np.random.default_rng(0)
+        for k in range(200):  # calibrated; no recent steps kept, so the stage-3 level starts knowing nothing
+            live.set({"percept": rng.normal(size=3), "goal": 1.0})
+            live.step(0.2 * k, 0.2)
+        attitude = live.chain.level(7, Goal((Feature("channel", (1,)),), (0.0,), (0.5,)), 0, (1,))
+        attitude.commands = np.array([False, True, False, False])
+        live.chain.levels.append(attitude)
+        assert live.chain.damp(attitude, 0.95) is attitude.hold
+        percept, context = np.array([50.0, 0.01, 0.0]), np.array([50.0, 0.01, 0.0])  # f at c, not moving
+        out = []
+        for k in range(steps):
+            if k == restart_at:
+                live.decision.restart()
+            action = live.decision.decide(live.chain.levels, percept, context)
+            assert live.decision.explored[1] and live.decision.source[1] == -1  # the random signal's
+            out.append(float(action[1]))
+        return out
+
+    given = decisions(True)
+    assert all(b == -a for a, b in zip(given[0::2], given[1::2])), given  # the grid is symmetric about 0
+    raw = decisions(False)
+    assert raw[0::2] == given[0::2] and raw[1::2] != given[1::2]  # the first halves are the random signal's
+    cut = decisions(True, 4, restart_at=1)  # a doublet's first half, then a new episode
+    assert cut[1] == raw[1] and cut[2] == -cut[1]
+
+    grid = [[-1.0, -0.5, 0.0, 0.5, 1.0]]
+    d = Doublets(grid)
+    d.begin()
+    assert d(0, 0.5) == 0.5
+    d.begin()  # not continued at this step: forgotten
+    d.begin()
+    assert d(0, 1.0) == 1.0
+    d.begin()
+    assert d(0, -0.5) == -1.0
+    d.begin()
+    assert d(0, -0.5) == -0.5
