@@ -10,8 +10,9 @@ sub-goal levels' decisions).  Its objective -- f brought to c without swinging t
 both bands the met fraction of the bang-bang level's band, ``decomposition.met_fraction``).  Within
 that band, on the bang-bang level's channels, the new level acts where the bang-bang level knows no
 rule; it learns from every experience, as every level does, and where it knows no rule either the
-bootstrap's random signal acts, as doublets (``damping.doublets``, :mod:`~astrobaby.controller.doublets`:
-a random command and its mirror at the next step, so that exploring there sets nothing swinging).  Its situations are the bang-bang level's cells: what is
+bootstrap's random signal acts, as doublets (``damping.doublets``,
+:mod:`~astrobaby.controller.doublets`: a random command and its mirror at the next step, so that
+exploring there sets nothing swinging).  Its situations are the bang-bang level's cells: what is
 finer is its goal.  It starts from the recent steps (``attention.trials``, kept until every level
 that can have a stage-3 level has one): each judged by its goal as if it had been there, into its
 statistics -- "by trial and error, the space robot learns the function of its actuators" (Sec. I),
